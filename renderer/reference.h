@@ -1,0 +1,33 @@
+// reference.h — the CPU ground truth: the exact expectation of the paper's kernel at every pixel.
+#pragma once
+#include <functional>
+
+#include "renderer/camera.h"
+#include "renderer/environment.h"
+#include "renderer/image_io.h"
+#include "renderer/scene.h"
+#include "renderer/settings.h"
+
+namespace diffenv {
+
+struct ReferenceOptions {
+  int width = 320;
+  int height = 180;
+  int threads = 0;            // 0: all hardware threads
+  double samplesPerTexel = 2.0;  // quadrature density: nodes per level-0 texel spacing along each axis
+  std::function<void(double fraction)> progress;  // called from the calling thread, now and then
+};
+
+// Traces one ray through each pixel centre (x + 0.5, y + 0.5) with the camera's matrices, finds the
+// nearest triangle (front faces only unless the material is double-sided, as the rasteriser culls),
+// interpolates normal and UV with barycentrics, evaluates the roughness source exactly as the shader
+// does and integrates the kernel of kernel.glsl over (theta, phi) with a deterministic quadrature on
+// bilinear level-0 lookups. Misses see the environment along the ray (or black, alpha 0, without
+// background). Alpha is 1 on the model.
+ImageRGBA renderReference(const Scene& scene, const Environment& env, const CameraMatrices& camera,
+                          const ShadingSettings& shading, const ReferenceOptions& options);
+
+// The exact kernel expectation for one shading point (exposed for tests): axis b, roughness t.
+glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel);
+
+}  // namespace diffenv

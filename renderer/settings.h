@@ -1,0 +1,33 @@
+// settings.h — what the user chose for shading and display, shared by the GPU renderer and the CPU reference.
+#pragma once
+#include <cstdint>
+
+#include "shading_params.h"
+
+namespace diffenv {
+
+enum class RoughnessMode : uint32_t {
+  Material = DE_ROUGH_MATERIAL,  // glTF roughnessFactor x texture; the built-in sphere's material
+  Uniform = DE_ROUGH_UNIFORM,
+  Checker = DE_ROUGH_CHECKER,
+};
+
+struct ShadingSettings {
+  RoughnessMode roughnessMode = RoughnessMode::Material;
+  float uniformRoughness = 0.25f;
+  float checkerA = 0.0f;
+  float checkerB = 0.6f;
+  float checkerScale = 8.0f;       // squares per UV unit
+  uint32_t method = DE_METHOD_PAPER;
+  uint32_t samples = 16;           // cone samples per pixel per frame
+  uint32_t seed = 1;
+  bool background = true;
+  float luminanceClamp = 0.0f;     // per-sample luminance cap, 0 = off
+};
+
+struct DisplaySettings {
+  float exposureEv = 0.0f;
+  uint32_t tonemap = 0;  // DE_TONEMAP_* from kernel.glsl
+};
+
+}  // namespace diffenv

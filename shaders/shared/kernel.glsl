@@ -1,0 +1,280 @@
+// kernel.glsl — the paper's kernel (eqs 1-4), its samplers and estimators: one source for GLSL and C++.
+//
+// Written in the common subset of GLSL 4.60 and C++20 with glm: no swizzles, no out/inout parameters,
+// no struct constructors, float literals without suffix (float in GLSL, double on the CPU, where
+// renderer/shading.h includes this file with real = double). The includer defines
+//   vec3 envLookup(vec3 dir, real lod)       bilinear lookup of the lat-long environment at a mip level
+//   vec3 pyramidLookup(vec3 axis, real t)    lookup into the roughness pyramid (prefiltered kernel)
+// before including this file.
+#ifndef DE_KERNEL_GLSL
+#define DE_KERNEL_GLSL
+
+#define DE_PI 3.14159265358979323846
+#define DE_TWO_PI 6.28318530717958647692
+#define DE_INV_PI 0.31830988618379067154
+#define DE_INV_TWO_PI 0.15915494309189533577
+
+// ---- geometry of one shading point -----------------------------------------------------------------
+
+// Eq 1: mirror reflection r = v - 2(n.v)n of the view ray v (eye -> surface) about the unit normal n.
+vec3 reflectRay(vec3 v, vec3 n) {
+  return v - 2.0 * dot(n, v) * n;
+}
+
+// A shading normal that faces the viewer: n.v <= -eps. Interpolated normals near silhouettes, normal
+// maps or flipped windings can face away (n.v > 0), which would send r into the surface. Such an n is
+// bent toward the viewer inside the plane of n and v, the minimum change that makes it face the eye;
+// it is continuous at n.v = -eps. See docs/numerics.md.
+vec3 faceViewer(vec3 n, vec3 v) {
+  real eps = 1.0e-3;
+  real nv = dot(n, v);
+  if (nv <= -eps) return n;
+  return normalize(n - (nv + eps) * v);
+}
+
+// Eq 3: the cone axis b = normalize(t n + (1 - t) r). With a viewer-facing n, r.n >= eps, so
+// |b|^2 >= t^2 + (1-t)^2 >= 1/2; the fallback to n only guards against a caller passing r = -n.
+vec3 coneAxis(vec3 n, vec3 r, real t) {
+  vec3 b = t * n + (1.0 - t) * r;
+  real len2 = dot(b, b);
+  return len2 > 1.0e-12 ? b * inversesqrt(len2) : n;
+}
+
+// Orthonormal frame (t1, t2, b) around a unit axis b: Duff et al. 2017, "Building an orthonormal basis,
+// revisited" (branchless, no singularity: the sign flips at b.z = 0 where both branches are exact).
+struct Frame {
+  vec3 t1;
+  vec3 t2;
+  vec3 b;
+};
+
+Frame frameFromAxis(vec3 b) {
+  real s = b.z >= 0.0 ? 1.0 : -1.0;
+  real a = -1.0 / (s + b.z);
+  real c = b.x * b.y * a;
+  Frame f;
+  f.t1 = vec3(1.0 + s * b.x * b.x * a, s * c, -s * b.x);
+  f.t2 = vec3(c, s + b.y * b.y * a, -b.y);
+  f.b = b;
+  return f;
+}
+
+// Eq 2 in the frame: d = cos(phi) cos(theta) t1 + cos(phi) sin(theta) t2 + sin(phi) b, written with
+// alpha = pi/2 - phi, the angle between d and the axis b.
+vec3 frameToWorld(Frame f, real sinAlpha, real cosAlpha, real theta) {
+  return (sinAlpha * cos(theta)) * f.t1 + (sinAlpha * sin(theta)) * f.t2 + cosAlpha * f.b;
+}
+
+// ---- the paper's kernel -------------------------------------------------------------------------------
+
+// Eq 4: phi runs from (1 - t) pi/2 to pi/2, so the angle from b runs from 0 to t pi/2.
+real coneHalfAngle(real t) {
+  return t * (0.5 * DE_PI);
+}
+
+// Samples the paper's kernel: theta = 2 pi u.x, alpha = (t pi/2) u.y (phi = pi/2 - alpha uniform).
+// pdf = 1 / (2 pi * (t pi / 2) * sin(alpha)) = 1 / (pi^2 t sin(alpha)) per steradian, for alpha <= t pi/2.
+vec3 sampleKernel(Frame f, real t, vec2 u) {
+  real alpha = coneHalfAngle(t) * u.y;
+  return frameToWorld(f, sin(alpha), cos(alpha), DE_TWO_PI * u.x);
+}
+
+// Density of sampleKernel per steradian at a direction whose angle from b is alpha.
+// pdf = 1 / (pi^2 t sin(alpha)) inside the cone, 0 outside (and for t = 0, a delta along r).
+real kernelPdf(real t, real alpha) {
+  if (t <= 0.0 || alpha > coneHalfAngle(t) || alpha <= 0.0) return 0.0;
+  return 1.0 / (DE_PI * DE_PI * t * sin(alpha));
+}
+
+// ---- environment parameterisation: equirectangular, +Y up, u = 0.5 looks down -Z -----------------------
+
+vec2 dirToLatLong(vec3 d) {
+  real rxz = sqrt(d.x * d.x + d.z * d.z);
+  // atan(0, 0) is undefined in GLSL: at the poles any u is right, take 0.5.
+  real u = rxz > 0.0 ? atan(d.x, -d.z) * DE_INV_TWO_PI + 0.5 : 0.5;
+  real v = atan(rxz, d.y) * DE_INV_PI;  // accurate near the poles, unlike acos(d.y)
+  return vec2(u, v);
+}
+
+vec3 latLongToDir(vec2 uv) {
+  real phi = (uv.x - 0.5) * DE_TWO_PI;
+  real polar = uv.y * DE_PI;
+  real sp = sin(polar);
+  return vec3(sp * sin(phi), cos(polar), -sp * cos(phi));
+}
+
+// ---- random numbers ----------------------------------------------------------------------------------
+
+// PCG hash (Jarzynski & Olano 2020, "Hash functions for GPU rendering").
+uint pcgHash(uint v) {
+  uint state = v * 747796405u + 2891336453u;
+  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+
+// 24 high bits to [0, 1): exact in float, so GPU and CPU see the same numbers.
+real uintToUnit(uint x) {
+  return real(x >> 8u) * (1.0 / 16777216.0);
+}
+
+uint pixelSeed(uint px, uint py, uint seed) {
+  return pcgHash(px ^ pcgHash(py ^ pcgHash(seed)));
+}
+
+// Independent uniform pair number i of a pixel's stream in a frame (the paper's estimator).
+vec2 randIndependent(uint pixel, uint frame, uint i) {
+  uint h = pcgHash(pixel ^ pcgHash(frame * 0x9E3779B9u + i));
+  return vec2(uintToUnit(h), uintToUnit(pcgHash(h)));
+}
+
+// Second dimension of the Sobol' sequence (the first is the bit reversal of the index).
+uint sobolDim1(uint i) {
+  uint r = 0u;
+  uint v = 0x80000000u;
+  while (i != 0u) {
+    if ((i & 1u) != 0u) r ^= v;
+    i = i >> 1u;
+    v ^= v >> 1u;
+  }
+  return r;
+}
+
+// Nested uniform (Owen) scramble of a 32-bit fraction: Burley 2020, "Practical hash-based Owen
+// scrambling", Laine-Karras style permutation on the reversed bits.
+uint owenScramble(uint x, uint seed) {
+  x = bitfieldReverse(x);
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return bitfieldReverse(x);
+}
+
+// Point i of the pixel's Owen-scrambled Sobol' (0,2)-sequence: stratified in every elementary interval,
+// each pixel with its own scramble, so neighbours' errors are uncorrelated and the estimate unbiased.
+// Frame k continues the same sequence at index k * n, so accumulation keeps the stratification.
+vec2 randStratified(uint pixel, uint index) {
+  uint seedA = pcgHash(pixel ^ 0xA511E9B3u);
+  uint seedB = pcgHash(pixel ^ 0x63D83595u);
+  uint j = owenScramble(index, pcgHash(pixel ^ 0x2F6B1C43u));  // shuffle the order of the points
+  uint x = owenScramble(bitfieldReverse(j), seedA);
+  uint y = owenScramble(sobolDim1(j), seedB);
+  return vec2(uintToUnit(x), uintToUnit(y));
+}
+
+// ---- roughness sources --------------------------------------------------------------------------------
+
+// Checker of two roughness values, `scale` squares per UV unit (the paper's fig 5).
+real checkerRoughness(vec2 uv, real scale, real a, real b) {
+  real s = floor(uv.x * scale) + floor(uv.y * scale);
+  return s - 2.0 * floor(s * 0.5) < 0.5 ? a : b;
+}
+
+// UVs for meshes without them: spherical projection of the position about the mesh's centre.
+vec2 fallbackUv(vec3 p, vec3 center) {
+  vec3 d = p - center;
+  real len2 = dot(d, d);
+  return len2 > 0.0 ? dirToLatLong(d * inversesqrt(len2)) : vec2(0.5, 0.5);
+}
+
+// ---- estimators of the kernel's expectation E[L(d)] -------------------------------------------------------
+
+// Samples a pixel of roughness t spends out of the requested n: a mirror pixel needs one lookup.
+uint samplesForRoughness(real t, uint n) {
+  return t > 0.0 ? max(n, 1u) : 1u;
+}
+
+// Filtered importance sampling (Colbert & Krivanek, GPU Gems 3 ch 20): the mip level whose texel solid
+// angle matches the solid angle one of n samples covers, 1 / (n pdf). Level-0 texels of the lat-long map
+// subtend (2 pi / w)(pi / h) sin(polar angle) steradians.
+real filteredLod(real pdf, real n, vec3 d, real w, real h) {
+  real sinPolar = sqrt(max(1.0 - d.y * d.y, 1.0e-8));
+  real omegaTexel = (DE_TWO_PI / w) * (DE_PI / h) * sinPolar;
+  real omegaSample = 1.0 / (n * pdf);
+  return max(0.5 * log2(omegaSample / omegaTexel), 0.0);
+}
+
+// Caps a sample's luminance at maxLum (0 disables): bounds fireflies from suns, at the cost of bias.
+vec3 clampLuminance(vec3 c, real maxLum) {
+  real lum = 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+  return (maxLum > 0.0 && lum > maxLum) ? c * (maxLum / lum) : c;
+}
+
+// The paper literally: n independent uniform (theta, phi), full-resolution lookups.
+vec3 estimatePaper(Frame f, real t, uint pixel, uint frame, uint n, real maxLum) {
+  vec3 sum = vec3(0.0);
+  for (uint i = 0u; i < n; ++i) {
+    sum += clampLuminance(envLookup(sampleKernel(f, t, randIndependent(pixel, frame, i)), 0.0), maxLum);
+  }
+  return sum / real(n);
+}
+
+// The same kernel at the points of the pixel's scrambled Sobol' sequence.
+vec3 estimateStratified(Frame f, real t, uint pixel, uint frame, uint n, real maxLum) {
+  vec3 sum = vec3(0.0);
+  for (uint i = 0u; i < n; ++i) {
+    sum += clampLuminance(envLookup(sampleKernel(f, t, randStratified(pixel, frame * n + i)), 0.0), maxLum);
+  }
+  return sum / real(n);
+}
+
+// Stratified points, each lookup at the mip level of its solid angle (biased, smooth).
+vec3 estimateFiltered(Frame f, real t, uint pixel, uint frame, uint n, real maxLum, real w, real h) {
+  vec3 sum = vec3(0.0);
+  real halfAngle = coneHalfAngle(t);
+  for (uint i = 0u; i < n; ++i) {
+    vec2 u = randStratified(pixel, frame * n + i);
+    real alpha = halfAngle * u.y;
+    vec3 d = frameToWorld(f, sin(alpha), cos(alpha), DE_TWO_PI * u.x);
+    // The density is infinite on the axis; a sample there stands for its stratum's solid angle.
+    real pdf = kernelPdf(t, max(alpha, halfAngle / (2.0 * real(n))));
+    sum += clampLuminance(envLookup(d, filteredLod(pdf, real(n), d, w, h)), maxLum);
+  }
+  return sum / real(n);
+}
+
+// Shades one point: n unit normal, v unit view ray (eye -> point), t roughness in [0, 1].
+vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, uint nRequested,
+                   real maxLum, real envW, real envH) {
+  vec3 ns = faceViewer(n, v);
+  vec3 r = reflectRay(v, ns);
+  if (t <= 0.0) return clampLuminance(envLookup(r, 0.0), maxLum);  // the mirror: one lookup along r
+  vec3 b = coneAxis(ns, r, t);
+  if (method == DE_METHOD_PREFILTERED) return pyramidLookup(b, t);
+  Frame f = frameFromAxis(b);
+  uint count = samplesForRoughness(t, nRequested);
+  if (method == DE_METHOD_STRATIFIED) return estimateStratified(f, t, pixel, frame, count, maxLum);
+  if (method == DE_METHOD_FILTERED) return estimateFiltered(f, t, pixel, frame, count, maxLum, envW, envH);
+  return estimatePaper(f, t, pixel, frame, count, maxLum);
+}
+
+// ---- display ---------------------------------------------------------------------------------------------
+
+#define DE_TONEMAP_ACES 0u
+#define DE_TONEMAP_REINHARD 1u
+#define DE_TONEMAP_CLAMP 2u
+
+// Narkowicz's fit of the ACES filmic curve.
+vec3 tonemapAces(vec3 x) {
+  return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+}
+
+vec3 tonemap(vec3 c, uint op) {
+  vec3 x = max(c, vec3(0.0));
+  if (op == DE_TONEMAP_ACES) return tonemapAces(x);
+  if (op == DE_TONEMAP_REINHARD) return x / (x + 1.0);
+  return min(x, vec3(1.0));
+}
+
+real linearToSrgb(real c) {
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+
+// Linear radiance to display sRGB in [0, 1]: exposure scale, tone curve, sRGB transfer.
+vec3 displayColor(vec3 c, real exposureScale, uint op) {
+  vec3 m = tonemap(c * exposureScale, op);
+  return vec3(linearToSrgb(m.x), linearToSrgb(m.y), linearToSrgb(m.z));
+}
+
+#endif  // DE_KERNEL_GLSL

@@ -1,0 +1,80 @@
+// shading_params.h — parameter blocks and constants shared by GLSL and C++ (one definition, no hand-written offsets).
+//
+// Every member is 16 bytes (vec4, uvec4) or 64 bytes (mat4), so the std140/std430 layout in GLSL is the
+// plain C++ layout; DE_CHECK_MEMBER asserts that for each member, and params_test.cpp compares the
+// offsets glslang reflects from the real shaders with offsetof().
+#ifndef DE_SHADING_PARAMS_H
+#define DE_SHADING_PARAMS_H
+
+#ifdef __cplusplus
+#include <cstddef>
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace diffenv::gpu {
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
+#endif
+
+// Estimators of the paper's kernel (--method).
+#define DE_METHOD_PAPER 0u        // independent uniform (theta, phi), full-resolution lookups
+#define DE_METHOD_STRATIFIED 1u   // scrambled Sobol (0,2)-sequence in (theta, phi), full resolution
+#define DE_METHOD_FILTERED 2u     // filtered importance sampling: per-sample mip from solid angle
+#define DE_METHOD_PREFILTERED 3u  // lookup into the roughness pyramid prefiltered with the kernel
+#define DE_METHOD_COUNT 4u
+
+// Where roughness t comes from (FrameParams.sampling.w).
+#define DE_ROUGH_MATERIAL 0u  // glTF roughnessFactor x metallicRoughness texture (G channel)
+#define DE_ROUGH_UNIFORM 1u   // FrameParams.roughness.w everywhere
+#define DE_ROUGH_CHECKER 2u   // checker of roughness.x / roughness.y over UVs, roughness.z squares per unit
+
+// FrameParams.flags.x bits.
+#define DE_FLAG_BACKGROUND 1u  // draw the environment behind the model (else black, alpha 0)
+
+// Descriptor bindings (set 0: per frame; set 1: per material).
+#define DE_BINDING_FRAME 0
+#define DE_BINDING_ENV 1
+#define DE_BINDING_PYRAMID 2
+#define DE_BINDING_ROUGHNESS_TEX 0
+
+// Per-frame parameters: uniform buffer at set 0, binding DE_BINDING_FRAME.
+struct FrameParams {
+  mat4 viewProj;     // world -> clip (Vulkan clip space, y down, depth 0..1)
+  mat4 invViewProj;  // clip -> world, for background view rays
+  vec4 cameraPos;    // xyz: eye position in world space
+  vec4 env;          // x: width, y: height of mip 0, z: mip levels, w: luminance clamp (0 = off)
+  vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
+  uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
+  uvec4 flags;       // x: DE_FLAG_* bits, y: pyramid levels, z, w: reserved
+  vec4 pyramid;      // x: width, y: height of the pyramid's level 0, z: roughness of its last level
+};
+
+// Per-draw parameters: push constants.
+struct DrawParams {
+  vec4 material;  // x: roughness factor, y: 1 if a roughness texture is bound, z: 1 if the mesh has UVs
+  vec4 center;    // xyz: centre of the mesh's bounds, for the spherical fallback UV mapping
+  uvec4 frame;    // x: frame index (decorrelates samples between accumulated frames)
+};
+
+#ifdef __cplusplus
+}  // namespace diffenv::gpu
+
+#define DE_CHECK_MEMBER(T, m)                                                                  \
+  static_assert(offsetof(diffenv::gpu::T, m) % 16 == 0 && sizeof(diffenv::gpu::T::m) % 16 == 0, \
+                #T "." #m " breaks the std140 = C++ layout rule")
+DE_CHECK_MEMBER(FrameParams, viewProj);
+DE_CHECK_MEMBER(FrameParams, invViewProj);
+DE_CHECK_MEMBER(FrameParams, cameraPos);
+DE_CHECK_MEMBER(FrameParams, env);
+DE_CHECK_MEMBER(FrameParams, roughness);
+DE_CHECK_MEMBER(FrameParams, sampling);
+DE_CHECK_MEMBER(FrameParams, flags);
+DE_CHECK_MEMBER(FrameParams, pyramid);
+DE_CHECK_MEMBER(DrawParams, material);
+DE_CHECK_MEMBER(DrawParams, center);
+DE_CHECK_MEMBER(DrawParams, frame);
+static_assert(sizeof(diffenv::gpu::DrawParams) <= 128, "push constants must fit the guaranteed 128 bytes");
+static_assert(sizeof(diffenv::gpu::FrameParams) == 2 * sizeof(glm::mat4) + 6 * sizeof(glm::vec4), "FrameParams has padding");
+#endif
+
+#endif  // DE_SHADING_PARAMS_H
