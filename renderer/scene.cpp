@@ -36,8 +36,8 @@ Scene makeSphereScene(int segments, int rings) {
     for (int i = 0; i < segments; ++i) {
       uint32_t a = j * stride + i, b = a + 1, c = a + stride, d = c + 1;
       // Counter-clockwise seen from outside; the triangles that would be degenerate at the poles are skipped.
-      if (j != 0) prim.indices.insert(prim.indices.end(), {a, c, b});
-      if (j != rings - 1) prim.indices.insert(prim.indices.end(), {b, c, d});
+      if (j != 0) prim.indices.insert(prim.indices.end(), {a, b, c});
+      if (j != rings - 1) prim.indices.insert(prim.indices.end(), {b, d, c});
     }
   }
   scene.primitives.push_back(std::move(prim));

@@ -27,7 +27,7 @@ struct ShadingSettings {
 
 struct DisplaySettings {
   float exposureEv = 0.0f;
-  uint32_t tonemap = 0;  // DE_TONEMAP_* from kernel.glsl
+  uint32_t tonemap = DE_TONEMAP_ACES;
 };
 
 }  // namespace diffenv

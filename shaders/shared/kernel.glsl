@@ -21,6 +21,12 @@ vec3 reflectRay(vec3 v, vec3 n) {
   return v - 2.0 * dot(n, v) * n;
 }
 
+// Unit interpolated normal; interpolating opposite normals can give (nearly) zero, then the fallback.
+vec3 safeNormalize(vec3 n, vec3 fallback) {
+  real len2 = dot(n, n);
+  return len2 > 1.0e-24 ? n * inversesqrt(len2) : fallback;
+}
+
 // A shading normal that faces the viewer: n.v <= -eps. Interpolated normals near silhouettes, normal
 // maps or flipped windings can face away (n.v > 0), which would send r into the surface. Such an n is
 // bent toward the viewer inside the plane of n and v, the minimum change that makes it face the eye;
@@ -178,6 +184,15 @@ vec2 fallbackUv(vec3 p, vec3 center) {
   return len2 > 0.0 ? dirToLatLong(d * inversesqrt(len2)) : vec2(0.5, 0.5);
 }
 
+// Roughness t of a surface point for a source DE_ROUGH_*: p = FrameParams.roughness (checker A, B,
+// squares per UV unit, uniform t); materialT = roughnessFactor x texture value (the caller's lookup).
+real surfaceRoughness(uint source, vec4 p, real materialT, vec2 uv) {
+  real t = materialT;
+  if (source == DE_ROUGH_UNIFORM) t = p.w;
+  if (source == DE_ROUGH_CHECKER) t = checkerRoughness(uv, p.z, p.x, p.y);
+  return clamp(t, 0.0, 1.0);
+}
+
 // ---- estimators of the kernel's expectation E[L(d)] -------------------------------------------------------
 
 // Samples a pixel of roughness t spends out of the requested n: a mirror pixel needs one lookup.
@@ -250,10 +265,6 @@ vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, 
 }
 
 // ---- display ---------------------------------------------------------------------------------------------
-
-#define DE_TONEMAP_ACES 0u
-#define DE_TONEMAP_REINHARD 1u
-#define DE_TONEMAP_CLAMP 2u
 
 // Narkowicz's fit of the ACES filmic curve.
 vec3 tonemapAces(vec3 x) {

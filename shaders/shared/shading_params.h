@@ -31,6 +31,11 @@ using mat4 = glm::mat4;
 // FrameParams.flags.x bits.
 #define DE_FLAG_BACKGROUND 1u  // draw the environment behind the model (else black, alpha 0)
 
+// Tone curves of displayColor (kernel.glsl).
+#define DE_TONEMAP_ACES 0u
+#define DE_TONEMAP_REINHARD 1u
+#define DE_TONEMAP_CLAMP 2u
+
 // Descriptor bindings (set 0: per frame; set 1: per material).
 #define DE_BINDING_FRAME 0
 #define DE_BINDING_ENV 1
@@ -45,7 +50,7 @@ struct FrameParams {
   vec4 env;          // x: width, y: height of mip 0, z: mip levels, w: luminance clamp (0 = off)
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
-  uvec4 flags;       // x: DE_FLAG_* bits, y: pyramid levels, z, w: reserved
+  uvec4 flags;       // x: DE_FLAG_* bits, y: pyramid levels, z: target width, w: target height
   vec4 pyramid;      // x: width, y: height of the pyramid's level 0, z: roughness of its last level
 };
 

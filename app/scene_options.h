@@ -1,0 +1,48 @@
+// scene_options.h — the scene flags shared by render, reference, bench and the viewer, and what they load.
+#pragma once
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "renderer/camera.h"
+#include "renderer/environment.h"
+#include "renderer/scene.h"
+#include "renderer/settings.h"
+
+namespace diffenv {
+
+struct SceneOptions {
+  std::string scene = "sphere";  // .gltf/.glb path or "sphere"
+  std::string env;               // file, installed name (e.g. courtyard), or empty = built-in
+  std::string size = "800x600";
+  std::optional<float> roughness;
+  std::string checker;           // "A,B"
+  float checkerScale = 8.0f;
+  std::string camera;            // "YAW,PITCH,DIST"
+  float exposure = 0.0f;
+  std::string tonemap = "aces";
+  std::string method = "paper";
+  uint32_t samples = 16;
+  uint32_t seed = 1;
+  bool noBackground = false;
+  float luminanceClamp = 0.0f;
+};
+
+// Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.
+void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene = true);
+
+// Each throws InputError with a one-line message on bad values or bad files.
+struct Size {
+  uint32_t width, height;
+};
+Size parseSize(const std::string& s);
+Scene loadSceneOption(const std::string& scene);  // prints the loader's warnings to stderr
+Environment loadEnvironmentOption(const std::string& env);
+ShadingSettings shadingFrom(const SceneOptions& o);
+DisplaySettings displayFrom(const SceneOptions& o);
+OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
+uint32_t methodFromName(const std::string& name);
+const char* methodName(uint32_t method);
+
+}  // namespace diffenv

@@ -1,0 +1,25 @@
+// scene.vert — world-space vertices to clip space; shared by the depth prepass and the shading pass.
+#version 460
+#extension GL_GOOGLE_include_directive : require
+#include "shading_params.h"
+
+layout(std140, set = 0, binding = DE_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+
+layout(location = 0) out vec3 outPosition;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec2 outUv;
+
+// The depth prepass and the shading pass run this same module, so their depths agree for the EQUAL
+// test. (`invariant gl_Position` would say so, but glslang puts the decoration on a gl_PerVertex member,
+// which the SPIR-V validator rejects.)
+
+void main() {
+  outPosition = inPosition;
+  outNormal = inNormal;
+  outUv = inUv;
+  gl_Position = frame.viewProj * vec4(inPosition, 1.0);
+}
