@@ -15,6 +15,7 @@
 #include "renderer/reference.h"
 #include "renderer/renderer.h"
 #include "renderer/result.h"
+#include "shading_params.h"
 
 namespace diffenv {
 
@@ -80,6 +81,12 @@ int runRender(const RenderOptions& o) {
       setEnvironment(r, env);
       setScene(r, scene);
       FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
+      if (shading.method == DE_METHOD_PREFILTERED) {
+        ensurePyramid(r);
+        if (o.time)
+          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n", r.pyramid.layout.levels.size(),
+                       r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+      }
       std::vector<double> times = renderFrames(r, in, o.frames);
       ImageRGBA img = readbackTarget(r);
       save(o.output, img, display, o.exrFloat);

@@ -20,5 +20,6 @@ void destroyGpuEnvironment(const VulkanContext& ctx, GpuEnvironment& e);
 
 // Converts a float to IEEE half (round to nearest even, overflow to the largest finite half).
 uint16_t floatToHalf(float f);
+float halfToFloat(uint16_t h);
 
 }  // namespace diffenv

@@ -167,13 +167,15 @@ ShaderSet embeddedShaders() {
 Layouts createLayouts(const VulkanContext& ctx) {
   Layouts l;
   try {
-    VkDescriptorSetLayoutBinding frame[3] = {
-        {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+    const VkShaderStageFlags all = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
+    VkDescriptorSetLayoutBinding frame[4] = {
+        {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
+        {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
+        {DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
+        {DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
     };
     VkDescriptorSetLayoutCreateInfo fi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    fi.bindingCount = 3;
+    fi.bindingCount = 4;
     fi.pBindings = frame;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &fi, nullptr, &l.frame));
     VkDescriptorSetLayoutBinding mat{DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,

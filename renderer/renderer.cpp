@@ -66,11 +66,25 @@ Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t la
   return img;
 }
 
+void writePyramidParams(Renderer& r) {
+  gpu::PyramidParams p{};
+  const PyramidLayout& l = r.pyramid.layout;
+  if (r.pyramid.atlas.view) {
+    p.info = glm::vec4(float(l.levels.size()), float(l.atlasWidth), float(l.atlasHeight), 0.0f);
+    for (size_t k = 1; k < l.levels.size(); ++k)
+      p.rect[k] = glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
+  }
+  std::memcpy(r.pyramidUbo.mapped, &p, sizeof(p));
+}
+
 void writeFrameDescriptors(Renderer& r) {
   VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
   VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkDescriptorImageInfo pyr{r.pyramidSampler, r.noPyramid.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkWriteDescriptorSet w[3]{};
+  bool built = r.pyramid.atlas.view != VK_NULL_HANDLE;
+  VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler, built ? r.pyramid.atlas.view : r.noPyramid.view,
+                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
+  VkWriteDescriptorSet w[4]{};
   for (auto& x : w) {
     x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     x.dstSet = r.frameSet;
@@ -85,11 +99,16 @@ void writeFrameDescriptors(Renderer& r) {
   w[2].dstBinding = DE_BINDING_PYRAMID;
   w[2].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
   w[2].pImageInfo = &pyr;
-  uint32_t count = r.env.image.view ? 3 : 1;
-  if (count == 3)
-    vkUpdateDescriptorSets(r.ctx->device, 3, w, 0, nullptr);
+  w[3].dstBinding = DE_BINDING_PYRAMID_RECTS;
+  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[3].pBufferInfo = &rects;
+  // Until an environment is set, its binding stays unwritten (nothing is drawn before that).
+  VkWriteDescriptorSet writes[3] = {w[0], w[2], w[3]};
+  if (r.env.image.view)
+    vkUpdateDescriptorSets(r.ctx->device, 4, w, 0, nullptr);
   else
-    vkUpdateDescriptorSets(r.ctx->device, 1, w, 0, nullptr);
+    vkUpdateDescriptorSets(r.ctx->device, 3, writes, 0, nullptr);
+  writePyramidParams(r);
 }
 
 }  // namespace
@@ -101,7 +120,8 @@ Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t heigh
     r.layouts = createLayouts(ctx);
     r.pipelines = createPipelines(ctx, r.layouts, embeddedShaders());
     r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
+    r.pyramidUbo = createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = 1;
     pi.poolSizeCount = 2;
@@ -115,7 +135,7 @@ Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t heigh
     uint8_t one = 255;
     r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);
     float black[4] = {0, 0, 0, 1};
-    r.noPyramid = createConstantImage(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, 2, black, sizeof(black));
+    r.noPyramid = createConstantImage(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, 1, black, sizeof(black));
     SamplerDesc nearest;
     nearest.filter = VK_FILTER_NEAREST;
     nearest.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
@@ -144,7 +164,9 @@ void destroyRenderer(Renderer& r) {
   if (r.timestamps) vkDestroyQueryPool(ctx.device, r.timestamps, nullptr);
   destroyTarget(ctx, r.target);
   destroyGpuScene(ctx, r.scene);
+  destroyGpuPyramid(ctx, r.pyramid);
   destroyGpuEnvironment(ctx, r.env);
+  destroyBuffer(ctx, r.pyramidUbo);
   if (r.whiteSampler) vkDestroySampler(ctx.device, r.whiteSampler, nullptr);
   if (r.pyramidSampler) vkDestroySampler(ctx.device, r.pyramidSampler, nullptr);
   destroyImage(ctx, r.white);
@@ -159,6 +181,7 @@ void destroyRenderer(Renderer& r) {
 void setEnvironment(Renderer& r, const Environment& env) {
   GpuEnvironment next = createGpuEnvironment(*r.ctx, env);  // throws before the old one is touched
   vkDeviceWaitIdle(r.ctx->device);
+  destroyGpuPyramid(*r.ctx, r.pyramid);
   destroyGpuEnvironment(*r.ctx, r.env);
   r.env = next;
   writeFrameDescriptors(r);
@@ -188,7 +211,18 @@ void replaceShaders(Renderer& r, const ShaderSet& shaders) {
   r.accumulated = 0;
 }
 
+bool ensurePyramid(Renderer& r) {
+  if (r.pyramid.atlas.view || !r.env.image.view) return false;
+  PyramidLayout layout = planPyramid(r.env.width, r.env.height, r.pyramidConfig);
+  vkDeviceWaitIdle(r.ctx->device);
+  r.pyramid = buildGpuPyramid(*r.ctx, layout, r.env, r.layouts.frame, r.frameSet);
+  writeFrameDescriptors(r);
+  r.accumulated = 0;
+  return true;
+}
+
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
+  if (in.shading.method == DE_METHOD_PREFILTERED) ensurePyramid(r);
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;

@@ -11,6 +11,7 @@
 #include "renderer/context.h"
 #include "renderer/environment.h"
 #include "renderer/gpu_environment.h"
+#include "renderer/gpu_pyramid.h"
 #include "renderer/gpu_scene.h"
 #include "renderer/image_io.h"
 #include "renderer/pipelines.h"
@@ -34,10 +35,13 @@ struct Renderer {
   VkDescriptorPool framePool = VK_NULL_HANDLE;
   VkDescriptorSet frameSet = VK_NULL_HANDLE;
   Image white;      // 1x1 R8 = 1: materials without a roughness texture
-  Image noPyramid;  // 1x1x2 array until a pyramid is built
+  Image noPyramid;  // 1x1 black until a pyramid is built
   VkSampler whiteSampler = VK_NULL_HANDLE;
   VkSampler pyramidSampler = VK_NULL_HANDLE;
+  Buffer pyramidUbo;  // gpu::PyramidParams, host visible
   GpuEnvironment env;
+  PyramidConfig pyramidConfig;
+  GpuPyramid pyramid;  // built on first use of DE_METHOD_PREFILTERED, dropped with its environment
   GpuScene scene;
   RenderTarget target;
   VkQueryPool timestamps = VK_NULL_HANDLE;
@@ -60,6 +64,10 @@ struct FrameInputs {
   CameraMatrices camera;
   ShadingSettings shading;
 };
+
+// Builds the roughness pyramid for the current environment if it is missing (also done by
+// updateFrameParams when the method is prefiltered). Returns true if it built one.
+bool ensurePyramid(Renderer& r);
 
 // Writes FrameParams for `in` (call before recording, with no frame in flight).
 void updateFrameParams(Renderer& r, const FrameInputs& in);

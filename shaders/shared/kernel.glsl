@@ -195,9 +195,13 @@ real surfaceRoughness(uint source, vec4 p, real materialT, vec2 uv) {
 
 // ---- estimators of the kernel's expectation E[L(d)] -------------------------------------------------------
 
-// Samples a pixel of roughness t spends out of the requested n: a mirror pixel needs one lookup.
-uint samplesForRoughness(real t, uint n) {
-  return t > 0.0 ? max(n, 1u) : 1u;
+// Samples a pixel of roughness t spends out of the requested n: a mirror pixel needs one lookup, and a
+// cone narrower than a few level-0 texels (pi / envH radians each) needs fewer than a wide one; the full
+// n from a cone half-angle of 8 texels up.
+uint samplesForRoughness(real t, uint n, real envH) {
+  if (t <= 0.0) return 1u;
+  real texels = coneHalfAngle(t) * envH * DE_INV_PI;
+  return uint(clamp(ceil(real(n) * texels / 8.0), 1.0, real(max(n, 1u))));
 }
 
 // Filtered importance sampling (Colbert & Krivanek, GPU Gems 3 ch 20): the mip level whose texel solid
@@ -234,19 +238,64 @@ vec3 estimateStratified(Frame f, real t, uint pixel, uint frame, uint n, real ma
   return sum / real(n);
 }
 
-// Stratified points, each lookup at the mip level of its solid angle (biased, smooth).
+// Stratified points, each lookup at the mip level of its solid angle (biased, smooth). The solid angle
+// is that of one sample among all the frame's and earlier frames' samples, n (frame + 1): accumulated
+// frames look up ever finer levels, so the running mean's bias shrinks like log(K)/K and the
+// accumulated image converges to the kernel's expectation.
 vec3 estimateFiltered(Frame f, real t, uint pixel, uint frame, uint n, real maxLum, real w, real h) {
   vec3 sum = vec3(0.0);
   real halfAngle = coneHalfAngle(t);
+  real total = real(n) * (real(frame) + 1.0);
   for (uint i = 0u; i < n; ++i) {
     vec2 u = randStratified(pixel, frame * n + i);
     real alpha = halfAngle * u.y;
     vec3 d = frameToWorld(f, sin(alpha), cos(alpha), DE_TWO_PI * u.x);
     // The density is infinite on the axis; a sample there stands for its stratum's solid angle.
-    real pdf = kernelPdf(t, max(alpha, halfAngle / (2.0 * real(n))));
-    sum += clampLuminance(envLookup(d, filteredLod(pdf, real(n), d, w, h)), maxLum);
+    real pdf = kernelPdf(t, max(alpha, halfAngle / (2.0 * total)));
+    sum += clampLuminance(envLookup(d, filteredLod(pdf, total, d, w, h)), maxLum);
   }
   return sum / real(n);
+}
+
+// ---- the roughness pyramid: the kernel prefiltered level by level (--method prefiltered) ---------------
+
+// Roughness of pyramid level k of n (level 0 is t = 0: the environment itself). Quadratic spacing puts
+// more levels at small t, where the prefiltered map changes fastest with t.
+real pyramidRoughness(real k, real n) {
+  real x = k / (n - 1.0);
+  return x * x;
+}
+
+// The fractional level whose roughness is t (inverse of pyramidRoughness).
+real pyramidLevel(real t, real n) {
+  return sqrt(clamp(t, 0.0, 1.0)) * (n - 1.0);
+}
+
+// One texel of a pyramid level: the kernel's expectation at axis b by a product rule in (alpha, theta):
+// nAlpha rings at the midpoints of equal steps in alpha (the density is uniform in alpha), each with up to
+// nTheta points spaced by about the ring step, each lookup at the mip level whose texels match that
+// spacing (texels of level 0 are pi / envH radians tall).
+vec3 prefilterKernel(vec3 b, real t, uint nAlpha, uint nTheta, real envH, real lodBias) {
+  Frame f = frameFromAxis(b);
+  real halfAngle = coneHalfAngle(t);
+  real da = halfAngle / real(nAlpha);
+  real texel = DE_PI / envH;
+  vec3 sum = vec3(0.0);
+  for (uint i = 0u; i < nAlpha; ++i) {
+    real alpha = (real(i) + 0.5) * da;
+    real sa = sin(alpha);
+    real ca = cos(alpha);
+    uint nRing = uint(clamp(ceil(DE_TWO_PI * sa / da), 4.0, real(nTheta)));
+    real spacing = max(da, DE_TWO_PI * sa / real(nRing));
+    real lod = max(log2(spacing / texel) + lodBias, 0.0);
+    real phase = (i & 1u) != 0u ? 0.5 : 0.0;
+    vec3 ring = vec3(0.0);
+    for (uint j = 0u; j < nRing; ++j) {
+      ring += envLookup(frameToWorld(f, sa, ca, DE_TWO_PI * (real(j) + phase) / real(nRing)), lod);
+    }
+    sum += ring / real(nRing);
+  }
+  return sum / real(nAlpha);
 }
 
 // Shades one point: n unit normal, v unit view ray (eye -> point), t roughness in [0, 1].
@@ -258,7 +307,7 @@ vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, 
   vec3 b = coneAxis(ns, r, t);
   if (method == DE_METHOD_PREFILTERED) return pyramidLookup(b, t);
   Frame f = frameFromAxis(b);
-  uint count = samplesForRoughness(t, nRequested);
+  uint count = samplesForRoughness(t, nRequested, envH);
   if (method == DE_METHOD_STRATIFIED) return estimateStratified(f, t, pixel, frame, count, maxLum);
   if (method == DE_METHOD_FILTERED) return estimateFiltered(f, t, pixel, frame, count, maxLum, envW, envH);
   return estimatePaper(f, t, pixel, frame, count, maxLum);

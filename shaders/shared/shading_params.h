@@ -40,7 +40,11 @@ using mat4 = glm::mat4;
 #define DE_BINDING_FRAME 0
 #define DE_BINDING_ENV 1
 #define DE_BINDING_PYRAMID 2
+#define DE_BINDING_PYRAMID_RECTS 3
 #define DE_BINDING_ROUGHNESS_TEX 0
+
+// The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself).
+#define DE_PYRAMID_MAX_LEVELS 32
 
 // Per-frame parameters: uniform buffer at set 0, binding DE_BINDING_FRAME.
 struct FrameParams {
@@ -50,8 +54,24 @@ struct FrameParams {
   vec4 env;          // x: width, y: height of mip 0, z: mip levels, w: luminance clamp (0 = off)
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
-  uvec4 flags;       // x: DE_FLAG_* bits, y: pyramid levels, z: target width, w: target height
-  vec4 pyramid;      // x: width, y: height of the pyramid's level 0, z: roughness of its last level
+  uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
+  vec4 reserved;
+};
+
+// Where each pyramid level lies in the atlas: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS.
+// Level k (k >= 1) is rect[k] = (x0, y0, width, height) of its interior; a one-texel border around it
+// repeats the opposite column (u wraps) and the edge row (v clamps), so bilinear lookups need no code
+// for the seam.
+struct PyramidParams {
+  vec4 info;  // x: level count n (0: not built), y: atlas width, z: atlas height (texels)
+  vec4 rect[DE_PYRAMID_MAX_LEVELS];
+};
+
+// Push constants of the prefilter compute shader: one dispatch per level.
+struct PrefilterParams {
+  vec4 rect;     // the level's interior in the atlas (x0, y0, width, height)
+  vec4 kernel;   // x: roughness t, y: rings (nAlpha), z: points per ring at most (nTheta), w: lod bias
+  vec4 source;   // x: environment width, y: height of its level 0
 };
 
 // Per-draw parameters: push constants.
@@ -74,7 +94,12 @@ DE_CHECK_MEMBER(FrameParams, env);
 DE_CHECK_MEMBER(FrameParams, roughness);
 DE_CHECK_MEMBER(FrameParams, sampling);
 DE_CHECK_MEMBER(FrameParams, flags);
-DE_CHECK_MEMBER(FrameParams, pyramid);
+DE_CHECK_MEMBER(FrameParams, reserved);
+DE_CHECK_MEMBER(PyramidParams, info);
+DE_CHECK_MEMBER(PyramidParams, rect);
+DE_CHECK_MEMBER(PrefilterParams, rect);
+DE_CHECK_MEMBER(PrefilterParams, kernel);
+DE_CHECK_MEMBER(PrefilterParams, source);
 DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);

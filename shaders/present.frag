@@ -1,0 +1,29 @@
+// present.frag — tone-maps the renderer's HDR target into the swapchain image with kernel.glsl's displayColor.
+#version 460
+#extension GL_GOOGLE_include_directive : require
+#include "shading_params.h"
+
+// kernel.glsl asks its includer for the environment lookups; the presenter only uses its display part.
+#define real float
+vec3 envLookup(vec3 dir, real lod) { return vec3(0.0); }
+vec3 pyramidLookup(vec3 axis, real t) { return vec3(0.0); }
+#include "kernel.glsl"
+
+layout(set = 0, binding = 0) uniform sampler2D hdrTarget;
+layout(push_constant) uniform PresentBlock {
+  vec4 display;  // x: exposure scale (2^EV)
+  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
+} pc;
+
+layout(location = 0) in vec2 inUv;
+layout(location = 0) out vec4 outColor;
+
+void main() {
+  // Same size (the usual case): the exact texel, as a headless render would write it. Else (preview
+  // scale, resizing): a bilinear stretch.
+  ivec2 size = textureSize(hdrTarget, 0);
+  vec3 c = size == ivec2(pc.mode.zw) ? texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb
+                                     : textureLod(hdrTarget, inUv, 0.0).rgb;
+  vec3 d = pc.mode.y != 0u ? displayColor(c, pc.display.x, pc.mode.x) : tonemap(c * pc.display.x, pc.mode.x);
+  outColor = vec4(d, 1.0);
+}

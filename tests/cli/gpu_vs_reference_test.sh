@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# gpu_vs_reference_test.sh — the GPU estimate converges to the CPU ground truth; t = 0 is the mirror lookup.
+source "$(dirname "$0")/lib.sh"
+TIME_LIMIT=600
+S=256x256
+
+# Default scene (sphere, built-in environment, its material's roughness 0.25).
+expect_ok ref_default "$DIFFENV" reference --size $S -o "$OUT/ref.exr"
+expect_ok gpu_default "$DIFFENV" render --size $S --samples 256 --frames 64 -o "$OUT/gpu.exr"
+p=$(psnr "$OUT/gpu.exr" "$OUT/ref.exr")
+at_least "$p" 40 && pass "default scene, 16384 samples/pixel: PSNR $p dB >= 40" || fail "default scene PSNR $p dB < 40"
+# One frame of 16 samples is much worse: the comparison can tell estimates apart.
+"$DIFFENV" render --size $S --samples 16 -o "$OUT/gpu16.exr" 2>/dev/null
+p16=$(psnr "$OUT/gpu16.exr" "$OUT/ref.exr")
+at_least "$p16" "$p" && fail "16 samples ($p16 dB) as good as 16384 ($p dB)" || pass "16 samples/pixel: $p16 dB < $p dB"
+
+# t = 0: one lookup along r, on GPU and CPU alike.
+expect_ok ref_mirror "$DIFFENV" reference --size $S --roughness 0 -o "$OUT/ref0.exr"
+expect_ok gpu_mirror "$DIFFENV" render --size $S --roughness 0 --samples 64 -o "$OUT/gpu0.exr"
+p0=$(psnr "$OUT/gpu0.exr" "$OUT/ref0.exr")
+at_least "$p0" 50 && pass "mirror: PSNR $p0 dB >= 50" || fail "mirror PSNR $p0 dB < 50"
+
+# A real HDRI with a sun, checker roughness (the paper's fig 5), fewer pixels.
+HDRI="$SHARED/assets/hdri/courtyard.hdr"
+expect_ok ref_checker "$DIFFENV" reference --size 128x128 --env "$HDRI" --checker 0,0.5 --checker-scale 4 -o "$OUT/refc.exr"
+expect_ok gpu_checker "$DIFFENV" render --size 128x128 --env "$HDRI" --checker 0,0.5 --checker-scale 4 --samples 256 --frames 64 -o "$OUT/gpuc.exr"
+pc=$(psnr "$OUT/gpuc.exr" "$OUT/refc.exr")
+at_least "$pc" 38 && pass "checker in courtyard: PSNR $pc dB >= 38" || fail "checker in courtyard PSNR $pc dB < 38"
+finish

@@ -1,0 +1,25 @@
+# tests.cmake — command-line integration tests (CTest), included from the top-level CMakeLists.txt.
+# Every test runs with the Khronos validation layer: any validation message fails the run.
+set(DIFFENV_SHARED ${CMAKE_SOURCE_DIR}/../shared)
+set(DIFFENV_TEST_OUT ${CMAKE_BINARY_DIR}/test-out)
+
+# diffenv_cli_test(NAME SCRIPT LABELS [SERIAL]): runs tests/cli/SCRIPT with the binary, ../shared and
+# an output folder of its own.
+function(diffenv_cli_test name script labels)
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli/${script} $<TARGET_FILE:diffenv> ${DIFFENV_SHARED}
+                   ${DIFFENV_TEST_OUT}/${name})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2"
+                                          TIMEOUT 900)
+  if(ARGN)
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+
+diffenv_cli_test(cli_usage usage_test.sh "cli")
+diffenv_cli_test(cli_render render_test.sh "cli;gpu")
+diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
+diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
+diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
+
+include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
