@@ -69,6 +69,7 @@ int runRender(const RenderOptions& o) {
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = cameraFrom(o.scene, scene);
+  PyramidConfig pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
   co.deviceIndex = o.device;
@@ -78,6 +79,7 @@ int runRender(const RenderOptions& o) {
   try {
     Renderer r = createRenderer(ctx, size.width, size.height);
     try {
+      r.pyramidConfig = pyramid;
       setEnvironment(r, env);
       setScene(r, scene);
       FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};

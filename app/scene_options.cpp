@@ -60,6 +60,7 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
+  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS (default 16,32,16)");
 }
 
 Size parseSize(const std::string& s) {
@@ -159,6 +160,20 @@ DisplaySettings displayFrom(const SceneOptions& o) {
   else if (t == "clamp" || t == "none") d.tonemap = DE_TONEMAP_CLAMP;
   else throw InputError{"--tonemap: '" + o.tonemap + "' is not one of aces, reinhard, clamp"};
   return d;
+}
+
+PyramidConfig pyramidFrom(const SceneOptions& o) {
+  PyramidConfig c;
+  if (o.pyramid.empty()) return c;
+  auto v = parseNumbers("--pyramid", o.pyramid, 3);
+  if (v[0] < 2 || v[0] > DE_PYRAMID_MAX_LEVELS || v[0] != std::floor(v[0]))
+    throw InputError{"--pyramid: LEVELS must be an integer in 2 .. " + std::to_string(DE_PYRAMID_MAX_LEVELS)};
+  if (v[1] < 1 || v[1] > 1024) throw InputError{"--pyramid: TEXELS_PER_CONE must be in 1 .. 1024"};
+  if (v[2] < 1 || v[2] > 64 || v[2] != std::floor(v[2])) throw InputError{"--pyramid: RINGS must be an integer in 1 .. 64"};
+  c.levels = uint32_t(v[0]);
+  c.texelsPerCone = v[1];
+  c.maxRings = uint32_t(v[2]);
+  return c;
 }
 
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {

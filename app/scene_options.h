@@ -7,6 +7,7 @@
 
 #include "renderer/camera.h"
 #include "renderer/environment.h"
+#include "renderer/pyramid.h"
 #include "renderer/scene.h"
 #include "renderer/settings.h"
 
@@ -27,6 +28,7 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
+  std::string pyramid;           // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
 };
 
 // Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.
@@ -42,6 +44,7 @@ Environment loadEnvironmentOption(const std::string& env);
 ShadingSettings shadingFrom(const SceneOptions& o);
 DisplaySettings displayFrom(const SceneOptions& o);
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
+PyramidConfig pyramidFrom(const SceneOptions& o);
 uint32_t methodFromName(const std::string& name);
 const char* methodName(uint32_t method);
 

@@ -19,7 +19,7 @@ struct EnvLevel {
 // What sanitising found and changed in the source texels.
 struct SanitizeReport {
   long nanTexels = 0;       // set to 0
-  long infTexels = 0;       // +Inf set to the largest finite value kept; -Inf set to 0
+  long infTexels = 0;       // +Inf set to kMaxRadiance; -Inf set to 0
   long negativeTexels = 0;  // negative components set to 0
   long clampedTexels = 0;   // components above kMaxRadiance set to kMaxRadiance
   float maxValue = 0.0f;    // largest component after sanitising
@@ -54,7 +54,7 @@ Environment makeBuiltinEnvironment(int width = 1024);
 std::string findInstalledEnvironment(const std::string& shortName);
 std::vector<std::string> listInstalledEnvironments();
 
-// Replaces NaN, Inf and negative texels; fills `report`. Level 0 only.
+// Replaces NaN, Inf and negative texels; overwrites `report` with what it found. Level 0 only.
 void sanitizeLevel(EnvLevel& level, SanitizeReport& report);
 
 // (Re)builds levels 1.. from level 0 with a 2x2 box filter (odd sizes: the last row/column is
