@@ -165,9 +165,9 @@ constexpr Panel kPanels[] = {
 
 constexpr double kSunElevation = 35.0, kSunAzimuth = 60.0, kSunRadius = 2.5;  // degrees
 constexpr Rgb kSunRadiance = {60.0, 56.4, 50.4};
-constexpr Rgb kZenith = {0.25, 0.45, 1.1};
-constexpr Rgb kSkyHorizon = {1.25, 1.35, 1.5};
-constexpr Rgb kFloorHaze = {0.4, 0.4, 0.42};  // the floor pattern's mean, which it fades to far away
+constexpr Rgb kZenith = {0.1, 0.22, 0.65};
+constexpr Rgb kSkyHorizon = {0.75, 0.8, 0.92};
+constexpr Rgb kFloorHaze = {0.22, 0.22, 0.23};  // the floor pattern's mean, which it fades to far away
 
 struct Sample {
   double x, y, z;        // unit direction, as kernel.glsl's latLongToDir
@@ -176,17 +176,17 @@ struct Sample {
   const Rgb* sky;        // sky colour of this sample's row
 };
 
-// Checker of 1-unit tiles (0.2 / 0.6) with bright grid lines every half unit, on the plane y = -1.
+// Checker of 1-unit tiles (0.08 / 0.36) with bright grid lines every half unit, on the plane y = -1.
 Rgb floorColor(const Sample& s) {
   const double depth = -s.y;
   const double px = s.x / depth, pz = s.z / depth;
   const bool odd = (long(std::floor(px)) + long(std::floor(pz))) & 1;
-  double v = odd ? 0.6 : 0.2;
+  double v = odd ? 0.36 : 0.08;
   auto nearLine = [](double p) {
     double f = p * 2.0 - std::floor(p * 2.0);
     return f < 0.02 || f > 0.98;
   };
-  if (nearLine(px) || nearLine(pz)) v = 1.5;
+  if (nearLine(px) || nearLine(pz)) v = 1.0;
   const double fade = std::exp(-std::sqrt(px * px + pz * pz) / 8.0);
   return mix(kFloorHaze, Rgb{v, v, v * 1.02}, fade);
 }

@@ -544,7 +544,7 @@ TEST(EnvBuiltin, SkyIsBlueAtTheZenithAndPaleAtTheHorizon) {
   EXPECT_GT(zen[2], 1.5 * zen[1]);
   EXPECT_GT(zen[2], 0.3);
   EXPECT_LT(zen[2], 1.5);
-  EXPECT_GT(hor[0], 1.0);
+  EXPECT_GT(hor[0], 0.5);
   EXPECT_LT(hor[2] / hor[0], 1.3);  // pale, not deep blue
   // Crisp horizon: the texel just below the horizon is much darker than the one just above.
   EXPECT_GT(luminance(texel(l, 800, l.height / 2 - 1)), 2.5 * luminance(texel(l, 800, l.height / 2)));
