@@ -1,0 +1,51 @@
+// viewer_session.h — the parts of a running viewer, created by runViewer and driven by the frame loop.
+#pragma once
+#include <optional>
+#include <string>
+
+#include "app/presenter.h"
+#include "app/viewer.h"
+#include "app/viewer_imgui.h"
+#include "app/viewer_loader.h"
+#include "app/viewer_reload.h"
+#include "app/viewer_settings.h"
+#include "app/viewer_state.h"
+#include "app/viewer_timing.h"
+#include "app/viewer_window.h"
+#include "renderer/renderer.h"
+
+namespace diffenv {
+
+struct ViewerSession {
+  const ViewerOptions* options = nullptr;
+  ViewerSettings settings;
+  std::string settingsPath;  // "" = not persisted
+  Window window;
+  VulkanContext ctx;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;
+  Renderer renderer;
+  Presenter presenter;
+  ImguiLayer imgui;
+  GpuTimer timer;
+  ShaderWatch watch;
+  ShaderCache shaders;
+  Loaders loaders;
+  ViewerStatus status;
+  UiText text;
+  OrbitCamera camera, home;  // home: where R returns to
+  std::optional<FrameInputs> shown;  // what the running mean holds
+  double lastChange = -1e9;   // glfwGetTime() of the last change of FrameInputs
+  double lastScroll = -1e9;
+  double lastFrameTime = 0.0;
+  bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
+  bool flagShotDone = false;
+  std::string title;  // the window's title now
+};
+
+// Runs until the window closes (Esc, close button, --quit-after-screenshot).
+void runFrameLoop(ViewerSession& s);
+// The settings file write: on exit and after a file change.
+void persistSettings(ViewerSession& s);
+std::string windowTitle(const ViewerSession& s);
+
+}  // namespace diffenv
