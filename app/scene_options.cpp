@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "app/figures.h"
 #include "renderer/gltf_loader.h"
 #include "renderer/result.h"
 #include "shading_params.h"
@@ -60,7 +61,24 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
-  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS (default 16,32,16)");
+  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS (default 16,64,12)");
+  app.add_option("--scene", o.sceneFlag, "figure5 or figure6 (the paper's figures, with their own defaults that flags "
+                                         "override), or what SCENE takes");
+  // After parsing (the option values are stored by then): --scene vs SCENE, then a named scene's defaults.
+  CLI::App* self = &app;
+  app.final_callback([self, &o, positionalScene] {
+    auto given = [self](const std::string& name) {
+      const CLI::Option* opt = self->get_option_no_throw(name);
+      return opt && opt->count() > 0;
+    };
+    if (given("--scene")) {
+      if (positionalScene && given("scene") && o.scene != o.sceneFlag)
+        throw CLI::ValidationError("--scene", "the scene is given twice ('" + o.scene + "' and '" + o.sceneFlag + "')");
+      o.scene = o.sceneFlag;
+      o.implied.insert("scene");
+    }
+    applyNamedSceneDefaults(o, given);
+  });
 }
 
 Size parseSize(const std::string& s) {
@@ -75,9 +93,10 @@ Size parseSize(const std::string& s) {
 
 Scene loadSceneOption(const std::string& scene) {
   if (scene == "sphere") return makeSphereScene();
+  if (isNamedScene(scene)) return makeNamedScene(scene);
   std::string ext = lower(std::filesystem::path(scene).extension().string());
   if (ext != ".gltf" && ext != ".glb")
-    throw InputError{scene + ": not a scene (expected a .gltf or .glb file, or 'sphere')"};
+    throw InputError{scene + ": not a scene (expected a .gltf or .glb file, 'sphere', 'figure5' or 'figure6')"};
   Result<Scene> r = loadGltf(scene);
   if (!r) throw InputError{r.error()};
   for (const std::string& w : r->warnings) std::fprintf(stderr, "diffenv: warning: %s\n", w.c_str());
@@ -178,6 +197,8 @@ PyramidConfig pyramidFrom(const SceneOptions& o) {
 
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
   OrbitCamera cam = defaultCamera(scene);
+  if (o.fovYDeg > 0.0) cam.fovYDeg = o.fovYDeg;  // a named scene's lens and aim (app/figures.h)
+  cam.target.y += o.targetOffsetY;
   if (!o.camera.empty()) {
     auto v = parseNumbers("--camera", o.camera, 3);
     if (v[1] < -90.0 || v[1] > 90.0) throw InputError{"--camera: pitch must be in -90 .. 90 degrees"};
@@ -185,6 +206,15 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
     cam.yawDeg = v[0];
     cam.pitchDeg = v[1];
     cam.distance = v[2];
+  }
+  if (cam.distance <= 0.0 && (o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) {
+    double aspect = 1.0;
+    try {
+      Size z = parseSize(o.size);
+      aspect = double(z.width) / double(z.height);
+    } catch (const InputError&) {
+    }
+    cam.distance = fitDistance(o, cam, aspect);
   }
   return cam;
 }

@@ -1,6 +1,7 @@
-// gpu_pyramid.cpp — the prefilter compute pipeline, the per-level dispatches and their timing.
+// gpu_pyramid.cpp — the prefilter compute pipeline, the banded dispatches of each level and their timing.
 #include "renderer/gpu_pyramid.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <iterator>
@@ -13,147 +14,162 @@ namespace diffenv {
 
 namespace {
 
-struct ComputeObjects {
-  VkDescriptorSetLayout atlasLayout = VK_NULL_HANDLE;
-  VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet atlasSet = VK_NULL_HANDLE;
-  VkQueryPool timestamps = VK_NULL_HANDLE;
-};
-
-void destroyCompute(const VulkanContext& ctx, ComputeObjects& c) {
+void releaseBuilder(const VulkanContext& ctx, PyramidBuilder& c) {
   if (c.timestamps) vkDestroyQueryPool(ctx.device, c.timestamps, nullptr);
   if (c.pool) vkDestroyDescriptorPool(ctx.device, c.pool, nullptr);
   if (c.pipeline) vkDestroyPipeline(ctx.device, c.pipeline, nullptr);
   if (c.layout) vkDestroyPipelineLayout(ctx.device, c.layout, nullptr);
   if (c.atlasLayout) vkDestroyDescriptorSetLayout(ctx.device, c.atlasLayout, nullptr);
-  c = ComputeObjects{};
+  c = PyramidBuilder{};
 }
 
-ComputeObjects createCompute(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, const Image& atlas) {
-  ComputeObjects c;
-  try {
-    VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = 1;
-    li.pBindings = &b;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
-    VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
-    VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pi.setLayoutCount = 2;
-    pi.pSetLayouts = sets;
-    pi.pushConstantRangeCount = 1;
-    pi.pPushConstantRanges = &push;
-    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &c.layout));
+void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, const Image& atlas, PyramidBuilder& c) {
+  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  li.bindingCount = 1;
+  li.pBindings = &b;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
+  VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
+  VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pi.setLayoutCount = 2;
+  pi.pSetLayouts = sets;
+  pi.pushConstantRangeCount = 1;
+  pi.pPushConstantRanges = &push;
+  VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &c.layout));
 
-    VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    mi.codeSize = sizeof(spv_prefilter_comp);
-    mi.pCode = spv_prefilter_comp;
-    VkShaderModule module;
-    VK_CHECK(vkCreateShaderModule(ctx.device, &mi, nullptr, &module));
-    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
-    ci.layout = c.layout;
-    VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
-    vkDestroyShaderModule(ctx.device, module, nullptr);
-    VK_CHECK(r);
+  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  mi.codeSize = sizeof(spv_prefilter_comp);
+  mi.pCode = spv_prefilter_comp;
+  VkShaderModule module;
+  VK_CHECK(vkCreateShaderModule(ctx.device, &mi, nullptr, &module));
+  VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+  ci.layout = c.layout;
+  VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
+  vkDestroyShaderModule(ctx.device, module, nullptr);
+  VK_CHECK(r);
 
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
-    VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dp.maxSets = 1;
-    dp.poolSizeCount = 1;
-    dp.pPoolSizes = &size;
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &dp, nullptr, &c.pool));
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = c.pool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &c.atlasLayout;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &c.atlasSet));
-    VkDescriptorImageInfo ii{VK_NULL_HANDLE, atlas.view, VK_IMAGE_LAYOUT_GENERAL};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = c.atlasSet;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    w.pImageInfo = &ii;
-    vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
-    if (ctx.properties.limits.timestampComputeAndGraphics) {
-      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qi.queryCount = 2;
-      VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &c.timestamps));
-    }
-  } catch (...) {
-    destroyCompute(ctx, c);
-    throw;
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
+  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dp.maxSets = 1;
+  dp.poolSizeCount = 1;
+  dp.pPoolSizes = &size;
+  VK_CHECK(vkCreateDescriptorPool(ctx.device, &dp, nullptr, &c.pool));
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = c.pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &c.atlasLayout;
+  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &c.atlasSet));
+  VkDescriptorImageInfo ii{VK_NULL_HANDLE, atlas.view, VK_IMAGE_LAYOUT_GENERAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = c.atlasSet;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+  w.pImageInfo = &ii;
+  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  if (ctx.properties.limits.timestampComputeAndGraphics) {
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = 2;
+    VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &c.timestamps));
   }
-  return c;
+}
+
+// Rows of one band: about 2^18 environment lookups, so a band takes milliseconds, not seconds.
+uint32_t bandRows(const PyramidLevel& l) {
+  uint64_t perRow = uint64_t(l.width + 2) * l.rings * l.ringPoints;
+  uint64_t rows = std::max<uint64_t>(8, (uint64_t(1) << 18) / std::max<uint64_t>(perRow, 1));
+  return uint32_t(std::min<uint64_t>((rows + 7) / 8 * 8, l.height + 2));
 }
 
 }  // namespace
 
-GpuPyramid buildGpuPyramid(const VulkanContext& ctx, const PyramidLayout& layout, const GpuEnvironment& env,
-                           VkDescriptorSetLayout frameLayout, VkDescriptorSet frameSet) {
+GpuPyramid beginGpuPyramid(const VulkanContext& ctx, const PyramidLayout& layout, VkDescriptorSetLayout frameLayout) {
   GpuPyramid p;
   p.layout = layout;
   uint32_t maxDim = ctx.properties.limits.maxImageDimension2D;
   if (layout.atlasWidth > maxDim || layout.atlasHeight > maxDim)
     throw VulkanError("roughness pyramid atlas " + std::to_string(layout.atlasWidth) + "x" +
                       std::to_string(layout.atlasHeight) + " exceeds maxImageDimension2D", VK_ERROR_FORMAT_NOT_SUPPORTED);
-  p.atlas = createImage(ctx, {VK_FORMAT_R16G16B16A16_SFLOAT, layout.atlasWidth, layout.atlasHeight, 1, 1,
-                              VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                  VK_IMAGE_USAGE_TRANSFER_DST_BIT});
-  p.bytes = p.atlas.bytes;
-  ComputeObjects c;
   try {
+    p.atlas = createImage(ctx, {VK_FORMAT_R16G16B16A16_SFLOAT, layout.atlasWidth, layout.atlasHeight, 1, 1,
+                                VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                    VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    p.bytes = p.atlas.bytes;
     SamplerDesc sd;
     sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
     sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     sd.maxLod = 0.0f;
     p.sampler = createSampler(ctx, sd);
-    c = createCompute(ctx, frameLayout, p.atlas);
-    auto t0 = std::chrono::steady_clock::now();
+    createBuilder(ctx, frameLayout, p.atlas, p.builder);
     submitNow(ctx, [&](VkCommandBuffer cmd) {
-      if (c.timestamps) vkCmdResetQueryPool(cmd, c.timestamps, 0, 2);
       transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
       VkClearColorValue zero{};
       VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
       vkCmdClearColorImage(cmd, p.atlas.image, VK_IMAGE_LAYOUT_GENERAL, &zero, 1, &all);
-      transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
-      if (c.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, c.timestamps, 0);
+    });
+  } catch (...) {
+    destroyGpuPyramid(ctx, p);
+    throw;
+  }
+  return p;
+}
+
+bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, const GpuEnvironment& env, VkDescriptorSet frameSet,
+                    double budgetMs) {
+  PyramidBuilder& c = p.builder;
+  auto start = std::chrono::steady_clock::now();
+  while (!p.complete) {
+    if (c.level >= p.layout.levels.size()) {
+      submitNow(ctx, [&](VkCommandBuffer cmd) {
+        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+      });
+      releaseBuilder(ctx, c);
+      p.complete = true;
+      break;
+    }
+    if (budgetMs >= 0.0 &&
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() >= budgetMs)
+      break;
+    const PyramidLevel& l = p.layout.levels[c.level];
+    uint32_t rows = std::min(bandRows(l), l.height + 2 - c.row);
+    auto t0 = std::chrono::steady_clock::now();
+    submitNow(ctx, [&](VkCommandBuffer cmd) {
+      if (c.timestamps) {
+        vkCmdResetQueryPool(cmd, c.timestamps, 0, 2);
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, c.timestamps, 0);
+      }
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.pipeline);
       VkDescriptorSet sets[2] = {frameSet, c.atlasSet};
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
-      for (size_t k = 1; k < layout.levels.size(); ++k) {
-        const PyramidLevel& l = layout.levels[k];
-        gpu::PrefilterParams pp{};
-        pp.rect = glm::vec4(float(l.x0 - 1), float(l.y0 - 1), float(l.width), float(l.height));
-        pp.kernel = glm::vec4(float(l.t), float(l.rings), float(l.ringPoints), 0.0f);
-        pp.source = glm::vec4(float(env.width), float(env.height), 0.0f, 0.0f);
-        vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
-        vkCmdDispatch(cmd, (l.width + 2 + 7) / 8, (l.height + 2 + 7) / 8, 1);
-      }
+      gpu::PrefilterParams pp{};
+      pp.rect = glm::vec4(float(l.x0 - 1), float(l.y0 - 1), float(l.width), float(l.height));
+      pp.kernel = glm::vec4(float(l.t), float(l.rings), float(l.ringPoints), 0.0f);
+      pp.source = glm::vec4(float(env.width), float(env.height), float(c.row), 0.0f);
+      vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
+      vkCmdDispatch(cmd, (l.width + 2 + 7) / 8, (rows + 7) / 8, 1);
       if (c.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, c.timestamps, 1);
-      transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     });
-    p.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (c.timestamps) {
       uint64_t ts[2];
       VK_CHECK(vkGetQueryPoolResults(ctx.device, c.timestamps, 0, 2, sizeof(ts), ts, 8,
                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-      p.buildMs = double(ts[1] - ts[0]) * ctx.properties.limits.timestampPeriod * 1e-6;
+      ms = double(ts[1] - ts[0]) * ctx.properties.limits.timestampPeriod * 1e-6;
     }
-  } catch (...) {
-    destroyCompute(ctx, c);
-    destroyGpuPyramid(ctx, p);
-    throw;
+    p.buildMs += ms;
+    c.row += rows;
+    if (c.row >= l.height + 2) {
+      c.row = 0;
+      c.level++;
+    }
   }
-  destroyCompute(ctx, c);
-  return p;
+  return p.complete;
 }
 
 void destroyGpuPyramid(const VulkanContext& ctx, GpuPyramid& p) {
+  releaseBuilder(ctx, p.builder);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   destroyImage(ctx, p.atlas);
   p = GpuPyramid{};

@@ -15,9 +15,9 @@ namespace diffenv {
 
 struct PyramidConfig {
   uint32_t levels = 16;      // including level 0; at most DE_PYRAMID_MAX_LEVELS
-  double texelsPerCone = 32;  // level width ~ texelsPerCone / t, capped by the environment's width
+  double texelsPerCone = 64;  // level width ~ texelsPerCone / t, capped by the environment's width
   uint32_t minWidth = 32;
-  uint32_t maxRings = 16;    // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
+  uint32_t maxRings = 12;    // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
   double lodBias = 0.0;
 };
 

@@ -69,7 +69,7 @@ Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t la
 void writePyramidParams(Renderer& r) {
   gpu::PyramidParams p{};
   const PyramidLayout& l = r.pyramid.layout;
-  if (r.pyramid.atlas.view) {
+  if (r.pyramid.complete) {
     p.info = glm::vec4(float(l.levels.size()), float(l.atlasWidth), float(l.atlasHeight), 0.0f);
     for (size_t k = 1; k < l.levels.size(); ++k)
       p.rect[k] = glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
@@ -80,7 +80,7 @@ void writePyramidParams(Renderer& r) {
 void writeFrameDescriptors(Renderer& r) {
   VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
   VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  bool built = r.pyramid.atlas.view != VK_NULL_HANDLE;
+  bool built = r.pyramid.complete;
   VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler, built ? r.pyramid.atlas.view : r.noPyramid.view,
                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
@@ -211,18 +211,21 @@ void replaceShaders(Renderer& r, const ShaderSet& shaders) {
   r.accumulated = 0;
 }
 
-bool ensurePyramid(Renderer& r) {
-  if (r.pyramid.atlas.view || !r.env.image.view) return false;
-  PyramidLayout layout = planPyramid(r.env.width, r.env.height, r.pyramidConfig);
+bool ensurePyramid(Renderer& r, double budgetMs) {
+  if (r.pyramid.complete) return true;
+  if (!r.env.image.view) return false;
   vkDeviceWaitIdle(r.ctx->device);
-  r.pyramid = buildGpuPyramid(*r.ctx, layout, r.env, r.layouts.frame, r.frameSet);
+  if (!r.pyramid.atlas.view)
+    r.pyramid = beginGpuPyramid(*r.ctx, planPyramid(r.env.width, r.env.height, r.pyramidConfig), r.layouts.frame);
+  if (!stepGpuPyramid(*r.ctx, r.pyramid, r.env, r.frameSet, budgetMs)) return false;
   writeFrameDescriptors(r);
   r.accumulated = 0;
   return true;
 }
 
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
-  if (in.shading.method == DE_METHOD_PREFILTERED) ensurePyramid(r);
+  uint32_t method = in.shading.method;
+  if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -230,7 +233,7 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   p.env = glm::vec4(float(r.env.width), float(r.env.height), float(r.env.levels), in.shading.luminanceClamp);
   const ShadingSettings& s = in.shading;
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
-  p.sampling = glm::uvec4(std::max(1u, s.samples), s.method, s.seed, uint32_t(s.roughnessMode));
+  p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
   p.flags = glm::uvec4(s.background ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }

@@ -42,6 +42,7 @@ struct Renderer {
   GpuEnvironment env;
   PyramidConfig pyramidConfig;
   GpuPyramid pyramid;  // built on first use of DE_METHOD_PREFILTERED, dropped with its environment
+  double pyramidBudgetMs = -1.0;  // per updateFrameParams; < 0: build it whole before the first frame
   GpuScene scene;
   RenderTarget target;
   VkQueryPool timestamps = VK_NULL_HANDLE;
@@ -65,9 +66,11 @@ struct FrameInputs {
   ShadingSettings shading;
 };
 
-// Builds the roughness pyramid for the current environment if it is missing (also done by
-// updateFrameParams when the method is prefiltered). Returns true if it built one.
-bool ensurePyramid(Renderer& r);
+// Builds (or continues building, for about budgetMs; < 0: to the end) the roughness pyramid of the
+// current environment. Returns true once it is complete. updateFrameParams calls it with
+// r.pyramidBudgetMs when the method is prefiltered; until it is complete those frames use the
+// filtered estimator, and completion restarts accumulation.
+bool ensurePyramid(Renderer& r, double budgetMs = -1.0);
 
 // Writes FrameParams for `in` (call before recording, with no frame in flight).
 void updateFrameParams(Renderer& r, const FrameInputs& in);

@@ -13,7 +13,7 @@ layout(push_constant) uniform PrefilterBlock { PrefilterParams level; };
 void main() {
   // The dispatch covers the interior and its one-texel border; border texels repeat the texel they
   // stand for (u wraps around, v clamps), computed here rather than copied afterwards.
-  ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+  ivec2 g = ivec2(gl_GlobalInvocationID.xy) + ivec2(0, int(level.source.z));  // a band of rows at a time
   int w = int(level.rect.z), h = int(level.rect.w);
   if (g.x >= w + 2 || g.y >= h + 2) return;
   int x = (g.x - 1 + w) % w;

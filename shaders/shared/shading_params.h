@@ -71,7 +71,7 @@ struct PyramidParams {
 struct PrefilterParams {
   vec4 rect;     // the level's interior in the atlas (x0, y0, width, height)
   vec4 kernel;   // x: roughness t, y: rings (nAlpha), z: points per ring at most (nTheta), w: lod bias
-  vec4 source;   // x: environment width, y: height of its level 0
+  vec4 source;   // x: environment width, y: height of its level 0, z: first row of this dispatch (border included)
 };
 
 // Per-draw parameters: push constants.
