@@ -12,13 +12,13 @@ double framingDistance(double fovYDeg, double aspect) {
   double halfY = glm::radians(std::clamp(fovYDeg, 1.0, 170.0)) * 0.5;
   double halfX = std::atan(std::tan(halfY) * std::max(aspect, 1e-3));
   double half = std::min(halfX, halfY);
-  return 1.08 / std::sin(half);
+  return 1.35 / std::sin(half);  // the bounding sphere fills ~3/4 of the shorter side
 }
 
 OrbitCamera defaultCamera(const Scene& scene) {
   OrbitCamera cam;
   cam.target = glm::dvec3(scene.bounds.center());
-  double r = scene.bounds.radius();
+  double r = scene.radius > 0.0f ? scene.radius : scene.bounds.radius();
   cam.radius = (std::isfinite(r) && r > 1e-12) ? r : 1.0;
   return cam;
 }

@@ -264,10 +264,6 @@ glm::dvec3 integrateRing(const Level0& env, const sh::Frame& f, const Ring& r, d
 
 }  // namespace
 
-// Not in reference.h (see docs/reference.md): the clamped expectation the renderer uses, node counts
-// and the roughness texture lookup, for tests.
-namespace reference_detail {
-
 glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel,
                                     double maxLum, long* nodeCount) {
   const Level0 level(env);
@@ -312,10 +308,8 @@ double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv) {
   return top * (1.0 - ay) + bottom * ay;
 }
 
-}  // namespace reference_detail
-
 glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel) {
-  return reference_detail::kernelExpectationClamped(env, axis, t, samplesPerTexel, 0.0, nullptr);
+  return kernelExpectationClamped(env, axis, t, samplesPerTexel, 0.0, nullptr);
 }
 
 namespace {
@@ -326,7 +320,7 @@ double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, co
       prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
   double materialT = material.roughnessFactor;
   if (material.roughnessTexture >= 0 && material.roughnessTexture < int(scene.textures.size()))
-    materialT *= reference_detail::sampleRoughnessTexture(scene.textures[material.roughnessTexture], uv);
+    materialT *= sampleRoughnessTexture(scene.textures[material.roughnessTexture], uv);
   const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
 }
@@ -375,7 +369,7 @@ struct PixelTracer {
     if (!level.valid()) return glm::dvec4(0.0, 0.0, 0.0, 1.0);
     if (t <= 0.0) return glm::dvec4(level.lookup(r, maxLum), 1.0);
     const glm::dvec3 b = sh::coneAxis(ns, r, t);
-    return glm::dvec4(reference_detail::kernelExpectationClamped(env, b, t, options.samplesPerTexel, maxLum, nullptr), 1.0);
+    return glm::dvec4(kernelExpectationClamped(env, b, t, options.samplesPerTexel, maxLum, nullptr), 1.0);
   }
 };
 

@@ -27,7 +27,16 @@ struct ReferenceOptions {
 ImageRGBA renderReference(const Scene& scene, const Environment& env, const CameraMatrices& camera,
                           const ShadingSettings& shading, const ReferenceOptions& options);
 
-// The exact kernel expectation for one shading point (exposed for tests): axis b, roughness t.
+// The exact kernel expectation for one shading point: axis b, roughness t.
 glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel);
+
+// The same with kernel.glsl's clampLuminance applied to every lookup (maxLum 0: off); `nodeCount`,
+// when given, receives the number of quadrature nodes used.
+glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel,
+                                    double maxLum, long* nodeCount);
+
+// textureLod(tex, uv, 0) of a roughness texture with a linear sampler, as the GPU computes it
+// (Vulkan's x = u w - 0.5, wrap per axis, UNORM texel / 255).
+double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv);
 
 }  // namespace diffenv

@@ -14,10 +14,6 @@
 #include "renderer/shading.h"
 
 namespace diffenv {
-namespace reference_detail {  // defined in reference.cpp; not in reference.h (see docs/reference.md)
-glm::dvec3 kernelExpectationClamped(const Environment&, glm::dvec3, double, double, double, long*);
-double sampleRoughnessTexture(const RoughnessTexture&, glm::dvec2);
-}  // namespace reference_detail
 namespace {
 namespace sh = shading;
 using glm::dvec3;
@@ -233,11 +229,11 @@ TEST(Reference, WrongKernelIsDetected) {
 TEST(Reference, ClampIsPerLookup) {
   const Environment& env = highContrastEnv();
   dvec3 axis = testAxes()[5].d;  // the sun: clamping each lookup, not the mean
-  dvec3 clamped = reference_detail::kernelExpectationClamped(env, axis, 0.05, 2.0, 10.0, nullptr);
+  dvec3 clamped = kernelExpectationClamped(env, axis, 0.05, 2.0, 10.0, nullptr);
   double lum = 0.2126 * clamped.x + 0.7152 * clamped.y + 0.0722 * clamped.z;
   EXPECT_LE(lum, 10.0 + 1e-9);
   EXPECT_GT(lum, 1.0);
-  EXPECT_EQ(reference_detail::kernelExpectationClamped(env, axis, 0.05, 2.0, 0.0, nullptr), kernelExpectation(env, axis, 0.05, 2.0));
+  EXPECT_EQ(kernelExpectationClamped(env, axis, 0.05, 2.0, 0.0, nullptr), kernelExpectation(env, axis, 0.05, 2.0));
 }
 
 TEST(Reference, RoughnessTextureMirrorsVulkanSampler) {
@@ -245,7 +241,7 @@ TEST(Reference, RoughnessTextureMirrorsVulkanSampler) {
   tex.width = 4;
   tex.height = 2;
   tex.texels = {0, 51, 102, 153, 204, 255, 0, 255};
-  auto at = [&](double u, double v) { return reference_detail::sampleRoughnessTexture(tex, glm::dvec2(u, v)); };
+  auto at = [&](double u, double v) { return sampleRoughnessTexture(tex, glm::dvec2(u, v)); };
   EXPECT_NEAR(at(0.125, 0.25), 0.0, 1e-15);  // texel centres
   EXPECT_NEAR(at(0.625, 0.75), 0.0, 1e-15);
   EXPECT_NEAR(at(0.375, 0.25), 0.2, 1e-15);
@@ -484,7 +480,7 @@ TEST(Reference, DISABLED_Timing) {
       model += r.sphereDisc(x, y, &hit) > 0;
     }
   long nodes = 0;
-  reference_detail::kernelExpectationClamped(highContrastEnv(), testAxes()[0].d, 0.25, 2.0, 0.0, &nodes);
+  kernelExpectationClamped(highContrastEnv(), testAxes()[0].d, 0.25, 2.0, 0.0, &nodes);
   printf("320x180 reference: %.2f s on %u threads, %d model pixels, %ld nodes per pixel (equator)\n", s,
          std::thread::hardware_concurrency(), model, nodes);
 }

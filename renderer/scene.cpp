@@ -1,6 +1,7 @@
 // scene.cpp — the built-in sphere and bounds bookkeeping.
 #include "renderer/scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace diffenv {
@@ -52,6 +53,11 @@ void updateBounds(Scene& scene) {
     for (const Vertex& v : prim.vertices) prim.bounds.add(v.position);
     scene.bounds.add(prim.bounds);
   }
+  const glm::vec3 c = scene.bounds.center();
+  float r2 = 0.0f;
+  for (const Primitive& prim : scene.primitives)
+    for (const Vertex& v : prim.vertices) r2 = std::max(r2, glm::dot(v.position - c, v.position - c));
+  scene.radius = std::sqrt(r2);
 }
 
 }  // namespace diffenv

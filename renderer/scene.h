@@ -66,13 +66,14 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<RoughnessTexture> textures;
   Bounds bounds;
+  float radius = 0.0f;  // of the smallest sphere about bounds.center() holding every vertex
   std::vector<std::string> warnings;  // repairs made at load (skipped triangles, generated normals, ...)
 };
 
 // The built-in scene: a UV sphere of radius 1 at the origin with UVs (u around +Y, v from the top).
 Scene makeSphereScene(int segments = 128, int rings = 64);
 
-// Recomputes Primitive::bounds and Scene::bounds from the vertices.
+// Recomputes Primitive::bounds, Scene::bounds and Scene::radius from the vertices.
 void updateBounds(Scene& scene);
 
 }  // namespace diffenv

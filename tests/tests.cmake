@@ -23,3 +23,4 @@ diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
+diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# estimators_test.sh — every estimator converges to the CPU ground truth as samples grow; the unbiased
+# ones (and the progressive filtered one) reach 40 dB; the prefiltered pyramid stays within its stated error.
+source "$(dirname "$0")/lib.sh"
+TIME_LIMIT=600
+S=128x128
+
+expect_ok reference "$DIFFENV" reference --size $S -o "$OUT/ref.exr"
+
+for m in paper stratified filtered; do
+  prev=0
+  for spp in 1 4 16 64; do
+    "$DIFFENV" render --size $S --method $m --samples $spp -o "$OUT/$m$spp.exr" 2>>"$OUT/$m.err" || fail "$m $spp spp: render failed"
+    p=$(psnr "$OUT/$m$spp.exr" "$OUT/ref.exr")
+    echo "$m $spp spp: $p dB"
+    at_least "$p" "$prev" || fail "$m: $spp spp ($p dB) is not better than fewer samples ($prev dB)"
+    prev=$p
+  done
+  # Accumulation: 64 spp x 32 frames.
+  "$DIFFENV" render --size $S --method $m --samples 64 --frames 32 -o "$OUT/${m}_acc.exr" 2>>"$OUT/$m.err"
+  p=$(psnr "$OUT/${m}_acc.exr" "$OUT/ref.exr")
+  at_least "$p" 40 && pass "$m accumulated 2048 spp: $p dB >= 40" || fail "$m accumulated 2048 spp: $p dB < 40"
+done
+
+# Stratified beats independent sampling at equal samples (error falls faster than 1/sqrt(N)).
+ps=$(psnr "$OUT/stratified64.exr" "$OUT/ref.exr"); pp=$(psnr "$OUT/paper64.exr" "$OUT/ref.exr")
+at_least "$ps" "$pp" && pass "stratified ($ps dB) >= paper ($pp dB) at 64 spp" || fail "stratified ($ps dB) < paper ($pp dB) at 64 spp"
+
+# Prefiltered: one frame, stated error 45 dB on the default scene (docs/performance.md).
+expect_ok prefiltered "$DIFFENV" render --size $S --method prefiltered -o "$OUT/prefiltered.exr"
+p=$(psnr "$OUT/prefiltered.exr" "$OUT/ref.exr")
+at_least "$p" 45 && pass "prefiltered: $p dB >= 45" || fail "prefiltered: $p dB < 45"
+finish
