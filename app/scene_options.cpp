@@ -1,6 +1,7 @@
 // scene_options.cpp — parsing and validating the scene flags; loading the scene and environment they name.
 #include "app/scene_options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -61,7 +62,7 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
-  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS (default 16,64,12)");
+  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
   app.add_option("--scene", o.sceneFlag, "figure5 or figure6 (the paper's figures, with their own defaults that flags "
                                          "override), or what SCENE takes");
   // After parsing (the option values are stored by then): --scene vs SCENE, then a named scene's defaults.
@@ -184,7 +185,9 @@ DisplaySettings displayFrom(const SceneOptions& o) {
 PyramidConfig pyramidFrom(const SceneOptions& o) {
   PyramidConfig c;
   if (o.pyramid.empty()) return c;
-  auto v = parseNumbers("--pyramid", o.pyramid, 3);
+  std::string spec = o.pyramid;
+  if (std::count(spec.begin(), spec.end(), ',') == 2) spec += ",0";
+  auto v = parseNumbers("--pyramid", spec, 4);
   if (v[0] < 2 || v[0] > DE_PYRAMID_MAX_LEVELS || v[0] != std::floor(v[0]))
     throw InputError{"--pyramid: LEVELS must be an integer in 2 .. " + std::to_string(DE_PYRAMID_MAX_LEVELS)};
   if (v[1] < 1 || v[1] > 1024) throw InputError{"--pyramid: TEXELS_PER_CONE must be in 1 .. 1024"};
@@ -192,6 +195,8 @@ PyramidConfig pyramidFrom(const SceneOptions& o) {
   c.levels = uint32_t(v[0]);
   c.texelsPerCone = v[1];
   c.maxRings = uint32_t(v[2]);
+  if (v[3] < -4 || v[3] > 4) throw InputError{"--pyramid: LOD_BIAS must be in -4 .. 4"};
+  c.lodBias = v[3];
   return c;
 }
 

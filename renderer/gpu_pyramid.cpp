@@ -145,7 +145,7 @@ bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, const GpuEnvironmen
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
       gpu::PrefilterParams pp{};
       pp.rect = glm::vec4(float(l.x0 - 1), float(l.y0 - 1), float(l.width), float(l.height));
-      pp.kernel = glm::vec4(float(l.t), float(l.rings), float(l.ringPoints), 0.0f);
+      pp.kernel = glm::vec4(float(l.t), float(l.rings), float(l.ringPoints), float(p.layout.lodBias));
       pp.source = glm::vec4(float(env.width), float(env.height), float(c.row), 0.0f);
       vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
       vkCmdDispatch(cmd, (l.width + 2 + 7) / 8, (rows + 7) / 8, 1);

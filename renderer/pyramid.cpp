@@ -26,6 +26,7 @@ uint64_t PyramidLayout::lookupCount() const {
 
 PyramidLayout planPyramid(int envW, int envH, const PyramidConfig& config) {
   PyramidLayout p;
+  p.lodBias = config.lodBias;
   uint32_t n = std::clamp<uint32_t>(config.levels, 2, DE_PYRAMID_MAX_LEVELS);
   p.levels.resize(n);
   const double texel = DE_PI / std::max(envH, 1);
@@ -94,7 +95,7 @@ std::vector<EnvLevel> buildPyramidCpu(const Environment& env, const PyramidLayou
       for (int y = first; y < dst.height; y += nThreads)
         for (int x = 0; x < dst.width; ++x) {
           sh::vec3 axis = sh::latLongToDir(sh::vec2((x + 0.5) / dst.width, (y + 0.5) / dst.height));
-          sh::vec3 c = sh::prefilterKernel(axis, l.t, l.rings, l.ringPoints, envH, 0.0);
+          sh::vec3 c = sh::prefilterKernel(axis, l.t, l.rings, l.ringPoints, envH, layout.lodBias);
           float* q = &dst.rgba[(size_t(y) * dst.width + x) * 4];
           q[0] = float(c.x), q[1] = float(c.y), q[2] = float(c.z), q[3] = 1.0f;
         }

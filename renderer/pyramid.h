@@ -14,11 +14,11 @@
 namespace diffenv {
 
 struct PyramidConfig {
-  uint32_t levels = 16;      // including level 0; at most DE_PYRAMID_MAX_LEVELS
-  double texelsPerCone = 64;  // level width ~ texelsPerCone / t, capped by the environment's width
+  uint32_t levels = 32;      // including level 0; at most DE_PYRAMID_MAX_LEVELS
+  double texelsPerCone = 96;  // level width ~ texelsPerCone / t, capped by the environment's width
   uint32_t minWidth = 32;
-  uint32_t maxRings = 12;    // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
-  double lodBias = 0.0;
+  uint32_t maxRings = 8;     // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
+  double lodBias = -1.0;     // build lookups one mip finer than the node spacing
 };
 
 struct PyramidLevel {
@@ -30,6 +30,7 @@ struct PyramidLevel {
 
 struct PyramidLayout {
   uint32_t atlasWidth = 0, atlasHeight = 0;
+  double lodBias = -1.0;     // build lookups one mip finer than the node spacing               // added to every build lookup's mip level (PyramidConfig::lodBias)
   std::vector<PyramidLevel> levels;  // levels[0] stands for the environment (no atlas rect)
   uint64_t texelCount() const;       // atlas texels written, borders included
   uint64_t lookupCount() const;      // environment lookups the build performs (an upper bound)
