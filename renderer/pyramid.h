@@ -30,7 +30,7 @@ struct PyramidLevel {
 
 struct PyramidLayout {
   uint32_t atlasWidth = 0, atlasHeight = 0;
-  double lodBias = -1.0;     // build lookups one mip finer than the node spacing               // added to every build lookup's mip level (PyramidConfig::lodBias)
+  double lodBias = 0.0;              // added to every build lookup's mip level (PyramidConfig::lodBias)
   std::vector<PyramidLevel> levels;  // levels[0] stands for the environment (no atlas rect)
   uint64_t texelCount() const;       // atlas texels written, borders included
   uint64_t lookupCount() const;      // environment lookups the build performs (an upper bound)
