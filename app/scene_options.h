@@ -1,6 +1,7 @@
 // scene_options.h — the scene flags shared by render, reference, bench and the viewer, and what they load.
 #pragma once
 #include <optional>
+#include <set>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -29,9 +30,19 @@ struct SceneOptions {
   bool noBackground = false;
   float luminanceClamp = 0.0f;
   std::string pyramid;           // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;         // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/figures.h
+
+  // Set by a named scene (applyNamedSceneDefaults in app/figures.h), never by a flag:
+  std::set<std::string> implied;              // flags whose values the named scene chose (the viewer takes them)
+  std::optional<RoughnessMode> roughnessSource;  // the scene's roughness source when no --roughness/--checker
+  double fovYDeg = 0.0;                       // vertical field of view in degrees; 0: the camera's default
+  double targetOffsetY = 0.0;                 // the camera looks at the bounds centre raised by this (world units)
+  glm::dvec2 fitExtent{0.0};                  // half width, half height about the target that "frame the model" fits
 };
 
 // Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.
+// Also installs `app`'s final callback, which resolves --scene against SCENE and applies a named
+// scene's defaults (app/figures.h) to the flags that were not given.
 void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene = true);
 
 // Each throws InputError with a one-line message on bad values or bad files.

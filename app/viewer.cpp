@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/figures.h"
 #include "app/viewer_session.h"
 #include "renderer/shader_compiler.h"
 #include "renderer/vk_check.h"
@@ -62,7 +63,7 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
-  s.home = cameraFrom(o.scene, scene);
+  s.home = homeCameraFor(s, scene, s.settings.model);
   s.camera = s.home;
   s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
   s.timer = createGpuTimer(s.ctx);
@@ -114,18 +115,45 @@ void teardown(ViewerSession& s) {
   destroyWindow(s.window);
 }
 
+// A named scene that frames itself (figure6's row) when --camera's distance is 0 or there is no --camera.
+bool fitsItself(const SceneOptions& o) {
+  if (!(o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) return false;
+  if (o.camera.empty()) return true;
+  size_t comma = o.camera.rfind(',');
+  try {
+    return comma != std::string::npos && std::stod(o.camera.substr(comma + 1)) == 0.0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 }  // namespace
 
+OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name) {
+  const SceneOptions o = sceneOptionsFor(s.options->scene, name);
+  OrbitCamera cam = cameraFrom(o, scene);
+  const VkExtent2D e = s.presenter.swapchain.extent;
+  if (fitsItself(o) && e.width > 0 && e.height > 0) cam.distance = fitDistance(o, cam, double(e.width) / double(e.height));
+  return cam;
+}
+
 int runViewer(const ViewerOptions& o) {
-  std::string path = o.noSettings ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
+  checkDemoOptions(o.demo);
+  if (o.demo.enabled && o.demo.headless) return runDemoHeadless(o);
+  // The demo neither reads nor writes the settings file: it starts from the defaults and leaves no trace.
+  std::string path = o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
   ViewerSettings saved;
   if (!path.empty()) {
     std::string warning;
     if (auto loaded = loadSettingsFile(path, &warning)) saved = *loaded;
     if (!warning.empty()) std::fprintf(stderr, "diffenv: warning: %s\n", warning.c_str());
   }
-  ViewerSettings settings = applyFlags(saved, o.scene, o.given);
-  if (o.hidePanel) settings.showPanel = false;
+  std::set<std::string> given = o.given;  // and what a named scene (--scene figure5) chose for the flags not given
+  given.insert(o.scene.implied.begin(), o.scene.implied.end());
+  ViewerSettings settings = applyFlags(saved, o.scene, given);
+  if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
+    settings.shading.roughnessMode = *o.scene.roughnessSource;
+  if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
   if (o.frames > 10000000) throw InputError{"--frames: must be at most 10000000 (0: the default limit, 4096)"};
   if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
   if (o.quitAfterScreenshot && o.screenshot.empty()) throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
@@ -134,6 +162,7 @@ int runViewer(const ViewerOptions& o) {
     return 0;
   }
   shaderDirFor(o);  // a bad --shader-dir is a usage error, before any window opens
+  std::shared_ptr<DemoPlayer> demo = o.demo.enabled ? createDemoPlayer(o) : nullptr;  // so is a bad timeline
 
   std::string why = initGlfw();
   if (!why.empty()) {
@@ -149,10 +178,11 @@ int runViewer(const ViewerOptions& o) {
   s.options = &o;
   s.settings = settings;
   s.settingsPath = path;
+  s.demo = demo;
   try {
-    Scene scene = loadInitial<Scene>(settings.model, o.given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
+    Scene scene = loadInitial<Scene>(settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
                                      s.status.modelError);
-    Environment env = loadInitial<Environment>(settings.env, o.given.count("--env") > 0, loadEnvironmentOption,
+    Environment env = loadInitial<Environment>(settings.env, given.count("--env") > 0, loadEnvironmentOption,
                                                [] { return makeBuiltinEnvironment(); }, s.status.envError);
     if (!s.status.modelError.empty()) s.settings.model = "sphere";
     if (!s.status.envError.empty()) s.settings.env = "";

@@ -1,9 +1,11 @@
-// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene.
+// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; `--demo` plays the
+// presentation loop in it (or headless, app/demo.h).
 #pragma once
 #include <cstdint>
 #include <set>
 #include <string>
 
+#include "app/demo.h"
 #include "app/scene_options.h"
 
 namespace diffenv {
@@ -23,6 +25,7 @@ struct ViewerOptions {
   bool vsync = false;           // FIFO instead of MAILBOX/IMMEDIATE
   bool hidePanel = false;
   bool verbose = false;         // status lines on stderr (start, swapchain changes, loads)
+  DemoOptions demo;             // --demo: the presentation loop (headless: frames instead of a window)
 };
 
 inline constexpr uint32_t kDefaultFrameLimit = 4096;

@@ -102,7 +102,7 @@ void finishLoads(ViewerSession& s) {
     if (m->value) {
       try {
         setScene(s.renderer, *m->value);
-        s.home = cameraFrom(s.options->scene, *m->value);
+        s.home = homeCameraFor(s, *m->value, m->name);
         s.camera = s.home;
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
@@ -219,6 +219,7 @@ void runFrameLoop(ViewerSession& s) {
     }
     WindowInput input = takeInput(s.window);
     handleInput(s, input, fw, fh, now);
+    if (s.demo) updateDemo(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
     finishLoads(s);
     hotReload(s, now);
 
@@ -241,6 +242,7 @@ void runFrameLoop(ViewerSession& s) {
     imguiNewFrame();
     UiRequests req;
     if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
+    drawViewerOverlays(s);  // demo captions, figure labels
     const bool uiActive = ImGui::IsAnyItemActive();
     ImGui::Render();
     applyRequests(s, req);

@@ -1,8 +1,10 @@
 // viewer_session.h — the parts of a running viewer, created by runViewer and driven by the frame loop.
 #pragma once
+#include <memory>
 #include <optional>
 #include <string>
 
+#include "app/demo_viewer.h"
 #include "app/presenter.h"
 #include "app/viewer.h"
 #include "app/viewer_imgui.h"
@@ -40,6 +42,7 @@ struct ViewerSession {
   bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
   bool flagShotDone = false;
   std::string title;  // the window's title now
+  std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo_viewer.h)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).
@@ -47,5 +50,8 @@ void runFrameLoop(ViewerSession& s);
 // The settings file write: on exit and after a file change.
 void persistSettings(ViewerSession& s);
 std::string windowTitle(const ViewerSession& s);
+// Where R returns to for `scene` shown under `name`: cameraFrom, with a named scene's lens and, where it
+// frames itself, the distance that fits the window's shape.
+OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name);
 
 }  // namespace diffenv
