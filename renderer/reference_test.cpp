@@ -282,7 +282,7 @@ struct Render {
   ShadingSettings shading;
   ReferenceOptions options;
   Render() {
-    cam.distance = 1.8;  // bounding radii (sqrt 3 for the unit sphere): the sphere fills most of the height
+    cam.distance = 3.1;  // bounding radii (1 for the unit sphere): the sphere fills most of the height
     options.width = 48;
     options.height = 27;
     shading.roughnessMode = RoughnessMode::Uniform;
