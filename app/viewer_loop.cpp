@@ -242,6 +242,7 @@ void runFrameLoop(ViewerSession& s) {
     imguiNewFrame();
     UiRequests req;
     if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
+    for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
     drawViewerOverlays(s);  // demo captions, figure labels
     const bool uiActive = ImGui::IsAnyItemActive();
     ImGui::Render();

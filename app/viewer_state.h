@@ -29,6 +29,7 @@ struct UiRequests {
   std::string openModel, openEnv;  // non-empty: open this
   bool screenshotPng = false, screenshotExr = false;
   bool frameModel = false, resetCamera = false;
+  float panelMin[2] = {0, 0}, panelMax[2] = {0, 0};  // the panel's rectangle this frame, window coordinates
 };
 
 // The panel's text fields, kept between frames.

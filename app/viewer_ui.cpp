@@ -157,6 +157,9 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
     }
   }
   ImGui::PopItemWidth();
+  const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  req.panelMin[0] = pos.x, req.panelMin[1] = pos.y;
+  req.panelMax[0] = pos.x + size.x, req.panelMax[1] = pos.y + size.y;
   ImGui::End();
   return req;
 }

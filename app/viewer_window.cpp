@@ -22,6 +22,14 @@ Window& self(GLFWwindow* h) { return *static_cast<Window*>(glfwGetWindowUserPoin
 // ImGui's GLFW backend is initialised without its own callbacks; these forward to it.
 bool imguiReady() { return ImGui::GetCurrentContext() && ImGui::GetIO().BackendPlatformUserData; }
 bool imguiWantsMouse() { return imguiReady() && ImGui::GetIO().WantCaptureMouse; }
+// ImGui wants the mouse, or the cursor is over the panel right now (see Window::panelMin).
+bool uiHasMouse(GLFWwindow* h) {
+  if (imguiWantsMouse()) return true;
+  const Window& w = self(h);
+  double x, y;
+  glfwGetCursorPos(h, &x, &y);
+  return x >= w.panelMin[0] && x < w.panelMax[0] && y >= w.panelMin[1] && y < w.panelMax[1];
+}
 bool imguiWantsKeyboard() { return imguiReady() && ImGui::GetIO().WantCaptureKeyboard; }
 
 void onFocus(GLFWwindow* h, int focused) {
@@ -36,7 +44,7 @@ void onMouseButton(GLFWwindow* h, int button, int action, int mods) {
   Window& w = self(h);
   w.lastEvent = glfwGetTime();
   if (imguiReady()) ImGui_ImplGlfw_MouseButtonCallback(h, button, action, mods);
-  if (action == GLFW_PRESS && w.dragButton < 0 && button <= GLFW_MOUSE_BUTTON_MIDDLE && !imguiWantsMouse()) {
+  if (action == GLFW_PRESS && w.dragButton < 0 && button <= GLFW_MOUSE_BUTTON_MIDDLE && !uiHasMouse(h)) {
     w.dragButton = button;
     glfwGetCursorPos(h, &w.lastX, &w.lastY);
   } else if (action == GLFW_RELEASE && button == w.dragButton) {
@@ -65,7 +73,7 @@ void onCursor(GLFWwindow* h, double x, double y) {
 
 void onScroll(GLFWwindow* h, double dx, double dy) {
   self(h).lastEvent = glfwGetTime();
-  if (!imguiWantsMouse()) self(h).input.scroll += dy;
+  if (!uiHasMouse(h)) self(h).input.scroll += dy;
   if (imguiReady()) ImGui_ImplGlfw_ScrollCallback(h, dx, dy);
 }
 

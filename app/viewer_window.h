@@ -36,6 +36,10 @@ struct Window {
   };
   std::vector<HeldKey> heldReleases;  // key releases ImGui has not seen the press of yet
   std::set<int> pressedThisFrame;
+  // The panel's rectangle in the last frame drawn (window coordinates; empty when hidden). ImGui's
+  // WantCaptureMouse is as old as the last NewFrame: a cursor that moved onto the panel and scrolled
+  // within one slow frame would still zoom the view, so events also test the cursor against this.
+  float panelMin[2] = {0, 0}, panelMax[2] = {0, 0};
 };
 
 // "": GLFW started. Otherwise a reason (no display, no Vulkan loader) without side effects on stderr.
