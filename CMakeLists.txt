@@ -59,6 +59,7 @@ add_library(diffenv_renderer STATIC ${RENDERER_SOURCES})
 add_dependencies(diffenv_renderer diffenv_shaders)
 target_include_directories(diffenv_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${SHADER_DIR}/shared ${SHADER_OUT})
 target_compile_definitions(diffenv_renderer PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
+  DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets"
   DIFFENV_SHADER_DIR="${SHADER_DIR}")
 target_link_libraries(diffenv_renderer PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF
   nlohmann_json::nlohmann_json PkgConfig::OIIO Threads::Threads
@@ -81,3 +82,6 @@ target_compile_definitions(diffenv_tests PRIVATE DIFFENV_SHARED_DIR="${CMAKE_SOU
 include(GoogleTest)
 gtest_discover_tests(diffenv_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
 include(tests/tests.cmake)
+if(DIFFENV_FUZZ)
+  include(tests/fuzz/fuzz.cmake)
+endif()

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "renderer/driver_quirks.h"
 #include "renderer/vk_check.h"
 
 namespace diffenv {
@@ -33,7 +34,22 @@ bool hasLayer(const char* name) {
   return false;
 }
 
+// The messenger for the validation layer's warnings and errors. `instanceCalls`: the one chained into
+// VkInstanceCreateInfo, so that what the layer reports inside vkCreateInstance and vkDestroyInstance
+// (objects never destroyed: a VkDevice, a VkSurfaceKHR) is counted too instead of only being printed
+// after the messenger is gone; it leaves out GENERAL messages, which there are the loader's own log
+// (a missing driver already ends in one clear error).
+VkDebugUtilsMessengerCreateInfoEXT messengerInfo(bool instanceCalls) {
+  VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT |
+                   (instanceCalls ? 0 : VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT);
+  mi.pfnUserCallback = onValidationMessage;
+  return mi;
+}
+
 VkInstance makeInstance(bool validation, std::vector<const char*> extensions) {
+  applyDriverQuirks();  // before the driver loads: GALLIVM_PERF=no_quad_lod (docs/numerics.md)
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "diffenv";
   app.applicationVersion = VK_MAKE_VERSION(0, 1, 0);
@@ -47,7 +63,9 @@ VkInstance makeInstance(bool validation, std::vector<const char*> extensions) {
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  VkDebugUtilsMessengerCreateInfoEXT chained = messengerInfo(true);
   VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  if (validation) ci.pNext = &chained;
   ci.pApplicationInfo = &app;
   ci.enabledLayerCount = uint32_t(layers.size());
   ci.ppEnabledLayerNames = layers.data();
@@ -144,11 +162,7 @@ VulkanContext createContext(const ContextOptions& options) {
   try {
     if (options.validation) {
       auto create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT");
-      VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-      mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-      mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-      mi.pfnUserCallback = onValidationMessage;
+      VkDebugUtilsMessengerCreateInfoEXT mi = messengerInfo(false);
       if (create) VK_CHECK(create(ctx.instance, &mi, nullptr, &ctx.messenger));
     }
     auto devices = physicalDevices(ctx.instance);
@@ -247,7 +261,7 @@ void endOneShot(const VulkanContext& ctx, VkCommandBuffer cmd) {
   if (r == VK_SUCCESS) r = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX);
   vkDestroyFence(ctx.device, fence, nullptr);
   vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
-  VK_CHECK(r);
+  if (r < 0) throwVulkanError("vkQueueSubmit/vkWaitForFences (one-time commands)", __FILE__, __LINE__, r);
 }
 
 }  // namespace diffenv

@@ -40,6 +40,9 @@ void buildMips(Environment& env) {
 glm::dvec3 sampleLevel(const EnvLevel& level, glm::dvec2 uv) {
   const int w = level.width, h = level.height;
   double x = uv.x * w - 0.5, y = uv.y * h - 0.5;
+  // A NaN or absurd coordinate (a NaN direction) is black, as in the reference's level-0 lookup, instead
+  // of an undefined float-to-integer conversion below. docs/numerics.md.
+  if (!(std::abs(x) < 1e15 && std::abs(y) < 1e15)) return glm::dvec3(0.0);
   double fx = std::floor(x), fy = std::floor(y);
   double ax = x - fx, ay = y - fy;
   // u repeats (seamless across the wrap), v clamps to the edge rows (the poles).

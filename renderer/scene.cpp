@@ -21,10 +21,13 @@ Scene makeSphereScene(int segments, int rings) {
   for (int j = 0; j <= rings; ++j) {
     double v = double(j) / rings;
     double polar = v * pi;
+    // Exact poles and seam: sin(pi) is 1.2e-16, not 0, and the duplicated column at u = 1 would sit 2.4e-16
+    // from the one at u = 0, cracks a ray through x = 0 or the south pole slips through (docs/numerics.md).
+    const double sp = (j == 0 || j == rings) ? 0.0 : std::sin(polar);
     for (int i = 0; i <= segments; ++i) {
       double u = double(i) / segments;
-      double phi = (u - 0.5) * 2.0 * pi;
-      glm::dvec3 p(std::sin(polar) * std::sin(phi), std::cos(polar), -std::sin(polar) * std::cos(phi));
+      double phi = (double(i % segments) / segments - 0.5) * 2.0 * pi;
+      glm::dvec3 p(sp * std::sin(phi), std::cos(polar), -sp * std::cos(phi));
       Vertex vert;
       vert.position = glm::vec3(p);
       vert.normal = glm::vec3(p);
@@ -53,11 +56,12 @@ void updateBounds(Scene& scene) {
     for (const Vertex& v : prim.vertices) prim.bounds.add(v.position);
     scene.bounds.add(prim.bounds);
   }
-  const glm::vec3 c = scene.bounds.center();
-  float r2 = 0.0f;
+  // In double: squared distances of float positions beyond ~1.8e19 overflow float (the radius itself fits).
+  const glm::dvec3 c = scene.bounds.center();
+  double r2 = 0.0;
   for (const Primitive& prim : scene.primitives)
-    for (const Vertex& v : prim.vertices) r2 = std::max(r2, glm::dot(v.position - c, v.position - c));
-  scene.radius = std::sqrt(r2);
+    for (const Vertex& v : prim.vertices) r2 = std::max(r2, glm::dot(glm::dvec3(v.position) - c, glm::dvec3(v.position) - c));
+  scene.radius = float(std::sqrt(r2));
 }
 
 }  // namespace diffenv

@@ -48,7 +48,9 @@ const char* vkResultName(VkResult r) {
 void throwVulkanError(const char* call, const char* file, int line, VkResult r) {
   const char* base = std::strrchr(file, '/');
   std::string where = base ? base + 1 : file;
-  throw VulkanError(std::string(call) + " failed at " + where + ":" + std::to_string(line) + ": " + vkResultName(r), r);
+  // Device loss ends every later call too: say what it means (and that nothing the user gave caused it).
+  const char* hint = r == VK_ERROR_DEVICE_LOST ? " (the Vulkan device was lost: the driver crashed or the GPU was reset)" : "";
+  throw VulkanError(std::string(call) + " failed at " + where + ":" + std::to_string(line) + ": " + vkResultName(r) + hint, r);
 }
 
 }  // namespace diffenv

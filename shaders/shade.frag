@@ -16,7 +16,7 @@ layout(location = 2) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
 
 void main() {
-  vec3 v = normalize(inPosition - frame.cameraPos.xyz);
+  vec3 v = safeDirection(inPosition - frame.cameraPos.xyz, vec3(0.0, 0.0, -1.0));  // no overflow: docs/numerics.md
   vec3 n = safeNormalize(inNormal, -v);
   if (!gl_FrontFacing) n = -n;  // double-sided materials: the back face's normal
   vec2 uv = draw.material.z > 0.5 ? inUv : fallbackUv(inPosition, draw.center.xyz);

@@ -24,3 +24,16 @@ diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
+
+# The paper's figures as named scenes (--scene figure5/figure6) and the presentation demo (--demo).
+diffenv_cli_test(figures figures_test.sh "cli;gpu;figures")
+diffenv_cli_test(demo demo_test.sh "cli;gpu;demo")
+if(COMMAND diffenv_window_test)
+  diffenv_window_test(demo demo_test.sh 300)
+endif()
+
+# Bad inputs end to end, confinement, output files, Vulkan failures, soak (tests/robustness/robustness.cmake).
+include(${CMAKE_SOURCE_DIR}/tests/robustness/robustness.cmake)
+
+# Numerical stability on hard cases, GPU against CPU (tests/stability/stability.cmake, docs/numerics.md).
+include(${CMAKE_SOURCE_DIR}/tests/stability/stability.cmake)

@@ -21,6 +21,14 @@ vec3 reflectRay(vec3 v, vec3 n) {
   return v - 2.0 * dot(n, v) * n;
 }
 
+// The unit vector along d, or the fallback when d is 0 (or NaN). Scaled by its largest component before
+// normalize(), which squares it: in float that overflows beyond |d| ~ 1.8e19 (a view ray across a scene
+// 1e30 wide became 0 or NaN) and underflows below ~1e-19. docs/numerics.md, "Degenerate geometry".
+vec3 safeDirection(vec3 d, vec3 fallback) {
+  real m = max(max(abs(d.x), abs(d.y)), abs(d.z));
+  return m > 0.0 ? normalize(d / m) : fallback;
+}
+
 // Unit interpolated normal; interpolating opposite normals can give (nearly) zero, then the fallback.
 vec3 safeNormalize(vec3 n, vec3 fallback) {
   real len2 = dot(n, n);
@@ -180,8 +188,8 @@ real checkerRoughness(vec2 uv, real scale, real a, real b) {
 // UVs for meshes without them: spherical projection of the position about the mesh's centre.
 vec2 fallbackUv(vec3 p, vec3 center) {
   vec3 d = p - center;
-  real len2 = dot(d, d);
-  return len2 > 0.0 ? dirToLatLong(d * inversesqrt(len2)) : vec2(0.5, 0.5);
+  real m = max(max(abs(d.x), abs(d.y)), abs(d.z));  // as safeDirection: no overflow of dot(d, d)
+  return m > 0.0 ? dirToLatLong(normalize(d / m)) : vec2(0.5, 0.5);
 }
 
 // Roughness t of a surface point for a source DE_ROUGH_*: p = FrameParams.roughness (checker A, B,
@@ -252,7 +260,11 @@ vec3 estimateFiltered(Frame f, real t, uint pixel, uint frame, uint n, real maxL
     vec3 d = frameToWorld(f, sin(alpha), cos(alpha), DE_TWO_PI * u.x);
     // The density is infinite on the axis; a sample there stands for its stratum's solid angle.
     real pdf = kernelPdf(t, max(alpha, halfAngle / (2.0 * total)));
-    sum += clampLuminance(envLookup(d, filteredLod(pdf, total, d, w, h)), maxLum);
+    // pdf 0 only when alpha and its floor underflowed to 0 (flush-to-zero floats at t ~ 1e-38, doubles at
+    // ~ 1e-323): the cone is below the arithmetic's resolution, a mirror lookup at level 0, not the
+    // coarsest level that 1 / (n * 0) would pick. docs/numerics.md, "Roughness near 0".
+    real lod = pdf > 0.0 ? filteredLod(pdf, total, d, w, h) : 0.0;
+    sum += clampLuminance(envLookup(d, lod), maxLum);
   }
   return sum / real(n);
 }

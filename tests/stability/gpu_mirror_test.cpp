@@ -1,0 +1,707 @@
+// gpu_mirror_test.cpp — the GPU (float: lavapipe, or a real GPU) against its CPU mirror in double with the
+// very same samples. The estimator's noise cancels, so what is left is float-vs-double arithmetic and the
+// rasteriser's sub-pixel snapping: the sharpest test of numerical stability (docs/numerics.md).
+//
+// The mirror: one ray per pixel centre through the camera's own matrices (renderer/bvh.h, as the CPU
+// reference traces), the attributes interpolated with the hit's barycentrics, then shade.frag line for
+// line with renderer/shading.h: shadeDiffused with pixelSeed(x, y, seed) and frame index k, textureLod as
+// sampleEnvironment (trilinear, clamped to the chain), the K frames' plain mean in double. Misses see the
+// environment at level 0 along the ray, as background.frag.
+//
+// Built and registered by tests/stability/stability.cmake (label stability), not in the unit label: it
+// needs a Vulkan device (GTEST_SKIP without one). The printed lines are the numbers docs/numerics.md quotes.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "renderer/bvh.h"
+#include "renderer/camera.h"
+#include "renderer/context.h"
+#include "renderer/driver_quirks.h"
+#include "renderer/environment.h"
+#include "renderer/reference.h"
+#include "renderer/renderer.h"
+#include "renderer/shading.h"
+
+namespace diffenv {
+namespace {
+
+namespace sh = shading;
+
+struct Case {
+  const Scene* scene = nullptr;
+  const Environment* env = nullptr;
+  OrbitCamera cam;
+  ShadingSettings s;
+  int w = 64, h = 64;
+  uint32_t frames = 1;
+};
+
+// ---- the GPU ----------------------------------------------------------------------------------------
+
+struct Gpu {
+  VulkanContext ctx;
+  bool ok = false;
+  std::string why;
+};
+
+Gpu& gpu() {
+  static Gpu g = [] {
+    Gpu x;
+    try {
+      ContextOptions co;
+      const char* v = std::getenv("DIFFENV_VALIDATION");
+      co.validation = v && *v && std::string(v) != "0";
+      x.ctx = createContext(co);
+      x.ok = true;
+      std::printf("device: %s (%s); %s\n", x.ctx.properties.deviceName, x.ctx.driverName.c_str(),
+                  driverQuirksSummary().c_str());
+    } catch (const std::exception& e) {
+      x.why = e.what();
+    }
+    return x;
+  }();
+  return g;
+}
+
+ImageRGBA renderGpu(const Case& c, double* ms = nullptr) {
+  const VulkanContext& ctx = gpu().ctx;
+  Renderer r = createRenderer(ctx, uint32_t(c.w), uint32_t(c.h));
+  ImageRGBA img;
+  try {
+    setEnvironment(r, *c.env);
+    setScene(r, *c.scene);
+    FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
+    const auto t0 = std::chrono::steady_clock::now();
+    renderFrames(r, in, c.frames);
+    img = readbackTarget(r);
+    if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  } catch (...) {
+    destroyRenderer(r);
+    throw;
+  }
+  destroyRenderer(r);
+  return img;
+}
+
+// ---- the CPU mirror ------------------------------------------------------------------------------------
+
+sh::vec3 mirrorEnvLookup(const void* user, sh::vec3 dir, double lod) {
+  const Environment& env = *static_cast<const Environment*>(user);
+  return sampleEnvironment(env, sh::dirToLatLong(dir), lod);
+}
+sh::vec3 noPyramid(const void*, sh::vec3, double) { return sh::vec3(0.0); }
+
+double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
+  const Material material =
+      prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
+  double materialT = material.roughnessFactor;
+  if (material.roughnessTexture >= 0 && material.roughnessTexture < int(scene.textures.size()))
+    materialT *= sampleRoughnessTexture(scene.textures[material.roughnessTexture], uv);
+  const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
+  return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
+}
+
+// What shade.frag gets at one pixel centre.
+struct GPixel {
+  bool hit = false;
+  bool ambiguous = false;  // a silhouette or checker edge within rounding of the centre: not compared
+  bool eitherFrame = false;  // |b.z| < 1e-4: float and double may take either side of Duff's sign switch
+  glm::dvec3 n{0.0}, v{0.0}, dir{0.0};
+  double t = 0.0;
+};
+
+std::vector<GPixel> gbuffer(const Case& c) {
+  const Scene& scene = *c.scene;
+  const CameraMatrices cm = cameraMatrices(c.cam, c.w, c.h);
+  const glm::dmat4 inv(cm.invViewProj);
+  const glm::dvec3 eye(cm.eye);
+  const Bvh bvh(scene);
+  std::vector<GPixel> out(size_t(c.w) * c.h);
+  for (int y = 0; y < c.h; ++y)
+    for (int x = 0; x < c.w; ++x) {
+      GPixel& px = out[size_t(y) * c.w + x];
+      const glm::dvec2 ndc((x + 0.5) / c.w * 2.0 - 1.0, (y + 0.5) / c.h * 2.0 - 1.0);
+      const glm::dvec4 nearH = inv * glm::dvec4(ndc, 0.0, 1.0), farH = inv * glm::dvec4(ndc, 1.0, 1.0);
+      const glm::dvec3 nearP = glm::dvec3(nearH) / nearH.w, farP = glm::dvec3(farH) / farH.w;
+      px.dir = glm::normalize(farP - nearP);
+      const RayQuery ray{eye, px.dir, glm::dot(nearP - eye, px.dir), glm::dot(farP - eye, px.dir), true};
+      const BvhHit hit = bvh.closestHit(ray);
+      // A centre within 1/64 pixel of a silhouette: the rasteriser, which snaps vertices to 1/256 pixel,
+      // may decide the coverage either way (lavapipe: 8 sub-pixel bits). Not compared, but counted.
+      for (double ox : {-1.0 / 64, 1.0 / 64})
+        for (double oy : {-1.0 / 64, 1.0 / 64}) {
+          const glm::dvec2 q = ndc + glm::dvec2(2.0 * ox / c.w, 2.0 * oy / c.h);
+          const glm::dvec4 qn = inv * glm::dvec4(q, 0.0, 1.0), qf = inv * glm::dvec4(q, 1.0, 1.0);
+          const glm::dvec3 qnP = glm::dvec3(qn) / qn.w, qfP = glm::dvec3(qf) / qf.w, qd = glm::normalize(qfP - qnP);
+          const BvhHit h2 = bvh.closestHit(RayQuery{eye, qd, glm::dot(qnP - eye, qd), glm::dot(qfP - eye, qd), true});
+          if (h2.primitive != hit.primitive) px.ambiguous = true;
+        }
+      if (!hit.hit()) continue;
+      const Primitive& prim = scene.primitives[hit.primitive];
+      const double wts[3] = {1.0 - hit.b1 - hit.b2, hit.b1, hit.b2};
+      glm::dvec3 pos(0.0), normal(0.0);
+      glm::dvec2 uv(0.0);
+      for (int k = 0; k < 3; ++k) {
+        const Vertex& vert = prim.vertices[prim.indices[3 * size_t(hit.triangle) + k]];
+        pos += wts[k] * glm::dvec3(vert.position);
+        normal += wts[k] * glm::dvec3(vert.normal);
+        uv += wts[k] * glm::dvec2(vert.uv);
+      }
+      px.hit = true;
+      px.v = glm::normalize(pos - eye);
+      px.n = sh::safeNormalize(normal, -px.v);
+      if (!hit.frontFace) px.n = -px.n;
+      if (!prim.hasUv) uv = sh::fallbackUv(pos, glm::dvec3(prim.bounds.center()));
+      px.t = hitRoughness(scene, prim, uv, c.s);
+      for (double du : {-1e-4, 1e-4})
+        for (double dv : {-1e-4, 1e-4})
+          if (hitRoughness(scene, prim, uv + glm::dvec2(du, dv), c.s) != px.t) px.ambiguous = true;
+      const glm::dvec3 ns = sh::faceViewer(px.n, px.v);
+      px.eitherFrame = px.t > 0.0 && std::abs(sh::coneAxis(ns, sh::reflectRay(px.v, ns), px.t).z) < 1e-4;
+    }
+  return out;
+}
+
+// frameFromAxis with the sign of Duff et al.'s switch given: s = +1 and s = -1 are both orthonormal frames
+// about b wherever s + b.z is away from 0; frameFromAxis takes s = sign(b.z), which float and double can
+// decide differently when |b.z| is a rounding error away from 0 (then the pixel's samples are rotated).
+sh::Frame frameWithSign(glm::dvec3 b, double s) {
+  const double a = -1.0 / (s + b.z), c = b.x * b.y * a;
+  sh::Frame f;
+  f.t1 = glm::dvec3(1.0 + s * b.x * b.x * a, s * c, -s * b.x);
+  f.t2 = glm::dvec3(c, s + b.y * b.y * a, -b.y);
+  f.b = b;
+  return f;
+}
+
+// shadeDiffused (kernel.glsl) with the frame's sign given (0: frameFromAxis's own choice).
+glm::dvec3 shadeWithSign(const GPixel& p, uint32_t method, uint32_t pixel, uint32_t frame, uint32_t nRequested,
+                         double maxLum, double envW, double envH, double sign) {
+  if (sign == 0.0) return sh::shadeDiffused(p.n, p.v, p.t, method, pixel, frame, nRequested, maxLum, envW, envH);
+  const glm::dvec3 ns = sh::faceViewer(p.n, p.v), r = sh::reflectRay(p.v, ns);
+  if (p.t <= 0.0) return sh::clampLuminance(sh::envLookup(r, 0.0), maxLum);
+  const sh::Frame f = frameWithSign(sh::coneAxis(ns, r, p.t), sign);
+  const uint32_t count = sh::samplesForRoughness(p.t, nRequested, envH);
+  if (method == DE_METHOD_STRATIFIED) return sh::estimateStratified(f, p.t, pixel, frame, count, maxLum);
+  if (method == DE_METHOD_FILTERED) return sh::estimateFiltered(f, p.t, pixel, frame, count, maxLum, envW, envH);
+  return sh::estimatePaper(f, p.t, pixel, frame, count, maxLum);
+}
+
+// estimateFiltered as it would run if every sample took the LOD of the same sample of its 2x2 quad's first
+// pixel (x & ~1, y & ~1): a model of a per-quad LOD. A leader without a cone (t = 0: kernelPdf 0) gives
+// the coarsest level; a leader off the model (a helper invocation) is modelled by the pixel's own LOD.
+glm::dvec3 filteredWithQuadLod(const GPixel& p, const GPixel& leader, uint32_t pixel, uint32_t leaderSeed, uint32_t frame,
+                               uint32_t nRequested, double maxLum, double w, double h) {
+  glm::dvec3 ns = sh::faceViewer(p.n, p.v), r = sh::reflectRay(p.v, ns);
+  if (p.t <= 0.0) return sh::clampLuminance(sh::envLookup(r, 0.0), maxLum);
+  const sh::Frame f = sh::frameFromAxis(sh::coneAxis(ns, r, p.t));
+  const uint32_t n = sh::samplesForRoughness(p.t, nRequested, h);
+  const GPixel& q = leader.hit ? leader : p;
+  const uint32_t qSeed = leader.hit ? leaderSeed : pixel;
+  sh::Frame fq = f;
+  uint32_t nq = n;
+  if (q.t > 0.0) {
+    glm::dvec3 nsq = sh::faceViewer(q.n, q.v), rq = sh::reflectRay(q.v, nsq);
+    fq = sh::frameFromAxis(sh::coneAxis(nsq, rq, q.t));
+    nq = sh::samplesForRoughness(q.t, nRequested, h);
+  }
+  glm::dvec3 sum(0.0);
+  const double total = double(n) * (frame + 1.0), half = sh::coneHalfAngle(p.t);
+  for (uint32_t i = 0; i < n; ++i) {
+    const glm::dvec2 u = sh::randStratified(pixel, frame * n + i);
+    const double alpha = half * u.y;
+    const glm::dvec3 d = sh::frameToWorld(f, std::sin(alpha), std::cos(alpha), DE_TWO_PI * u.x);
+    double lod = std::numeric_limits<double>::infinity();
+    if (q.t > 0.0) {
+      const uint32_t iq = std::min(i, nq - 1);
+      const glm::dvec2 uq = sh::randStratified(qSeed, frame * nq + iq);
+      const double hq = sh::coneHalfAngle(q.t), totalq = double(nq) * (frame + 1.0), aq = hq * uq.y;
+      const glm::dvec3 dq = sh::frameToWorld(fq, std::sin(aq), std::cos(aq), DE_TWO_PI * uq.x);
+      lod = sh::filteredLod(sh::kernelPdf(q.t, std::max(aq, hq / (2.0 * totalq))), totalq, dq, w, h);
+    }
+    (void)total;
+    sum += sh::clampLuminance(sh::envLookup(d, lod), maxLum);
+  }
+  return sum / double(n);
+}
+
+struct Mirror {
+  std::vector<glm::dvec4> rgba;
+  std::vector<glm::dvec4> other;  // with the other sign of the frame where eitherFrame, else = rgba
+  std::vector<uint8_t> ambiguous;
+  long eitherFrame = 0;
+};
+
+Mirror renderMirror(const Case& c, bool quadLod = false) {
+  const Environment& env = *c.env;
+  const ShadingSettings& s = c.s;
+  const std::vector<GPixel> g = gbuffer(c);
+  sh::LookupContext lc;
+  lc.env = mirrorEnvLookup;
+  lc.pyramid = noPyramid;
+  lc.user = &env;
+  sh::ScopedLookup scoped(lc);
+  const double envW = env.levels[0].width, envH = env.levels[0].height;
+  Mirror m;
+  m.rgba.assign(g.size(), glm::dvec4(0.0));
+  m.ambiguous.assign(g.size(), 0);
+  m.other.assign(g.size(), glm::dvec4(0.0));
+  for (int y = 0; y < c.h; ++y)
+    for (int x = 0; x < c.w; ++x) {
+      const size_t i = size_t(y) * c.w + x;
+      const GPixel& px = g[i];
+      m.ambiguous[i] = px.ambiguous;
+      if (!px.hit) {
+        m.rgba[i] = m.other[i] =
+            s.background ? glm::dvec4(sampleEnvironment(env, sh::dirToLatLong(px.dir), 0.0), 1.0) : glm::dvec4(0.0);
+        continue;
+      }
+      const uint32_t pixel = sh::pixelSeed(uint32_t(x), uint32_t(y), s.seed);
+      const int lx = x & ~1, ly = y & ~1;
+      const uint32_t leaderSeed = sh::pixelSeed(uint32_t(lx), uint32_t(ly), s.seed);
+      const uint32_t n = std::max(1u, s.samples);
+      glm::dvec3 sum(0.0), alt(0.0);
+      for (uint32_t k = 0; k < c.frames; ++k) {
+        if (quadLod && s.method == DE_METHOD_FILTERED) {
+          sum += filteredWithQuadLod(px, g[size_t(ly) * c.w + lx], pixel, leaderSeed, k, n, s.luminanceClamp, envW, envH);
+        } else {
+          sum += shadeWithSign(px, s.method, pixel, k, n, s.luminanceClamp, envW, envH, 0.0);
+          if (px.eitherFrame) {
+            const glm::dvec3 ns = sh::faceViewer(px.n, px.v);
+            const double own = sh::coneAxis(ns, sh::reflectRay(px.v, ns), px.t).z >= 0.0 ? 1.0 : -1.0;
+            alt += shadeWithSign(px, s.method, pixel, k, n, s.luminanceClamp, envW, envH, -own);
+          }
+        }
+      }
+      m.rgba[i] = glm::dvec4(sum / double(c.frames), 1.0);
+      m.other[i] = px.eitherFrame ? glm::dvec4(alt / double(c.frames), 1.0) : m.rgba[i];
+      m.eitherFrame += px.eitherFrame;
+    }
+  return m;
+}
+
+// ---- the comparison ------------------------------------------------------------------------------------
+
+struct Diff {
+  long pixels = 0, model = 0, compared = 0, coverage = 0, ambiguous = 0, nonFinite = 0, negative = 0;
+  double rmsRel = 0.0, p999Rel = 0.0, maxRel = 0.0;  // per channel, relative to max(|cpu|, floor)
+  int worstX = -1, worstY = -1;
+  double maxValue = 0.0, maxLuminance = 0.0;  // of the GPU image
+};
+
+// Per channel |a - b| / max(|b|, floor), floor = 1e-3 x the mean channel value of b (so that near-black
+// pixels are judged against the image's scale, not against their own).
+Diff compare(const ImageRGBA& g, const Mirror& c) {
+  Diff d;
+  double mean = 0.0;
+  for (const glm::dvec4& p : c.rgba) mean += (p.r + p.g + p.b) / 3.0;
+  mean /= double(c.rgba.size());
+  const double floor = std::max(1e-3 * mean, 1e-12);
+  std::vector<double> rels;
+  for (size_t i = 0; i < c.rgba.size(); ++i) {
+    d.pixels++;
+    const float* gp = &g.rgba[4 * i];
+    bool finite = true;
+    for (int k = 0; k < 4; ++k) {
+      if (!std::isfinite(gp[k])) finite = false;
+      if (gp[k] < 0.0f) d.negative++;
+      if (k < 3 && std::isfinite(gp[k])) d.maxValue = std::max(d.maxValue, double(gp[k]));
+    }
+    if (finite) d.maxLuminance = std::max(d.maxLuminance, 0.2126 * gp[0] + 0.7152 * gp[1] + 0.0722 * gp[2]);
+    if (c.rgba[i].a > 0.5) d.model++;
+    if (!finite) {
+      d.nonFinite++;
+      continue;
+    }
+    if ((gp[3] > 0.5f) != (c.rgba[i].a > 0.5)) {
+      d.coverage++;
+      continue;
+    }
+    if (c.ambiguous[i]) {
+      d.ambiguous++;
+      continue;
+    }
+    d.compared++;
+    // Where the frame's sign is a rounding decision, the nearer of the two mirrors.
+    auto errors = [&](const glm::dvec4& ref, double* rel) {
+      double worst = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        rel[k] = std::abs(double(gp[k]) - ref[k]) / std::max(std::abs(ref[k]), floor);
+        worst = std::max(worst, rel[k]);
+      }
+      return worst;
+    };
+    double rel[3], relOther[3];
+    double worst = errors(c.rgba[i], rel);
+    if (!c.other.empty() && c.other[i] != c.rgba[i]) {
+      const double w2 = errors(c.other[i], relOther);
+      if (w2 < worst) {
+        worst = w2;
+        std::copy(relOther, relOther + 3, rel);
+      }
+    }
+    for (int k = 0; k < 3; ++k) d.rmsRel += rel[k] * rel[k];
+    rels.push_back(worst);
+    if (worst > d.maxRel) {
+      d.maxRel = worst;
+      d.worstX = int(i % g.width);
+      d.worstY = int(i / g.width);
+    }
+  }
+  if (d.compared) {
+    d.rmsRel = std::sqrt(d.rmsRel / (3.0 * d.compared));
+    std::sort(rels.begin(), rels.end());
+    d.p999Rel = rels[std::min(rels.size() - 1, size_t(0.999 * rels.size()))];
+  }
+  return d;
+}
+
+ImageRGBA toImage(const Mirror& m, int w, int h) {
+  ImageRGBA img;
+  img.width = w;
+  img.height = h;
+  for (const glm::dvec4& p : m.rgba)
+    for (int k = 0; k < 4; ++k) img.rgba.push_back(float(p[k]));
+  return img;
+}
+
+void print(const std::string& name, const Diff& d) {
+  std::printf("%-40s model %5ld px  edge %3ld  rms %.1e  p99.9 %.1e  max %.1e @(%d,%d)\n", name.c_str(), d.model,
+              d.coverage + d.ambiguous, d.rmsRel, d.p999Rel, d.maxRel, d.worstX, d.worstY);
+  std::fflush(stdout);
+}
+
+// The stated tolerance of the same-sample comparison (docs/numerics.md): RMS relative 2e-4, 99.9th
+// percentile 3e-3; at most 1% of the pixels (5% at checker edges) differ in coverage or checker square.
+constexpr double kRms = 2e-4, kP999 = 3e-3;
+
+Diff check(const std::string& name, const Case& c, double maxRms = kRms, double maxP999 = kP999,
+           double maxEdgeFraction = 0.01) {
+  const ImageRGBA g = renderGpu(c);
+  const Mirror m = renderMirror(c);
+  const Diff d = compare(g, m);
+  print(name + (m.eitherFrame ? " (" + std::to_string(m.eitherFrame) + " on the frame switch)" : ""), d);
+  EXPECT_EQ(d.nonFinite, 0) << name;
+  EXPECT_EQ(d.negative, 0) << name;
+  EXPECT_LE(d.coverage + d.ambiguous, long(maxEdgeFraction * d.pixels) + 2) << name;
+  EXPECT_LE(d.rmsRel, maxRms) << name;
+  EXPECT_LE(d.p999Rel, maxP999) << name;
+  return d;
+}
+
+// ---- scenes ------------------------------------------------------------------------------------------
+
+// A square of half-size 1 about the origin facing `normal`, counter-clockwise seen from that side, on a
+// grid of k x k cells; `storedNormal` is what the vertices carry.
+Scene quad(glm::dvec3 normal, glm::dvec3 storedNormal, bool doubleSided, int k = 4) {
+  normal = glm::normalize(normal);
+  const glm::dvec3 a = std::abs(normal.y) > 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 u = glm::normalize(glm::cross(a, normal)), w = glm::cross(normal, u);  // cross(u, w) = normal
+  Scene s;
+  s.name = "quad";
+  Material m;
+  m.doubleSided = doubleSided;
+  s.materials.push_back(m);
+  Primitive p;
+  p.material = 0;
+  p.hasUv = true;
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
+      const double x = 2.0 * i / k - 1.0, y = 2.0 * j / k - 1.0;
+      Vertex v;
+      v.position = glm::vec3(x * u + y * w);
+      v.normal = glm::vec3(storedNormal);
+      v.uv = glm::vec2(float(i) / k, float(j) / k);
+      p.vertices.push_back(v);
+    }
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      const uint32_t a0 = j * (k + 1) + i, a1 = a0 + 1, a2 = a0 + k + 1, a3 = a2 + 1;
+      p.indices.insert(p.indices.end(), {a0, a1, a3, a0, a3, a2});
+    }
+  s.primitives.push_back(std::move(p));
+  updateBounds(s);
+  return s;
+}
+
+// The built-in sphere with every vertex normal turned by up to `maxDeg` degrees (a stand-in for a normal
+// map): interpolated normals then face away from the viewer over much of the rim.
+Scene bumpySphere(double maxDeg, bool invert) {
+  Scene s = makeSphereScene(64, 32);
+  uint32_t h = 12345u;
+  for (Vertex& v : s.primitives[0].vertices) {
+    auto rnd = [&h] { return sh::uintToUnit(h = sh::pcgHash(h)) * 2.0 - 1.0; };
+    glm::dvec3 n(v.normal);
+    glm::dvec3 axis = glm::normalize(glm::cross(n, glm::dvec3(rnd(), rnd(), rnd()) + 1e-3));
+    const double ang = glm::radians(maxDeg) * std::abs(rnd());
+    n = n * std::cos(ang) + glm::cross(axis, n) * std::sin(ang);  // Rodrigues, axis perpendicular to n
+    v.normal = glm::vec3(invert ? -n : n);
+  }
+  return s;
+}
+
+class GpuMirror : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!gpu().ok) GTEST_SKIP() << "no Vulkan device: " << gpu().why;
+  }
+  static const Scene& sphere() {
+    static const Scene s = makeSphereScene();
+    return s;
+  }
+  static const Environment& builtin() {
+    static const Environment e = makeBuiltinEnvironment(512);
+    return e;
+  }
+  static Case base(const Scene& scene = sphere(), const Environment& env = builtin()) {
+    Case c;
+    c.scene = &scene;
+    c.env = &env;
+    c.cam = defaultCamera(scene);
+    c.s.background = false;
+    c.s.samples = 16;
+    c.s.method = DE_METHOD_STRATIFIED;
+    return c;
+  }
+  static Case uniform(Case c, double t, uint32_t method) {
+    c.s.roughnessMode = RoughnessMode::Uniform;
+    c.s.uniformRoughness = float(t);
+    c.s.method = method;
+    return c;
+  }
+};
+
+const char* methodName(uint32_t m) {
+  return m == DE_METHOD_PAPER ? "paper" : m == DE_METHOD_STRATIFIED ? "stratified" : m == DE_METHOD_FILTERED ? "filtered" : "?";
+}
+
+// ---- the cases (docs/numerics.md has one section for each) ---------------------------------------------
+
+// t = 0, the float-denormal edge, tiny, mid, just below 1 and 1: every estimator stays on its mirror.
+TEST_F(GpuMirror, Roughness) {
+  for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED})
+    for (double t : {0.0, 1.2e-38, 1e-30, 1e-7, 1e-4, 0.01, 0.25, 0.5, 0.999, 1.0}) {
+      char name[64];
+      std::snprintf(name, sizeof name, "roughness %s t=%g", methodName(method), t);
+      check(name, uniform(base(), t, method));
+    }
+}
+
+// Continuity as t -> 0 on the GPU itself: t = 1e-7 and 1e-4 against the GPU's own mirror image (t = 0).
+TEST_F(GpuMirror, TinyRoughnessConvergesToTheMirror) {
+  for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_FILTERED}) {
+    const ImageRGBA m0 = renderGpu(uniform(base(), 0.0, method));
+    Mirror asMirror;
+    for (size_t i = 0; i < m0.rgba.size(); i += 4)
+      asMirror.rgba.push_back(glm::dvec4(m0.rgba[i], m0.rgba[i + 1], m0.rgba[i + 2], m0.rgba[i + 3]));
+    asMirror.ambiguous.assign(asMirror.rgba.size(), 0);
+    double previous = 1e300;
+    for (double t : {1e-2, 1e-4, 1e-7}) {
+      const Diff d = compare(renderGpu(uniform(base(), t, method)), asMirror);
+      char name[64];
+      std::snprintf(name, sizeof name, "gpu t=%g vs gpu t=0, %s", t, methodName(method));
+      print(name, d);
+      EXPECT_LE(d.rmsRel, previous) << name;  // shrinks with t ...
+      EXPECT_LE(d.rmsRel, 50.0 * t + 1e-5) << name;  // ... in proportion (measured 17 t .. 25 t): continuous
+      previous = d.rmsRel;
+    }
+  }
+}
+
+// The paper's checker (fig 5): t jumps 0 <-> 0.6 between neighbouring pixels of one 2x2 quad. The filtered
+// estimator's explicit per-sample LODs must stay per pixel; a per-quad LOD would be far off the mirror.
+TEST_F(GpuMirror, CheckerEdgesKeepPerPixelLod) {
+  Case c = base();
+  c.w = c.h = 128;
+  c.s.roughnessMode = RoughnessMode::Checker;
+  c.s.checkerA = 0.0f;
+  c.s.checkerB = 0.6f;
+  c.s.checkerScale = 8.0f;
+  c.frames = 4;
+  for (uint32_t method : {DE_METHOD_FILTERED, DE_METHOD_STRATIFIED}) {
+    c.s.method = method;
+    const Diff d = check(std::string("checker 0/0.6 ") + methodName(method), c, kRms, kP999, 0.05);
+    if (method == DE_METHOD_FILTERED) {
+      const Diff q = compare(toImage(renderMirror(c, true), c.w, c.h), renderMirror(c));
+      print("  model: per-quad LOD vs per-pixel (cpu)", q);
+      EXPECT_GT(q.rmsRel, 20.0 * d.rmsRel) << "the per-quad model should be far from the GPU's error";
+    }
+  }
+}
+
+// Silhouettes, normals facing away (a normal-map stand-in, inverted normals), double-sided faces seen
+// from behind, grazing views of a plane.
+TEST_F(GpuMirror, GrazingAndBackFacingNormals) {
+  static const Scene bumpy = bumpySphere(60.0, false), inverted = bumpySphere(0.0, true);
+  static const Scene plane2 = quad({0, 1, 0}, {0, 1, 0}, true), planeFlipped = quad({0, 1, 0}, {0, -1, 0}, false);
+  for (double t : {0.0, 0.25, 0.5}) {
+    char name[64];
+    std::snprintf(name, sizeof name, "bumpy normals 60deg t=%g", t);
+    // Normals that turn by ~1 rad per pixel: the rasteriser's 1/256-pixel vertex snapping moves the
+    // interpolated normal by ~3e-3 rad, which one pixel near the sun turns into 6e-2 (rms 8e-4).
+    check(name, uniform(base(bumpy), t, DE_METHOD_STRATIFIED), 2e-3);
+    std::snprintf(name, sizeof name, "inverted normals t=%g", t);
+    check(name, uniform(base(inverted), t, DE_METHOD_STRATIFIED));
+    for (double pitch : {-30.0, 5.0, 1.0}) {  // -30: the double-sided plane from below (its back face)
+      Case c = uniform(base(plane2), t, DE_METHOD_STRATIFIED);
+      c.cam.pitchDeg = pitch;
+      c.cam.distance = 2.0;
+      std::snprintf(name, sizeof name, "two-sided plane pitch %g t=%g", pitch, t);
+      check(name, c);
+    }
+    Case c = uniform(base(planeFlipped), t, DE_METHOD_STRATIFIED);
+    c.cam.pitchDeg = 35.0;
+    std::snprintf(name, sizeof name, "plane, normals flipped t=%g", t);
+    check(name, c);
+  }
+}
+
+// b along every coordinate axis (the centre pixel of an odd-sized image looks straight at a plane facing
+// the camera, so r = n = b), at the poles of the lat-long map (b = +-Y) and across its u seam (+Z).
+TEST_F(GpuMirror, AxesPolesAndSeam) {
+  struct View {
+    glm::dvec3 n;
+    double yaw, pitch;
+    const char* name;
+  };
+  const View views[] = {{{0, 1, 0}, 0, 90, "+Y (north pole)"}, {{0, -1, 0}, 0, -90, "-Y (south pole)"},
+                        {{0, 0, 1}, 0, 0, "+Z (u seam)"},      {{0, 0, -1}, 180, 0, "-Z"},
+                        {{1, 0, 0}, 90, 0, "+X"},              {{-1, 0, 0}, -90, 0, "-X"}};
+  for (const View& vw : views) {
+    // The eye sits at Ry(yaw) Rx(-pitch) (0, 0, dist) about the target: on the side the plane faces.
+    const Scene plane = quad(vw.n, vw.n, false);
+    for (double t : {0.0, 0.5}) {
+      for (uint32_t method : {DE_METHOD_STRATIFIED, DE_METHOD_FILTERED}) {
+        Case c = uniform(base(plane), t, method);
+        c.w = c.h = 63;
+        c.cam.yawDeg = vw.yaw;
+        c.cam.pitchDeg = vw.pitch;
+        c.cam.distance = 3.0;
+        char name[64];
+        std::snprintf(name, sizeof name, "axis %s t=%g %s", vw.name, t, methodName(method));
+        check(name, c);
+      }
+    }
+  }
+  // The background itself across the seam and at both poles, wide open (fov 120 degrees).
+  static const Scene empty = [] {
+    Scene s;
+    updateBounds(s);
+    return s;
+  }();
+  for (double pitch : {0.0, 90.0, -90.0}) {
+    Case c = base(empty);
+    c.s.background = true;
+    c.cam.yawDeg = 180.0;  // looking at +Z: u = 0 | 1 in the middle of the image
+    c.cam.pitchDeg = pitch;
+    c.cam.fovYDeg = 120.0;
+    char name[64];
+    std::snprintf(name, sizeof name, "background seam, pitch %g", pitch);
+    check(name, c);
+  }
+}
+
+// Environments with NaN, +-Inf, negative texels and a 6e4 sun (sanitised at load), a real HDRI with a
+// 3.4e4 sun; with the luminance clamp every pixel's luminance stays at or below it.
+TEST_F(GpuMirror, HardEnvironments) {
+  Result<Environment> hard = loadEnvironment(DIFFENV_SHARED_DIR "/assets/hard/nan-inf-negative.exr");
+  Result<Environment> city = loadEnvironment(DIFFENV_SHARED_DIR "/assets/hdri/city.exr");
+  ASSERT_TRUE(hard) << hard.error();
+  ASSERT_TRUE(city) << city.error();
+  for (const Environment* env : {&*hard, &*city})
+    for (double clamp : {0.0, 10.0})
+      for (double t : {0.0, 0.1, 0.5, 1.0})
+        for (uint32_t method : {DE_METHOD_STRATIFIED, DE_METHOD_FILTERED}) {
+          Case c = uniform(base(sphere(), *env), t, method);
+          c.s.luminanceClamp = float(clamp);
+          c.s.background = true;
+          char name[80];
+          std::snprintf(name, sizeof name, "%s clamp %g t=%g %s", env == &*hard ? "hard.exr" : "city.exr", clamp, t,
+                        methodName(method));
+          // hard.exr: neighbouring texels differ 1e5-fold (a 6e4 texel in 0.5 grey, 0.1 rad texels), so a
+          // float rounding of 1e-7 rad in a direction is up to 1e-1 of a pixel: a looser RMS there.
+          const Diff d = check(name, c, env == &*hard ? 1e-3 : kRms);
+          if (clamp == 0.0) {
+            EXPECT_LE(d.maxValue, kMaxRadiance) << name;
+          }
+        }
+  // The clamp bounds the model's pixels (the background is drawn unclamped, so leave it out).
+  Case c = uniform(base(sphere(), *city), 0.05, DE_METHOD_PAPER);
+  c.s.luminanceClamp = 10.0f;
+  const Diff d = compare(renderGpu(c), renderMirror(c));
+  print("city.exr clamp 10, model only", d);
+  EXPECT_LE(d.maxLuminance, 10.0 * (1.0 + 1e-5));
+}
+
+// float running mean on the GPU (RGBA32F blend: dst = src w + dst (1 - w), w = 1/(k+1)) against the double
+// mean of the same frames: 256 frames of one sample, then 10 000 frames.
+TEST_F(GpuMirror, AccumulationDoesNotDrift) {
+  for (uint32_t frames : {256u, 10000u}) {
+    Case c = uniform(base(), 0.3, DE_METHOD_STRATIFIED);
+    c.s.samples = 1;
+    c.s.background = true;
+    c.frames = frames;
+    c.w = c.h = frames > 1000 ? 16 : 32;
+    double ms = 0.0;
+    const ImageRGBA g = renderGpu(c, &ms);
+    const Diff d = compare(g, renderMirror(c));
+    char name[64];
+    std::snprintf(name, sizeof name, "running mean, %u frames", frames);
+    print(name, d);
+    std::printf("  (%u GPU frames in %.0f ms)\n", frames, ms);
+    EXPECT_EQ(d.nonFinite, 0);
+    EXPECT_LE(d.rmsRel, kRms);
+    EXPECT_LE(d.p999Rel, kP999);
+  }
+}
+
+// Zero-area triangles, zero-length and NaN normals reaching the renderer unrepaired (the loader repairs
+// them; this is the renderer's own guard): safeNormalize falls back to -v, never a NaN pixel.
+TEST_F(GpuMirror, DegenerateGeometry) {
+  Scene s = quad({0, 0, 1}, {0, 0, 1}, false);
+  Primitive& p = s.primitives[0];
+  p.vertices[6].normal = glm::vec3(0.0f);        // zero length
+  p.vertices[12].normal = glm::vec3(NAN, 0, 1);  // NaN
+  p.vertices[18].normal = glm::vec3(1e-30f, 0, 0);  // length^2 underflows float
+  p.indices.insert(p.indices.end(), {0u, 1u, 2u, 5u, 5u, 5u});  // a zero-area sliver and a point
+  for (double t : {0.0, 0.5}) {
+    Case c = uniform(base(s), t, DE_METHOD_STRATIFIED);
+    c.cam.yawDeg = 20.0;
+    c.cam.pitchDeg = 10.0;
+    char name[64];
+    std::snprintf(name, sizeof name, "bad normals t=%g", t);
+    check(name, c, kRms, kP999, 0.03);
+  }
+}
+
+// Camera at 1e-3 radii (inside the sphere: only the background), 1e6 radii, pitch +-90, a 1x1 target.
+TEST_F(GpuMirror, CameraExtremes) {
+  struct Cam {
+    double yaw, pitch, dist;
+    int w, h;
+  };
+  for (const Cam& k : {Cam{30, 15, 1e-9, 64, 48}, Cam{30, 15, 1e6, 64, 48}, Cam{30, 90, 0, 64, 48},
+                       Cam{30, -90, 0, 64, 48}, Cam{0, 0, 0, 1, 1}, Cam{0, 0, 0, 160, 1}}) {
+    Case c = uniform(base(), 0.25, DE_METHOD_STRATIFIED);
+    c.s.background = true;
+    c.cam.yawDeg = k.yaw;
+    c.cam.pitchDeg = k.pitch;
+    c.cam.distance = k.dist;
+    c.w = k.w;
+    c.h = k.h;
+    char name[80];
+    std::snprintf(name, sizeof name, "camera yaw %g pitch %g dist %g %dx%d", k.yaw, k.pitch, k.dist, k.w, k.h);
+    check(name, c, kRms, kP999, 0.05);
+  }
+}
+
+}  // namespace
+}  // namespace diffenv
