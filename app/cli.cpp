@@ -7,7 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/bench.h"
 #include "app/commands.h"
+#include "app/demo.h"
+#include "app/viewer.h"
 #include "renderer/context.h"
 #include "renderer/result.h"
 #include "renderer/vk_check.h"
@@ -73,6 +76,39 @@ int runCli(int argc, char** argv) {
 
   CLI::App* devCmd = app.add_subcommand("devices", "list Vulkan devices and their drivers");
 
+  BenchOptions bench;
+  CLI::App* benchCmd = app.add_subcommand("bench", "benchmark every method x samples per pixel x scene x environment: "
+                                                   "frame time, memory, error against the CPU ground truth");
+  benchCmd->add_option("-o,--output", bench.outDir, "output folder: results.csv, report.md, pareto.png, refs/")->required();
+  benchCmd->add_option("--env", bench.envs, "an HDR environment file, repeatable (the built-in one is always included)");
+  benchCmd->add_option("--model", bench.model, "a .gltf/.glb with a metallicRoughness texture (the 'textured' scene)");
+  benchCmd->add_flag("--quick", bench.quick, "CI smoke run: spp 1,4,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
+  benchCmd->add_option("--methods", bench.methods, "comma-separated subset of paper,stratified,filtered,prefiltered");
+  benchCmd->add_option("--spp", bench.spp, "comma-separated samples per pixel (default 1,2,4,...,256)");
+  benchCmd->add_option("--frames", bench.frames, "timed frames per run, at least (default 5; quick 3)");
+  benchCmd->add_option("--scenes", bench.scenes, "comma-separated subset of sphere-checker,fig6,textured");
+  benchCmd->add_option("--ref-size", bench.refSize, "reference size WxH (default 320x180; quick 160x90)");
+  benchCmd->add_option("--ref-density", bench.refDensity, "reference quadrature density (default 1; quick 0.5)");
+  benchCmd->add_option("--device", bench.device, "Vulkan device index (see `diffenv devices`)");
+  benchCmd->add_flag("--force", bench.force, "replace an existing results.csv in the output folder");
+
+  // No subcommand: the interactive viewer, with the same scene flags (they override the settings file).
+  ViewerOptions viewer;
+  addSceneOptions(app, viewer.scene);
+  app.add_option("--device", viewer.device, "Vulkan device index (see `diffenv devices`)");
+  app.add_option("--frames", viewer.frames, "viewer: stop accumulating after K frames (default 4096)");
+  app.add_option("--screenshot", viewer.screenshot, "viewer: write the image (.exr linear, .png tone-mapped) once --frames are accumulated");
+  app.add_flag("--quit-after-screenshot", viewer.quitAfterScreenshot, "viewer: exit after --screenshot is written");
+  app.add_option("--settings", viewer.settingsPath, "viewer: settings file (default $XDG_CONFIG_HOME/diffenv/viewer.json)");
+  app.add_flag("--no-settings", viewer.noSettings, "viewer: neither read nor write the settings file");
+  app.add_flag("--print-settings", viewer.printSettings, "viewer: print the effective settings as JSON and exit");
+  app.add_option("--shader-dir", viewer.shaderDir, "viewer: hot-reload shaders from this folder (default: the source tree's)");
+  app.add_flag("--no-hot-reload", viewer.noHotReload, "viewer: do not watch the shader folder");
+  app.add_flag("--vsync", viewer.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
+  app.add_flag("--hide-panel", viewer.hidePanel, "viewer: start with the panel hidden (H toggles it)");
+  app.add_flag("-v,--verbose", viewer.verbose, "viewer: status lines on stderr");
+  addDemoOptions(app, viewer.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo.h)
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -93,8 +129,18 @@ int runCli(int argc, char** argv) {
   if (refCmd->parsed()) return guarded([&] { return runReference(ref); });
   if (cmpCmd->parsed()) return guarded([&] { return runCompare(cmp); });
   if (devCmd->parsed()) return guarded([&] { return runDevices(); });
-  std::fprintf(stderr, "diffenv: the interactive viewer is not built yet; use `diffenv render -o shot.png`\n");
-  return 1;
+  if (benchCmd->parsed()) {
+    for (int i = 0; i < argc; ++i) {
+      std::string a = argv[i];
+      bool quote = a.empty() || a.find_first_of(" \t'\"$") != std::string::npos;
+      bench.commandLine += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+    }
+    return guarded([&] { return runBench(bench); });
+  }
+  for (const char* name : {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera", "--exposure",
+                           "--tonemap", "--method", "--samples", "--seed", "--no-background", "--luminance-clamp"})
+    if (CLI::Option* opt = app.get_option_no_throw(name); opt && opt->count() > 0) viewer.given.insert(name);
+  return guarded([&] { return runViewer(viewer); });
 }
 
 }  // namespace diffenv

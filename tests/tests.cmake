@@ -24,6 +24,7 @@ diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
+diffenv_cli_test(bench_quick bench_test.sh "bench;gpu")
 
 # The paper's figures as named scenes (--scene figure5/figure6) and the presentation demo (--demo).
 diffenv_cli_test(figures figures_test.sh "cli;gpu;figures")

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# bench_test.sh — `bench --quick` finishes, fills every CSV column of every row, plots a real PNG and writes the report.
+source "$(dirname "$0")/lib.sh"
+TIME_LIMIT=600
+HDRI="$SHARED/assets/hdri"
+MODEL="$SHARED/assets/gltf/Suzanne/glTF/Suzanne.gltf"
+
+# Bad flags: exit 2 with one line, before any work.
+expect_input_error bad_spp "$DIFFENV" bench -o "$OUT/bad" --spp 0
+expect_input_error bad_method "$DIFFENV" bench -o "$OUT/bad" --methods paper,fastest
+expect_input_error bad_env "$DIFFENV" bench -o "$OUT/bad" --env "$OUT/missing.hdr"
+expect_input_error bad_model "$DIFFENV" bench -o "$OUT/bad" --model "$OUT/missing.gltf"
+expect_input_error textured_without_model "$DIFFENV" bench -o "$OUT/bad" --scenes textured
+run_capture unknown_flag "$DIFFENV" bench -o "$OUT/bad" --no-such-flag
+[ $RC -eq 2 ] && pass "unknown flag: exit 2" || fail "unknown flag: exit $RC (want 2)"
+[ ! -e "$OUT/bad/results.csv" ] && pass "bad flags write nothing" || fail "bad flags wrote $OUT/bad/results.csv"
+
+start=$(date +%s)
+expect_ok quick "$DIFFENV" bench --quick -o "$OUT/bench" --env "$HDRI/courtyard.hdr" --env "$HDRI/studio.hdr" --model "$MODEL"
+secs=$(( $(date +%s) - start ))
+# Its time is reported, not asserted (timing belongs to the bench itself, not to a test on a shared machine).
+echo "bench --quick took $secs s (validation layer on)"
+
+CSV="$OUT/bench/results.csv"
+[ -s "$CSV" ] || fail "no $CSV"
+/usr/bin/python3 - "$CSV" <<'PY' && pass "results.csv: every column filled in every row" || fail "results.csv incomplete"
+import csv, math, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+header, body = rows[0], rows[1:]
+need = ["timestamp", "machine", "device", "driver", "threads", "scene", "env", "method", "spp", "width", "height",
+        "frames_timed", "median_ms", "p10_ms", "p90_ms", "fps", "memory_mb", "build_ms", "ref_width", "ref_height",
+        "rmse", "psnr", "psnr_1s", "psnr_2s"]
+missing = [c for c in need if c not in header]
+if missing: sys.exit("missing columns: %s" % missing)
+if not body: sys.exit("no rows")
+for i, r in enumerate(body):
+    if len(r) != len(header): sys.exit("row %d has %d fields, header %d" % (i + 1, len(r), len(header)))
+    empty = [header[k] for k, v in enumerate(r) if v.strip() == "" or v.strip().lower() == "nan"]
+    if empty: sys.exit("row %d: empty %s" % (i + 1, empty))
+    d = dict(zip(header, r))
+    for c in ["median_ms", "fps", "memory_mb", "rmse", "psnr", "psnr_1s", "psnr_2s"]:
+        if not float(d[c]) > 0: sys.exit("row %d: %s = %s" % (i + 1, c, d[c]))
+scenes = {r[header.index("scene")] for r in body}
+envs = {r[header.index("env")] for r in body}
+methods = {r[header.index("method")] for r in body}
+sizes = {(r[header.index("width")], r[header.index("height")]) for r in body}
+if scenes != {"sphere-checker", "fig6", "textured"}: sys.exit("scenes %s" % scenes)
+if envs != {"builtin", "courtyard", "studio"}: sys.exit("envs %s" % envs)
+if methods != {"paper", "stratified", "filtered", "prefiltered"}: sys.exit("methods %s" % methods)
+if ("1280", "720") not in sizes or len(sizes) < 2: sys.exit("sizes %s" % sizes)
+PY
+
+PNG="$OUT/bench/pareto.png"
+if [ -s "$PNG" ] && [ "$(head -c 8 "$PNG" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] &&
+   oiiotool --info "$PNG" >/dev/null 2>&1; then pass "pareto.png is a PNG"; else fail "pareto.png missing or not a PNG"; fi
+[ -s "$OUT/bench/report.md" ] && grep -q '^## Targets' "$OUT/bench/report.md" && pass "report.md has the targets" ||
+  fail "report.md missing or without targets"
+grep -q 'prefiltered' "$OUT/quick.out" && pass "summary printed" || fail "no summary on stdout: $(head -3 "$OUT/quick.out")"
+grep -q '^\[1/' "$OUT/quick.err" && pass "progress shown" || fail "no progress lines on stderr"
+
+# An existing results.csv is kept unless --force.
+run_capture again "$DIFFENV" bench --quick -o "$OUT/bench"
+[ $RC -eq 2 ] && pass "existing results.csv refused without --force" || fail "rerun without --force: exit $RC (want 2)"
+finish
