@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "app/figures.h"
 #include "renderer/context.h"
 #include "renderer/image_io.h"
 #include "renderer/reference.h"
@@ -91,6 +92,7 @@ int runRender(const RenderOptions& o) {
       }
       std::vector<double> times = renderFrames(r, in, o.frames);
       ImageRGBA img = readbackTarget(r);
+      if (extensionOf(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
       save(o.output, img, display, o.exrFloat);
       if (o.time) std::printf("%.3f ms\n", median(times));
     } catch (...) {

@@ -317,6 +317,9 @@ std::vector<fs::path> searchRoots() {
       start = end + 1;
     }
   }
+#ifdef DIFFENV_ASSET_DIR
+  roots.emplace_back(fs::path(DIFFENV_ASSET_DIR) / "hdri");  // the HDRIs the product ships (courtyard)
+#endif
   for (const char* dir : {"/usr/share/blender", "/usr/local/share/blender", "/usr/lib/blender", "/opt/blender"})
     roots.emplace_back(dir);
   return roots;
