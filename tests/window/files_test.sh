@@ -66,11 +66,11 @@ if start_viewer files --settings "$OUT/settings.json" --size 800x600 --frames 4 
 
   "$DIFFENV" --settings "$OUT/settings.json" --print-settings >"$OUT/effective.json" 2>"$OUT/effective.err"
   if [ "$GOOD_MODEL" != sphere ]; then
-    grep -q "\"model\": \"$(realpath "$GOOD_MODEL")\"" "$OUT/effective.json" && pass "settings remember the model" ||
+    grep -q -e "\"model\": \"$(realpath "$GOOD_MODEL")\"" -e "\"model\": \"$(realpath -s "$GOOD_MODEL")\"" "$OUT/effective.json" && pass "settings remember the model" ||
       fail "settings: $(grep model "$OUT/effective.json")"
   fi
   if [ "$GOOD_ENV" != builtin ]; then
-    grep -q "\"environment\": \"$(realpath "$GOOD_ENV")\"" "$OUT/effective.json" && pass "settings remember the environment" ||
+    grep -q -e "\"environment\": \"$(realpath "$GOOD_ENV")\"" -e "\"environment\": \"$(realpath -s "$GOOD_ENV")\"" "$OUT/effective.json" && pass "settings remember the environment" ||
       fail "settings: $(grep environment "$OUT/effective.json")"
     # Next start without a scene argument opens the remembered files.
     if start_viewer files2 --settings "$OUT/settings.json" --size 800x600 --frames 2; then
