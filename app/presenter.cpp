@@ -54,12 +54,7 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
 }
 
 VkShaderModule makeModule(const VulkanContext& ctx, const std::vector<uint32_t>& code) {
-  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  ci.codeSize = code.size() * 4;
-  ci.pCode = code.data();
-  VkShaderModule m;
-  VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &m));
-  return m;
+  return createShaderModule(ctx, code.data(), code.size() * 4);
 }
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders) {
@@ -143,23 +138,10 @@ void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
   li.pBindings = &b;
   VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
   VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PresentPush)};
-  VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pi.setLayoutCount = 1;
-  pi.pSetLayouts = &p.setLayout;
-  pi.pushConstantRangeCount = 1;
-  pi.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &p.layout));
+  p.layout = createPipelineLayout(ctx, &p.setLayout, 1, push);
   VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
-  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dpi.maxSets = 1;
-  dpi.poolSizeCount = 1;
-  dpi.pPoolSizes = &size;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &dpi, nullptr, &p.pool));
-  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  ai.descriptorPool = p.pool;
-  ai.descriptorSetCount = 1;
-  ai.pSetLayouts = &p.setLayout;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &p.set));
+  p.pool = createDescriptorPool(ctx, 1, &size, 1);
+  allocateDescriptorSets(ctx, p.pool, p.setLayout, 1, &p.set);
   // Bilinear only matters for the preview stretch; RGBA32F linear filtering is optional on some GPUs.
   SamplerDesc sd;
   sd.filter = formatSupports(ctx, kColorFormat, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;

@@ -15,6 +15,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "renderer/hdr_header.h"
+#include "renderer/oiio_input.h"
 
 namespace diffenv {
 namespace {
@@ -34,12 +35,6 @@ Result<Environment> failFor(const std::string& path, const std::string& cause) {
   return Result<Environment>::fail(path + ": " + oneLine(cause));
 }
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
-}
-
 // Refuses what is not a regular, non-empty file within the size limit (a FIFO would block open()).
 std::string checkFile(const std::string& path, const EnvLimits& limits) {
   std::error_code ec;
@@ -53,27 +48,6 @@ std::string checkFile(const std::string& path, const EnvLimits& limits) {
     return "file is " + std::to_string(size) + " bytes, more than the " + std::to_string(limits.maxFileBytes) +
            "-byte limit";
   return {};
-}
-
-// Opens with the reader the extension names (no trial of every other OIIO format on a corrupt file);
-// unknown extensions fall back to OIIO's probing. Only the header is read here.
-std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, std::string& error) {
-  std::string ext = lowerExtension(path);
-  std::unique_ptr<OIIO::ImageInput> in;
-  if (ext.size() > 1) in = OIIO::ImageInput::create(ext.substr(1), false);
-  if (!in) {
-    OIIO::geterror();  // drop "no reader for this extension"
-    in = OIIO::ImageInput::open(path);
-    if (!in) error = OIIO::geterror();
-    if (error.find("could not find a format reader") != std::string::npos) error = "unknown image format";
-    return in;
-  }
-  OIIO::ImageSpec spec;
-  if (!in->open(path, spec)) {
-    error = in->geterror();
-    return nullptr;
-  }
-  return in;
 }
 
 constexpr int kMaxChannels = 1024;
@@ -361,7 +335,7 @@ Result<Environment> loadEnvironment(const std::string& path, const EnvLimits& li
     const HeaderLimits headerLimits{limits.maxDimension, limits.maxPixels};
     if (std::string bad = precheckHeader(path, headerLimits); !bad.empty()) return failFor(path, bad);
     std::string error;
-    auto in = openInput(path, error);
+    auto in = openImageInput(path, error);
     if (!in) return failFor(path, "not a readable image: " + error);
     if (std::string bad = checkSpec(in->spec(), limits); !bad.empty()) return failFor(path, bad);
     Environment env;

@@ -31,18 +31,9 @@ void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, 
   VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
   VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
   VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
-  VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pi.setLayoutCount = 2;
-  pi.pSetLayouts = sets;
-  pi.pushConstantRangeCount = 1;
-  pi.pPushConstantRanges = &push;
-  VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &c.layout));
+  c.layout = createPipelineLayout(ctx, sets, 2, push);
 
-  VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  mi.codeSize = sizeof(spv_prefilter_comp);
-  mi.pCode = spv_prefilter_comp;
-  VkShaderModule module;
-  VK_CHECK(vkCreateShaderModule(ctx.device, &mi, nullptr, &module));
+  VkShaderModule module = createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp));
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
   ci.layout = c.layout;
@@ -51,16 +42,8 @@ void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, 
   VK_CHECK(r);
 
   VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
-  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dp.maxSets = 1;
-  dp.poolSizeCount = 1;
-  dp.pPoolSizes = &size;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &dp, nullptr, &c.pool));
-  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  ai.descriptorPool = c.pool;
-  ai.descriptorSetCount = 1;
-  ai.pSetLayouts = &c.atlasLayout;
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &c.atlasSet));
+  c.pool = createDescriptorPool(ctx, 1, &size, 1);
+  allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
   VkDescriptorImageInfo ii{VK_NULL_HANDLE, atlas.view, VK_IMAGE_LAYOUT_GENERAL};
   VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   w.dstSet = c.atlasSet;

@@ -1,6 +1,8 @@
 // gpu_resources.cpp — memory-type choice, buffer/image/sampler creation and staging uploads.
 #include "renderer/gpu_resources.h"
 
+#include <vector>
+
 #include <cstring>
 #include <string>
 
@@ -140,6 +142,48 @@ VkSampler createSampler(const VulkanContext& ctx, const SamplerDesc& desc) {
   VkSampler s;
   VK_CHECK(vkCreateSampler(ctx.device, &si, nullptr, &s));
   return s;
+}
+
+VkShaderModule createShaderModule(const VulkanContext& ctx, const uint32_t* code, size_t bytes) {
+  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  ci.codeSize = bytes;
+  ci.pCode = code;
+  VkShaderModule m;
+  VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &m));
+  return m;
+}
+
+VkPipelineLayout createPipelineLayout(const VulkanContext& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
+                                      VkPushConstantRange push) {
+  VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pi.setLayoutCount = setCount;
+  pi.pSetLayouts = sets;
+  pi.pushConstantRangeCount = 1;
+  pi.pPushConstantRanges = &push;
+  VkPipelineLayout layout;
+  VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &layout));
+  return layout;
+}
+
+VkDescriptorPool createDescriptorPool(const VulkanContext& ctx, uint32_t maxSets, const VkDescriptorPoolSize* sizes,
+                                      uint32_t sizeCount) {
+  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pi.maxSets = maxSets;
+  pi.poolSizeCount = sizeCount;
+  pi.pPoolSizes = sizes;
+  VkDescriptorPool pool;
+  VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
+  return pool;
+}
+
+void allocateDescriptorSets(const VulkanContext& ctx, VkDescriptorPool pool, VkDescriptorSetLayout layout,
+                            uint32_t count, VkDescriptorSet* out) {
+  std::vector<VkDescriptorSetLayout> layouts(count, layout);
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool;
+  ai.descriptorSetCount = count;
+  ai.pSetLayouts = layouts.data();
+  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, out));
 }
 
 }  // namespace diffenv

@@ -61,4 +61,15 @@ struct SamplerDesc {
 };
 VkSampler createSampler(const VulkanContext& ctx, const SamplerDesc& desc);
 
+// SPIR-V words -> a shader module (the caller destroys it once its pipelines exist).
+VkShaderModule createShaderModule(const VulkanContext& ctx, const uint32_t* code, size_t bytes);
+// A pipeline layout of `setCount` set layouts and one push-constant range.
+VkPipelineLayout createPipelineLayout(const VulkanContext& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
+                                      VkPushConstantRange push);
+// A descriptor pool for `maxSets` sets drawing on `sizes`, and `count` sets of one layout from it.
+VkDescriptorPool createDescriptorPool(const VulkanContext& ctx, uint32_t maxSets, const VkDescriptorPoolSize* sizes,
+                                      uint32_t sizeCount);
+void allocateDescriptorSets(const VulkanContext& ctx, VkDescriptorPool pool, VkDescriptorSetLayout layout,
+                            uint32_t count, VkDescriptorSet* out);
+
 }  // namespace diffenv

@@ -99,18 +99,9 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
 
     uint32_t setCount = uint32_t(scene.materials.size()) + 1;
     VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.maxSets = setCount;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &size;
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &g.pool));
+    g.pool = createDescriptorPool(ctx, setCount, &size, 1);
     g.materialSets.resize(setCount);
-    std::vector<VkDescriptorSetLayout> layouts(setCount, materialLayout);
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = g.pool;
-    ai.descriptorSetCount = setCount;
-    ai.pSetLayouts = layouts.data();
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, g.materialSets.data()));
+    allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
     for (uint32_t i = 0; i < setCount; ++i) {
       int tex = i < scene.materials.size() ? scene.materials[i].roughnessTexture : -1;
       bool has = tex >= 0 && tex < int(g.textures.size());

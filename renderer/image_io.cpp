@@ -21,6 +21,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "renderer/hdr_header.h"
+#include "renderer/oiio_input.h"
 #include "renderer/shading.h"
 
 namespace diffenv {
@@ -44,12 +45,6 @@ std::string oneLine(std::string s) {
 template <class T>
 Result<T> failFor(const std::string& path, const std::string& cause) {
   return Result<T>::fail(path + ": " + oneLine(cause));
-}
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
 }
 
 bool validBuffer(const ImageRGBA& image) {
@@ -166,29 +161,6 @@ std::string checkDestination(const fs::path& dest, bool overwrite) {
 }
 
 // ---- reading --------------------------------------------------------------------------------------------
-
-// The reader that the extension names, without OIIO's trial of every other format; else OIIO's probing.
-std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, std::string& error) {
-  std::string ext = lowerExtension(path);
-  std::unique_ptr<OIIO::ImageInput> in;
-  if (ext.size() > 1) in = OIIO::ImageInput::create(ext.substr(1), false);
-  if (!in) {
-    OIIO::geterror();  // drop "no reader for this extension"
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    in = OIIO::ImageInput::open(path, &config);
-    if (!in) error = OIIO::geterror();
-    if (error.find("could not find a format reader") != std::string::npos) error = "unknown image format";
-    return in;
-  }
-  OIIO::ImageSpec spec, config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // values as stored: no premultiplying of PNG alpha
-  if (!in->open(path, spec, config)) {
-    error = in->geterror();
-    return nullptr;
-  }
-  return in;
-}
 
 std::string checkSpec(const OIIO::ImageSpec& s) {
   const std::string claim = "header claims " + std::to_string(s.width) + "x" + std::to_string(s.height) + " pixels";
@@ -335,7 +307,7 @@ Result<LoadedImage> readImage(const std::string& path) {
     if (std::string bad = precheckHeader(path, HeaderLimits{kReadMaxDimension, kReadMaxPixels}); !bad.empty())
       return failFor<LoadedImage>(path, bad);
     std::string error;
-    auto in = openInput(path, error);
+    auto in = openImageInput(path, error);
     if (!in) return failFor<LoadedImage>(path, "not a readable image: " + error);
     const OIIO::ImageSpec spec = in->spec();
     if (std::string bad = checkSpec(spec); !bad.empty()) return failFor<LoadedImage>(path, bad);

@@ -6,6 +6,7 @@
 
 #include "background.frag.h"
 #include "background.vert.h"
+#include "renderer/gpu_resources.h"
 #include "renderer/scene.h"
 #include "renderer/vk_check.h"
 #include "scene.vert.h"
@@ -22,12 +23,7 @@ std::vector<uint32_t> words(const uint32_t (&a)[N]) {
 }
 
 VkShaderModule makeModule(const VulkanContext& ctx, const std::vector<uint32_t>& code) {
-  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  ci.codeSize = code.size() * 4;
-  ci.pCode = code.data();
-  VkShaderModule m;
-  VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &m));
-  return m;
+  return createShaderModule(ctx, code.data(), code.size() * 4);
 }
 
 VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
@@ -186,12 +182,7 @@ Layouts createLayouts(const VulkanContext& ctx) {
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &mi, nullptr, &l.material));
     VkDescriptorSetLayout sets[2] = {l.frame, l.material};
     VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
-    VkPipelineLayoutCreateInfo pi{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pi.setLayoutCount = 2;
-    pi.pSetLayouts = sets;
-    pi.pushConstantRangeCount = 1;
-    pi.pPushConstantRanges = &push;
-    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pi, nullptr, &l.pipeline));
+    l.pipeline = createPipelineLayout(ctx, sets, 2, push);
     l.clearPass = makeRenderPass(ctx, true);
     l.loadPass = makeRenderPass(ctx, false);
   } catch (...) {

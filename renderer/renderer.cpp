@@ -122,16 +122,8 @@ Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t heigh
     r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
     r.pyramidUbo = createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.maxSets = 1;
-    pi.poolSizeCount = 2;
-    pi.pPoolSizes = sizes;
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &r.framePool));
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = r.framePool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &r.layouts.frame;
-    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &r.frameSet));
+    r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
+    allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
     uint8_t one = 255;
     r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);
     float black[4] = {0, 0, 0, 1};
