@@ -117,6 +117,79 @@ void plot(const std::string& python, const std::string& script, const std::strin
   if (rc != 0) throw std::runtime_error("bench: " + script + " failed (exit " + std::to_string(rc) + "); " + png + " not written");
 }
 
+
+// The luminance clamp's bias and benefit on scene `s` in environment `e` (BenchInfo::ClampInfo): for each
+// cap (`caps`: multiples of the environment's mean luminance), the clamped CPU expectation and the clamped GPU estimator (stratified: unbiased but for the clamp)
+// against the unclamped ground truth `ref`, beside the same estimator unclamped.
+void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const ImageRGBA& ref, const Plan& plan,
+                const std::vector<double>& caps, uint32_t spp, const std::string& refsDir, BenchInfo& info) {
+  const double coverage = fractionCovered(ref);
+  LoadedImage refImg{ref, false};
+  auto psnrOf = [&](const ImageRGBA& img) {
+    Result<CompareResult> c = compareImages(LoadedImage{img, false}, refImg);
+    if (!c) throw std::runtime_error("bench: " + c.error());
+    return psnrOverCoverage(c->psnrDisplay, coverage);
+  };
+  // One estimator run: frames in 2 s from its frame time at the primary size, then 1 frame and 2 s of
+  // accumulation at the reference size.
+  // One estimator run: 1 frame and `frames2s` frames of accumulation at the reference size.
+  auto estimate = [&](float cap, uint32_t frames2s, double& psnr1, double& psnr2s) {
+    ShadingSettings sh = s.shading;
+    sh.method = DE_METHOD_STRATIFIED;
+    sh.samples = spp;
+    sh.luminanceClamp = cap;
+    sh.background = false;
+    ensureTargetSize(r, plan.refW, plan.refH);
+    std::vector<uint32_t> cps = frames2s > 1 ? std::vector<uint32_t>{1, frames2s} : std::vector<uint32_t>{1};
+    std::vector<ImageRGBA> images =
+        accumulateCheckpoints(r, FrameInputs{cameraMatrices(s.camera, int(plan.refW), int(plan.refH)), sh}, cps);
+    psnr1 = psnrOf(images.front());
+    psnr2s = psnrOf(images.back());
+  };
+  // The frames that fit in 2 s, from the unclamped frame time at the primary size (the clamp is a
+  // min() per sample: it does not change the cost), the same count for every run below.
+  ShadingSettings timed = s.shading;
+  timed.method = DE_METHOD_STRATIFIED;
+  timed.samples = spp;
+  ensureTargetSize(r, info.primaryW, info.primaryH);
+  FrameTiming t = timeFrames(r, FrameInputs{cameraMatrices(s.camera, int(info.primaryW), int(info.primaryH)), timed},
+                             plan.warmup, plan.minFrames, plan.maxFrames, 0.0);
+  const uint32_t frames2s = framesWithin(2000.0, medianOf(t.ms), plan.frameCap);
+  // Caps as multiples of the environment's mean luminance (Rec. 709), so that they mean the same in a
+  // dim studio and under a 3e4 sun.
+  const EnvLevel& top = e.env.levels[0];
+  double sum = 0;
+  for (size_t i = 0; i + 3 < top.rgba.size(); i += 4)
+    sum += 0.2126 * top.rgba[i] + 0.7152 * top.rgba[i + 1] + 0.0722 * top.rgba[i + 2];
+  const double meanLum = top.rgba.empty() ? 1.0 : sum / double(top.rgba.size() / 4);
+  double plain1 = 0, plain2 = 0;
+  estimate(0.0f, frames2s, plain1, plain2);
+  for (double multiple : caps) {
+    const double cap = multiple * meanLum;
+    BenchInfo::ClampInfo c;
+    c.env = e.name;
+    c.method = methodName(DE_METHOD_STRATIFIED);
+    c.spp = spp;
+    c.clamp = cap;
+    c.multipleOfMean = multiple;
+    c.frames2s = frames2s;
+    ShadingSettings refShading = s.shading;
+    refShading.background = false;
+    refShading.luminanceClamp = float(cap);
+    char tag[32];
+    std::snprintf(tag, sizeof tag, "-clamp%gx", multiple);
+    ImageRGBA clamped = cachedReference(s, e.env, e.name + tag, e.key, refShading, int(plan.refW), int(plan.refH),
+                                        plan.refDensity, refsDir, kVersion);
+    c.biasPsnr = psnrOf(clamped);
+    estimate(float(cap), frames2s, c.psnr1, c.psnr2s);
+    c.plainPsnr1 = plain1;
+    c.plainPsnr2s = plain2;
+    info.clamps.push_back(c);
+    std::fprintf(stderr, "clamp %.3g (%g x mean) on %s / %s: bias %.2f dB; stratified %u spp, %u frames: %.2f dB clamped, "
+                 "%.2f dB unclamped\n", cap, multiple, s.name.c_str(), e.name.c_str(), c.biasPsnr, spp, frames2s, c.psnr2s, plain2);
+  }
+}
+
 }  // namespace
 
 int runBench(const BenchOptions& o) {
@@ -296,6 +369,14 @@ int runBench(const BenchOptions& o) {
             }
           }
           writeCsv(csvPath, rows, info);  // after every scene: a partial run leaves its rows
+        }
+        if (!scenes.empty() && scenes[0].name == "sphere-checker") {
+          ShadingSettings refShading = scenes[0].shading;
+          refShading.background = false;
+          ImageRGBA ref = cachedReference(scenes[0], e.env, e.name, e.key, refShading, int(plan.refW), int(plan.refH),
+                                          plan.refDensity, refsDir, kVersion);
+          clampStudy(r, scenes[0], e, ref, plan, o.quick ? std::vector<double>{64} : std::vector<double>{8, 64, 512},
+                     o.quick ? 4 : 16, refsDir, info);
         }
       }
     } catch (...) {

@@ -284,6 +284,21 @@ std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& i
          << ms(p.wallMs) << " | " << (p.wallMs > 0 ? num(p.lookups / (p.wallMs * 1e3), "%.1f") + " M" : "-") << " |\n";
     md << "\n";
   }
+  if (!info.clamps.empty()) {
+    md << "## Luminance clamp (`--luminance-clamp L`), default scene\n\n"
+          "Each cone sample's luminance is capped at L (here a multiple of the environment's mean luminance) before averaging. Bias: the clamped expectation (CPU, exact) "
+          "against the unclamped ground truth; a PSNR of inf means no sample ever reaches L. Beside it, the clamped and the "
+          "unclamped estimator against the unclamped ground truth, after 1 frame and after the frames that fit in 2 s at "
+       << info.primaryW << "x" << info.primaryH << ".\n\n"
+          "| environment | estimator | L (x mean luminance) | bias PSNR | clamped 1 frame | clamped 2 s | unclamped 1 frame | unclamped 2 s | frames in 2 s |\n"
+          "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& c : info.clamps)
+      md << "| " << c.env << " | " << c.method << " " << c.spp << " spp | " << num(c.clamp, "%.3g") << " (" << num(c.multipleOfMean, "%g") << "x) | "
+         << (std::isfinite(c.biasPsnr) ? num(c.biasPsnr, "%.2f") + " dB" : std::string("inf")) << " | "
+         << num(c.psnr1, "%.2f") << " | " << num(c.psnr2s, "%.2f") << " | " << num(c.plainPsnr1, "%.2f") << " | "
+         << num(c.plainPsnr2s, "%.2f") << " | " << c.frames2s << " |\n";
+    md << "\n";
+  }
   md << "## Scenes and environments\n\n";
   for (const auto& s : info.scenes) md << "- `" << s.name << "`: " << s.description << "\n";
   for (const auto& e : info.envs) md << "- `" << e.name << "`: " << e.source << " (" << e.width << "x" << e.height << ")\n";

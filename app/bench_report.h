@@ -58,6 +58,20 @@ struct BenchInfo {
     uint64_t lookups = 0;  // environment lookups the build performs (PyramidLayout::lookupCount, an upper bound)
   };
   std::vector<PyramidInfo> pyramids;
+  // The optional luminance clamp on the default scene: its bias (the clamped expectation against the
+  // unclamped ground truth, exact, on the CPU) and what it buys (the clamped estimator's error against
+  // the unclamped ground truth, beside the same estimator unclamped). PSNR over the model's pixels.
+  struct ClampInfo {
+    std::string env, method;
+    uint32_t spp = 0;
+    double clamp = 0;          // per-sample luminance cap
+    double multipleOfMean = 0; // clamp / the environment's mean luminance
+    double biasPsnr = 0;       // clamped expectation vs ground truth (inf: no bias)
+    uint32_t frames2s = 0;     // frames accumulated in 2 s at the primary size
+    double psnr1 = 0, psnr2s = 0;          // clamped estimator, 1 frame / 2 s
+    double plainPsnr1 = 0, plainPsnr2s = 0;  // the same estimator without the clamp
+  };
+  std::vector<ClampInfo> clamps;
   std::vector<std::string> notes;
 };
 
