@@ -510,7 +510,7 @@ TEST_F(GpuMirror, TinyRoughnessConvergesToTheMirror) {
       std::snprintf(name, sizeof name, "gpu t=%g vs gpu t=0, %s", t, methodName(method));
       print(name, d);
       EXPECT_LE(d.rmsRel, previous) << name;  // shrinks with t ...
-      EXPECT_LE(d.rmsRel, 50.0 * t + 1e-5) << name;  // ... in proportion (measured 17 t .. 25 t): continuous
+      EXPECT_LE(d.rmsRel, 50.0 * t + 1e-5) << name;  // ... in proportion (measured 15 t .. 42 t): continuous
       previous = d.rmsRel;
     }
   }

@@ -15,6 +15,8 @@ endfunction()
 diffenv_window_test(start start_test.sh 180)
 diffenv_window_test(input input_test.sh 400)
 diffenv_window_test(resize resize_test.sh 240)
+# Also a numerics case: the zero-size (minimised) framebuffer must give no NaN matrix (docs/numerics.md, "Camera").
+set_tests_properties(window_resize PROPERTIES LABELS "window;stability")
 diffenv_window_test(identity identity_test.sh 300)
 diffenv_window_test(reload reload_test.sh 300 ${CMAKE_SOURCE_DIR}/shaders)
 diffenv_window_test(files files_test.sh 300)
