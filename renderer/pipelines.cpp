@@ -87,10 +87,14 @@ VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
 enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
-                        VkShaderModule frag) {
+                        VkShaderModule frag, uint32_t method = 0) {
+  // shade.frag's constant_id 0: the estimator (background.frag has no such constant; unused there).
+  VkSpecializationMapEntry entry{0, 0, sizeof(uint32_t)};
+  VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &method};
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"};
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",
+               kind == Kind::Shade ? &spec : nullptr};
 
   VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
   VkVertexInputAttributeDescription attrs[3] = {
@@ -211,7 +215,8 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
     modules[3] = makeModule(ctx, shaders.backgroundFrag);
     for (int s = 0; s < 2; ++s) {
       p.depth[s] = makePipeline(ctx, layouts, Kind::Depth, s == 1, modules[0], modules[1]);
-      p.shade[s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, modules[0], modules[1]);
+      for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
+        p.shade[m][s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, modules[0], modules[1], m);
     }
     p.background = makePipeline(ctx, layouts, Kind::Background, false, modules[2], modules[3]);
   } catch (...) {
@@ -225,8 +230,11 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
 }
 
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p) {
-  for (VkPipeline x : {p.depth[0], p.depth[1], p.shade[0], p.shade[1], p.background})
+  for (VkPipeline x : {p.depth[0], p.depth[1], p.background})
     if (x) vkDestroyPipeline(ctx.device, x, nullptr);
+  for (auto& pair : p.shade)
+    for (VkPipeline x : pair)
+      if (x) vkDestroyPipeline(ctx.device, x, nullptr);
   p = Pipelines{};
 }
 

@@ -7,6 +7,7 @@
 #include <vulkan/vulkan.h>
 
 #include "renderer/context.h"
+#include "shading_params.h"
 
 namespace diffenv {
 
@@ -29,10 +30,13 @@ struct Layouts {
 Layouts createLayouts(const VulkanContext& ctx);
 void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 
-// Index 0: back faces culled (single-sided materials), 1: no culling (double-sided).
+// Index [2]: 0 back faces culled (single-sided materials), 1 no culling (double-sided).
+// shade[method]: shade.frag with its constant_id 0 (kMethod) specialised to DE_METHOD_*, so the compiler
+// drops the other estimators. That matters on lavapipe, which runs both sides of a branch under a lane
+// mask: with the method a uniform, every pixel paid for all four estimators (docs/performance.md).
 struct Pipelines {
   VkPipeline depth[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // prepass: depth only, no fragment shader
-  VkPipeline shade[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // EQUAL depth, blended into the running mean
+  VkPipeline shade[DE_METHOD_COUNT][2] = {};               // EQUAL depth, blended into the running mean
   VkPipeline background = VK_NULL_HANDLE;                  // far plane, EQUAL depth, blended
 };
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders);

@@ -218,6 +218,7 @@ bool ensurePyramid(Renderer& r, double budgetMs) {
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = in.shading.method;
   if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
+  r.method = std::min(method, DE_METHOD_COUNT - 1);
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -276,7 +277,7 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   };
   // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once.
   drawAll(r.pipelines.depth, false);
-  drawAll(r.pipelines.shade, true);
+  drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);

@@ -48,6 +48,7 @@ struct Renderer {
   VkQueryPool timestamps = VK_NULL_HANDLE;
   uint32_t timestampCapacity = 0;  // frames per batch that the pool holds
   uint32_t accumulated = 0;        // frames in the running mean
+  uint32_t method = 0;             // DE_METHOD_* of the frames recorded now (picks the shade pipeline)
 };
 
 Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height);

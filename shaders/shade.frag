@@ -6,6 +6,8 @@
 layout(std140, set = 0, binding = DE_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
 layout(set = 1, binding = DE_BINDING_ROUGHNESS_TEX) uniform sampler2D roughnessTex;
 layout(push_constant) uniform DrawBlock { DrawParams draw; };
+// The estimator, DE_METHOD_*, fixed per pipeline (renderer/pipelines.h): the compiler keeps only its code.
+layout(constant_id = 0) const uint kMethod = DE_METHOD_PAPER;
 
 #include "lookups.glsl"
 #include "kernel.glsl"
@@ -24,7 +26,7 @@ void main() {
   if (draw.material.y > 0.5) materialT *= textureLod(roughnessTex, uv, 0.0).r;
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
-  vec3 c = shadeDiffused(n, v, t, frame.sampling.y, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
+  vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
                          frame.env.x, frame.env.y);
   outColor = vec4(c, 1.0);
 }
