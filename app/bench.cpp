@@ -123,6 +123,7 @@ void plot(const std::string& python, const std::string& script, const std::strin
 // against the unclamped ground truth `ref`, beside the same estimator unclamped.
 void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const ImageRGBA& ref, const Plan& plan,
                 const std::vector<double>& caps, uint32_t spp, const std::string& refsDir, BenchInfo& info) {
+  setScene(r, s.scene);  // the matrix above left its last scene in the renderer
   const double coverage = fractionCovered(ref);
   LoadedImage refImg{ref, false};
   auto psnrOf = [&](const ImageRGBA& img) {
