@@ -61,6 +61,9 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   VkExtent2D fb{uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))};
   s.presenter = createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
+  // The prefiltered pyramid takes seconds on lavapipe: build it in slices between frames (the filtered
+  // estimator draws meanwhile) so that the window stays responsive.
+  s.renderer.pyramidBudgetMs = 30.0;
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
   s.home = homeCameraFor(s, scene, s.settings.model);

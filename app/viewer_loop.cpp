@@ -62,6 +62,8 @@ void screenshots(ViewerSession& s) {
   if (o.screenshot.empty() || s.flagShotDone || !s.shown) return;
   uint32_t need = std::min(o.frames ? o.frames : 1u, frameLimit(s));
   if (s.renderer.accumulated < need) return;
+  // Prefiltered draws with the filtered estimator while its pyramid is still being built: wait for it.
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete) return;
   takeScreenshot(s, o.screenshot, "");
   s.flagShotDone = true;
   if (o.quitAfterScreenshot) requestClose(s.window);
@@ -264,7 +266,9 @@ void runFrameLoop(ViewerSession& s) {
 
     FrameInputs in{cameraMatrices(s.camera, int(tw), int(th)), s.settings.shading};
     bool restart = changed || owedRestart || s.renderer.accumulated == 0 || !s.shown;
-    bool render = restart || s.renderer.accumulated < frameLimit(s);
+    // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
+    const bool building = s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete;
+    bool render = restart || building || s.renderer.accumulated < frameLimit(s);
     bool rendered = drawFrame(s, in, restart, render);
     owedRestart = restart && !rendered;
     if (rendered && lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
