@@ -42,7 +42,7 @@ struct Plan {
 Plan makePlan(const BenchOptions& o) {
   Plan p;
   if (o.quick) {
-    p.spp = {1, 4, 16};
+    p.spp = {1, 16};
     p.refW = 160;
     p.refH = 90;
     p.refDensity = 0.5;

@@ -17,7 +17,7 @@ struct BenchOptions {
   std::string model;               // --model: a glTF with a roughness texture (empty: that scene is skipped)
   bool quick = false;              // --quick: CI smoke run (< 5 min on 2 cores)
   std::string methods;             // --methods a,b (default: all)
-  std::string spp;                 // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,4,16)
+  std::string spp;                 // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,16)
   uint32_t frames = 0;             // --frames: timed frames per run, at least (0: the mode's default)
   std::string refSize;             // --ref-size WxH (default 320x180; quick 160x90)
   double refDensity = 0.0;         // --ref-density: reference quadrature density (0: 1, quick 0.5)

@@ -82,7 +82,7 @@ int runCli(int argc, char** argv) {
   benchCmd->add_option("-o,--output", bench.outDir, "output folder: results.csv, report.md, pareto.png, refs/")->required();
   benchCmd->add_option("--env", bench.envs, "an HDR environment file, repeatable (the built-in one is always included)");
   benchCmd->add_option("--model", bench.model, "a .gltf/.glb with a metallicRoughness texture (the 'textured' scene)");
-  benchCmd->add_flag("--quick", bench.quick, "CI smoke run: spp 1,4,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
+  benchCmd->add_flag("--quick", bench.quick, "CI smoke run: spp 1,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
   benchCmd->add_option("--methods", bench.methods, "comma-separated subset of paper,stratified,filtered,prefiltered");
   benchCmd->add_option("--spp", bench.spp, "comma-separated samples per pixel (default 1,2,4,...,256)");
   benchCmd->add_option("--frames", bench.frames, "timed frames per run, at least (default 5; quick 3)");

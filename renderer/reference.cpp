@@ -308,13 +308,6 @@ double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv) {
   return top * (1.0 - ay) + bottom * ay;
 }
 
-glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel) {
-  return kernelExpectationClamped(env, axis, t, samplesPerTexel, 0.0, nullptr);
-}
-
-namespace {
-
-// Roughness of a hit as shade.frag computes it: material factor x texture, or the uniform/checker source.
 double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
   const Material material =
       prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
@@ -324,6 +317,12 @@ double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, co
   const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
 }
+
+glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel) {
+  return kernelExpectationClamped(env, axis, t, samplesPerTexel, 0.0, nullptr);
+}
+
+namespace {
 
 struct PixelTracer {
   const Scene& scene;

@@ -39,4 +39,8 @@ glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, dou
 // (Vulkan's x = u w - 0.5, wrap per axis, UNORM texel / 255).
 double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv);
 
+// Roughness of a surface point as shade.frag computes it: the material's factor x texture, or the
+// uniform/checker source of `s`, at the point's UV.
+double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s);
+
 }  // namespace diffenv

@@ -99,16 +99,6 @@ sh::vec3 mirrorEnvLookup(const void* user, sh::vec3 dir, double lod) {
 }
 sh::vec3 noPyramid(const void*, sh::vec3, double) { return sh::vec3(0.0); }
 
-double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
-  const Material material =
-      prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
-  double materialT = material.roughnessFactor;
-  if (material.roughnessTexture >= 0 && material.roughnessTexture < int(scene.textures.size()))
-    materialT *= sampleRoughnessTexture(scene.textures[material.roughnessTexture], uv);
-  const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
-  return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
-}
-
 // What shade.frag gets at one pixel centre.
 struct GPixel {
   bool hit = false;
