@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # soak_headless.sh — 10 000 frames in one process (`render --frames 10000`, 96x96, 4 samples per pixel, the
-# Cube model with its roughness texture, validation layer on): resident memory sampled 20 times a second must
+# Cube model with its roughness texture, validation layer on): resident memory sampled about 50 times a second must
 # be flat after warm-up (growth <= SOAK_RSS_BOUND_MB, default 4 MB, from the end of warm-up, the first 25% of
-# the run and at least 1.5 s of start-up, to the end), the
+# the run and at least 1 s of start-up, to the end), the
 # run must end with exit 0 and no validation message (any leaked Vulkan object is one, reported when the
 # device and instance are destroyed), and the running mean must stay sane: finite, and close to a
 # 1000-frame mean of the same view (the precise drift analysis is the numerics tests' job).
@@ -20,11 +20,11 @@ ARGS=("$MODEL" --size 96x96 --samples 4 --seed 7)
 start=$(date +%s)
 "$DIFFENV" render "${ARGS[@]}" --frames "$FRAMES" -o "$OUT/soak.exr" >"$OUT/soak.out" 2>"$OUT/soak.err" &
 pid=$!
-sample_rss $pid "$OUT/rss.txt" 0.05
+sample_rss $pid "$OUT/rss.txt" 0.02
 wait $pid
 rc=$?
 secs=$(( $(date +%s) - start ))
-read -r growth peak base samples < <(rss_growth "$OUT/rss.txt" 0.25 1500)
+read -r growth peak base samples < <(rss_growth "$OUT/rss.txt" 0.25 1000)
 echo "soak_headless: $FRAMES frames in $secs s, exit $rc; RSS after warm-up $base MB, growth $growth MB (bound $BOUND MB), peak $peak MB, $samples samples"
 echo "frames=$FRAMES secs=$secs rc=$rc base_mb=$base growth_mb=$growth peak_mb=$peak bound_mb=$BOUND samples=$samples" >"$OUT/summary.txt"
 [ $rc -eq 0 ] && pass "$FRAMES frames: exit 0" || fail "$FRAMES frames: exit $rc: $(tail -3 "$OUT/soak.err")"
