@@ -322,6 +322,18 @@ glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, 
   return kernelExpectationClamped(env, axis, t, samplesPerTexel, 0.0, nullptr);
 }
 
+SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2) {
+  const double w[3] = {1.0 - b1 - b2, b1, b2};
+  SurfacePoint p;
+  for (int k = 0; k < 3; ++k) {
+    const Vertex& vert = prim.vertices[prim.indices[3 * size_t(triangle) + k]];
+    p.position += w[k] * glm::dvec3(vert.position);
+    p.normal += w[k] * glm::dvec3(vert.normal);
+    p.uv += w[k] * glm::dvec2(vert.uv);
+  }
+  return p;
+}
+
 namespace {
 
 struct PixelTracer {
@@ -347,15 +359,9 @@ struct PixelTracer {
       return glm::dvec4(level.lookup(dir, 0.0), 1.0);  // background.frag: opaque, unclamped
     }
     const Primitive& prim = scene.primitives[hit.primitive];
-    const double w[3] = {1.0 - hit.b1 - hit.b2, hit.b1, hit.b2};
-    glm::dvec3 pos(0.0), normal(0.0);
-    glm::dvec2 uv(0.0);
-    for (int k = 0; k < 3; ++k) {
-      const Vertex& vert = prim.vertices[prim.indices[3 * size_t(hit.triangle) + k]];
-      pos += w[k] * glm::dvec3(vert.position);
-      normal += w[k] * glm::dvec3(vert.normal);
-      uv += w[k] * glm::dvec2(vert.uv);
-    }
+    const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
+    const glm::dvec3 pos = sp.position, normal = sp.normal;
+    glm::dvec2 uv = sp.uv;
     // shade.frag, line for line.
     const glm::dvec3 v = glm::normalize(pos - eye);
     glm::dvec3 n = sh::safeNormalize(normal, -v);

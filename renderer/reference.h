@@ -43,4 +43,12 @@ double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv);
 // uniform/checker source of `s`, at the point's UV.
 double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s);
 
+// A ray hit's interpolated attributes, as the rasteriser hands them to shade.frag (barycentric weights
+// of triangle `triangle` of `prim`: 1 - b1 - b2, b1, b2).
+struct SurfacePoint {
+  glm::dvec3 position{0.0}, normal{0.0};
+  glm::dvec2 uv{0.0};
+};
+SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2);
+
 }  // namespace diffenv

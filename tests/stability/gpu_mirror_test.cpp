@@ -136,15 +136,9 @@ std::vector<GPixel> gbuffer(const Case& c) {
         }
       if (!hit.hit()) continue;
       const Primitive& prim = scene.primitives[hit.primitive];
-      const double wts[3] = {1.0 - hit.b1 - hit.b2, hit.b1, hit.b2};
-      glm::dvec3 pos(0.0), normal(0.0);
-      glm::dvec2 uv(0.0);
-      for (int k = 0; k < 3; ++k) {
-        const Vertex& vert = prim.vertices[prim.indices[3 * size_t(hit.triangle) + k]];
-        pos += wts[k] * glm::dvec3(vert.position);
-        normal += wts[k] * glm::dvec3(vert.normal);
-        uv += wts[k] * glm::dvec2(vert.uv);
-      }
+      const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
+      const glm::dvec3 pos = sp.position, normal = sp.normal;
+      glm::dvec2 uv = sp.uv;
       px.hit = true;
       px.v = glm::normalize(pos - eye);
       px.n = sh::safeNormalize(normal, -px.v);
