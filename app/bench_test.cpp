@@ -81,7 +81,7 @@ TEST(Bench, MethodAndSceneListsAreChecked) {
 TEST(Bench, EnvironmentNames) {
   EXPECT_EQ(envShortName("builtin"), "builtin");
   EXPECT_EQ(envShortName(""), "builtin");
-  EXPECT_EQ(envShortName("../shared/assets/hdri/courtyard.hdr"), "courtyard");
+  EXPECT_EQ(envShortName("/data/hdri/courtyard.hdr"), "courtyard");
   EXPECT_EQ(envShortName("/x/My Sky,2.EXR"), "my-sky-2");
   EXPECT_EQ(envShortName("/x/.hdr"), "-hdr");
   EXPECT_EQ(uniqueNames({"builtin", "courtyard", "courtyard", "studio", "courtyard"}),

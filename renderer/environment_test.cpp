@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -31,7 +32,8 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const fs::path kShared = fs::path(DIFFENV_SHARED_DIR) / "assets";
+const fs::path kAssets = DIFFENV_ASSET_DIR;    // the HDRIs that ship
+const fs::path kData = DIFFENV_TEST_DATA_DIR;  // bad and hard inputs (tests/data)
 
 // A fresh directory under the system temp dir, removed with everything in it at the end of the test.
 class TempDir {
@@ -147,31 +149,41 @@ TEST(EnvSanitize, ReplacesAndCountsTexels) {
 
 // ---- loading real files -------------------------------------------------------------------------------
 
-TEST(EnvLoad, SharedHdrisLoad) {
-  const fs::path dir = kShared / "hdri";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
-  int count = 0;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string ext = e.path().extension().string();
-    if (ext != ".exr" && ext != ".hdr") continue;
-    auto env = loadEnvironment(e.path().string());
-    ASSERT_TRUE(env) << env.error();
-    SCOPED_TRACE(e.path().string());
-    expectClean(*env);
-    EXPECT_EQ(env->name, e.path().filename().string());
-    EXPECT_EQ(env->levels[0].width, 1024);
-    EXPECT_EQ(env->levels[0].height, 512);
-    EXPECT_EQ(env->levels.size(), 11u);
-    EXPECT_EQ(env->report.nanTexels, 0);
-    EXPECT_GT(env->report.maxValue, 1.0f);
-    ++count;
+// The shipped HDRIs (assets/hdri, 1024x512 .exr) and the small real-world .hdr copies in tests/data/hdri.
+TEST(EnvLoad, ShippedHdrisLoad) {
+  struct Dir {
+    fs::path path;
+    int minCount;
+  };
+  int total = 0;
+  for (const Dir& d : {Dir{kAssets / "hdri", 6}, Dir{kData / "hdri", 2}}) {
+    ASSERT_TRUE(fs::is_directory(d.path)) << d.path;
+    int count = 0;
+    for (const auto& e : fs::directory_iterator(d.path)) {
+      const std::string ext = e.path().extension().string();
+      if (ext != ".exr" && ext != ".hdr") continue;
+      auto env = loadEnvironment(e.path().string());
+      ASSERT_TRUE(env) << env.error();
+      SCOPED_TRACE(e.path().string());
+      expectClean(*env);
+      EXPECT_EQ(env->name, e.path().filename().string());
+      const int w = env->levels[0].width, h = env->levels[0].height;
+      EXPECT_EQ(w, 2 * h);
+      EXPECT_GE(w, 256);
+      EXPECT_EQ(env->levels.size(), size_t(std::bit_width(unsigned(w))));  // down to 1 texel wide
+      EXPECT_EQ(env->report.nanTexels, 0);
+      EXPECT_GT(env->report.maxValue, 1.0f);
+      ++count;
+    }
+    EXPECT_GE(count, d.minCount) << d.path;
+    total += count;
   }
-  EXPECT_GE(count, 8);
+  EXPECT_GE(total, 8);
 }
 
 TEST(EnvLoad, NanInfNegativeAreCountedExactly) {
-  const std::string path = (kShared / "hard/nan-inf-negative.exr").string();
-  if (!fs::exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = (kData / "hard/nan-inf-negative.exr").string();
+  ASSERT_TRUE(fs::exists(path)) << path;
   auto env = loadEnvironment(path);
   ASSERT_TRUE(env) << env.error();
   expectClean(*env);
@@ -188,8 +200,8 @@ TEST(EnvLoad, NanInfNegativeAreCountedExactly) {
 }
 
 TEST(EnvLoad, BadHdrFilesFailWithOneLine) {
-  const fs::path dir = kShared / "bad/hdr";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
+  const fs::path dir = kData / "bad/hdr";
+  ASSERT_TRUE(fs::is_directory(dir)) << dir;
   int count = 0;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string path = e.path().string();
@@ -204,8 +216,8 @@ TEST(EnvLoad, BadHdrFilesFailWithOneLine) {
 }
 
 TEST(EnvLoad, BadHdrMessagesNameTheCause) {
-  const fs::path dir = kShared / "bad/hdr";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
+  const fs::path dir = kData / "bad/hdr";
+  ASSERT_TRUE(fs::is_directory(dir)) << dir;
   const std::pair<const char*, const char*> cases[] = {
       {"huge-resolution.hdr", "header claims 8888888x4 pixels, more than the 16384-pixel limit per side"},
       {"huge-area.hdr", "header claims 60000x60000 pixels"},

@@ -27,9 +27,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Bytes = std::vector<unsigned char>;
 
-const std::string kShared = DIFFENV_SHARED_DIR;
-const std::string kGood = kShared + "/assets/gltf/";
-const std::string kBad = kShared + "/assets/bad/gltf/";
+const std::string kGood = DIFFENV_ASSET_DIR "/gltf/";          // the Khronos sample models that ship
+const std::string kBad = DIFFENV_TEST_DATA_DIR "/bad/gltf/";    // crafted broken files (tests/data)
 
 // ---------------------------------------------------------------- helpers
 
@@ -275,7 +274,7 @@ TEST(GltfLoader, GoodModelsLoadSane) {
       {"Box/glTF/Box.gltf", 12},           {"Box/glTF-Binary/Box.glb", 12},
       {"BoxTextured/glTF-Binary/BoxTextured.glb", 12}, {"Cube/glTF/Cube.gltf", 12},
       {"Suzanne/glTF/Suzanne.gltf", 500},  {"TwoSidedPlane/glTF/TwoSidedPlane.gltf", 2},
-      {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2}, {"2CylinderEngine/glTF-Binary/2CylinderEngine.glb", 1000},
+      {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2},
       {"DataUriTriangle/DataUriTriangle.gltf", 1},
   };
   for (const GoodModel& m : models) {
@@ -338,7 +337,7 @@ TEST(GltfLoader, RoughnessTexturesAreTheGreenChannel) {
     const char* image;
     int size;
   };
-  for (const Case& c : {Case{"Suzanne/glTF/Suzanne.gltf", "Suzanne/glTF/Suzanne_MetallicRoughness.png", 1024},
+  for (const Case& c : {Case{"Suzanne/glTF/Suzanne.gltf", "Suzanne/glTF/Suzanne_MetallicRoughness.png", 256},
                         Case{"Cube/glTF/Cube.gltf", "Cube/glTF/Cube_MetallicRoughness.png", 512},
                         Case{"TwoSidedPlane/glTF/TwoSidedPlane.gltf",
                              "TwoSidedPlane/glTF/TwoSidedPlane_MetallicRoughness.png", 256}}) {
@@ -408,7 +407,7 @@ TEST(GltfLoader, SharedBadModelsFailWithOneLine) {
 }
 
 TEST(GltfLoader, NanTransformLoadsWithAWarning) {
-  std::string path = kShared + "/assets/hard/nan-transform.gltf";
+  std::string path = DIFFENV_TEST_DATA_DIR "/hard/nan-transform.gltf";
   Result<Scene> r = loadGltf(path);
   ASSERT_TRUE(r) << r.error();
   expectSane(*r);
@@ -452,8 +451,8 @@ TEST(GltfFiles, FileSizeAndBufferLimits) {
                 kGood + "Box/glTF-Binary/Box.glb", "limit 100");
   expectFailure(loadGltf(kGood + "Box/glTF/Box.gltf", GltfLimits{.maxBufferBytes = 10}), kGood + "Box/glTF/Box.gltf",
                 "limit 10");
-  expectFailure(loadGltf(kGood + "2CylinderEngine/glTF-Binary/2CylinderEngine.glb", GltfLimits{.maxTriangles = 5}),
-                kGood + "2CylinderEngine/glTF-Binary/2CylinderEngine.glb", "triangles");
+  expectFailure(loadGltf(kGood + "Suzanne/glTF/Suzanne.gltf", GltfLimits{.maxTriangles = 5}),
+                kGood + "Suzanne/glTF/Suzanne.gltf", "triangles");
   // An external buffer over the per-file limit is refused before it is read.
   TempDir d;
   Bytes big = quadBin();

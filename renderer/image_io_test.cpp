@@ -297,7 +297,7 @@ TEST(ImageIoRead, RefusesBadFilesWithOneLine) {
     ASSERT_FALSE(r) << path;
     expectOneLineNaming(r.error(), path);
   }
-  const fs::path bad = fs::path(DIFFENV_SHARED_DIR) / "assets/bad/hdr";
+  const fs::path bad = fs::path(DIFFENV_TEST_DATA_DIR) / "bad/hdr";
   if (!fs::is_directory(bad)) return;
   for (const auto& e : fs::directory_iterator(bad)) {
     auto r = readImage(e.path().string());

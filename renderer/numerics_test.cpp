@@ -335,7 +335,7 @@ TEST(Numerics, PolesAndWrapAreSeamless) {
 // ---- sanitising ------------------------------------------------------------------------------------------
 
 TEST(Numerics, HardEnvironmentIsSanitisedAtLoad) {
-  Result<Environment> r = loadEnvironment(DIFFENV_SHARED_DIR "/assets/hard/nan-inf-negative.exr");
+  Result<Environment> r = loadEnvironment(DIFFENV_TEST_DATA_DIR "/hard/nan-inf-negative.exr");
   ASSERT_TRUE(r) << r.error();
   const Environment& env = *r;
   EXPECT_EQ(env.report.nanTexels, 1);
@@ -554,7 +554,7 @@ TEST(Numerics, BuiltinSphereIsWatertightAtSeamAndPoles) {
 }
 
 TEST(Numerics, NanTransformIsSkippedWithAWarning) {
-  Result<Scene> r = loadGltf(DIFFENV_SHARED_DIR "/assets/hard/nan-transform.gltf");
+  Result<Scene> r = loadGltf(DIFFENV_TEST_DATA_DIR "/hard/nan-transform.gltf");
   ASSERT_TRUE(r) << r.error();
   EXPECT_FALSE(r->warnings.empty());
   for (const Primitive& p : r->primitives)

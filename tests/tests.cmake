@@ -1,13 +1,12 @@
 # tests.cmake — command-line integration tests (CTest), included from the top-level CMakeLists.txt.
 # Every test runs with the Khronos validation layer: any validation message fails the run.
-set(DIFFENV_SHARED ${CMAKE_SOURCE_DIR}/../shared)
 set(DIFFENV_TEST_OUT ${CMAKE_BINARY_DIR}/test-out)
 
-# diffenv_cli_test(NAME SCRIPT LABELS [SERIAL]): runs tests/cli/SCRIPT with the binary, ../shared and
+# diffenv_cli_test(NAME SCRIPT LABELS [SERIAL]): runs tests/cli/SCRIPT with the binary, the source tree and
 # an output folder of its own.
 function(diffenv_cli_test name script labels)
   add_test(NAME ${name}
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli/${script} $<TARGET_FILE:diffenv> ${DIFFENV_SHARED}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli/${script} $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
                    ${DIFFENV_TEST_OUT}/${name})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2"
                                           TIMEOUT 900)

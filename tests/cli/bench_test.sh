@@ -2,8 +2,8 @@
 # bench_test.sh — `bench --quick` finishes, fills every CSV column of every row, plots a real PNG and writes the report.
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=600
-HDRI="$SHARED/assets/hdri"
-MODEL="$SHARED/assets/gltf/Suzanne/glTF/Suzanne.gltf"
+HDRI="$DATA/hdri"  # small real-world .hdr copies
+MODEL="$ASSETS/gltf/Suzanne/glTF/Suzanne.gltf"
 
 # Bad flags: exit 2 with one line, before any work.
 expect_input_error bad_spp "$DIFFENV" bench -o "$OUT/bad" --spp 0

@@ -21,7 +21,7 @@ p0=$(psnr "$OUT/gpu0.exr" "$OUT/ref0.exr")
 at_least "$p0" 50 && pass "mirror: PSNR $p0 dB >= 50" || fail "mirror PSNR $p0 dB < 50"
 
 # A real HDRI with a sun, checker roughness (the paper's fig 5), fewer pixels.
-HDRI="$SHARED/assets/hdri/courtyard.hdr"
+HDRI="$DATA/hdri/courtyard.hdr"
 expect_ok ref_checker "$DIFFENV" reference --size 128x128 --env "$HDRI" --checker 0,0.5 --checker-scale 4 -o "$OUT/refc.exr"
 expect_ok gpu_checker "$DIFFENV" render --size 128x128 --env "$HDRI" --checker 0,0.5 --checker-scale 4 --samples 256 --frames 64 -o "$OUT/gpuc.exr"
 pc=$(psnr "$OUT/gpuc.exr" "$OUT/refc.exr")

@@ -1,7 +1,9 @@
-# lib.sh — helpers for the command-line tests: $1 diffenv binary, $2 ../shared, $3 output folder.
+# lib.sh — helpers for the command-line tests: $1 diffenv binary, $2 the source tree, $3 output folder.
 set -uo pipefail
 DIFFENV=$1
-SHARED=$2
+ROOT=$2
+ASSETS=$ROOT/assets      # what ships: models, HDRIs, the demo timeline
+DATA=$ROOT/tests/data    # test-only inputs: bad and hard files, small .hdr copies
 OUT=$3
 rm -rf "$OUT" && mkdir -p "$OUT"
 FAILED=0

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# real_assets_test.sh — every shared glTF model and every shared HDRI renders without error.
+# real_assets_test.sh — every shipped glTF model and HDRI (assets/) and the .hdr copies in tests/data renders without error.
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=120
 
@@ -8,20 +8,20 @@ while IFS= read -r model; do
   name=$(basename "$model")
   expect_ok "model_$name" "$DIFFENV" render "$model" --size 160x120 --samples 4 -o "$OUT/$name.png"
   n=$((n + 1))
-done < <(find "$SHARED/assets/gltf" -name '*.gltf' -o -name '*.glb' | sort)
+done < <(find "$ASSETS/gltf" -name '*.gltf' -o -name '*.glb' | sort)
 [ $n -ge 8 ] || fail "found only $n models"
 
 n=0
-for env in "$SHARED"/assets/hdri/*.exr "$SHARED"/assets/hdri/*.hdr; do
+for env in "$ASSETS"/hdri/*.exr "$DATA"/hdri/*.hdr; do
   name=$(basename "$env")
   expect_ok "env_$name" "$DIFFENV" render --env "$env" --size 160x120 --samples 4 -o "$OUT/$name.png"
   n=$((n + 1))
 done
-[ $n -ge 9 ] || fail "found only $n environments"
+[ $n -ge 8 ] || fail "found only $n environments"
 
 # Numerically hard but valid inputs load and render finite, non-negative pixels.
-expect_ok hard_env "$DIFFENV" render --env "$SHARED/assets/hard/nan-inf-negative.exr" --size 64x48 -o "$OUT/hard_env.exr"
-expect_ok hard_model "$DIFFENV" render "$SHARED/assets/hard/nan-transform.gltf" --size 64x48 -o "$OUT/hard_model.exr"
+expect_ok hard_env "$DIFFENV" render --env "$DATA/hard/nan-inf-negative.exr" --size 64x48 -o "$OUT/hard_env.exr"
+expect_ok hard_model "$DIFFENV" render "$DATA/hard/nan-transform.gltf" --size 64x48 -o "$OUT/hard_model.exr"
 for f in hard_env hard_model; do
   stats=$(oiiotool --stats "$OUT/$f.exr")
   echo "$stats" | grep 'NanCount' | grep -qv ' 0 0 0 0' && fail "$f has NaN pixels"

@@ -37,6 +37,6 @@ foreach(target fuzz_gltf fuzz_image)
   string(REPLACE "fuzz_" "" kind ${target})
   add_test(NAME ${target}
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh $<TARGET_FILE:${target}> ${kind}
-                   ${CMAKE_SOURCE_DIR}/../shared ${CMAKE_BINARY_DIR}/fuzz-out/${kind} ${DIFFENV_FUZZ_SECONDS})
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz-out/${kind} ${DIFFENV_FUZZ_SECONDS})
   set_tests_properties(${target} PROPERTIES LABELS "fuzz" TIMEOUT 600)
 endforeach()

@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # run_fuzz.sh — runs one libFuzzer target for a bounded time on its seed corpus; fails on any crash, hang
 # (> 10 s on one input), leak, sanitizer report, broken invariant or RSS above 2 GB.
-# $1 fuzzer binary, $2 kind (gltf|image), $3 ../shared, $4 output folder, $5 seconds (default 60).
+# $1 fuzzer binary, $2 kind (gltf|image), $3 the source tree, $4 output folder, $5 seconds (default 60).
 # Seeds: tests/fuzz/corpus_KIND (committed, small) and what make_corpus.py --fuzz-seeds makes from its own
-# generators and ../shared/assets/bad + hard. New inputs go to OUT/corpus (kept between runs in the build
+# generators and tests/data/bad + hard. New inputs go to OUT/corpus (kept between runs in the build
 # folder); a failing input is saved as OUT/crash-*, OUT/timeout-*, OUT/leak-* or OUT/oom-*.
 set -uo pipefail
-FUZZER=$1 KIND=$2 SHARED=$3 OUT=$4 SECONDS_=${5:-60}
+FUZZER=$1 KIND=$2 ROOT=$3 OUT=$4 SECONDS_=${5:-60}
 HERE=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$OUT/corpus" "$OUT/tmp"
 rm -f "$OUT"/crash-* "$OUT"/timeout-* "$OUT"/leak-* "$OUT"/oom-* "$OUT"/slow-unit-*
-python3 "$HERE/../robustness/make_corpus.py" --fuzz-seeds --shared "$SHARED" "$OUT/generated" >/dev/null || exit 1
+python3 "$HERE/../robustness/make_corpus.py" --fuzz-seeds --root "$ROOT" "$OUT/generated" >/dev/null || exit 1
 export TMPDIR="$OUT/tmp"
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:allocator_may_return_null=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$HERE/../asan/lsan.supp:print_suppressions=0"

@@ -2,7 +2,7 @@
 """make_corpus.py — writes the malformed-input corpus that run_corpus.py feeds to `diffenv render`.
 
 Python standard library only; everything is generated at test time (nothing big is committed) from
-small models and images made here plus the files in ../shared/assets when they exist. Deterministic:
+small models and images made here plus the repository's own files (tests/data, assets/). Deterministic:
 the same --seed gives the same bytes.
 
 Layout under OUT:
@@ -13,7 +13,7 @@ Layout under OUT:
 
 Groups: seed (valid inputs), truncation, bitflip, count (huge or wrong counts, offsets, strides),
 cycle (node graphs), uri (escapes and bad URIs), structure (wrong types and references), image
-(roughness textures inside models), header (.hdr/.exr headers), shared (../shared/assets/bad|hard).
+(roughness textures inside models), header (.hdr/.exr headers), shared (tests/data/bad and hard).
 """
 import argparse
 import base64
@@ -596,7 +596,7 @@ def gltf_cases(c):
     model("numbers-huge", txt(base).replace(b'"count": 4', b'"count": 1e999'), "any", "structure", "count 1e999")
 
 
-def env_cases(c, shared):
+def env_cases(c, root):
     small_rle, small_flat = hdr_bytes(32, 16), hdr_bytes(16, 8, rle=False)
     c.add("env", "seed-hdr-rle", "env.hdr", {"env.hdr": small_rle}, "0", "seed", "32x16 RLE Radiance")
     c.add("env", "seed-hdr-flat", "env.hdr", {"env.hdr": small_flat}, "0", "seed", "16x8 flat Radiance")
@@ -722,11 +722,9 @@ def env_cases(c, shared):
           links={"env.hdr": "/dev/zero"})
 
     # ---- the real HDRIs: truncated and flipped (big files: a few of each)
-    hdri = os.path.join(shared, "assets", "hdri")
-    for name in ["courtyard.hdr", "studio.exr"]:
-        p = os.path.join(hdri, name)
-        if not os.path.exists(p):
-            continue
+    for p in [os.path.join(root, "tests", "data", "hdri", "courtyard.hdr"),
+              os.path.join(root, "assets", "hdri", "studio.exr")]:
+        name = os.path.basename(p)
         data = open(p, "rb").read()
         ext = os.path.splitext(name)[1]
         for n in c.cut_points(len(data), 4, (len(data) // 3,)):
@@ -737,42 +735,38 @@ def env_cases(c, shared):
                   "%s with flipped bits" % name)
 
 
-def shared_cases(c, shared):
-    """../shared/assets/bad and hard, each in a folder of its own (with its companion .bin)."""
-    bad = os.path.join(shared, "assets", "bad")
+def shared_cases(c, root):
+    """tests/data/bad and hard, each in a folder of its own (with its companion .bin); Box and Cube."""
+    data_dir = os.path.join(root, "tests", "data")
+    bad = os.path.join(data_dir, "bad")
     for sub, kind in [("gltf", "model"), ("hdr", "env")]:
         folder = os.path.join(bad, sub)
-        if not os.path.isdir(folder):
-            continue
         companions = {n: open(os.path.join(folder, n), "rb").read() for n in sorted(os.listdir(folder))
                       if n.endswith(".bin")}
         for n in sorted(os.listdir(folder)):
             if n.endswith((".gltf", ".glb", ".hdr")):
                 files = dict(companions) if kind == "model" else {}
                 files[n] = open(os.path.join(folder, n), "rb").read()
-                c.add(kind, "shared-bad-" + n, n, files, "2", "shared", "../shared/assets/bad/%s/%s" % (sub, n))
-    hard = os.path.join(shared, "assets", "hard")
+                c.add(kind, "shared-bad-" + n, n, files, "2", "shared", "tests/data/bad/%s/%s" % (sub, n))
+    hard = os.path.join(data_dir, "hard")
     for n, kind in [("nan-inf-negative.exr", "env"), ("nan-transform.gltf", "model")]:
         p = os.path.join(hard, n)
-        if os.path.exists(p):
-            c.add(kind, "shared-hard-" + n, n, {n: open(p, "rb").read()}, "0", "shared", "../shared/assets/hard/" + n)
-    box = os.path.join(shared, "assets", "gltf", "Box", "glTF-Binary", "Box.glb")
-    if os.path.exists(box):
-        data = open(box, "rb").read()
-        for i, f in enumerate(c.flips(data, 8, bits=3)):
-            c.add("model", "flip-Box.glb-%d" % i, "Box.glb", {"Box.glb": f}, "any", "bitflip", "Box.glb with flipped bits")
-    cube = os.path.join(shared, "assets", "gltf", "Cube", "glTF")
-    if os.path.isdir(cube):
-        files = {n: open(os.path.join(cube, n), "rb").read() for n in ["Cube.gltf", "Cube.bin", "Cube_MetallicRoughness.png"]}
-        c.add("model", "shared-Cube", "Cube.gltf", files, "0", "seed", "Cube (its unused 890 KB base colour PNG left out)")
-        png = files["Cube_MetallicRoughness.png"]
-        for i, f in enumerate(c.flips(png, 4, 8, len(png), 2)):
-            g = dict(files)
-            g["Cube_MetallicRoughness.png"] = f
-            c.add("model", "flip-Cube-png-%d" % i, "Cube.gltf", g, "any", "bitflip", "Cube roughness PNG with flipped bits")
+        c.add(kind, "shared-hard-" + n, n, {n: open(p, "rb").read()}, "0", "shared", "tests/data/hard/" + n)
+    box = os.path.join(root, "assets", "gltf", "Box", "glTF-Binary", "Box.glb")
+    data = open(box, "rb").read()
+    for i, f in enumerate(c.flips(data, 8, bits=3)):
+        c.add("model", "flip-Box.glb-%d" % i, "Box.glb", {"Box.glb": f}, "any", "bitflip", "Box.glb with flipped bits")
+    cube = os.path.join(root, "assets", "gltf", "Cube", "glTF")
+    files = {n: open(os.path.join(cube, n), "rb").read() for n in ["Cube.gltf", "Cube.bin", "Cube_MetallicRoughness.png"]}
+    c.add("model", "shared-Cube", "Cube.gltf", files, "0", "seed", "Cube (its unused base colour PNG left out)")
+    png = files["Cube_MetallicRoughness.png"]
+    for i, f in enumerate(c.flips(png, 4, 8, len(png), 2)):
+        g = dict(files)
+        g["Cube_MetallicRoughness.png"] = f
+        c.add("model", "flip-Cube-png-%d" % i, "Cube.gltf", g, "any", "bitflip", "Cube roughness PNG with flipped bits")
 
 
-def seeds_only(out, shared):
+def seeds_only(out, root):
     """Small files for the fuzzers' seed corpora: out/gltf/* and out/image/*, prefixed with the
     fuzzers' selector byte (see tests/fuzz/fuzz_gltf.cpp and fuzz_image.cpp)."""
     os.makedirs(os.path.join(out, "gltf"), exist_ok=True)
@@ -802,9 +796,7 @@ def seeds_only(out, shared):
         with open(os.path.join(out, "image", name), "wb") as f:
             f.write(bytes([selector]) + data)
     for sub, folder, selector in [("gltf", "bad/gltf", None), ("image", "bad/hdr", 0), ("image", "hard", 1)]:
-        d = os.path.join(shared, "assets", folder)
-        if not os.path.isdir(d):
-            continue
+        d = os.path.join(root, "tests", "data", folder)
         for n in sorted(os.listdir(d)):
             if n.endswith((".txt", ".bin")) or (sub == "image" and not n.endswith((".hdr", ".exr"))):
                 continue
@@ -821,19 +813,20 @@ def seeds_only(out, shared):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out", help="output folder (emptied first)")
-    ap.add_argument("--shared", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared"))
+    ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."),
+                    help="the source tree (its tests/data and assets/ are read)")
     ap.add_argument("--seed", type=int, default=20240613)
     ap.add_argument("--fuzz-seeds", action="store_true", help="write only the fuzzers' seed corpora (gltf/, image/)")
     a = ap.parse_args()
     shutil.rmtree(a.out, ignore_errors=True)
     os.makedirs(a.out)
     if a.fuzz_seeds:
-        seeds_only(a.out, a.shared)
+        seeds_only(a.out, a.root)
         return
     c = Corpus(os.path.abspath(a.out), a.seed)
     gltf_cases(c)
-    env_cases(c, a.shared)
-    shared_cases(c, a.shared)
+    env_cases(c, a.root)
+    shared_cases(c, a.root)
     c.write_manifest()
     print("make_corpus: %d cases in %s" % (len(c.rows), a.out))
 

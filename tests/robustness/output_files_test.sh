@@ -52,10 +52,10 @@ head -c 8 "$OUT/notes.png" | od -An -tx1 | tr -d ' \n' | grep -q '^89504e470d0a1
 
 # 4. A run that fails writes nothing and leaves the existing file alone.
 cp "$OUT/keep.png" "$OUT/stay.png"; sum=$(md5sum <"$OUT/stay.png")
-expect_input_error failed_run "$DIFFENV" render "$SHARED/assets/bad/gltf/node-cycle.gltf" "${R[@]}" -o "$OUT/stay.png"
+expect_input_error failed_run "$DIFFENV" render "$DATA/bad/gltf/node-cycle.gltf" "${R[@]}" -o "$OUT/stay.png"
 [ "$(md5sum <"$OUT/stay.png")" = "$sum" ] && pass "a refused input leaves the existing output untouched" ||
   fail "a refused input changed the existing output"
-expect_input_error failed_ref "$DIFFENV" reference "$SHARED/assets/bad/gltf/node-cycle.gltf" --size 8x8 -o "$OUT/stay.png"
+expect_input_error failed_ref "$DIFFENV" reference "$DATA/bad/gltf/node-cycle.gltf" --size 8x8 -o "$OUT/stay.png"
 [ "$(md5sum <"$OUT/stay.png")" = "$sum" ] && pass "reference: a refused input leaves the output untouched" ||
   fail "reference: a refused input changed the output"
 

@@ -22,7 +22,7 @@ add_dependencies(diffenv diffenv_vk_shim)  # built with the binary, so `cmake --
 function(diffenv_robustness_test name script labels timeout)
   cmake_parse_arguments(T "" "" "ENV;ARGS" ${ARGN})
   add_test(NAME ${name}
-           COMMAND bash ${script} $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}/../shared ${DIFFENV_ROBUSTNESS_OUT}/${name} ${T_ARGS})
+           COMMAND bash ${script} $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR} ${DIFFENV_ROBUSTNESS_OUT}/${name} ${T_ARGS})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout} SKIP_RETURN_CODE 77
                        ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2;${T_ENV}")
 endfunction()

@@ -2,7 +2,7 @@
 # vulkan_test.sh — Vulkan failures end with one clear line and exit 1: no driver, a device index that does
 # not exist, no validation layer, and a lost device (faked with vk_shim.so: lavapipe never loses one).
 # Also the positive controls for leak checking: an object that is never destroyed must fail the run.
-# $1 diffenv, $2 ../shared, $3 output folder, $4 the vk_shim library.
+# $1 diffenv, $2 the source tree, $3 output folder, $4 the vk_shim library.
 source "$(dirname "$0")/../cli/lib.sh"
 SHIM=$4
 TIME_LIMIT=120

@@ -6,15 +6,15 @@
 # run must end with exit 0 and no validation message (any leaked Vulkan object is one, reported when the
 # device and instance are destroyed), and the running mean must stay sane: finite, and close to a
 # 1000-frame mean of the same view (the precise drift analysis is the numerics tests' job).
-# $1 diffenv, $2 ../shared, $3 output folder.
+# $1 diffenv, $2 the source tree, $3 output folder.
 source "$(dirname "$0")/../cli/lib.sh"
 source "$(dirname "$0")/rss.sh"
 HERE=$(cd "$(dirname "$0")" && pwd)
 export DIFFENV_VALIDATION=1
 FRAMES=${SOAK_FRAMES:-10000}
 BOUND=${SOAK_RSS_BOUND_MB:-4}
-MODEL="$SHARED/assets/gltf/Cube/glTF/Cube.gltf"
-[ -f "$MODEL" ] || MODEL=sphere
+MODEL="$ASSETS/gltf/Cube/glTF/Cube.gltf"
+[ -f "$MODEL" ] || { fail "$MODEL missing from the source tree"; finish; }
 ARGS=("$MODEL" --size 96x96 --samples 4 --seed 7)
 
 start=$(date +%s)

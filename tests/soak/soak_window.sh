@@ -7,7 +7,7 @@
 # old scene; resident memory at the end of each cycle is flat after SOAK_WARMUP cycles (default 3):
 # growth <= SOAK_WINDOW_RSS_BOUND_MB (default 16 MB); Esc then exits 0 with no validation message (leaked
 # Vulkan objects are reported when the device and the instance are destroyed, and fail the run).
-# $1 diffenv, $2 ../shared, $3 output folder.
+# $1 diffenv, $2 the source tree, $3 output folder.
 source "$(dirname "$0")/../window/lib.sh"
 source "$(dirname "$0")/rss.sh"
 start_xvfb
@@ -16,11 +16,10 @@ WARMUP=${SOAK_WARMUP:-3}
 BOUND=${SOAK_WINDOW_RSS_BOUND_MB:-16}
 MODEL_FIELD=(150 85)  # the panel's path fields at its default place and font (as in window/files_test.sh)
 ENV_FIELD=(150 125)
-A="$SHARED/assets"
-ENV1="$A/hdri/courtyard.hdr" ENV2="$A/hdri/studio.exr"
-MODEL1="$A/gltf/Box/glTF-Binary/Box.glb" MODEL2="$A/gltf/Cube/glTF/Cube.gltf"
+ENV1="$DATA/hdri/courtyard.hdr" ENV2="$ASSETS/hdri/studio.exr"
+MODEL1="$ASSETS/gltf/Box/glTF-Binary/Box.glb" MODEL2="$ASSETS/gltf/Cube/glTF/Cube.gltf"
 for f in "$ENV1" "$ENV2" "$MODEL1" "$MODEL2"; do
-  [ -f "$f" ] || { echo "SKIP: $f missing (../shared/assets)"; exit 77; }
+  [ -f "$f" ] || { fail "$f missing from the source tree"; finish; }
 done
 printf 'glTF\002\000\000\000garbage' >"$OUT/garbage.glb"
 printf '#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 4\nshort' >"$OUT/truncated.hdr"

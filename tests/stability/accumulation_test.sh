@@ -5,7 +5,7 @@
 # (GpuMirror.AccumulationDoesNotDrift); the blend's rounding itself is Numerics.RunningMeanDoesNotDrift.
 source "$(dirname "$0")/stability_lib.sh"
 oiiotool --pattern constant:color=0.5,0.25,0.125 64x32 3 -d float -o "$OUT/const.exr" || fail "constant map"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 
 # A constant environment: every sample is the constant, so every frame of the mean must stay on it.
 for k in 1 1000; do

@@ -7,7 +7,7 @@
 # differently); rough ones carry the noise of 512 samples; filtered ones also its bias at 8 frames, which
 # is largest at the poles (the solid-angle LOD over-blurs along the meridian there, docs/numerics.md).
 source "$(dirname "$0")/stability_lib.sh"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 python3 "$STAB_DIR/make_hard_gltf.py" "$OUT/gltf" || fail "make_hard_gltf.py"
 E=(--env "$OUT/court.exr")
 

@@ -4,7 +4,7 @@
 # refusals of what cannot be rendered. GPU: stratified 64 x 8 samples; built-in sphere, t = 0.25;
 # courtyard at 256x128; reference at the default density.
 source "$(dirname "$0")/stability_lib.sh"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 E=(--env "$OUT/court.exr" --roughness 0.25)
 
 # name | camera | size | min PSNR | max rel.rms

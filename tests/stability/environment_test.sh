@@ -4,8 +4,8 @@
 # the CPU reference (default density), and the optional luminance clamp bounding fireflies at a bias
 # that is measured here. GPU: stratified, 64 samples x 16 frames, 64x64.
 source "$(dirname "$0")/stability_lib.sh"
-HARD="$SHARED/assets/hard/nan-inf-negative.exr"
-CITY="$SHARED/assets/hdri/city.exr"
+HARD="$DATA/hard/nan-inf-negative.exr"
+CITY="$ASSETS/hdri/city.exr"
 G=(--method stratified --samples 64 --frames 16)
 
 # The hard map: 64x32 mid-grey with one NaN, one +Inf, one negative and one 6e4 texel.
@@ -44,7 +44,7 @@ for t in 0.05 0.3; do
 done
 
 # Every shared HDRI (interior and forest have suns and negative texels too) at t = 0.1: clean.
-for env in "$SHARED"/assets/hdri/*.exr; do
+for env in "$ASSETS"/hdri/*.exr; do
   n=$(basename "$env" .exr)
   gpu "all_$n" --env "$env" --size 48x48 --roughness 0.1 --samples 16
 done

@@ -596,8 +596,8 @@ TEST_F(GpuMirror, AxesPolesAndSeam) {
 // Environments with NaN, +-Inf, negative texels and a 6e4 sun (sanitised at load), a real HDRI with a
 // 3.4e4 sun; with the luminance clamp every pixel's luminance stays at or below it.
 TEST_F(GpuMirror, HardEnvironments) {
-  Result<Environment> hard = loadEnvironment(DIFFENV_SHARED_DIR "/assets/hard/nan-inf-negative.exr");
-  Result<Environment> city = loadEnvironment(DIFFENV_SHARED_DIR "/assets/hdri/city.exr");
+  Result<Environment> hard = loadEnvironment(DIFFENV_TEST_DATA_DIR "/hard/nan-inf-negative.exr");
+  Result<Environment> city = loadEnvironment(DIFFENV_ASSET_DIR "/hdri/city.exr");
   ASSERT_TRUE(hard) << hard.error();
   ASSERT_TRUE(city) << city.error();
   for (const Environment* env : {&*hard, &*city})

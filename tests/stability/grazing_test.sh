@@ -4,11 +4,11 @@
 # double-sided planes from behind and edge-on. GPU (stratified, 64 x 16 samples) against the CPU reference
 # at the default density; the environment is courtyard box-filtered to 256x128.
 source "$(dirname "$0")/stability_lib.sh"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 python3 "$STAB_DIR/make_hard_gltf.py" "$OUT/gltf" || fail "make_hard_gltf.py"
 E=(--env "$OUT/court.exr")
 G=(--method stratified --samples 64 --frames 16)
-TWO="$SHARED/assets/gltf/TwoSidedPlane/glTF/TwoSidedPlane.gltf"
+TWO="$ASSETS/gltf/TwoSidedPlane/glTF/TwoSidedPlane.gltf"
 
 # name | scene | camera | roughness | min PSNR | max rmse/mean
 while IFS='|' read -r name scene cam t minp maxrel; do

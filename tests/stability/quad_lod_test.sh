@@ -6,7 +6,7 @@
 # must be right either way: the same-sample test (stability_gpu_mirror_quad_lod) checks it per pixel,
 # this one end to end against the CPU reference (courtyard at 256x128, default density).
 source "$(dirname "$0")/stability_lib.sh"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 S=(--size 128x128 --env "$OUT/court.exr" --checker 0,0.6 --checker-scale 8 --no-background)
 unset GALLIVM_PERF
 

@@ -3,7 +3,7 @@
 # (docs/numerics.md, "Roughness 0, tiny, 1"). 64x64 sphere, courtyard box-filtered to 256x128 (cheap
 # references at the default density 2), stratified, 64 samples x 16 frames.
 source "$(dirname "$0")/stability_lib.sh"
-small_env court "$SHARED/assets/hdri/courtyard.exr" 256x128
+small_env court "$ASSETS/hdri/courtyard.exr" 256x128
 E="$OUT/court.exr"
 COMMON=(--size 64x64 --env "$E" --no-background)
 G=(--method stratified --samples 64 --frames 16)

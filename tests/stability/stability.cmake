@@ -13,7 +13,7 @@ set(DIFFENV_STABILITY_ENV "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
 # The same-sample GPU test: its own gtest binary, so that the unit label stays free of GPU work.
 add_executable(diffenv_stability_gpu ${DIFFENV_STABILITY_DIR}/gpu_mirror_test.cpp)
 target_link_libraries(diffenv_stability_gpu PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
-target_compile_definitions(diffenv_stability_gpu PRIVATE DIFFENV_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+target_compile_definitions(diffenv_stability_gpu PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
 
 add_test(NAME stability_numerics COMMAND diffenv_tests --gtest_filter=Numerics.*)
 add_test(NAME stability_gpu_mirror COMMAND diffenv_stability_gpu)
@@ -26,7 +26,7 @@ set_tests_properties(stability_gpu_mirror_quad_lod PROPERTIES LABELS "stability"
 
 foreach(case roughness grazing axes_poles quad_lod environment accumulation geometry camera)
   add_test(NAME stability_${case}
-           COMMAND bash ${DIFFENV_STABILITY_DIR}/${case}_test.sh $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}/../shared
+           COMMAND bash ${DIFFENV_STABILITY_DIR}/${case}_test.sh $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
                    ${DIFFENV_STABILITY_OUT}/${case})
   set_tests_properties(stability_${case} PROPERTIES LABELS "stability" TIMEOUT 900 ENVIRONMENT "${DIFFENV_STABILITY_ENV}")
 endforeach()

@@ -1,4 +1,4 @@
-# stability_lib.sh — helpers for tests/stability/*_test.sh: $1 diffenv, $2 ../shared, $3 output folder.
+# stability_lib.sh — helpers for tests/stability/*_test.sh: $1 diffenv, $2 the source tree, $3 output folder.
 # Sources tests/cli/lib.sh (expect_ok, psnr, rmse, at_least, finish). Every number a check prints is also
 # appended to $OUT/numbers.txt, which docs/numerics.md quotes.
 source "$(dirname "${BASH_SOURCE[0]}")/../cli/lib.sh"

@@ -8,10 +8,9 @@ start_xvfb
 MODEL_FIELD=(150 85)  # the panel's text fields at its default place and font (see the screenshots)
 ENV_FIELD=(150 125)
 RED_TEXT="255 115 102"
-GOOD_MODEL=sphere
-GOOD_ENV=builtin
-[ -f "$SHARED/assets/gltf/Box/glTF-Binary/Box.glb" ] && GOOD_MODEL="$SHARED/assets/gltf/Box/glTF-Binary/Box.glb"
-[ -f "$SHARED/assets/hdri/courtyard.hdr" ] && GOOD_ENV="$SHARED/assets/hdri/courtyard.hdr"
+GOOD_MODEL="$ASSETS/gltf/Box/glTF-Binary/Box.glb"
+GOOD_ENV="$DATA/hdri/courtyard.hdr"
+for f in "$GOOD_MODEL" "$GOOD_ENV"; do [ -f "$f" ] || { fail "$f missing from the source tree"; finish; }; done
 printf 'glTF\002\000\000\000garbage' >"$OUT/garbage.glb"
 printf '#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 4\nshort' >"$OUT/truncated.hdr"
 

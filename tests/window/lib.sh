@@ -1,8 +1,10 @@
-# lib.sh — helpers for the window tests: $1 diffenv binary, $2 ../shared, $3 output folder.
+# lib.sh — helpers for the window tests: $1 diffenv binary, $2 the source tree, $3 output folder.
 # Each test starts its own Xvfb (a free display number from -displayfd) and its own viewers.
 set -uo pipefail
 DIFFENV=$1
-SHARED=$2
+ROOT=$2
+ASSETS=$ROOT/assets
+DATA=$ROOT/tests/data
 OUT=$3
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 XSHOT=(python3 "$HERE/xshot.py")

@@ -6,7 +6,7 @@ set(DIFFENV_WINDOW_TEST_OUT ${CMAKE_BINARY_DIR}/window-test-out)
 
 function(diffenv_window_test name script timeout)
   add_test(NAME window_${name}
-           COMMAND bash ${DIFFENV_WINDOW_TEST_DIR}/${script} $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}/../shared
+           COMMAND bash ${DIFFENV_WINDOW_TEST_DIR}/${script} $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
                    ${DIFFENV_WINDOW_TEST_OUT}/${name} ${ARGN})
   set_tests_properties(window_${name} PROPERTIES LABELS "window" TIMEOUT ${timeout} SKIP_RETURN_CODE 77
                        ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
