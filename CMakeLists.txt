@@ -52,34 +52,53 @@ foreach(src ${SHADER_SOURCES})
 endforeach()
 add_custom_target(diffenv_shaders DEPENDS ${SHADER_HEADERS})
 
-# ---- renderer: everything but the CLI, window and UI. Never includes GLFW or ImGui.
-file(GLOB RENDERER_SOURCES CONFIGURE_DEPENDS renderer/*.cpp)
-list(FILTER RENDERER_SOURCES EXCLUDE REGEX "_test\\.cpp$")
-add_library(diffenv_renderer STATIC ${RENDERER_SOURCES})
-add_dependencies(diffenv_renderer diffenv_shaders)
-target_include_directories(diffenv_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${SHADER_DIR}/shared ${SHADER_OUT})
-target_compile_definitions(diffenv_renderer PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
-  DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets"
-  DIFFENV_SHADER_DIR="${SHADER_DIR}")
-target_link_libraries(diffenv_renderer PUBLIC Vulkan::Vulkan glm::glm TinyGLTF::TinyGLTF
-  nlohmann_json::nlohmann_json PkgConfig::OIIO Threads::Threads
+# ---- renderer: one static library per folder; the link lines are the layering rule (README, "Layout").
+#   core  the scene model, camera, settings and the shared kernel in C++ (glm only)
+#   io    loaders and image files (OIIO, tinygltf): never Vulkan
+#   cpu   the CPU ground truth: BVH, reference, the pyramid's plan and CPU build: never Vulkan
+#   vk    Vulkan plumbing: context, checks, buffers/images, driver quirks
+#   gpu   the renderer: scene/environment/pyramid on the GPU, pipelines, the frame, runtime shader compiler
+# Nothing under renderer/ includes GLFW or ImGui; tests/layering_test.py checks every include against this.
+function(diffenv_layer name)
+  file(GLOB srcs CONFIGURE_DEPENDS renderer/${name}/*.cpp)
+  list(FILTER srcs EXCLUDE REGEX "_test\\.cpp$")
+  add_library(diffenv_${name} STATIC ${srcs})
+  target_include_directories(diffenv_${name} PUBLIC ${CMAKE_SOURCE_DIR} ${SHADER_DIR}/shared)
+  target_link_libraries(diffenv_${name} PUBLIC ${ARGN})
+endfunction()
+diffenv_layer(core glm::glm)
+target_compile_definitions(diffenv_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
+  DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" DIFFENV_SHADER_DIR="${SHADER_DIR}")
+diffenv_layer(io diffenv_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OIIO)
+diffenv_layer(cpu diffenv_core diffenv_io Threads::Threads)
+diffenv_layer(vk Vulkan::Vulkan)
+diffenv_layer(gpu diffenv_vk diffenv_cpu diffenv_io diffenv_core Vulkan::Vulkan
   glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits)
+add_dependencies(diffenv_gpu diffenv_shaders)
+target_include_directories(diffenv_gpu PUBLIC ${SHADER_OUT})
 
-# ---- app: CLI, viewer (GLFW + ImGui), demo, bench.
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
+# ---- app: CLI, viewer (GLFW + ImGui), demo, bench; one library, folders by command.
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS app/*/*.cpp)
 list(FILTER APP_SOURCES EXCLUDE REGEX "(_test|/main)\\.cpp$")
 add_library(diffenv_app STATIC ${APP_SOURCES})
-target_link_libraries(diffenv_app PUBLIC diffenv_renderer CLI11::CLI11 glfw PkgConfig::IMGUI)
-add_executable(diffenv app/main.cpp)
+target_link_libraries(diffenv_app PUBLIC diffenv_gpu CLI11::CLI11 glfw PkgConfig::IMGUI nlohmann_json::nlohmann_json)
+add_executable(diffenv app/cli/main.cpp)
 target_link_libraries(diffenv PRIVATE diffenv_app)
 
 # ---- tests: one gtest binary from every *_test.cpp beside the code, plus integration tests.
 enable_testing()
-file(GLOB UNIT_TEST_SOURCES CONFIGURE_DEPENDS renderer/*_test.cpp app/*_test.cpp)
+# The core, io and cpu tests link without Vulkan (diffenv_cpu_tests): a Vulkan call there fails the link.
+file(GLOB CPU_TEST_SOURCES CONFIGURE_DEPENDS renderer/core/*_test.cpp renderer/io/*_test.cpp renderer/cpu/*_test.cpp)
+file(GLOB UNIT_TEST_SOURCES CONFIGURE_DEPENDS renderer/vk/*_test.cpp renderer/gpu/*_test.cpp app/*/*_test.cpp)
+add_executable(diffenv_cpu_tests ${CPU_TEST_SOURCES})
+target_link_libraries(diffenv_cpu_tests PRIVATE diffenv_cpu GTest::gtest GTest::gtest_main)
 add_executable(diffenv_tests ${UNIT_TEST_SOURCES})
 target_link_libraries(diffenv_tests PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
-target_compile_definitions(diffenv_tests PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+foreach(t diffenv_cpu_tests diffenv_tests)
+  target_compile_definitions(${t} PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+endforeach()
 include(GoogleTest)
+gtest_discover_tests(diffenv_cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "LP_NUM_THREADS=2")
 gtest_discover_tests(diffenv_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
 include(tests/tests.cmake)
 if(DIFFENV_FUZZ)

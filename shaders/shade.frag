@@ -6,7 +6,7 @@
 layout(std140, set = 0, binding = DE_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
 layout(set = 1, binding = DE_BINDING_ROUGHNESS_TEX) uniform sampler2D roughnessTex;
 layout(push_constant) uniform DrawBlock { DrawParams draw; };
-// The estimator, DE_METHOD_*, fixed per pipeline (renderer/pipelines.h): the compiler keeps only its code.
+// The estimator, DE_METHOD_*, fixed per pipeline (renderer/gpu/pipelines.h): the compiler keeps only its code.
 layout(constant_id = 0) const uint kMethod = DE_METHOD_PAPER;
 
 #include "lookups.glsl"

@@ -37,3 +37,7 @@ include(${CMAKE_SOURCE_DIR}/tests/robustness/robustness.cmake)
 
 # Numerical stability on hard cases, GPU against CPU (tests/stability/stability.cmake, docs/numerics.md).
 include(${CMAKE_SOURCE_DIR}/tests/stability/stability.cmake)
+
+# The layering rule (README, "Layout"): every include in renderer/ and app/ against it, after a self-test.
+add_test(NAME layering COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/layering/layering_test.py ${CMAKE_SOURCE_DIR} --self-test)
+set_tests_properties(layering PROPERTIES LABELS "unit")

@@ -2,7 +2,7 @@
 //
 // Written in the common subset of GLSL 4.60 and C++20 with glm: no swizzles, no out/inout parameters,
 // no struct constructors, float literals without suffix (float in GLSL, double on the CPU, where
-// renderer/shading.h includes this file with real = double). The includer defines
+// renderer/core/shading.h includes this file with real = double). The includer defines
 //   vec3 envLookup(vec3 dir, real lod)       bilinear lookup of the lat-long environment at a mip level
 //   vec3 pyramidLookup(vec3 axis, real t)    lookup into the roughness pyramid (prefiltered kernel)
 // before including this file.

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <vector>
 
-#include "renderer/gltf_loader.h"
+#include "renderer/io/gltf_loader.h"
 #include "tests/fuzz/fuzz_common.h"
 
 namespace {

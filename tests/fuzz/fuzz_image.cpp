@@ -5,8 +5,8 @@
 // limits; a read image has width x height x 4 values.
 #include <cstdint>
 
-#include "renderer/environment.h"
-#include "renderer/image_io.h"
+#include "renderer/io/environment.h"
+#include "renderer/io/image_io.h"
 #include "tests/fuzz/fuzz_common.h"
 
 using namespace diffenv;

@@ -73,7 +73,11 @@ run_capture shim_passthrough env LD_PRELOAD="$SHIM${LD_PRELOAD:+ $LD_PRELOAD}" "
 # Positive controls: leaks are reported by the validation layer and fail the run (exit 1).
 for skip in vkDestroySampler vkDestroyDevice; do
   run_capture "leak_$skip" env LD_PRELOAD="$SHIM${LD_PRELOAD:+ $LD_PRELOAD}" DIFFENV_SHIM_SKIP=$skip "$DIFFENV" render --size 16x16 -o "$OUT/x.png"
-  if [ $RC -eq 1 ] && grep -q 'diffenv: validation: .*\(ObjectTracker\|has not been destroyed\|VUID-vkDestroy\)' "$OUT/leak_$skip.err"; then
+  # Skipping vkDestroyDevice leaves lavapipe's worker threads running into process exit, where they
+  # sometimes crash (SIGSEGV, ~15% of runs, in the driver) after the leak has been reported: a crash at
+  # exit counts as failing the run too, but only with the leak reported.
+  ok_rc=1; [ "$skip" = vkDestroyDevice ] && [ $RC -eq 139 ] && ok_rc=139
+  if [ $RC -eq $ok_rc ] && grep -q 'diffenv: validation: .*\(ObjectTracker\|has not been destroyed\|VUID-vkDestroy\)' "$OUT/leak_$skip.err"; then
     pass "a leak ($skip skipped) fails the run: $(grep -m1 -o 'VUID-[A-Za-z0-9_-]*\|UNASSIGNED-ObjectTracker-[A-Za-z]*' "$OUT/leak_$skip.err" | head -1)"
   else
     fail "leak_$skip: exit $RC, validation lines: $(grep -c validation "$OUT/leak_$skip.err"): $(tail -2 "$OUT/leak_$skip.err")"

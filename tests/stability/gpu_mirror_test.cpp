@@ -2,9 +2,9 @@
 // very same samples. The estimator's noise cancels, so what is left is float-vs-double arithmetic and the
 // rasteriser's sub-pixel snapping: the sharpest test of numerical stability (docs/numerics.md).
 //
-// The mirror: one ray per pixel centre through the camera's own matrices (renderer/bvh.h, as the CPU
+// The mirror: one ray per pixel centre through the camera's own matrices (renderer/cpu/bvh.h, as the CPU
 // reference traces), the attributes interpolated with the hit's barycentrics, then shade.frag line for
-// line with renderer/shading.h: shadeDiffused with pixelSeed(x, y, seed) and frame index k, textureLod as
+// line with renderer/core/shading.h: shadeDiffused with pixelSeed(x, y, seed) and frame index k, textureLod as
 // sampleEnvironment (trilinear, clamped to the chain), the K frames' plain mean in double. Misses see the
 // environment at level 0 along the ray, as background.frag.
 //
@@ -21,14 +21,14 @@
 
 #include <gtest/gtest.h>
 
-#include "renderer/bvh.h"
-#include "renderer/camera.h"
-#include "renderer/context.h"
-#include "renderer/driver_quirks.h"
-#include "renderer/environment.h"
-#include "renderer/reference.h"
-#include "renderer/renderer.h"
-#include "renderer/shading.h"
+#include "renderer/cpu/bvh.h"
+#include "renderer/core/camera.h"
+#include "renderer/vk/context.h"
+#include "renderer/vk/driver_quirks.h"
+#include "renderer/io/environment.h"
+#include "renderer/cpu/reference.h"
+#include "renderer/gpu/renderer.h"
+#include "renderer/core/shading.h"
 
 namespace diffenv {
 namespace {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # quad_lod_test.sh — does lavapipe's per-2x2-quad LOD corrupt the filtered estimator's per-sample explicit
 # LODs where the roughness jumps (the paper's checker, t = 0 | 0.6)? (docs/numerics.md, "2x2-quad LOD".)
-# diffenv sets GALLIVM_PERF=no_quad_lod when the user has not set GALLIVM_PERF (renderer/driver_quirks.cpp);
+# diffenv sets GALLIVM_PERF=no_quad_lod when the user has not set GALLIVM_PERF (renderer/vk/driver_quirks.cpp);
 # GALLIVM_PERF=none (no flag: gallivm's default, quad LOD on) shows what happens without it. The result
 # must be right either way: the same-sample test (stability_gpu_mirror_quad_lod) checks it per pixel,
 # this one end to end against the CPU reference (courtyard at 256x128, default density).

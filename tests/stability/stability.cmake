@@ -1,6 +1,6 @@
 # stability.cmake — numerical stability on hard cases, GPU against CPU (docs/numerics.md). Label: stability.
 # Included at the end of tests/tests.cmake; same environment as every CLI test (validation layer on).
-#   stability_numerics           the CPU-side cases: gtest suite Numerics (renderer/numerics_test.cpp)
+#   stability_numerics           the CPU-side cases: gtest suite Numerics (renderer/cpu/numerics_test.cpp)
 #   stability_gpu_mirror         the GPU against its CPU mirror with the same samples (float vs double)
 #   stability_gpu_mirror_quad_lod  the same for the checker and roughness cases with GALLIVM_PERF=none
 #                                (lavapipe's quad-LOD optimisation allowed): right either way
@@ -15,7 +15,7 @@ add_executable(diffenv_stability_gpu ${DIFFENV_STABILITY_DIR}/gpu_mirror_test.cp
 target_link_libraries(diffenv_stability_gpu PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
 target_compile_definitions(diffenv_stability_gpu PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
 
-add_test(NAME stability_numerics COMMAND diffenv_tests --gtest_filter=Numerics.*)
+add_test(NAME stability_numerics COMMAND diffenv_cpu_tests --gtest_filter=Numerics.*)
 add_test(NAME stability_gpu_mirror COMMAND diffenv_stability_gpu)
 add_test(NAME stability_gpu_mirror_quad_lod
          COMMAND diffenv_stability_gpu --gtest_filter=GpuMirror.CheckerEdgesKeepPerPixelLod:GpuMirror.Roughness)

@@ -1,0 +1,171 @@
+// commands.cpp — render, reference, compare and devices.
+#include "app/cli/commands.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "app/cli/figures.h"
+#include "renderer/vk/context.h"
+#include "renderer/io/image_io.h"
+#include "renderer/cpu/reference.h"
+#include "renderer/gpu/renderer.h"
+#include "renderer/core/result.h"
+#include "shading_params.h"
+
+namespace diffenv {
+
+namespace {
+
+std::string extensionOf(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower((unsigned char)c));
+  return e;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void save(const std::string& path, const ImageRGBA& img, const DisplaySettings& display, bool exrFloat) {
+  WriteOptions wo;
+  wo.display = display;
+  wo.exrPixel = exrFloat ? ExrPixel::Float : ExrPixel::Half;
+  Result<bool> w = writeImage(path, img, wo);
+  if (!w) throw InputError{w.error()};
+}
+
+}  // namespace
+
+bool validationRequested() {
+  const char* v = std::getenv("DIFFENV_VALIDATION");
+  return v && *v && std::string(v) != "0";
+}
+
+void checkOutputPath(const std::string& path, bool allowPng) {
+  std::string ext = extensionOf(path);
+  if (ext != ".exr" && !(allowPng && ext == ".png"))
+    throw InputError{path + ": unsupported output type '" + ext + "' (use .png or .exr)"};
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+    throw InputError{path + ": folder " + dir.string() + " does not exist"};
+  if (std::filesystem::is_directory(path, ec)) throw InputError{path + ": is a folder"};
+}
+
+int runRender(const RenderOptions& o) {
+  checkOutputPath(o.output);
+  Size size = parseSize(o.scene.size);
+  ShadingSettings shading = shadingFrom(o.scene);
+  DisplaySettings display = displayFrom(o.scene);
+  if (o.frames < 1 || o.frames > 10000000) throw InputError{"--frames: must be in 1 .. 10000000"};
+  Scene scene = loadSceneOption(o.scene.scene);
+  Environment env = loadEnvironmentOption(o.scene.env);
+  OrbitCamera cam = cameraFrom(o.scene, scene);
+  PyramidConfig pyramid = pyramidFrom(o.scene);
+
+  ContextOptions co;
+  co.deviceIndex = o.device;
+  co.validation = validationRequested();
+  VulkanContext ctx = createContext(co);
+  int code = 0;
+  try {
+    Renderer r = createRenderer(ctx, size.width, size.height);
+    try {
+      r.pyramidConfig = pyramid;
+      setEnvironment(r, env);
+      setScene(r, scene);
+      FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
+      if (shading.method == DE_METHOD_PREFILTERED) {
+        ensurePyramid(r);
+        if (o.time)
+          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n", r.pyramid.layout.levels.size(),
+                       r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+      }
+      std::vector<double> times = renderFrames(r, in, o.frames);
+      ImageRGBA img = readbackTarget(r);
+      if (extensionOf(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
+      save(o.output, img, display, o.exrFloat);
+      if (o.time) std::printf("%.3f ms\n", median(times));
+    } catch (...) {
+      destroyRenderer(r);
+      throw;
+    }
+    destroyRenderer(r);
+  } catch (...) {
+    destroyContext(ctx);
+    throw;
+  }
+  destroyContext(ctx);
+  return code;
+}
+
+int runReference(const ReferenceCommandOptions& o) {
+  checkOutputPath(o.output);
+  Size size = parseSize(o.scene.size);
+  ShadingSettings shading = shadingFrom(o.scene);
+  DisplaySettings display = displayFrom(o.scene);
+  if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
+  if (o.threads < 0 || o.threads > 1024) throw InputError{"--threads: must be in 0 .. 1024"};
+  Scene scene = loadSceneOption(o.scene.scene);
+  Environment env = loadEnvironmentOption(o.scene.env);
+  OrbitCamera cam = cameraFrom(o.scene, scene);
+
+  ReferenceOptions ro;
+  ro.width = int(size.width);
+  ro.height = int(size.height);
+  ro.threads = o.threads;
+  ro.samplesPerTexel = o.density;
+  const bool tty = isatty(fileno(stderr));
+  auto start = std::chrono::steady_clock::now();
+  int lastPercent = -1;
+  ro.progress = [&](double f) {
+    int percent = int(std::floor(f * 100.0));
+    if (percent == lastPercent) return;
+    if (!tty && percent % 10 != 0 && percent != 100) return;
+    lastPercent = percent;
+    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double eta = f > 0.01 ? elapsed * (1.0 - f) / f : 0.0;
+    std::fprintf(stderr, tty ? "\rreference: %3d%%  %.0f s elapsed, ~%.0f s left " : "reference: %3d%%  %.0f s elapsed, ~%.0f s left\n",
+                 percent, elapsed, eta);
+    std::fflush(stderr);
+  };
+  ImageRGBA img = renderReference(scene, env, cameraMatrices(cam, ro.width, ro.height), shading, ro);
+  if (tty) std::fprintf(stderr, "\n");
+  save(o.output, img, display, o.exrFloat);
+  return 0;
+}
+
+int runCompare(const CompareOptions& o) {
+  DisplaySettings display = displayFrom(o.display);
+  Result<LoadedImage> a = readImage(o.a);
+  if (!a) throw InputError{a.error()};
+  Result<LoadedImage> b = readImage(o.b);
+  if (!b) throw InputError{b.error()};
+  Result<CompareResult> c = compareImages(*a, *b, display);
+  if (!c) throw InputError{c.error()};
+  std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
+  return 0;
+}
+
+int runDevices() {
+  std::vector<DeviceInfo> devices = listDevices();
+  if (devices.empty()) {
+    std::printf("no Vulkan devices\n");
+    return 1;
+  }
+  for (const DeviceInfo& d : devices)
+    std::printf("%d: %s (%s, Vulkan %u.%u, driver %s)\n", d.index, d.name.c_str(), d.type.c_str(),
+                VK_API_VERSION_MAJOR(d.apiVersion), VK_API_VERSION_MINOR(d.apiVersion), d.driver.c_str());
+  return 0;
+}
+
+}  // namespace diffenv

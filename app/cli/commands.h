@@ -1,0 +1,41 @@
+// commands.h — one function per subcommand; each returns the process exit code or throws InputError/VulkanError.
+#pragma once
+#include <string>
+
+#include "app/cli/scene_options.h"
+
+namespace diffenv {
+
+struct RenderOptions {
+  SceneOptions scene;
+  std::string output;
+  uint32_t frames = 1;
+  bool time = false;
+  int device = -1;
+  bool exrFloat = false;
+};
+
+struct ReferenceCommandOptions {
+  SceneOptions scene;
+  std::string output;
+  int threads = 0;
+  double density = 2.0;
+  bool exrFloat = false;
+};
+
+struct CompareOptions {
+  std::string a, b;
+  SceneOptions display;  // only exposure and tonemap are used
+};
+
+int runRender(const RenderOptions& o);
+int runReference(const ReferenceCommandOptions& o);
+int runCompare(const CompareOptions& o);
+int runDevices();
+
+// True when DIFFENV_VALIDATION is set to anything but 0: enable the Khronos validation layer.
+bool validationRequested();
+// Checks an output path before any work: supported extension, existing folder. Throws InputError.
+void checkOutputPath(const std::string& path, bool allowPng = true);
+
+}  // namespace diffenv

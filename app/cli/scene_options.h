@@ -1,0 +1,62 @@
+// scene_options.h — the scene flags shared by render, reference, bench and the viewer, and what they load.
+#pragma once
+#include <optional>
+#include <set>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "renderer/core/camera.h"
+#include "renderer/io/environment.h"
+#include "renderer/cpu/pyramid.h"
+#include "renderer/core/scene.h"
+#include "renderer/core/settings.h"
+
+namespace diffenv {
+
+struct SceneOptions {
+  std::string scene = "sphere";  // .gltf/.glb path or "sphere"
+  std::string env;               // file, installed name (e.g. courtyard), or empty = built-in
+  std::string size = "800x600";
+  std::optional<float> roughness;
+  std::string checker;           // "A,B"
+  float checkerScale = 8.0f;
+  std::string camera;            // "YAW,PITCH,DIST"
+  float exposure = 0.0f;
+  std::string tonemap = "aces";
+  std::string method = "paper";
+  uint32_t samples = 16;
+  uint32_t seed = 1;
+  bool noBackground = false;
+  float luminanceClamp = 0.0f;
+  std::string pyramid;           // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;         // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+
+  // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
+  std::set<std::string> implied;              // flags whose values the named scene chose (the viewer takes them)
+  std::optional<RoughnessMode> roughnessSource;  // the scene's roughness source when no --roughness/--checker
+  double fovYDeg = 0.0;                       // vertical field of view in degrees; 0: the camera's default
+  double targetOffsetY = 0.0;                 // the camera looks at the bounds centre raised by this (world units)
+  glm::dvec2 fitExtent{0.0};                  // half width, half height about the target that "frame the model" fits
+};
+
+// Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.
+// Also installs `app`'s final callback, which resolves --scene against SCENE and applies a named
+// scene's defaults (app/cli/figures.h) to the flags that were not given.
+void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene = true);
+
+// Each throws InputError with a one-line message on bad values or bad files.
+struct Size {
+  uint32_t width, height;
+};
+Size parseSize(const std::string& s);
+Scene loadSceneOption(const std::string& scene);  // prints the loader's warnings to stderr
+Environment loadEnvironmentOption(const std::string& env);
+ShadingSettings shadingFrom(const SceneOptions& o);
+DisplaySettings displayFrom(const SceneOptions& o);
+OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
+PyramidConfig pyramidFrom(const SceneOptions& o);
+uint32_t methodFromName(const std::string& name);
+const char* methodName(uint32_t method);
+
+}  // namespace diffenv

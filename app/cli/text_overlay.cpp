@@ -1,0 +1,200 @@
+// text_overlay.cpp — ImGui's built-in font rasterised on the CPU, enlarged by whole factors, blended in display space.
+#include "app/cli/text_overlay.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <imgui.h>
+
+#include "renderer/core/shading.h"
+
+namespace diffenv {
+
+namespace {
+
+// ProggyClean at its native 13 px: every glyph is whole texels of the atlas. Built once, no ImGui context needed.
+struct BuiltinFont {
+  ImFontAtlas atlas;
+  ImFont* font = nullptr;
+  unsigned char* pixels = nullptr;
+  int width = 0, height = 0;
+  BuiltinFont() {
+    ImFontConfig cfg;
+    cfg.SizePixels = float(kTextLineHeight);
+    cfg.OversampleH = cfg.OversampleV = 1;
+    cfg.PixelSnapH = true;
+    font = atlas.AddFontDefault(&cfg);
+    atlas.GetTexDataAsAlpha8(&pixels, &width, &height);
+  }
+};
+
+const BuiltinFont& builtinFont() {
+  static const BuiltinFont f;
+  return f;
+}
+
+// Decodes UTF-8; malformed bytes come out as U+FFFD (drawn as the font's fallback glyph).
+std::vector<unsigned> codepoints(const std::string& s) {
+  std::vector<unsigned> out;
+  for (size_t i = 0; i < s.size();) {
+    unsigned char c = (unsigned char)s[i];
+    int extra = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+    if (extra < 0 || i + size_t(extra) >= s.size()) {
+      out.push_back(0xFFFD);
+      ++i;
+      continue;
+    }
+    unsigned cp = extra == 0 ? c : c & (0x3F >> extra);
+    bool ok = true;
+    for (int k = 1; k <= extra; ++k) {
+      unsigned char n = (unsigned char)s[i + k];
+      if ((n >> 6) != 2) ok = false;
+      cp = (cp << 6) | (n & 0x3F);
+    }
+    out.push_back(ok ? cp : 0xFFFD);
+    i += ok ? size_t(extra) + 1 : 1;
+  }
+  return out;
+}
+
+const ImFontGlyph* glyphFor(unsigned cp) {
+  const BuiltinFont& f = builtinFont();
+  if (cp > 0xFFFF) cp = '?';
+  return f.font->FindGlyph(ImWchar(cp));  // the fallback glyph for code points the font lacks
+}
+
+double displayOf(double linear, double scale, uint32_t op) {
+  return shading::displayColor(shading::vec3(linear), scale, op).x;
+}
+
+unsigned char quantizeLevel(double c) {
+  if (!(c > 0.0)) return 0;
+  if (c >= 1.0) return 255;
+  return (unsigned char)std::lround(c * 255.0);
+}
+
+}  // namespace
+
+int textWidth(const std::string& text, int scale) {
+  scale = std::max(scale, 1);
+  int w = 0;
+  for (unsigned cp : codepoints(text))
+    if (const ImFontGlyph* g = glyphFor(cp)) w += int(std::lround(g->AdvanceX));
+  return w * scale;
+}
+
+TextMask rasterizeText(const std::string& text, int scale) {
+  scale = std::max(scale, 1);
+  const BuiltinFont& f = builtinFont();
+  TextMask m;
+  m.width = textWidth(text, scale);
+  m.height = textHeight(scale);
+  m.alpha.assign(size_t(m.width) * m.height, 0);
+  int pen = 0;  // font pixels
+  for (unsigned cp : codepoints(text)) {
+    const ImFontGlyph* g = glyphFor(cp);
+    if (!g) continue;
+    if (g->Visible) {
+      const int u0 = int(std::lround(g->U0 * f.width)), v0 = int(std::lround(g->V0 * f.height));
+      const int gw = int(std::lround(g->U1 * f.width)) - u0, gh = int(std::lround(g->V1 * f.height)) - v0;
+      const int ox = pen + int(std::lround(g->X0)), oy = int(std::lround(g->Y0));
+      for (int gy = 0; gy < gh; ++gy)
+        for (int gx = 0; gx < gw; ++gx) {
+          const uint8_t a = f.pixels[size_t(v0 + gy) * f.width + (u0 + gx)];
+          if (!a) continue;
+          for (int sy = 0; sy < scale; ++sy)
+            for (int sx = 0; sx < scale; ++sx) {
+              int x = (ox + gx) * scale + sx, y = (oy + gy) * scale + sy;
+              if (x >= 0 && y >= 0 && x < m.width && y < m.height) {
+                uint8_t& d = m.alpha[size_t(y) * m.width + x];
+                d = std::max(d, a);
+              }
+            }
+        }
+    }
+    pen += int(std::lround(g->AdvanceX));
+  }
+  return m;
+}
+
+float linearForDisplayLevel(int level, const DisplaySettings& display) {
+  level = std::clamp(level, 0, 255);
+  if (level == 0) return 0.0f;
+  const double scale = std::exp2(double(display.exposureEv));
+  // The display curve is continuous and non-decreasing: bisect (in log space) for the level's centre;
+  // the top level aims just inside it, since Reinhard only reaches 1 at infinity.
+  const double target = level == 255 ? 254.75 / 255.0 : level / 255.0;
+  double lo = std::log(1e-12 / scale), hi = std::log(1e6 / scale);
+  for (int i = 0; i < 100; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (displayOf(std::exp(mid), scale, display.tonemap) < target ? lo : hi) = mid;
+  }
+  // Of the two ends, the float that lands on the level (they differ only in the last bits).
+  for (double e : {hi, lo}) {
+    float v = float(std::exp(e));
+    if (quantizeLevel(displayOf(v, scale, display.tonemap)) == level) return v;
+  }
+  return float(std::exp(hi));
+}
+
+void drawText(ImageRGBA& image, const DisplaySettings& display, const std::string& text, int x, int y, TextAlign align,
+              const TextStyle& style) {
+  if (image.width <= 0 || image.height <= 0 || text.empty()) return;
+  const int scale = std::max(style.scale, 1);
+  const TextMask mask = rasterizeText(text, scale);
+  if (align == TextAlign::Center) x -= mask.width / 2;
+  else if (align == TextAlign::Right) x -= mask.width;
+  const int ring = style.outline > 0.0f ? scale : 0;  // outline: one font pixel around the glyphs
+  const int pad = std::max(ring, style.box > 0.0f ? std::max(style.boxPadding, 0) : 0);
+  const int w = mask.width + 2 * pad, h = mask.height + 2 * pad;
+  const int x0 = x - pad, y0 = y - pad;
+
+  // Coverage of the text and of its outline (the text dilated by `ring`), on the padded rectangle.
+  std::vector<float> textA(size_t(w) * h, 0.0f), ringA(size_t(w) * h, 0.0f);
+  for (int my = 0; my < mask.height; ++my)
+    for (int mx = 0; mx < mask.width; ++mx) textA[size_t(my + pad) * w + (mx + pad)] = mask.alpha[size_t(my) * mask.width + mx] / 255.0f;
+  if (ring > 0) {
+    std::vector<float> rows(size_t(w) * h, 0.0f);  // separable square dilation
+    for (int py = 0; py < h; ++py)
+      for (int px = 0; px < w; ++px) {
+        float m = 0.0f;
+        for (int d = -ring; d <= ring; ++d)
+          if (px + d >= 0 && px + d < w) m = std::max(m, textA[size_t(py) * w + px + d]);
+        rows[size_t(py) * w + px] = m;
+      }
+    for (int py = 0; py < h; ++py)
+      for (int px = 0; px < w; ++px) {
+        float m = 0.0f;
+        for (int d = -ring; d <= ring; ++d)
+          if (py + d >= 0 && py + d < h) m = std::max(m, rows[size_t(py + d) * w + px]);
+        ringA[size_t(py) * w + px] = m * style.outline;
+      }
+  }
+
+  std::array<float, 256> toLinear;
+  for (int l = 0; l < 256; ++l) toLinear[l] = linearForDisplayLevel(l, display);
+  const double scaleEv = std::exp2(double(display.exposureEv));
+  for (int py = 0; py < h; ++py) {
+    const int iy = y0 + py;
+    if (iy < 0 || iy >= image.height) continue;
+    for (int px = 0; px < w; ++px) {
+      const int ix = x0 + px;
+      if (ix < 0 || ix >= image.width) continue;
+      const float ta = textA[size_t(py) * w + px], ra = ringA[size_t(py) * w + px], ba = std::max(style.box, 0.0f);
+      if (ta <= 0.0f && ra <= 0.0f && ba <= 0.0f) continue;
+      float* p = &image.rgba[(size_t(iy) * image.width + ix) * 4];
+      shading::vec3 d = shading::displayColor(shading::vec3(p[0], p[1], p[2]), scaleEv, display.tonemap);
+      for (int c = 0; c < 3; ++c) {
+        double v = d[c] * (1.0 - ba);
+        v *= 1.0 - ra;
+        v = v * (1.0 - ta) + double(style.color[c]) * ta;
+        p[c] = toLinear[quantizeLevel(v)];
+      }
+      const float cover = 1.0f - (1.0f - ba) * (1.0f - ra) * (1.0f - ta);
+      p[3] = p[3] + (1.0f - p[3]) * cover;
+    }
+  }
+}
+
+}  // namespace diffenv

@@ -1,0 +1,74 @@
+// layout.cpp — caption placement and the CPU drawing of it.
+#include "app/demo/layout.h"
+
+#include <algorithm>
+
+#include "app/cli/text_overlay.h"
+
+namespace diffenv {
+
+namespace {
+
+CaptionLine fit(const std::string& text, int scale, int maxWidth) {
+  CaptionLine l;
+  l.text = text;
+  l.scale = std::max(1, scale);
+  while (l.scale > 1 && textWidth(text, l.scale) + 2 * 4 * l.scale > maxWidth) --l.scale;
+  // Still too wide at the smallest size: cut it short with an ellipsis (whole UTF-8 characters).
+  if (textWidth(l.text, l.scale) + 8 > maxWidth) {
+    std::string t = text;
+    while (!t.empty() && textWidth(t + "...", 1) + 8 > maxWidth) {
+      t.pop_back();
+      while (!t.empty() && (static_cast<unsigned char>(t.back()) & 0xC0) == 0x80) t.pop_back();
+      if (!t.empty() && static_cast<unsigned char>(t.back()) >= 0xC0) t.pop_back();
+    }
+    l.text = t + "...";
+  }
+  l.padding = 4 * l.scale;
+  l.width = textWidth(l.text, l.scale);
+  l.height = textHeight(l.scale);
+  return l;
+}
+
+}  // namespace
+
+DemoLayout demoLayout(int width, int height, const DemoCaption& c) {
+  DemoLayout d;
+  const int margin = std::max(4, height / 40);
+  const int big = std::max(1, height / 200);
+  d.title = fit(c.title, big, width - 2 * margin);
+  d.title.x = (width - d.title.width) / 2;
+  d.title.y = height - margin - d.title.padding - d.title.height;
+  d.stats = fit(c.stats, std::max(1, (2 * big + 1) / 3), width - 2 * margin);
+  d.stats.x = std::max(margin + d.stats.padding, width - margin - d.stats.padding - d.stats.width);  // clear of the panel
+  d.stats.y = margin + d.stats.padding;
+  return d;
+}
+
+void drawDemoCaptions(ImageRGBA& image, const DisplaySettings& display, const DemoCaption& c) {
+  const DemoLayout d = demoLayout(image.width, image.height, c);
+  for (const CaptionLine* l : {&d.stats, &d.title}) {
+    if (l->text.empty()) continue;
+    TextStyle style;
+    style.scale = l->scale;
+    style.outline = 0.0f;
+    style.box = kCaptionBoxOpacity;
+    style.boxPadding = l->padding;
+    drawText(image, display, l->text, l->x, l->y, TextAlign::Left, style);
+  }
+}
+
+ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSettings& t) {
+  ShadingSettings s = base;
+  s.roughnessMode = t.roughnessMode;
+  s.uniformRoughness = t.uniformRoughness;
+  s.checkerA = t.checkerA;
+  s.checkerB = t.checkerB;
+  s.checkerScale = t.checkerScale;
+  s.method = t.method;
+  s.samples = t.samples;
+  s.seed = t.seed;
+  return s;
+}
+
+}  // namespace diffenv

@@ -1,0 +1,38 @@
+// layout.h — the demo's captions on screen: where and how big, the same for headless frames and the viewer.
+#pragma once
+#include <string>
+
+#include "app/demo/timeline.h"
+#include "renderer/io/image_io.h"
+#include "renderer/core/settings.h"
+
+namespace diffenv {
+
+// One line of caption text in a dark box: the text's top-left corner, its whole-number font scale
+// (13 px per unit) and the box's padding around it, in pixels of the image or framebuffer.
+struct CaptionLine {
+  std::string text;
+  int x = 0, y = 0;
+  int scale = 1;
+  int padding = 0;
+  int width = 0, height = 0;  // of the text
+};
+
+struct DemoLayout {
+  CaptionLine title;  // bottom centre, large (empty text: none)
+  CaptionLine stats;  // top right (the viewer's panel is on the left): roughness, estimator, samples, fps, environment
+};
+
+inline constexpr float kCaptionBoxOpacity = 0.55f;
+
+// Title: 13 * max(1, height / 200) px (39 px at 720p), made smaller until it fits the width; stats one step smaller.
+DemoLayout demoLayout(int width, int height, const DemoCaption& c);
+
+// Draws the layout into a linear image (blended in display space, app/cli/text_overlay.h).
+void drawDemoCaptions(ImageRGBA& image, const DisplaySettings& display, const DemoCaption& c);
+
+// `base` (background, luminance clamp, ...) with what the timeline sets: roughness source and values,
+// checker, estimator, samples, seed.
+ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSettings& timeline);
+
+}  // namespace diffenv

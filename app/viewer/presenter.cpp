@@ -1,0 +1,337 @@
+// presenter.cpp — present render pass, tone-map pipeline, per-frame sync and the acquire/submit/present cycle.
+#include "app/viewer/presenter.h"
+
+#include <cmath>
+#include <iterator>
+
+#include "present.frag.h"
+#include "present.vert.h"
+#include "renderer/gpu/pipelines.h"
+#include "renderer/vk/check.h"
+
+namespace diffenv {
+
+namespace {
+
+struct PresentPush {
+  float display[4];  // x: exposure scale
+  uint32_t mode[4];  // x: tone map, y: encode sRGB, zw: output size
+};
+
+VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
+  VkAttachmentDescription att{};
+  att.format = format;
+  att.samples = VK_SAMPLE_COUNT_1_BIT;
+  att.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  att.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription sub{};
+  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  sub.colorAttachmentCount = 1;
+  sub.pColorAttachments = &ref;
+  // The acquire semaphore is waited at COLOR_ATTACHMENT_OUTPUT; the layout transition follows it.
+  VkSubpassDependency dep{};
+  dep.srcSubpass = VK_SUBPASS_EXTERNAL;
+  dep.dstSubpass = 0;
+  dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dep.srcAccessMask = 0;
+  dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  ci.attachmentCount = 1;
+  ci.pAttachments = &att;
+  ci.subpassCount = 1;
+  ci.pSubpasses = &sub;
+  ci.dependencyCount = 1;
+  ci.pDependencies = &dep;
+  VkRenderPass pass;
+  VK_CHECK(vkCreateRenderPass(ctx.device, &ci, nullptr, &pass));
+  return pass;
+}
+
+VkShaderModule makeModule(const VulkanContext& ctx, const std::vector<uint32_t>& code) {
+  return createShaderModule(ctx, code.data(), code.size() * 4);
+}
+
+VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders) {
+  VkShaderModule vert = makeModule(ctx, shaders.vert);
+  VkShaderModule frag = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkResult result = VK_SUCCESS;
+  try {
+    frag = makeModule(ctx, shaders.frag);
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1;
+    vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineColorBlendAttachmentState blend{};
+    blend.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &blend;
+    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dy.dynamicStateCount = 2;
+    dy.pDynamicStates = dyn;
+    VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    ci.stageCount = 2;
+    ci.pStages = stages;
+    ci.pVertexInputState = &vi;
+    ci.pInputAssemblyState = &ia;
+    ci.pViewportState = &vp;
+    ci.pRasterizationState = &rs;
+    ci.pMultisampleState = &ms;
+    ci.pColorBlendState = &cb;
+    ci.pDynamicState = &dy;
+    ci.layout = p.layout;
+    ci.renderPass = p.pass;
+    result = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
+  } catch (...) {
+    vkDestroyShaderModule(ctx.device, vert, nullptr);
+    throw;
+  }
+  vkDestroyShaderModule(ctx.device, vert, nullptr);
+  vkDestroyShaderModule(ctx.device, frag, nullptr);
+  VK_CHECK(result);
+  return pipeline;
+}
+
+void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
+  for (VkImageView view : p.swapchain.views) {
+    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fi.renderPass = p.pass;
+    fi.attachmentCount = 1;
+    fi.pAttachments = &view;
+    fi.width = p.swapchain.extent.width;
+    fi.height = p.swapchain.extent.height;
+    fi.layers = 1;
+    VkFramebuffer fb;
+    VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
+    p.framebuffers.push_back(fb);
+  }
+}
+
+void destroyFramebuffers(const VulkanContext& ctx, Presenter& p) {
+  for (VkFramebuffer fb : p.framebuffers) vkDestroyFramebuffer(ctx.device, fb, nullptr);
+  p.framebuffers.clear();
+}
+
+void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
+  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  li.bindingCount = 1;
+  li.pBindings = &b;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
+  VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PresentPush)};
+  p.layout = createPipelineLayout(ctx, &p.setLayout, 1, push);
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
+  p.pool = createDescriptorPool(ctx, 1, &size, 1);
+  allocateDescriptorSets(ctx, p.pool, p.setLayout, 1, &p.set);
+  // Bilinear only matters for the preview stretch; RGBA32F linear filtering is optional on some GPUs.
+  SamplerDesc sd;
+  sd.filter = formatSupports(ctx, kColorFormat, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+  sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  sd.maxLod = 0.0f;
+  p.sampler = createSampler(ctx, sd);
+}
+
+void makeSync(const VulkanContext& ctx, Presenter& p) {
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx.commandPool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &p.cmd));
+  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+  VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &p.frameDone));
+  VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags srcStage,
+                  VkAccessFlags srcAccess, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = srcAccess;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, 1, &b);
+}
+
+}  // namespace
+
+PresentShaders embeddedPresentShaders() {
+  return {std::vector<uint32_t>(std::begin(spv_present_vert), std::end(spv_present_vert)),
+          std::vector<uint32_t>(std::begin(spv_present_frag), std::end(spv_present_frag))};
+}
+
+Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref, VkExtent2D framebuffer) {
+  Presenter p;
+  p.surface = surface;
+  p.preference = pref;
+  try {
+    VkBool32 supported = VK_FALSE;
+    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx.physicalDevice, ctx.queueFamily, surface, &supported));
+    if (!supported)
+      throw VulkanError(std::string(ctx.properties.deviceName) + " cannot present to this window (try --device)",
+                        VK_ERROR_INCOMPATIBLE_DISPLAY_KHR);
+    VkSurfaceFormatKHR format = chooseSurfaceFormat(ctx, surface);
+    p.swapchain = createSwapchain(ctx, surface, format, pref, framebuffer, VK_NULL_HANDLE);
+    p.pass = makePass(ctx, format.format);
+    makeFramebuffers(ctx, p);
+    makeDescriptors(ctx, p);
+    p.pipeline = makePipeline(ctx, p, embeddedPresentShaders());
+    makeSync(ctx, p);
+  } catch (...) {
+    destroyPresenter(ctx, p);
+    throw;
+  }
+  return p;
+}
+
+void destroyPresenter(const VulkanContext& ctx, Presenter& p) {
+  if (!ctx.device) return;
+  vkDeviceWaitIdle(ctx.device);
+  if (p.imageReady) vkDestroySemaphore(ctx.device, p.imageReady, nullptr);
+  if (p.frameDone) vkDestroyFence(ctx.device, p.frameDone, nullptr);
+  if (p.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &p.cmd);
+  if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+  if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
+  if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
+  if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+  if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+  destroyFramebuffers(ctx, p);
+  if (p.pass) vkDestroyRenderPass(ctx.device, p.pass, nullptr);
+  destroySwapchain(ctx, p.swapchain);
+  p = Presenter{};
+}
+
+bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D framebuffer) {
+  VK_CHECK(vkDeviceWaitIdle(ctx.device));
+  VkExtent2D now = currentSurfaceExtent(ctx, p.surface, framebuffer);
+  if (now.width == 0 || now.height == 0) return false;  // minimised meanwhile: keep the old one, stay stale
+  destroyFramebuffers(ctx, p);
+  Swapchain next = createSwapchain(ctx, p.surface, p.swapchain.format, p.preference, framebuffer, p.swapchain.handle);
+  destroySwapchain(ctx, p.swapchain);
+  p.swapchain = next;
+  makeFramebuffers(ctx, p);
+  p.stale = false;
+  return true;
+}
+
+void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders) {
+  VkPipeline next = makePipeline(ctx, p, shaders);
+  VK_CHECK(vkDeviceWaitIdle(ctx.device));
+  vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+  p.pipeline = next;
+}
+
+void waitFrame(const VulkanContext& ctx, Presenter& p) {
+  VK_CHECK(vkWaitForFences(ctx.device, 1, &p.frameDone, VK_TRUE, UINT64_MAX));
+}
+
+bool acquireImage(const VulkanContext& ctx, Presenter& p, uint32_t& image) {
+  VkResult r = vkAcquireNextImageKHR(ctx.device, p.swapchain.handle, UINT64_MAX, p.imageReady, VK_NULL_HANDLE, &image);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR) {
+    p.stale = true;
+    return false;
+  }
+  if (r == VK_SUBOPTIMAL_KHR) p.stale = true;  // the semaphore is signalled: draw and present this one
+  else VK_CHECK(r);
+  return true;
+}
+
+VkCommandBuffer beginFrameCommands(const VulkanContext& ctx, Presenter& p) {
+  VK_CHECK(vkResetFences(ctx.device, 1, &p.frameDone));
+  VK_CHECK(vkResetCommandBuffer(p.cmd, 0));
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(p.cmd, &bi));
+  return p.cmd;
+}
+
+void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
+                       const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay) {
+  VkCommandBuffer cmd = p.cmd;
+  // Written every frame (the previous one is done: waitFrame): a resized target may even reuse the
+  // old view's handle value, so comparing handles would not be enough.
+  VkDescriptorImageInfo info{p.sampler, target.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = p.set;
+  w.dstBinding = 0;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = &info;
+  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  imageBarrier(cmd, target.image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+               VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+               VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+  const VkExtent2D ext = p.swapchain.extent;
+  VkClearValue clear{};
+  VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  bi.renderPass = p.pass;
+  bi.framebuffer = p.framebuffers[image];
+  bi.renderArea = {{0, 0}, ext};
+  bi.clearValueCount = 1;
+  bi.pClearValues = &clear;
+  vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+  VkViewport vp{0.0f, 0.0f, float(ext.width), float(ext.height), 0.0f, 1.0f};
+  VkRect2D sc{{0, 0}, ext};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &p.set, 0, nullptr);
+  PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
+                   {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, ext.width, ext.height}};
+  vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+  vkCmdDraw(cmd, 3, 1, 0, 0);
+  if (overlay) overlay(cmd);
+  vkCmdEndRenderPass(cmd);
+  imageBarrier(cmd, target.image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+               VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+               VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+}
+
+void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image) {
+  VK_CHECK(vkEndCommandBuffer(p.cmd));
+  VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.waitSemaphoreCount = 1;
+  si.pWaitSemaphores = &p.imageReady;
+  si.pWaitDstStageMask = &waitStage;
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &p.cmd;
+  si.signalSemaphoreCount = 1;
+  si.pSignalSemaphores = &p.swapchain.renderDone[image];
+  VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, p.frameDone));
+  VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+  pi.waitSemaphoreCount = 1;
+  pi.pWaitSemaphores = &p.swapchain.renderDone[image];
+  pi.swapchainCount = 1;
+  pi.pSwapchains = &p.swapchain.handle;
+  pi.pImageIndices = &image;
+  VkResult r = vkQueuePresentKHR(ctx.queue, &pi);
+  if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) p.stale = true;
+  else VK_CHECK(r);
+}
+
+}  // namespace diffenv

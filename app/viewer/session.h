@@ -1,0 +1,57 @@
+// session.h — the parts of a running viewer, created by runViewer and driven by the frame loop.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/demo/player.h"
+#include "app/viewer/presenter.h"
+#include "app/viewer/viewer.h"
+#include "app/viewer/imgui_backend.h"
+#include "app/viewer/loader.h"
+#include "app/viewer/reload.h"
+#include "app/viewer/settings.h"
+#include "app/viewer/state.h"
+#include "app/viewer/timing.h"
+#include "app/viewer/window.h"
+#include "renderer/gpu/renderer.h"
+
+namespace diffenv {
+
+struct ViewerSession {
+  const ViewerOptions* options = nullptr;
+  ViewerSettings settings;
+  std::string settingsPath;  // "" = not persisted
+  Window window;
+  VulkanContext ctx;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;
+  Renderer renderer;
+  Presenter presenter;
+  ImguiLayer imgui;
+  GpuTimer timer;
+  ShaderWatch watch;
+  ShaderCache shaders;
+  Loaders loaders;
+  ViewerStatus status;
+  UiText text;
+  OrbitCamera camera, home;  // home: where R returns to
+  std::optional<FrameInputs> shown;  // what the running mean holds
+  double lastChange = -1e9;   // glfwGetTime() of the last change of FrameInputs
+  double lastScroll = -1e9;
+  double lastFrameTime = 0.0;
+  bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
+  bool flagShotDone = false;
+  std::string title;  // the window's title now
+  std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
+};
+
+// Runs until the window closes (Esc, close button, --quit-after-screenshot).
+void runFrameLoop(ViewerSession& s);
+// The settings file write: on exit and after a file change.
+void persistSettings(ViewerSession& s);
+std::string windowTitle(const ViewerSession& s);
+// Where R returns to for `scene` shown under `name`: cameraFrom, with a named scene's lens and, where it
+// frames itself, the distance that fits the window's shape.
+OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name);
+
+}  // namespace diffenv

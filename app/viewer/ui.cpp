@@ -1,0 +1,167 @@
+// ui.cpp — the panel's widgets. Moving the roughness slider selects the uniform source.
+#include "app/viewer/ui.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cstdio>
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include "shading_params.h"
+
+namespace diffenv {
+
+namespace {
+
+const ImVec4 kRed(1.0f, 0.45f, 0.4f, 1.0f);
+const ImVec4 kGreen(0.5f, 0.9f, 0.5f, 1.0f);
+const ImVec4 kDim(0.65f, 0.65f, 0.65f, 1.0f);
+
+// An empty field opens `whenEmpty` (the built-in sphere or environment).
+void fileRow(const char* label, const std::string& shown, bool loading, const std::string& error, std::string& field,
+             std::string& request, const char* hint, const char* whenEmpty) {
+  ImGui::Text("%s: %s%s", label, shown.c_str(), loading ? "  (loading...)" : "");
+  ImGui::PushID(label);
+  ImGui::SetNextItemWidth(-60.0f);
+  bool enter = ImGui::InputTextWithHint("##path", hint, &field, ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Open") || enter) && !loading) request = field.empty() ? whenEmpty : field;
+  ImGui::PopID();
+  if (!error.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+    ImGui::TextWrapped("%s", error.c_str());
+    ImGui::PopStyleColor();
+  }
+}
+
+void shadingSection(ViewerSettings& s) {
+  ShadingSettings& sh = s.shading;
+  int source = int(sh.roughnessMode);
+  const char* sources[] = {"material", "uniform", "checker"};
+  if (ImGui::Combo("roughness source", &source, sources, 3)) sh.roughnessMode = RoughnessMode(source);
+  if (ImGui::SliderFloat("roughness", &sh.uniformRoughness, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp))
+    sh.roughnessMode = RoughnessMode::Uniform;
+  if (sh.roughnessMode == RoughnessMode::Checker) {
+    ImGui::SliderFloat("checker A", &sh.checkerA, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
+    ImGui::SliderFloat("checker B", &sh.checkerB, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
+    ImGui::SliderFloat("checker scale", &sh.checkerScale, 0.5f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
+  }
+  int method = int(sh.method);
+  const char* methods[] = {"paper", "stratified", "filtered", "prefiltered"};
+  if (ImGui::Combo("estimator", &method, methods, int(DE_METHOD_COUNT))) sh.method = uint32_t(method);
+  int spp = int(sh.samples);
+  if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
+    sh.samples = uint32_t(std::clamp(spp, 1, 65536));
+}
+
+void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
+  ImGui::Checkbox("accumulate", &s.accumulate);
+  unsigned long long samples = (unsigned long long)st.accumulated * s.shading.samples;
+  const bool done = s.accumulate && st.accumulated >= st.frameLimit;
+  ImGui::TextColored(done ? kGreen : ImGui::GetStyleColorVec4(ImGuiCol_Text), "accumulated: %u frames x %u spp = %llu samples",
+                     st.accumulated, s.shading.samples, samples);
+  if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
+  ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");
+}
+
+void displaySection(ViewerSettings& s) {
+  ImGui::SliderFloat("exposure (EV)", &s.display.exposureEv, -10.0f, 10.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  int tm = int(s.display.tonemap);
+  const char* tonemaps[] = {"aces", "reinhard", "clamp"};
+  if (ImGui::Combo("tone mapper", &tm, tonemaps, 3)) s.display.tonemap = uint32_t(tm);
+  ImGui::Checkbox("background", &s.shading.background);
+}
+
+void statsSection(const ViewerStatus& st) {
+  float last = st.frameMs.empty() ? 0.0f : st.frameMs.back();
+  float avg = 0.0f;
+  for (float v : st.frameMs) avg += v;
+  if (!st.frameMs.empty()) avg /= float(st.frameMs.size());
+  ImGui::Text("frame %.1f ms (%.1f fps)", last, avg > 0.0f ? 1000.0f / avg : 0.0f);
+  if (st.gpuMs > 0.0f) {
+    ImGui::SameLine();
+    ImGui::Text("  GPU %.1f ms", st.gpuMs);
+  }
+  if (!st.frameMs.empty()) {
+    float top = *std::max_element(st.frameMs.begin(), st.frameMs.end());
+    ImGui::PlotLines("##frametimes", st.frameMs.data(), int(st.frameMs.size()), 0, nullptr, 0.0f, top * 1.1f,
+                     ImVec2(ImGui::GetFontSize() * 20.0f, 40.0f));
+  }
+  ImGui::PushStyleColor(ImGuiCol_Text, kDim);
+  ImGui::TextWrapped("%ux%u%s  %s, %s", st.targetWidth, st.targetHeight, st.preview ? " (preview)" : "", st.device.c_str(),
+                     st.presentMode.c_str());
+  ImGui::PopStyleColor();
+}
+
+void buttonsRow(UiRequests& req) {
+  if (ImGui::Button("Screenshot PNG")) req.screenshotPng = true;
+  ImGui::SameLine();
+  if (ImGui::Button("EXR")) req.screenshotExr = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Frame")) req.frameModel = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) req.resetCamera = true;
+}
+
+// The last screenshot and shader reload, at the top where they are seen.
+void messagesSection(const ViewerStatus& st) {
+  if (!st.screenshotMessage.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, st.screenshotFailed ? kRed : kGreen);
+    ImGui::TextWrapped("%s", st.screenshotMessage.c_str());
+    ImGui::PopStyleColor();
+  }
+  if (!st.shaderMessage.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, st.shaderFailed ? kRed : kGreen);
+    ImGui::TextWrapped("%s", st.shaderMessage.c_str());
+    ImGui::PopStyleColor();
+  }
+}
+
+}  // namespace
+
+UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
+  UiRequests req;
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  // A fixed width (long paths wrap), at most the window's height (then it scrolls).
+  const float width = ImGui::GetFontSize() * 28.0f;
+  ImGui::SetNextWindowSizeConstraints(ImVec2(width, 0), ImVec2(width, std::max(100.0f, ImGui::GetIO().DisplaySize.y - 16.0f)));
+  ImGui::Begin("diffenv", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+  ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
+  messagesSection(st);
+  if (ImGui::CollapsingHeader("files", ImGuiTreeNodeFlags_DefaultOpen)) {
+    fileRow("Model", st.modelName, st.loadingModel, st.modelError, text.modelPath, req.openModel, ".gltf/.glb or sphere", "sphere");
+    fileRow("Environment", st.envName, st.loadingEnv, st.envError, text.envPath, req.openEnv, ".hdr/.exr, name, or empty", "builtin");
+    ImGui::TextColored(kDim, "or drop a file on the window");
+  }
+  if (ImGui::CollapsingHeader("shading", ImGuiTreeNodeFlags_DefaultOpen)) {
+    shadingSection(s);
+    accumulationSection(s, st);
+  }
+  if (ImGui::CollapsingHeader("display", ImGuiTreeNodeFlags_DefaultOpen)) displaySection(s);
+  if (ImGui::CollapsingHeader("statistics", ImGuiTreeNodeFlags_DefaultOpen)) statsSection(st);
+  buttonsRow(req);
+  if (ImGui::CollapsingHeader("help")) {
+    ImGui::TextColored(kDim, "left drag: orbit  right/middle: pan\nwheel: zoom  F: frame  R: reset\nP: PNG  Shift+P: EXR screenshot\n"
+                             "H: panel  F11: fullscreen  Esc: quit");
+    if (!st.shaderDir.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, kDim);
+      ImGui::TextWrapped("hot reload: %s", st.shaderDir.c_str());
+      ImGui::PopStyleColor();
+    }
+    if (!st.settingsPath.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, kDim);
+      ImGui::TextWrapped("settings: %s", st.settingsPath.c_str());
+      ImGui::PopStyleColor();
+    }
+  }
+  ImGui::PopItemWidth();
+  const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  req.panelMin[0] = pos.x, req.panelMin[1] = pos.y;
+  req.panelMax[0] = pos.x + size.x, req.panelMax[1] = pos.y + size.y;
+  ImGui::End();
+  return req;
+}
+
+}  // namespace diffenv

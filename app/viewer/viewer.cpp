@@ -1,0 +1,208 @@
+// viewer.cpp — runViewer: settings and flags, the initial scene, creating and destroying the viewer's parts.
+#include "app/viewer/viewer.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/commands.h"
+#include "app/cli/figures.h"
+#include "app/viewer/session.h"
+#include "renderer/gpu/shader_compiler.h"
+#include "renderer/vk/check.h"
+
+namespace diffenv {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Files named on the command line must load (InputError, exit 2); remembered ones may have gone:
+// then the built-in one, and the reason in the panel.
+template <class T, class Load, class Fallback>
+T loadInitial(const std::string& name, bool fromFlag, Load load, Fallback fallback, std::string& error) {
+  if (fromFlag) return load(name);
+  try {
+    return load(name);
+  } catch (const InputError& e) {
+    error = e.message + " (remembered from the settings file)";
+    std::fprintf(stderr, "diffenv: warning: %s\n", error.c_str());
+    return fallback();
+  }
+}
+
+std::string shaderDirFor(const ViewerOptions& o) {
+  if (o.noHotReload) return {};
+  std::error_code ec;
+  if (!o.shaderDir.empty()) {
+    if (!fs::is_directory(o.shaderDir, ec)) throw InputError{"--shader-dir: " + o.shaderDir + " is not a folder"};
+    return o.shaderDir;
+  }
+  return fs::is_directory(DIFFENV_SHADER_DIR, ec) ? DIFFENV_SHADER_DIR : "";
+}
+
+void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
+  const ViewerOptions& o = *s.options;
+  ContextOptions co;  // before the window: a bad --device fails without flashing one
+  co.deviceIndex = o.device;
+  co.validation = validationRequested();
+  co.instanceExtensions = requiredInstanceExtensions();
+  co.swapchain = true;
+  s.ctx = createContext(co);
+  s.title = windowTitle(s);
+  createWindow(s.window, s.settings.windowWidth, s.settings.windowHeight, s.title);
+  VK_CHECK(glfwCreateWindowSurface(s.ctx.instance, s.window.handle, nullptr, &s.surface));
+  int fw = 0, fh = 0;
+  framebufferSize(s.window, fw, fh);
+  VkExtent2D fb{uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))};
+  s.presenter = createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
+  s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
+  // The prefiltered pyramid takes seconds on lavapipe: build it in slices between frames (the filtered
+  // estimator draws meanwhile) so that the window stays responsive.
+  s.renderer.pyramidBudgetMs = 30.0;
+  setEnvironment(s.renderer, env);
+  setScene(s.renderer, scene);
+  s.home = homeCameraFor(s, scene, s.settings.model);
+  s.camera = s.home;
+  s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
+  s.timer = createGpuTimer(s.ctx);
+  s.shaders = {embeddedShaders(), embeddedPresentShaders()};
+  s.watch = createShaderWatch(shaderDirFor(o));
+  s.status.shaderDir = s.watch.dir;
+  if (!o.shaderDir.empty() && !s.watch.dir.empty()) {
+    // An explicit shader folder is the source of truth from the start: compile it all now.
+    std::vector<std::string> all;
+    for (const auto& [name, stamp] : s.watch.stamps) all.push_back(name);
+    Recompiled rc = recompileChanged(s.watch.dir, all, s.shaders);
+    if (!rc.error.empty()) throw InputError{"--shader-dir: " + firstLines(rc.error, 1)};
+    replaceShaders(s.renderer, rc.shaders.scene);
+    replacePresentShaders(s.ctx, s.presenter, rc.shaders.present);
+    s.shaders = rc.shaders;
+  }
+  s.status.device = s.ctx.properties.deviceName;
+  s.status.presentMode = presentModeName(s.presenter.swapchain.presentMode);
+  s.status.settingsPath = s.settingsPath;
+  s.text.modelPath = s.settings.model == "sphere" ? "" : s.settings.model;
+  s.text.envPath = s.settings.env;
+  if (o.verbose)
+    std::fprintf(stderr, "diffenv: viewer: %s (%s), %ux%u, %s present, hot reload %s\n", s.ctx.properties.deviceName,
+                 s.ctx.driverName.c_str(), s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height,
+                 s.status.presentMode.c_str(), s.watch.dir.empty() ? "off" : s.watch.dir.c_str());
+}
+
+void rememberWindowSize(ViewerSession& s) {
+  if (!s.window.handle || glfwGetWindowMonitor(s.window.handle) || iconified(s.window)) return;
+  int w = 0, h = 0;
+  glfwGetWindowSize(s.window.handle, &w, &h);
+  if (w >= 64 && h >= 64) {
+    s.settings.windowWidth = w;
+    s.settings.windowHeight = h;
+  }
+}
+
+// Destroys whatever exists, in reverse order of creation; safe on a partly built session.
+void teardown(ViewerSession& s) {
+  waitLoaders(s.loaders);
+  if (s.ctx.device) vkDeviceWaitIdle(s.ctx.device);
+  destroyGpuTimer(s.ctx, s.timer);
+  destroyImgui(s.ctx, s.imgui);
+  destroyPresenter(s.ctx, s.presenter);
+  destroyRenderer(s.renderer);
+  if (s.surface) vkDestroySurfaceKHR(s.ctx.instance, s.surface, nullptr);
+  s.surface = VK_NULL_HANDLE;
+  destroyContext(s.ctx);
+  destroyWindow(s.window);
+}
+
+// A named scene that frames itself (figure6's row) when --camera's distance is 0 or there is no --camera.
+bool fitsItself(const SceneOptions& o) {
+  if (!(o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) return false;
+  if (o.camera.empty()) return true;
+  size_t comma = o.camera.rfind(',');
+  try {
+    return comma != std::string::npos && std::stod(o.camera.substr(comma + 1)) == 0.0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name) {
+  const SceneOptions o = sceneOptionsFor(s.options->scene, name);
+  OrbitCamera cam = cameraFrom(o, scene);
+  const VkExtent2D e = s.presenter.swapchain.extent;
+  if (fitsItself(o) && e.width > 0 && e.height > 0) cam.distance = fitDistance(o, cam, double(e.width) / double(e.height));
+  return cam;
+}
+
+int runViewer(const ViewerOptions& o) {
+  checkDemoOptions(o.demo);
+  if (o.demo.enabled && o.demo.headless) return runDemoHeadless(o);
+  // The demo neither reads nor writes the settings file: it starts from the defaults and leaves no trace.
+  std::string path = o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
+  ViewerSettings saved;
+  if (!path.empty()) {
+    std::string warning;
+    if (auto loaded = loadSettingsFile(path, &warning)) saved = *loaded;
+    if (!warning.empty()) std::fprintf(stderr, "diffenv: warning: %s\n", warning.c_str());
+  }
+  std::set<std::string> given = o.given;  // and what a named scene (--scene figure5) chose for the flags not given
+  given.insert(o.scene.implied.begin(), o.scene.implied.end());
+  ViewerSettings settings = applyFlags(saved, o.scene, given);
+  if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
+    settings.shading.roughnessMode = *o.scene.roughnessSource;
+  if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
+  if (o.frames > 10000000) throw InputError{"--frames: must be at most 10000000 (0: the default limit, 4096)"};
+  if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
+  if (o.quitAfterScreenshot && o.screenshot.empty()) throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
+  if (o.printSettings) {
+    std::printf("%s\n", settingsToJson(settings).dump(2).c_str());
+    return 0;
+  }
+  shaderDirFor(o);  // a bad --shader-dir is a usage error, before any window opens
+  std::shared_ptr<DemoPlayer> demo = o.demo.enabled ? createDemoPlayer(o) : nullptr;  // so is a bad timeline
+
+  std::string why = initGlfw();
+  if (!why.empty()) {
+    const char* display = std::getenv("DISPLAY");
+    if (why == "no $DISPLAY")
+      std::fprintf(stderr, "diffenv: error: no display for the viewer (run `diffenv render -o shot.png` for headless output)\n");
+    else
+      std::fprintf(stderr, "diffenv: error: no display for the viewer: %s%s%s (run `diffenv render -o shot.png` for headless output)\n",
+                   display ? display : "", display ? ": " : "", why.c_str());
+    return 1;
+  }
+  ViewerSession s;
+  s.options = &o;
+  s.settings = settings;
+  s.settingsPath = path;
+  s.demo = demo;
+  try {
+    Scene scene = loadInitial<Scene>(settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
+                                     s.status.modelError);
+    Environment env = loadInitial<Environment>(settings.env, given.count("--env") > 0, loadEnvironmentOption,
+                                               [] { return makeBuiltinEnvironment(); }, s.status.envError);
+    if (!s.status.modelError.empty()) s.settings.model = "sphere";
+    if (!s.status.envError.empty()) s.settings.env = "";
+    s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
+    s.status.envName = env.name.empty() ? "builtin" : env.name;
+    setup(s, scene, env);
+    runFrameLoop(s);
+    rememberWindowSize(s);
+    persistSettings(s);
+  } catch (...) {
+    teardown(s);
+    terminateGlfw();
+    throw;
+  }
+  teardown(s);
+  terminateGlfw();
+  return 0;
+}
+
+}  // namespace diffenv

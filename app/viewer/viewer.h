@@ -1,0 +1,37 @@
+// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; `--demo` plays the
+// presentation loop in it (or headless, app/demo/demo.h).
+#pragma once
+#include <cstdint>
+#include <set>
+#include <string>
+
+#include "app/demo/demo.h"
+#include "app/cli/scene_options.h"
+
+namespace diffenv {
+
+struct ViewerOptions {
+  SceneOptions scene;
+  std::set<std::string> given;  // scene flags given on the command line: they override the settings file
+  int device = -1;
+  uint32_t frames = 0;          // stop accumulating after this many frames (0: kDefaultFrameLimit)
+  std::string screenshot;       // write the target here once `frames` (default 1) frames are accumulated
+  bool quitAfterScreenshot = false;
+  std::string settingsPath;     // "" = defaultSettingsPath()
+  bool noSettings = false;      // neither read nor write the settings file
+  bool printSettings = false;   // print the effective settings as JSON and exit
+  std::string shaderDir;        // hot reload source; "" = DIFFENV_SHADER_DIR when it exists
+  bool noHotReload = false;
+  bool vsync = false;           // FIFO instead of MAILBOX/IMMEDIATE
+  bool hidePanel = false;
+  bool verbose = false;         // status lines on stderr (start, swapchain changes, loads)
+  DemoOptions demo;             // --demo: the presentation loop (headless: frames instead of a window)
+};
+
+inline constexpr uint32_t kDefaultFrameLimit = 4096;
+
+// Returns the exit code; throws InputError for bad flags or files named on the command line.
+// Without a display: one line on stderr and exit code 1.
+int runViewer(const ViewerOptions& o);
+
+}  // namespace diffenv

@@ -1,0 +1,186 @@
+// shading_test.cpp — the shared kernel math (compiled from kernel.glsl): reflection, axis, frame, sampler density.
+#include "renderer/core/shading.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace diffenv::shading {
+namespace {
+
+vec3 randomUnit(std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  for (;;) {
+    vec3 v(g(rng), g(rng), g(rng));
+    double l = glm::length(v);
+    if (l > 1e-6) return v / l;
+  }
+}
+
+TEST(Shading, ReflectionIsMirror) {
+  std::mt19937 rng(3);
+  for (int i = 0; i < 1000; ++i) {
+    vec3 n = randomUnit(rng), v = randomUnit(rng);
+    vec3 r = reflectRay(v, n);
+    EXPECT_NEAR(glm::length(r), 1.0, 1e-12);
+    EXPECT_NEAR(dot(r, n), -dot(v, n), 1e-12);                 // normal component flips
+    EXPECT_NEAR(glm::length(glm::cross(r - v, n)), 0.0, 1e-12);  // r - v lies along n
+    EXPECT_NEAR(glm::length(r + v - 2.0 * (v - dot(v, n) * n)), 0.0, 1e-12);  // tangential part kept
+  }
+  // Head-on view: straight back.
+  vec3 r = reflectRay(vec3(0, 0, -1), vec3(0, 0, 1));
+  EXPECT_NEAR(r.z, 1.0, 1e-15);
+}
+
+TEST(Shading, ConeAxisInterpolatesNormalAndMirror) {
+  vec3 n(0, 1, 0), r = glm::normalize(vec3(1, 1, 0));
+  EXPECT_NEAR(glm::length(coneAxis(n, r, 0.0) - r), 0.0, 1e-15);
+  EXPECT_NEAR(glm::length(coneAxis(n, r, 1.0) - n), 0.0, 1e-15);
+  vec3 b = coneAxis(n, r, 0.5);
+  EXPECT_NEAR(glm::length(b - glm::normalize(0.5 * n + 0.5 * r)), 0.0, 1e-15);
+  // Degenerate: r = -n at t = 1/2 falls back to n, never NaN.
+  vec3 d = coneAxis(n, -n, 0.5);
+  EXPECT_TRUE(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z));
+  EXPECT_NEAR(glm::length(d - n), 0.0, 1e-15);
+}
+
+void expectOrthonormal(const Frame& f, double tol) {
+  EXPECT_NEAR(glm::length(f.t1), 1.0, tol);
+  EXPECT_NEAR(glm::length(f.t2), 1.0, tol);
+  EXPECT_NEAR(glm::length(f.b), 1.0, tol);
+  EXPECT_NEAR(dot(f.t1, f.t2), 0.0, tol);
+  EXPECT_NEAR(dot(f.t1, f.b), 0.0, tol);
+  EXPECT_NEAR(dot(f.t2, f.b), 0.0, tol);
+  EXPECT_NEAR(dot(glm::cross(f.t1, f.t2), f.b), 1.0, tol);  // right-handed
+}
+
+TEST(Shading, FrameOrthonormalEverywhere) {
+  std::mt19937 rng(5);
+  for (int i = 0; i < 10000; ++i) expectOrthonormal(frameFromAxis(randomUnit(rng)), 1e-12);
+  // Every coordinate axis and the sign switch at b.z = 0, where a naive frame breaks.
+  const vec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                       glm::normalize(vec3(1, 1, 1e-17)), glm::normalize(vec3(0, 1e-9, -1))};
+  for (vec3 a : axes) expectOrthonormal(frameFromAxis(a), 1e-12);
+}
+
+TEST(Shading, SamplesStayInsideTheCone) {
+  Frame f = frameFromAxis(glm::normalize(vec3(0.3, 0.5, -0.8)));
+  for (double t : {1e-7, 1e-4, 0.1, 0.5, 0.999, 1.0}) {
+    for (uint i = 0; i < 2000; ++i) {
+      vec3 d = sampleKernel(f, t, randIndependent(17u, 0u, i));
+      EXPECT_NEAR(glm::length(d), 1.0, 1e-12);
+      double alpha = std::atan2(glm::length(glm::cross(d, f.b)), dot(d, f.b));
+      EXPECT_LE(alpha, coneHalfAngle(t) * (1 + 1e-9) + 1e-15);
+    }
+  }
+}
+
+// Chi-square test of the sampler against its stated density: the cone cut into cells of equal
+// probability under pdf = 1/(pi^2 t sin alpha), i.e. equal steps in alpha and theta.
+double chiSquare(double t, bool stratified, int nSamples, int nAlpha, int nTheta) {
+  vec3 axis = glm::normalize(vec3(-0.2, 0.9, 0.4));
+  Frame f = frameFromAxis(axis);
+  std::vector<int> counts(size_t(nAlpha) * nTheta, 0);
+  for (int i = 0; i < nSamples; ++i) {
+    vec2 u = stratified ? randStratified(99u, uint(i)) : randIndependent(99u, uint(i) / 64u, uint(i) % 64u);
+    vec3 d = sampleKernel(f, t, u);
+    double alpha = std::acos(std::clamp(dot(d, f.b), -1.0, 1.0));
+    double theta = std::atan2(dot(d, f.t2), dot(d, f.t1));
+    if (theta < 0) theta += DE_TWO_PI;
+    int ia = std::min(nAlpha - 1, int(alpha / coneHalfAngle(t) * nAlpha));
+    int it = std::min(nTheta - 1, int(theta / DE_TWO_PI * nTheta));
+    counts[size_t(ia) * nTheta + it]++;
+  }
+  // Cell probability from integrating the stated pdf over the cell's solid angle:
+  // int pdf dOmega = int int 1/(pi^2 t sin a) sin a da dtheta = (da)(dtheta)/(pi^2 t), equal for all.
+  double expected = double(nSamples) / counts.size();
+  double chi2 = 0;
+  for (int c : counts) chi2 += (c - expected) * (c - expected) / expected;
+  return chi2;
+}
+
+TEST(Shading, SamplerMatchesItsDensity) {
+  // 10 x 16 cells: 159 degrees of freedom; the 99.9% quantile of chi-square(159) is about 222.
+  for (double t : {0.05, 0.4, 1.0}) {
+    EXPECT_LT(chiSquare(t, false, 160000, 10, 16), 222.0) << "independent, t=" << t;
+    EXPECT_LT(chiSquare(t, true, 160000, 10, 16), 222.0) << "stratified, t=" << t;
+  }
+}
+
+TEST(Shading, SamplerDensityTestCanFail) {
+  // The same statistic on a deliberately wrong sampler (uniform in cos alpha) must blow up.
+  vec3 axis(0, 0, 1);
+  Frame f = frameFromAxis(axis);
+  double t = 0.8;
+  const int nA = 10, nT = 16, n = 160000;
+  std::vector<int> counts(nA * nT, 0);
+  for (int i = 0; i < n; ++i) {
+    vec2 u = randIndependent(7u, 0u, uint(i));
+    double cosMax = std::cos(coneHalfAngle(t));
+    double ca = 1.0 - u.y * (1.0 - cosMax);
+    vec3 d = frameToWorld(f, std::sqrt(1 - ca * ca), ca, DE_TWO_PI * u.x);
+    double alpha = std::acos(std::clamp(dot(d, f.b), -1.0, 1.0));
+    int ia = std::min(nA - 1, int(alpha / coneHalfAngle(t) * nA));
+    int it = std::min(nT - 1, int(u.x * nT));
+    counts[ia * nT + it]++;
+  }
+  double expected = double(n) / counts.size(), chi2 = 0;
+  for (int c : counts) chi2 += (c - expected) * (c - expected) / expected;
+  EXPECT_GT(chi2, 1000.0);
+}
+
+TEST(Shading, PdfIntegratesToOne) {
+  // Midpoint rule of pdf over the cone in (alpha, theta) with the solid-angle Jacobian sin(alpha).
+  for (double t : {0.01, 0.3, 1.0}) {
+    const int n = 4000;
+    double h = coneHalfAngle(t) / n, sum = 0;
+    for (int i = 0; i < n; ++i) {
+      double a = (i + 0.5) * h;
+      sum += kernelPdf(t, a) * std::sin(a) * h * DE_TWO_PI;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9) << t;
+  }
+}
+
+TEST(Shading, LatLongRoundTripAndPoles) {
+  std::mt19937 rng(11);
+  for (int i = 0; i < 1000; ++i) {
+    vec3 d = randomUnit(rng);
+    vec3 back = latLongToDir(dirToLatLong(d));
+    EXPECT_NEAR(glm::length(back - d), 0.0, 1e-12);
+  }
+  vec2 up = dirToLatLong(vec3(0, 1, 0)), down = dirToLatLong(vec3(0, -1, 0));
+  EXPECT_TRUE(std::isfinite(up.x) && std::isfinite(down.x));
+  EXPECT_NEAR(up.y, 0.0, 1e-15);
+  EXPECT_NEAR(down.y, 1.0, 1e-15);
+  EXPECT_NEAR(dirToLatLong(vec3(0, 0, -1)).x, 0.5, 1e-15);
+}
+
+TEST(Shading, FaceViewerBendsOnlyBackFacingNormals) {
+  vec3 v = glm::normalize(vec3(0, -0.2, -1));
+  vec3 front = glm::normalize(vec3(0, 0.3, 1));
+  EXPECT_EQ(faceViewer(front, v), front);
+  vec3 back = glm::normalize(vec3(0, 1, -0.3));
+  vec3 bent = faceViewer(back, v);
+  EXPECT_NEAR(glm::length(bent), 1.0, 1e-12);
+  EXPECT_LT(dot(bent, v), 0.0);
+  vec3 r = reflectRay(v, bent);
+  EXPECT_GE(dot(r, bent), 0.0);  // reflection leaves the surface
+}
+
+TEST(Shading, StratifiedPointsAreStratified) {
+  // The first 16 points of any pixel's sequence put one point in each 4 x 4 cell.
+  for (uint pixel : {0u, 1u, 12345u}) {
+    std::vector<int> cells(16, 0);
+    for (uint i = 0; i < 16; ++i) {
+      vec2 u = randStratified(pixel, i);
+      cells[int(u.x * 4) * 4 + int(u.y * 4)]++;
+    }
+    for (int c : cells) EXPECT_EQ(c, 1) << "pixel " << pixel;
+  }
+}
+
+}  // namespace
+}  // namespace diffenv::shading

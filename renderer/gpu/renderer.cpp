@@ -1,0 +1,376 @@
+// renderer.cpp — target management, frame recording with the depth prepass, timing and readback.
+#include "renderer/gpu/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "renderer/vk/check.h"
+#include "shading_params.h"
+
+namespace diffenv {
+
+namespace {
+
+RenderTarget createTarget(const VulkanContext& ctx, const Layouts& l, uint32_t w, uint32_t h) {
+  RenderTarget t;
+  t.width = std::max(1u, w);
+  t.height = std::max(1u, h);
+  try {
+    t.color = createImage(ctx, {kColorFormat, t.width, t.height, 1, 1,
+                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    t.depth = createImage(ctx, {kDepthFormat, t.width, t.height, 1, 1, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                VK_IMAGE_ASPECT_DEPTH_BIT});
+    VkImageView views[2] = {t.color.view, t.depth.view};
+    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fi.renderPass = l.loadPass;
+    fi.attachmentCount = 2;
+    fi.pAttachments = views;
+    fi.width = t.width;
+    fi.height = t.height;
+    fi.layers = 1;
+    VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &t.framebuffer));
+  } catch (...) {
+    destroyImage(ctx, t.color);
+    destroyImage(ctx, t.depth);
+    throw;
+  }
+  return t;
+}
+
+void destroyTarget(const VulkanContext& ctx, RenderTarget& t) {
+  if (t.framebuffer) vkDestroyFramebuffer(ctx.device, t.framebuffer, nullptr);
+  destroyImage(ctx, t.color);
+  destroyImage(ctx, t.depth);
+  t = RenderTarget{};
+}
+
+Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t layers, const void* texel, size_t texelBytes) {
+  Image img = createImage(ctx, {format, 1, 1, 1, layers, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                VK_IMAGE_ASPECT_COLOR_BIT, layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D});
+  std::vector<Buffer> staging;
+  try {
+    submitNow(ctx, [&](VkCommandBuffer cmd) {
+      transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+      for (uint32_t l = 0; l < layers; ++l) staging.push_back(stageUpload(ctx, cmd, img, 0, l, texel, texelBytes));
+      transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    });
+  } catch (...) {
+    for (Buffer& b : staging) destroyBuffer(ctx, b);
+    destroyImage(ctx, img);
+    throw;
+  }
+  for (Buffer& b : staging) destroyBuffer(ctx, b);
+  return img;
+}
+
+void writePyramidParams(Renderer& r) {
+  gpu::PyramidParams p{};
+  const PyramidLayout& l = r.pyramid.layout;
+  if (r.pyramid.complete) {
+    p.info = glm::vec4(float(l.levels.size()), float(l.atlasWidth), float(l.atlasHeight), 0.0f);
+    for (size_t k = 1; k < l.levels.size(); ++k)
+      p.rect[k] = glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
+  }
+  std::memcpy(r.pyramidUbo.mapped, &p, sizeof(p));
+}
+
+void writeFrameDescriptors(Renderer& r) {
+  VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
+  VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  bool built = r.pyramid.complete;
+  VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler, built ? r.pyramid.atlas.view : r.noPyramid.view,
+                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
+  VkWriteDescriptorSet w[4]{};
+  for (auto& x : w) {
+    x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    x.dstSet = r.frameSet;
+    x.descriptorCount = 1;
+  }
+  w[0].dstBinding = DE_BINDING_FRAME;
+  w[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[0].pBufferInfo = &ubo;
+  w[1].dstBinding = DE_BINDING_ENV;
+  w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w[1].pImageInfo = &env;
+  w[2].dstBinding = DE_BINDING_PYRAMID;
+  w[2].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w[2].pImageInfo = &pyr;
+  w[3].dstBinding = DE_BINDING_PYRAMID_RECTS;
+  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  w[3].pBufferInfo = &rects;
+  // Until an environment is set, its binding stays unwritten (nothing is drawn before that).
+  VkWriteDescriptorSet writes[3] = {w[0], w[2], w[3]};
+  if (r.env.image.view)
+    vkUpdateDescriptorSets(r.ctx->device, 4, w, 0, nullptr);
+  else
+    vkUpdateDescriptorSets(r.ctx->device, 3, writes, 0, nullptr);
+  writePyramidParams(r);
+}
+
+}  // namespace
+
+Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height) {
+  Renderer r;
+  r.ctx = &ctx;
+  try {
+    r.layouts = createLayouts(ctx);
+    r.pipelines = createPipelines(ctx, r.layouts, embeddedShaders());
+    r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+    r.pyramidUbo = createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
+    r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
+    allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
+    uint8_t one = 255;
+    r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);
+    float black[4] = {0, 0, 0, 1};
+    r.noPyramid = createConstantImage(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, 1, black, sizeof(black));
+    SamplerDesc nearest;
+    nearest.filter = VK_FILTER_NEAREST;
+    nearest.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    r.whiteSampler = createSampler(ctx, nearest);
+    r.pyramidSampler = createSampler(ctx, SamplerDesc{});
+    r.target = createTarget(ctx, r.layouts, width, height);
+    if (ctx.properties.limits.timestampComputeAndGraphics) {
+      r.timestampCapacity = 64;
+      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      qi.queryCount = 2 * r.timestampCapacity;
+      VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &r.timestamps));
+    }
+    writeFrameDescriptors(r);
+  } catch (...) {
+    destroyRenderer(r);
+    throw;
+  }
+  return r;
+}
+
+void destroyRenderer(Renderer& r) {
+  if (!r.ctx) return;
+  const VulkanContext& ctx = *r.ctx;
+  vkDeviceWaitIdle(ctx.device);
+  if (r.timestamps) vkDestroyQueryPool(ctx.device, r.timestamps, nullptr);
+  destroyTarget(ctx, r.target);
+  destroyGpuScene(ctx, r.scene);
+  destroyGpuPyramid(ctx, r.pyramid);
+  destroyGpuEnvironment(ctx, r.env);
+  destroyBuffer(ctx, r.pyramidUbo);
+  if (r.whiteSampler) vkDestroySampler(ctx.device, r.whiteSampler, nullptr);
+  if (r.pyramidSampler) vkDestroySampler(ctx.device, r.pyramidSampler, nullptr);
+  destroyImage(ctx, r.white);
+  destroyImage(ctx, r.noPyramid);
+  if (r.framePool) vkDestroyDescriptorPool(ctx.device, r.framePool, nullptr);
+  destroyBuffer(ctx, r.frameUbo);
+  destroyPipelines(ctx, r.pipelines);
+  destroyLayouts(ctx, r.layouts);
+  r = Renderer{};
+}
+
+void setEnvironment(Renderer& r, const Environment& env) {
+  GpuEnvironment next = createGpuEnvironment(*r.ctx, env);  // throws before the old one is touched
+  vkDeviceWaitIdle(r.ctx->device);
+  destroyGpuPyramid(*r.ctx, r.pyramid);
+  destroyGpuEnvironment(*r.ctx, r.env);
+  r.env = next;
+  writeFrameDescriptors(r);
+  r.accumulated = 0;
+}
+
+void setScene(Renderer& r, const Scene& scene) {
+  GpuScene next = createGpuScene(*r.ctx, scene, r.layouts.material, r.white, r.whiteSampler);
+  vkDeviceWaitIdle(r.ctx->device);
+  destroyGpuScene(*r.ctx, r.scene);
+  r.scene = std::move(next);
+  r.accumulated = 0;
+}
+
+void resizeTarget(Renderer& r, uint32_t width, uint32_t height) {
+  vkDeviceWaitIdle(r.ctx->device);
+  destroyTarget(*r.ctx, r.target);
+  r.target = createTarget(*r.ctx, r.layouts, width, height);
+  r.accumulated = 0;
+}
+
+void replaceShaders(Renderer& r, const ShaderSet& shaders) {
+  Pipelines next = createPipelines(*r.ctx, r.layouts, shaders);
+  vkDeviceWaitIdle(r.ctx->device);
+  destroyPipelines(*r.ctx, r.pipelines);
+  r.pipelines = next;
+  r.accumulated = 0;
+}
+
+bool ensurePyramid(Renderer& r, double budgetMs) {
+  if (r.pyramid.complete) return true;
+  if (!r.env.image.view) return false;
+  vkDeviceWaitIdle(r.ctx->device);
+  if (!r.pyramid.atlas.view)
+    r.pyramid = beginGpuPyramid(*r.ctx, planPyramid(r.env.width, r.env.height, r.pyramidConfig), r.layouts.frame);
+  if (!stepGpuPyramid(*r.ctx, r.pyramid, r.env, r.frameSet, budgetMs)) return false;
+  writeFrameDescriptors(r);
+  r.accumulated = 0;
+  return true;
+}
+
+void updateFrameParams(Renderer& r, const FrameInputs& in) {
+  uint32_t method = in.shading.method;
+  if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
+  r.method = std::min(method, DE_METHOD_COUNT - 1);
+  gpu::FrameParams p{};
+  p.viewProj = in.camera.viewProj;
+  p.invViewProj = in.camera.invViewProj;
+  p.cameraPos = glm::vec4(in.camera.eye, 1.0f);
+  p.env = glm::vec4(float(r.env.width), float(r.env.height), float(r.env.levels), in.shading.luminanceClamp);
+  const ShadingSettings& s = in.shading;
+  p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
+  p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
+  p.flags = glm::uvec4(s.background ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
+  std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
+}
+
+void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
+  if (restart) r.accumulated = 0;
+  const uint32_t k = r.accumulated;
+  VkClearValue clears[2];
+  clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+  clears[1].depthStencil = {1.0f, 0};
+  VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  bi.renderPass = k == 0 ? r.layouts.clearPass : r.layouts.loadPass;
+  bi.framebuffer = r.target.framebuffer;
+  bi.renderArea = {{0, 0}, {r.target.width, r.target.height}};
+  bi.clearValueCount = 2;
+  bi.pClearValues = clears;
+  vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+  VkViewport vp{0.0f, 0.0f, float(r.target.width), float(r.target.height), 0.0f, 1.0f};
+  VkRect2D sc{{0, 0}, {r.target.width, r.target.height}};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+  float w = 1.0f / float(k + 1);
+  float constants[4] = {w, w, w, w};
+  vkCmdSetBlendConstants(cmd, constants);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 0, 1, &r.frameSet, 0, nullptr);
+
+  const GpuScene& s = r.scene;
+  auto drawAll = [&](const VkPipeline* pipes, bool material) {
+    if (s.draws.empty()) return;
+    VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &s.vertices.buffer, &offset);
+    vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    VkPipeline bound = VK_NULL_HANDLE;
+    for (const GpuDraw& d : s.draws) {
+      VkPipeline p = pipes[d.doubleSided ? 1 : 0];
+      if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
+      gpu::DrawParams dp{};
+      dp.material = glm::vec4(d.roughnessFactor, d.hasTexture ? 1.0f : 0.0f, d.hasUv ? 1.0f : 0.0f, d.doubleSided ? 1.0f : 0.0f);
+      dp.center = glm::vec4(d.center, 0.0f);
+      dp.frame = glm::uvec4(k, 0u, 0u, 0u);
+      vkCmdPushConstants(cmd, r.layouts.pipeline, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                         sizeof(dp), &dp);
+      if (material)
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 1, 1,
+                                &s.materialSets[d.materialSet], 0, nullptr);
+      vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+    }
+  };
+  // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once.
+  drawAll(r.pipelines.depth, false);
+  drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
+  vkCmdDraw(cmd, 3, 1, 0, 0);
+  vkCmdEndRenderPass(cmd);
+  r.accumulated = k + 1;
+}
+
+std::vector<double> renderFrames(Renderer& r, const FrameInputs& in, uint32_t frames) {
+  const VulkanContext& ctx = *r.ctx;
+  updateFrameParams(r, in);
+  std::vector<double> times;
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx.commandPool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkCommandBuffer cmd;
+  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
+  VkFence fence;
+  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkResult fr = vkCreateFence(ctx.device, &fi, nullptr, &fence);
+  if (fr != VK_SUCCESS) {
+    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    VK_CHECK(fr);
+  }
+  const double period = ctx.properties.limits.timestampPeriod * 1e-6;  // ns -> ms
+  bool restart = true;
+  try {
+    for (uint32_t done = 0; done < frames;) {
+      // Timestamps bracket each frame; without them a batch is one frame, timed on the CPU.
+      uint32_t batch = r.timestamps ? std::min(frames - done, r.timestampCapacity) : 1u;
+      VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+      VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+      if (r.timestamps) vkCmdResetQueryPool(cmd, r.timestamps, 0, 2 * batch);
+      for (uint32_t i = 0; i < batch; ++i) {
+        if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r.timestamps, 2 * i);
+        recordFrame(r, cmd, restart);
+        restart = false;
+        if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, r.timestamps, 2 * i + 1);
+      }
+      VK_CHECK(vkEndCommandBuffer(cmd));
+      VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+      si.commandBufferCount = 1;
+      si.pCommandBuffers = &cmd;
+      auto t0 = std::chrono::steady_clock::now();
+      VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, fence));
+      VK_CHECK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
+      auto t1 = std::chrono::steady_clock::now();
+      VK_CHECK(vkResetFences(ctx.device, 1, &fence));
+      if (r.timestamps) {
+        std::vector<uint64_t> ts(2 * batch);
+        VK_CHECK(vkGetQueryPoolResults(ctx.device, r.timestamps, 0, 2 * batch, ts.size() * 8, ts.data(), 8,
+                                       VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        for (uint32_t i = 0; i < batch; ++i) times.push_back(double(ts[2 * i + 1] - ts[2 * i]) * period);
+      } else {
+        times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      }
+      done += batch;
+    }
+  } catch (...) {
+    vkDeviceWaitIdle(ctx.device);
+    vkDestroyFence(ctx.device, fence, nullptr);
+    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    throw;
+  }
+  vkDestroyFence(ctx.device, fence, nullptr);
+  vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+  return times;
+}
+
+ImageRGBA readbackTarget(Renderer& r) {
+  const VulkanContext& ctx = *r.ctx;
+  ImageRGBA out;
+  out.width = int(r.target.width);
+  out.height = int(r.target.height);
+  VkDeviceSize bytes = VkDeviceSize(out.width) * out.height * 16;
+  Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
+  try {
+    submitNow(ctx, [&](VkCommandBuffer cmd) {
+      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+      VkBufferImageCopy copy{};
+      copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      copy.imageExtent = {r.target.width, r.target.height, 1};
+      vkCmdCopyImageToBuffer(cmd, r.target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf.buffer, 1, &copy);
+      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    });
+    out.rgba.resize(size_t(out.width) * out.height * 4);
+    std::memcpy(out.rgba.data(), buf.mapped, size_t(bytes));
+  } catch (...) {
+    destroyBuffer(ctx, buf);
+    throw;
+  }
+  destroyBuffer(ctx, buf);
+  return out;
+}
+
+}  // namespace diffenv

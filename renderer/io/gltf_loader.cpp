@@ -1,0 +1,620 @@
+// gltf_loader.cpp — loads .gltf/.glb into the scene model: sandboxed tinygltf parse, node walk, repaired triangles.
+#include "renderer/io/gltf_loader.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <new>
+#include <tuple>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "renderer/io/gltf_validate.h"
+#include "renderer/io/texture_decode.h"
+
+namespace diffenv {
+namespace {
+
+namespace fs = std::filesystem;
+using gltf::quoteText;
+using u64 = unsigned long long;
+
+constexpr long long kMaxNodeInstances = 1ll << 20;  // a node DAG can reach 2^depth instances
+
+std::string str(u64 v) { return std::to_string(v); }
+
+// Limits as unsigned counts, saturated so that 3 x triangles cannot wrap.
+u64 triangleCap(const GltfLimits& limits) { return std::clamp<long long>(limits.maxTriangles, 0, 1ll << 40); }
+u64 vertexCap(const GltfLimits& limits) {
+  return std::min<u64>(std::max<u64>(3 * triangleCap(limits), 1u << 16), 0xFFFFFFFFu);  // indices are uint32
+}
+
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if ((unsigned char)c < 0x20) c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s.size() > 240 ? s.substr(0, 240) + "..." : s;
+}
+
+// ---------------------------------------------------------------- parsing (sandboxed tinygltf)
+
+struct Parsed {
+  tinygltf::Model model;
+  gltf::Sandbox sandbox;
+};
+
+std::string lastLine(const std::string& text) {
+  std::string line, last;
+  for (char c : text + "\n") {
+    if (c != '\n') {
+      line += c;
+    } else {
+      if (!oneLine(line).empty()) last = line;
+      line.clear();
+    }
+  }
+  return oneLine(last);
+}
+
+std::string parseModel(const std::string& path, bool binary, const GltfLimits& limits,
+                       std::vector<std::string>* opened, Parsed* out) {
+  std::error_code ec;
+  fs::path canon = fs::canonical(path, ec);
+  if (ec) return ec == std::errc::no_such_file_or_directory ? "file not found" : "cannot open: " + ec.message();
+  std::vector<unsigned char> bytes;
+  std::string problem = gltf::readRegularFile(canon.string(), std::min(limits.maxFileBytes, 0xFFFFFFFFll),
+                                              &bytes, opened);
+  if (!problem.empty()) return problem;
+
+  std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (binary && !(problem = gltf::checkGlbContainer(bytes, &json)).empty()) return problem;
+  gltf::JsonFacts facts;
+  if (!(problem = gltf::prescanJson(json, limits, &facts)).empty()) return problem;
+
+  gltf::Sandbox& box = out->sandbox;
+  box.folder = canon.parent_path().string();
+  box.maxFileBytes = limits.maxFileBytes;
+  box.opened = opened;
+  // Images nothing shades with are never opened; their keys are skipped unless a needed file shares them.
+  std::set<std::string> needed;
+  for (const std::string& uri : facts.bufferUris) needed.insert(gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(uri)));
+  for (size_t i = 0; i < facts.imageUris.size(); ++i) {
+    std::string key = gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(facts.imageUris[i]));
+    if (facts.roughnessImage[i]) needed.insert(key);
+    else if (!facts.imageUris[i].empty()) box.skipped.insert(key);
+  }
+  for (const std::string& key : needed) box.skipped.erase(key);
+
+  gltf::ImageCapture capture{facts.roughnessImage};
+  tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks(gltf::sandboxCallbacks(&box));
+  loader.SetImageLoader(&gltf::captureEncodedImage, &capture);
+  std::string err, warn;
+  bool ok = binary ? loader.LoadBinaryFromMemory(&out->model, &err, &warn, bytes.data(), unsigned(bytes.size()),
+                                                 box.folder)
+                   : loader.LoadASCIIFromString(&out->model, &err, &warn, json.data(), unsigned(json.size()),
+                                                box.folder);
+  if (ok) return "";
+  std::string cause = lastLine(err);
+  bool fileProblem = cause.find("File not found") != std::string::npos ||
+                     cause.find("File read error") != std::string::npos;
+  if (fileProblem && !box.lastProblem.empty()) return box.lastProblem;
+  return cause.empty() ? "tinygltf could not parse the file" : cause;
+}
+
+// ---------------------------------------------------------------- repairs, reported as warnings
+
+struct Repairs {
+  u64 zeroArea = 0, nonFinite = 0, badNormals = 0, badUvs = 0, trailingIndices = 0;
+  u64 generatedNormals = 0, nonTriangle = 0, noPosition = 0, dropped = 0, overflow = 0, degenerate = 0;
+  std::string firstDegenerate;
+  std::vector<std::string> notes;  // one-off remarks (materials, textures)
+
+  void report(const std::string& name, std::vector<std::string>& out, bool empty) const {
+    auto add = [&](u64 n, const std::string& what) {
+      if (n) out.push_back(name + ": " + str(n) + " " + what);
+    };
+    add(degenerate, "mesh instance(s) skipped: " + firstDegenerate);
+    add(overflow, "mesh instance(s) skipped: vertices overflow float after the node transform");
+    add(nonTriangle, "point/line primitive(s) skipped (only triangles are drawn)");
+    add(noPosition, "primitive(s) without POSITION skipped");
+    add(trailingIndices, "trailing index(es) that do not form a triangle ignored");
+    add(nonFinite, "triangle(s) with non-finite positions skipped");
+    add(zeroArea, "zero-area triangle(s) skipped");
+    add(dropped, "primitive instance(s) left without triangles dropped");
+    add(generatedNormals, "primitive instance(s) without NORMAL: smooth normals generated");
+    add(badNormals, "zero-length or non-finite normal(s) replaced by generated ones");
+    add(badUvs, "non-finite texture coordinate(s) set to 0");
+    for (const std::string& note : notes) out.push_back(name + ": " + note);
+    if (empty) out.push_back(name + ": the scene has no triangles (only the background is drawn)");
+  }
+};
+
+// ---------------------------------------------------------------- mesh primitives in their own space
+
+struct LocalPrim {
+  bool skip = false;                // points, lines or no POSITION: nothing to draw
+  std::vector<float> positions;     // 3 per vertex
+  std::vector<float> normals;       // 3 per vertex, or empty: generate
+  std::vector<float> uvs;           // 2 per vertex, or empty: no TEXCOORD_0
+  std::vector<uint32_t> triangles;  // 3 per triangle, in the file's winding
+};
+
+bool findAttribute(const tinygltf::Primitive& p, const char* name, int* accessor) {
+  auto it = p.attributes.find(name);
+  if (it == p.attributes.end()) return false;
+  *accessor = it->second;
+  return true;
+}
+
+std::string formatOf(const tinygltf::Accessor& a) {
+  return "componentType " + std::to_string(a.componentType) + ", " + std::to_string(gltf::componentsOf(a.type)) +
+         " component(s)" + (a.normalized ? ", normalized" : "");
+}
+
+std::string checkAccessor(const tinygltf::Model& m, int index, const std::string& semantic, u64 maxCount) {
+  if (index < 0 || size_t(index) >= m.accessors.size())
+    return semantic + " refers to accessor " + std::to_string(index) + " (there are " + str(m.accessors.size()) + ")";
+  const tinygltf::Accessor& a = m.accessors[size_t(index)];
+  bool ok;
+  if (semantic == "indices") {
+    ok = a.type == TINYGLTF_TYPE_SCALAR && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                            a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                                            a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  } else if (semantic == "TEXCOORD_0") {
+    bool unorm = a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    ok = a.type == TINYGLTF_TYPE_VEC2 && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT || unorm);
+  } else {
+    ok = a.type == TINYGLTF_TYPE_VEC3 && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  }
+  if (!ok) return semantic + " accessor " + std::to_string(index) + " has an unsupported format (" + formatOf(a) + ")";
+  if (a.count > maxCount)
+    return semantic + " accessor " + std::to_string(index) + " has " + str(a.count) + " elements (limit " +
+           str(maxCount) + ")";
+  return "";
+}
+
+// Triangles a primitive yields, from the accessor counts alone (for the budget, before anything is read).
+std::string triangleCount(const tinygltf::Model& m, const tinygltf::Primitive& p, u64* out) {
+  *out = 0;
+  if (p.mode < TINYGLTF_MODE_TRIANGLES || p.mode > TINYGLTF_MODE_TRIANGLE_FAN) return "";
+  int index = p.indices;
+  if (index < 0 && !findAttribute(p, "POSITION", &index)) return "";
+  if (index < 0 || size_t(index) >= m.accessors.size())
+    return "refers to accessor " + std::to_string(index) + " (there are " + str(m.accessors.size()) + ")";
+  u64 n = m.accessors[size_t(index)].count;
+  *out = p.mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : n >= 3 ? n - 2 : 0;
+  return "";
+}
+
+void toTriangleList(int mode, std::vector<uint32_t>&& idx, Repairs& rep, std::vector<uint32_t>* out) {
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    rep.trailingIndices += idx.size() % 3;
+    idx.resize(idx.size() / 3 * 3);
+    *out = std::move(idx);
+    return;
+  }
+  size_t n = idx.size() >= 3 ? idx.size() - 2 : 0;
+  out->resize(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t* t = out->data() + 3 * i;
+    if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+      t[0] = idx[i + 1], t[1] = idx[i + 2], t[2] = idx[0];
+    } else {  // strip: every other triangle swaps its last two vertices to keep the winding
+      t[0] = idx[i], t[1] = idx[i + 1 + i % 2], t[2] = idx[i + 2 - i % 2];
+    }
+  }
+}
+
+std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits,
+                        Repairs& rep, LocalPrim* out) {
+  if (p.mode >= TINYGLTF_MODE_POINTS && p.mode < TINYGLTF_MODE_TRIANGLES) {
+    rep.nonTriangle++;
+    out->skip = true;
+    return "";
+  }
+  if (p.mode < 0 || p.mode > TINYGLTF_MODE_TRIANGLE_FAN) return "has mode " + std::to_string(p.mode) + " (not 0..6)";
+  u64 maxVertices = vertexCap(limits);
+  int pos = -1, nrm = -1, uv = -1;
+  if (!findAttribute(p, "POSITION", &pos)) {
+    rep.noPosition++;
+    out->skip = true;
+    return "";
+  }
+  std::string problem = checkAccessor(m, pos, "POSITION", maxVertices);
+  u64 n = problem.empty() ? m.accessors[size_t(pos)].count : 0;
+  for (auto [semantic, index] : {std::pair{"NORMAL", &nrm}, std::pair{"TEXCOORD_0", &uv}}) {
+    if (!problem.empty() || !findAttribute(p, semantic, index)) continue;
+    problem = checkAccessor(m, *index, semantic, maxVertices);
+    if (problem.empty() && m.accessors[size_t(*index)].count != n)
+      problem = std::string(semantic) + " has " + str(m.accessors[size_t(*index)].count) +
+                " elements but POSITION has " + str(n);
+  }
+  if (problem.empty()) problem = gltf::readFloats(m, pos, &out->positions);
+  if (problem.empty() && nrm >= 0) problem = gltf::readFloats(m, nrm, &out->normals);
+  if (problem.empty() && uv >= 0) problem = gltf::readFloats(m, uv, &out->uvs);
+  if (!problem.empty()) return problem;
+
+  std::vector<uint32_t> idx;
+  if (p.indices >= 0) {
+    if (!(problem = checkAccessor(m, p.indices, "indices", 3 * triangleCap(limits) + 2)).empty() ||
+        !(problem = gltf::readIndices(m, p.indices, &idx)).empty())
+      return problem;
+    for (size_t i = 0; i < idx.size(); ++i)
+      if (idx[i] >= n)
+        return "index " + str(idx[i]) + " at position " + str(i) + " is not below the vertex count " + str(n);
+  } else if (p.indices < -1) {
+    return "indices refers to accessor " + std::to_string(p.indices);
+  } else {
+    idx.resize(size_t(n));
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
+  }
+  toTriangleList(p.mode, std::move(idx), rep, &out->triangles);
+  return "";
+}
+
+class Geometry {
+ public:
+  Geometry(const tinygltf::Model& m, const GltfLimits& limits, Repairs& rep)
+      : m_(m), limits_(limits), rep_(rep), cache_(m.meshes.size()) {}
+
+  // Primitive `prim` of mesh `mesh`, read and checked once however many nodes instance it.
+  std::string get(int mesh, size_t prim, const LocalPrim** out) {
+    auto& row = cache_[size_t(mesh)];
+    if (row.empty()) row.resize(m_.meshes[size_t(mesh)].primitives.size());
+    if (!row[prim]) {
+      auto local = std::make_unique<LocalPrim>();
+      std::string problem = decodeLocal(m_, m_.meshes[size_t(mesh)].primitives[prim], limits_, rep_, local.get());
+      if (!problem.empty()) return problem;
+      row[prim] = std::move(local);
+    }
+    *out = row[prim].get();
+    return "";
+  }
+
+ private:
+  const tinygltf::Model& m_;
+  const GltfLimits& limits_;
+  Repairs& rep_;
+  std::vector<std::vector<std::unique_ptr<LocalPrim>>> cache_;
+};
+
+// ---------------------------------------------------------------- one instance in world space
+
+// v / |v| computed without overflow or underflow, or 0 when v is zero or not finite.
+glm::dvec3 unitOrZero(glm::dvec3 v) {
+  double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  if (!(m > 0.0) || !std::isfinite(m)) return glm::dvec3(0.0);
+  v /= m;
+  return v / glm::length(v);
+}
+
+// Twice the area times the unit normal of a counter-clockwise triangle, in double precision.
+glm::dvec3 faceNormal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  return glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+}
+
+bool fitsFloat(const glm::dvec3& v) {
+  return std::abs(v.x) <= FLT_MAX && std::abs(v.y) <= FLT_MAX && std::abs(v.z) <= FLT_MAX;  // NaN fails too
+}
+
+// Why `world` cannot be applied to a mesh, or "".
+std::string transformProblem(const glm::dmat4& world) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (!std::isfinite(world[c][r])) return "non-finite node transform";
+  if (world[0][3] != 0.0 || world[1][3] != 0.0 || world[2][3] != 0.0 || world[3][3] != 1.0)
+    return "projective (non-affine) node matrix";
+  glm::dmat3 a(world);
+  for (int c = 0; c < 3; ++c) {
+    a[c] = unitOrZero(a[c]);
+    if (a[c] == glm::dvec3(0.0)) return "degenerate node transform (zero scale)";
+  }
+  if (std::abs(glm::determinant(a)) < 1e-8) return "degenerate node transform (determinant near 0)";
+  return "";
+}
+
+// Builds one world-space instance; false when a vertex overflows float (the mesh is then skipped).
+bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, Primitive* out) {
+  const size_t n = lp.positions.size() / 3;
+  const glm::dmat3 lin(world);
+  const glm::dvec3 shift(world[3]);
+  // Unit columns for the orientation (a tiny scale's determinant underflows); normals only need a direction,
+  // so the inverse transpose is taken of lin scaled to unit size.
+  const glm::dmat3 unit(unitOrZero(lin[0]), unitOrZero(lin[1]), unitOrZero(lin[2]));
+  const bool flip = glm::determinant(unit) < 0.0;  // mirrored: reverse the winding to stay counter-clockwise
+  double size = 0.0;
+  for (int c = 0; c < 3; ++c) size = std::max({size, std::abs(lin[c].x), std::abs(lin[c].y), std::abs(lin[c].z)});
+  const glm::dmat3 normalMatrix = glm::inverseTranspose(lin / size);
+  std::vector<glm::vec3> wp(n);
+  std::vector<uint8_t> bad(n, 1);  // 1: not referenced or not finite
+  for (uint32_t v : lp.triangles) bad[v] = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (bad[i]) continue;
+    glm::dvec3 p(lp.positions[3 * i], lp.positions[3 * i + 1], lp.positions[3 * i + 2]);
+    if (!fitsFloat(p)) {
+      bad[i] = 1;
+      continue;
+    }
+    glm::dvec3 q = lin * p + shift;
+    if (!fitsFloat(q)) return false;
+    wp[i] = glm::vec3(q);
+  }
+
+  std::vector<uint32_t> remap(n, UINT32_MAX), source;  // source: output vertex -> local vertex
+  out->indices.reserve(lp.triangles.size());
+  for (size_t t = 0; t + 2 < lp.triangles.size(); t += 3) {
+    uint32_t v[3] = {lp.triangles[t], lp.triangles[t + 1], lp.triangles[t + 2]};
+    if (flip) std::swap(v[1], v[2]);
+    if (bad[v[0]] || bad[v[1]] || bad[v[2]]) {
+      rep.nonFinite++;
+      continue;
+    }
+    if (unitOrZero(faceNormal(wp[v[0]], wp[v[1]], wp[v[2]])) == glm::dvec3(0.0)) {
+      rep.zeroArea++;
+      continue;
+    }
+    for (uint32_t k : v) {
+      if (remap[k] == UINT32_MAX) {
+        remap[k] = uint32_t(source.size());
+        source.push_back(k);
+      }
+      out->indices.push_back(remap[k]);
+    }
+  }
+
+  const size_t count = source.size();
+  out->vertices.resize(count);
+  out->hasUv = !lp.uvs.empty();
+  bool generate = lp.normals.empty();
+  if (generate) rep.generatedNormals++;
+  std::vector<uint8_t> needs(count, generate ? 1 : 0);
+  for (size_t i = 0; i < count; ++i) {
+    Vertex& vert = out->vertices[i];
+    size_t s = source[i];
+    vert.position = wp[s];
+    if (out->hasUv) {
+      glm::vec2 uv(lp.uvs[2 * s], lp.uvs[2 * s + 1]);
+      bool finite = std::isfinite(uv.x) && std::isfinite(uv.y);
+      rep.badUvs += finite ? 0 : 1;
+      vert.uv = finite ? uv : glm::vec2(0.0f);
+    } else {
+      vert.uv = glm::vec2(0.0f);
+    }
+    if (!generate) {
+      glm::dvec3 nrm = unitOrZero(normalMatrix * glm::dvec3(lp.normals[3 * s], lp.normals[3 * s + 1],
+                                                            lp.normals[3 * s + 2]));
+      vert.normal = glm::vec3(nrm);
+      if (nrm == glm::dvec3(0.0)) needs[i] = 1, rep.badNormals++;
+    }
+  }
+  if (std::find(needs.begin(), needs.end(), 1) == needs.end()) return true;
+
+  // Smooth area-weighted normals from the kept triangles; a vertex whose sum cancels takes a face normal.
+  const std::vector<uint32_t>& idx = out->indices;
+  auto face = [&](size_t f) {
+    return faceNormal(out->vertices[idx[f]].position, out->vertices[idx[f + 1]].position,
+                      out->vertices[idx[f + 2]].position);
+  };
+  std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
+  std::vector<uint32_t> firstFace(count, UINT32_MAX);
+  for (size_t f = 0; f < idx.size(); f += 3) {
+    glm::dvec3 weighted = face(f);  // crosses of float positions lie in 1e-90..1e78: double sums stay finite
+    for (size_t k = f; k < f + 3; ++k) {
+      sum[idx[k]] += weighted;
+      if (firstFace[idx[k]] == UINT32_MAX) firstFace[idx[k]] = uint32_t(f);
+    }
+  }
+  for (size_t i = 0; i < count; ++i) {
+    if (!needs[i]) continue;
+    glm::dvec3 nrm = unitOrZero(sum[i]);
+    if (nrm == glm::dvec3(0.0)) nrm = unitOrZero(face(firstFace[i]));  // every kept face has a normal
+    out->vertices[i].normal = glm::vec3(nrm);
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- the node hierarchy
+
+std::string localMatrix(const tinygltf::Node& node, int index, glm::dmat4* out) {
+  std::string who = "node " + std::to_string(index);
+  if (!node.matrix.empty()) {
+    if (node.matrix.size() != 16) return who + " matrix has " + str(node.matrix.size()) + " values (expected 16)";
+    *out = glm::make_mat4(node.matrix.data());  // both column-major
+    return "";
+  }
+  for (auto [values, want, name] : {std::tuple{&node.translation, size_t(3), "translation"},
+                                    std::tuple{&node.rotation, size_t(4), "rotation"},
+                                    std::tuple{&node.scale, size_t(3), "scale"}}) {
+    if (!values->empty() && values->size() != want)
+      return who + " " + name + " has " + str(values->size()) + " values (expected " + str(want) + ")";
+  }
+  glm::dmat4 m(1.0);
+  if (!node.translation.empty()) m = glm::translate(m, glm::make_vec3(node.translation.data()));
+  if (!node.rotation.empty()) {
+    const std::vector<double>& r = node.rotation;
+    glm::dquat q(r[3], r[0], r[1], r[2]);  // glTF stores x, y, z, w
+    double len = glm::length(q);
+    m = m * (len > 0.0 && std::isfinite(len) ? glm::mat4_cast(q / len) : glm::dmat4(NAN));
+  }
+  if (!node.scale.empty()) m = glm::scale(m, glm::make_vec3(node.scale.data()));
+  *out = m;
+  return "";
+}
+
+using NodeVisitor = std::function<std::string(int node, const glm::dmat4& world)>;
+
+// The nodes to start from: the default scene, else scene 0, else every node that is nobody's child.
+std::string sceneRoots(const tinygltf::Model& m, std::vector<int>* roots) {
+  if (!m.scenes.empty()) {
+    int s = m.defaultScene < 0 ? 0 : m.defaultScene;
+    if (m.defaultScene < -1 || size_t(s) >= m.scenes.size())
+      return "the default scene " + std::to_string(m.defaultScene) + " does not exist (there are " +
+             str(m.scenes.size()) + ")";
+    *roots = m.scenes[size_t(s)].nodes;
+    return "";
+  }
+  std::vector<uint8_t> isChild(m.nodes.size(), 0);
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    for (int c : m.nodes[i].children) {
+      if (c < 0 || size_t(c) >= m.nodes.size())
+        return "node " + str(i) + " has child " + std::to_string(c) + ", which does not exist";
+      isChild[size_t(c)] = 1;
+    }
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    if (!isChild[i]) roots->push_back(int(i));
+  if (roots->empty() && !m.nodes.empty()) return "node cycle: every node has a parent";
+  return "";
+}
+
+// Visits every node instance depth-first with its world matrix (double precision). A node may have several
+// parents (instancing), but reaching a node that is already on the current path is a cycle.
+std::string walkScene(const tinygltf::Model& m, const GltfLimits& limits, const NodeVisitor& visit) {
+  std::vector<int> roots;
+  std::string problem = sceneRoots(m, &roots);
+  if (!problem.empty()) return problem;
+  struct Frame {
+    int node;
+    glm::dmat4 world;
+    size_t next;
+  };
+  std::vector<Frame> path;
+  std::vector<uint8_t> onPath(m.nodes.size(), 0);
+  long long instances = 0;
+  auto enter = [&](int node, const glm::dmat4& parent, int parentNode) -> std::string {
+    if (node < 0 || size_t(node) >= m.nodes.size())
+      return (parentNode < 0 ? "the scene lists node " : "node " + std::to_string(parentNode) + " has child ") +
+             std::to_string(node) + ", which does not exist (there are " + str(m.nodes.size()) + ")";
+    if (onPath[size_t(node)])
+      return "node cycle: node " + std::to_string(node) + " is its own ancestor (via node " +
+             std::to_string(parentNode) + ")";
+    if (int(path.size()) >= limits.maxNodeDepth)
+      return "the node hierarchy is deeper than " + std::to_string(limits.maxNodeDepth) + " levels";
+    if (++instances > kMaxNodeInstances) return "more than " + str(kMaxNodeInstances) + " node instances";
+    glm::dmat4 local;
+    std::string bad = localMatrix(m.nodes[size_t(node)], node, &local);
+    if (!bad.empty()) return bad;
+    onPath[size_t(node)] = 1;
+    path.push_back({node, parent * local, 0});
+    return visit(node, path.back().world);
+  };
+  for (int root : roots) {
+    if (!(problem = enter(root, glm::dmat4(1.0), -1)).empty()) return problem;
+    while (!path.empty()) {
+      Frame& top = path.back();
+      const std::vector<int>& children = m.nodes[size_t(top.node)].children;
+      if (top.next < children.size()) {
+        int child = children[top.next++];
+        glm::dmat4 world = top.world;  // `top` dangles once enter() pushes
+        if (!(problem = enter(child, world, top.node)).empty()) return problem;
+      } else {
+        onPath[size_t(top.node)] = 0;
+        path.pop_back();
+      }
+    }
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------- the whole load
+
+std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* scene, Repairs& rep) {
+  const tinygltf::Model& m = parsed.model;
+  for (const std::string& ext : m.extensionsRequired)
+    return "requires the unsupported extension " + quoteText(ext);
+  std::string problem = gltf::validateStructure(m, limits);
+  if (!problem.empty()) return problem;
+
+  gltf::MaterialConverter materials(m, parsed.sandbox.problems, limits, *scene, rep.notes);
+  Geometry geometry(m, limits, rep);
+  u64 triangles = 0;
+  auto visit = [&](int nodeIndex, const glm::dmat4& world) -> std::string {
+    const tinygltf::Node& node = m.nodes[size_t(nodeIndex)];
+    if (node.mesh < -1 || node.mesh >= int(m.meshes.size()))
+      return "node " + std::to_string(nodeIndex) + " refers to mesh " + std::to_string(node.mesh) +
+             " (there are " + str(m.meshes.size()) + ")";
+    if (node.mesh < 0) return "";
+    std::string bad = transformProblem(world);
+    if (!bad.empty()) {
+      if (rep.degenerate++ == 0) rep.firstDegenerate = bad + " at node " + std::to_string(nodeIndex);
+      return "";
+    }
+    const tinygltf::Mesh& mesh = m.meshes[size_t(node.mesh)];
+    std::vector<Primitive> built;  // committed only if no primitive of the mesh overflows
+    for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+      const tinygltf::Primitive& p = mesh.primitives[k];
+      std::string where = "mesh " + std::to_string(node.mesh) + " primitive " + str(k) + ": ";
+      u64 count = 0;
+      std::string problem = materials.check(p.material);
+      if (problem.empty()) problem = triangleCount(m, p, &count);
+      if (!problem.empty()) return where + problem;
+      if (__builtin_add_overflow(triangles, count, &triangles) || triangles > triangleCap(limits))
+        return "the scene has more than " + str(triangleCap(limits)) + " triangles (the limit)";
+      const LocalPrim* local = nullptr;
+      if (!(problem = geometry.get(node.mesh, k, &local)).empty()) return where + problem;
+      if (local->skip) continue;
+      Primitive prim;
+      if (!buildInstance(*local, world, rep, &prim)) {
+        rep.overflow++;
+        return "";
+      }
+      if (prim.indices.empty()) {
+        rep.dropped++;
+        continue;
+      }
+      prim.material = p.material;  // glTF index until committed
+      built.push_back(std::move(prim));
+    }
+    for (Primitive& prim : built) {
+      std::string problem = materials.convert(prim.material, &prim.material);
+      if (!problem.empty()) return problem;
+      scene->primitives.push_back(std::move(prim));
+    }
+    return "";
+  };
+  return walkScene(m, limits, visit);
+}
+
+Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std::vector<std::string>* opened) {
+  auto fail = [&](const std::string& cause) { return Result<Scene>::fail(path + ": " + oneLine(cause)); };
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext != ".gltf" && ext != ".glb")
+    return fail("unsupported file extension " + quoteText(ext) + " (expected .gltf or .glb)");
+  auto parsed = std::make_unique<Parsed>();
+  std::string problem = parseModel(path, ext == ".glb", limits, opened, parsed.get());
+  if (!problem.empty()) return fail(problem);
+  Scene scene;
+  scene.name = fs::path(path).filename().string();
+  Repairs rep;
+  problem = buildScene(*parsed, limits, &scene, rep);
+  if (!problem.empty()) return fail(problem);
+  updateBounds(scene);
+  rep.report(scene.name, scene.warnings, scene.primitives.empty());
+  return Result<Scene>::ok(std::move(scene));
+}
+
+}  // namespace
+
+Result<Scene> loadGltf(const std::string& path, const GltfLimits& limits, std::vector<std::string>* openedFiles) {
+  try {
+    return loadChecked(path, limits, openedFiles);
+  } catch (const std::bad_alloc&) {
+    return Result<Scene>::fail(path + ": out of memory");
+  } catch (const std::exception& e) {
+    return Result<Scene>::fail(path + ": " + oneLine(e.what()));
+  } catch (...) {
+    return Result<Scene>::fail(path + ": unexpected error");
+  }
+}
+
+}  // namespace diffenv

@@ -1,0 +1,1329 @@
+// gltf_loader_test.cpp — loadGltf on good, bad and generated glTF files: facts, confinement, bounds, repairs, fuzz.
+#include "renderer/io/gltf_loader.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace diffenv {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Bytes = std::vector<unsigned char>;
+
+const std::string kGood = DIFFENV_ASSET_DIR "/gltf/";          // the Khronos sample models that ship
+const std::string kBad = DIFFENV_TEST_DATA_DIR "/bad/gltf/";    // crafted broken files (tests/data)
+
+// ---------------------------------------------------------------- helpers
+
+// A fresh folder under the system temp dir, removed with everything in it.
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    std::random_device rd;
+    path_ = fs::temp_directory_path() /
+            ("diffenv-gltf-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" +
+             std::to_string(rd()));
+    fs::create_directories(path_);
+    path_ = fs::canonical(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+Bytes readBytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+void writeBytes(const std::string& path, const Bytes& bytes) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+void writeText(const std::string& path, const std::string& text) { writeBytes(path, Bytes(text.begin(), text.end())); }
+
+std::string base64(const Bytes& in) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < in.size(); i += 3) {
+    unsigned v = in[i] << 16 | (i + 1 < in.size() ? in[i + 1] << 8 : 0) | (i + 2 < in.size() ? in[i + 2] : 0);
+    out += digits[v >> 18 & 63];
+    out += digits[v >> 12 & 63];
+    out += i + 1 < in.size() ? digits[v >> 6 & 63] : '=';
+    out += i + 2 < in.size() ? digits[v & 63] : '=';
+  }
+  return out;
+}
+
+template <class T>
+void append(Bytes& b, const std::vector<T>& values) {
+  const auto* p = reinterpret_cast<const unsigned char*>(values.data());
+  b.insert(b.end(), p, p + values.size() * sizeof(T));
+}
+
+// A binary glTF from a JSON document and a BIN chunk (both padded to 4 bytes).
+Bytes makeGlb(const std::string& text, Bytes bin) {
+  std::string j = text;
+  while (j.size() % 4) j += ' ';
+  while (bin.size() % 4) bin.push_back(0);
+  auto u32 = [](Bytes& b, uint32_t v) { append(b, std::vector<uint32_t>{v}); };
+  Bytes out = {'g', 'l', 'T', 'F'};
+  u32(out, 2);
+  u32(out, uint32_t(12 + 8 + j.size() + (bin.empty() ? 0 : 8 + bin.size())));
+  u32(out, uint32_t(j.size()));
+  u32(out, 0x4E4F534A);
+  out.insert(out.end(), j.begin(), j.end());
+  if (!bin.empty()) {
+    u32(out, uint32_t(bin.size()));
+    u32(out, 0x004E4942);
+    out.insert(out.end(), bin.begin(), bin.end());
+  }
+  return out;
+}
+
+// A quad (two triangles, z = 0, counter-clockwise seen from +z): 4 positions, 4 uvs, 6 ushort indices.
+Bytes quadBin() {
+  Bytes b;
+  append(b, std::vector<float>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});  // 0..47
+  append(b, std::vector<float>{0, 0, 1, 0, 1, 1, 0, 1});              // 48..79
+  append(b, std::vector<uint16_t>{0, 1, 2, 0, 2, 3});                 // 80..91
+  return b;
+}
+
+// The glTF for quadBin() stored at `uri` (or in a data: URI when uri is empty).
+json quadGltf(const std::string& uri = "") {
+  json j = R"({
+    "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+    "materials": [{"pbrMetallicRoughness": {"roughnessFactor": 0.5}}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+                    {"buffer": 0, "byteOffset": 80, "byteLength": 12}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+                  {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+                  {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}]
+  })"_json;
+  Bytes bin = quadBin();
+  j["buffers"] = json::array({{{"byteLength", bin.size()},
+                               {"uri", uri.empty() ? "data:application/octet-stream;base64," + base64(bin) : uri}}});
+  return j;
+}
+
+size_t triangleCount(const Scene& s) {
+  size_t n = 0;
+  for (const Primitive& p : s.primitives) n += p.indices.size() / 3;
+  return n;
+}
+
+// Everything a renderer relies on: finite data, unit normals, valid indices, bounds.
+void expectSane(const Scene& s) {
+  for (const Primitive& p : s.primitives) {
+    ASSERT_EQ(p.indices.size() % 3, 0u);
+    ASSERT_FALSE(p.indices.empty());
+    for (uint32_t i : p.indices) ASSERT_LT(i, p.vertices.size());
+    for (const Vertex& v : p.vertices) {
+      for (int k = 0; k < 3; ++k) ASSERT_TRUE(std::isfinite(v.position[k]) && std::isfinite(v.normal[k]));
+      ASSERT_TRUE(std::isfinite(v.uv.x) && std::isfinite(v.uv.y));
+      ASSERT_NEAR(glm::length(v.normal), 1.0f, 1e-3f);
+    }
+    ASSERT_TRUE(p.material >= -1 && p.material < int(s.materials.size()));
+  }
+  for (const Material& m : s.materials) ASSERT_TRUE(m.roughnessTexture >= -1 && m.roughnessTexture < int(s.textures.size()));
+  for (const RoughnessTexture& t : s.textures) ASSERT_EQ(t.texels.size(), size_t(t.width) * size_t(t.height));
+  if (!s.primitives.empty()) {
+    ASSERT_FALSE(s.bounds.empty());
+  }
+}
+
+// A failure names the file first and fits on one line.
+void expectFailure(const Result<Scene>& r, const std::string& path, const std::string& mentions = "") {
+  ASSERT_FALSE(r) << path << " loaded";
+  EXPECT_EQ(r.error().rfind(path + ": ", 0), 0u) << r.error();
+  EXPECT_GT(r.error().size(), path.size() + 2) << r.error();
+  EXPECT_EQ(r.error().find('\n'), std::string::npos) << r.error();
+  if (!mentions.empty()) {
+    EXPECT_NE(r.error().find(mentions), std::string::npos) << r.error();
+  }
+}
+
+void expectConfined(const std::vector<std::string>& opened, const std::string& modelPath) {
+  std::string folder = fs::canonical(fs::path(modelPath).parent_path()).string() + "/";
+  for (const std::string& p : opened) {
+    std::string real = fs::weakly_canonical(p).string();
+    EXPECT_EQ(real.rfind(folder, 0), 0u) << p << " is outside " << folder;
+  }
+}
+
+// Loads and checks: a clean success with sane data, or a one-line failure naming the file; confined either way.
+bool loadsCleanlyOrFails(const std::string& path, const GltfLimits& limits = {}) {
+  std::vector<std::string> opened;
+  Result<Scene> r = loadGltf(path, limits, &opened);
+  expectConfined(opened, path);
+  if (r) {
+    expectSane(*r);
+  } else {
+    expectFailure(r, path);
+  }
+  return bool(r);
+}
+
+// Triangle data for a one-node glTF; empty arrays are left out (idx empty: not indexed).
+struct MeshData {
+  std::vector<float> pos, nrm, uv;
+  std::vector<uint32_t> idx;
+  int mode = 4;
+};
+
+MeshData quadData() {
+  return {{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {0, 0, 1, 0, 1, 1, 0, 1}, {0, 1, 2, 0, 2, 3}};
+}
+
+// The glTF of `d`, with its arrays tightly packed in one data: URI buffer (accessor order: POSITION, NORMAL,
+// TEXCOORD_0, indices, as present).
+json meshGltf(const MeshData& d) {
+  json j = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+               "bufferViews": [], "accessors": []})"_json;
+  json prim = {{"attributes", json::object()}, {"mode", d.mode}};
+  Bytes bin;
+  auto add = [&](const Bytes& data, int componentType, const char* type, size_t count) {
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}});
+    j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", componentType},
+                              {"count", count}, {"type", type}});
+    bin.insert(bin.end(), data.begin(), data.end());
+    return j["accessors"].size() - 1;
+  };
+  auto floats = [](const std::vector<float>& v) {
+    Bytes b;
+    append(b, v);
+    return b;
+  };
+  prim["attributes"]["POSITION"] = add(floats(d.pos), 5126, "VEC3", d.pos.size() / 3);
+  if (!d.nrm.empty()) prim["attributes"]["NORMAL"] = add(floats(d.nrm), 5126, "VEC3", d.nrm.size() / 3);
+  if (!d.uv.empty()) prim["attributes"]["TEXCOORD_0"] = add(floats(d.uv), 5126, "VEC2", d.uv.size() / 2);
+  if (!d.idx.empty()) {
+    Bytes b;
+    append(b, d.idx);
+    prim["indices"] = add(b, 5125, "SCALAR", d.idx.size());
+  }
+  j["meshes"] = json::array({{{"primitives", json::array({prim})}}});
+  j["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+  return j;
+}
+
+std::string save(const TempDir& d, const json& j, const std::string& name = "model.gltf") {
+  writeText(d / name, j.dump());
+  return d / name;
+}
+
+// Loads `j` saved in `d`; checks confinement whatever the outcome.
+Result<Scene> loadJson(const TempDir& d, const json& j, const GltfLimits& limits = {},
+                       const std::string& name = "model.gltf") {
+  std::string path = save(d, j, name);
+  std::vector<std::string> opened;
+  Result<Scene> r = loadGltf(path, limits, &opened);
+  expectConfined(opened, path);
+  return r;
+}
+
+void expectJsonFails(const json& j, const std::string& mentions, const GltfLimits& limits = {}) {
+  TempDir d;
+  Result<Scene> r = loadJson(d, j, limits);
+  expectFailure(r, d / "model.gltf", mentions);
+}
+
+bool hasWarning(const Scene& s, const std::string& text) {
+  for (const std::string& w : s.warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+// ---------------------------------------------------------------- the shared good models
+
+struct GoodModel {
+  const char* path;
+  size_t minTriangles;
+};
+
+TEST(GltfLoader, GoodModelsLoadSane) {
+  const GoodModel models[] = {
+      {"Box/glTF/Box.gltf", 12},           {"Box/glTF-Binary/Box.glb", 12},
+      {"BoxTextured/glTF-Binary/BoxTextured.glb", 12}, {"Cube/glTF/Cube.gltf", 12},
+      {"Suzanne/glTF/Suzanne.gltf", 500},  {"TwoSidedPlane/glTF/TwoSidedPlane.gltf", 2},
+      {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2},
+      {"DataUriTriangle/DataUriTriangle.gltf", 1},
+  };
+  for (const GoodModel& m : models) {
+    SCOPED_TRACE(m.path);
+    std::string path = kGood + m.path;
+    std::vector<std::string> opened;
+    Result<Scene> r = loadGltf(path, {}, &opened);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_GE(triangleCount(*r), m.minTriangles);
+    expectSane(*r);
+    EXPECT_FALSE(r->bounds.empty());
+    EXPECT_EQ(r->name, fs::path(path).filename().string());
+    ASSERT_FALSE(opened.empty());
+    EXPECT_EQ(opened[0], fs::canonical(path).string());
+    expectConfined(opened, path);
+  }
+}
+
+TEST(GltfLoader, BoxFacts) {
+  for (const char* p : {"Box/glTF/Box.gltf", "Box/glTF-Binary/Box.glb"}) {
+    Result<Scene> r = loadGltf(kGood + p);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_EQ(triangleCount(*r), 12u);
+    EXPECT_EQ(r->primitives.size(), 1u);
+    EXPECT_TRUE(r->warnings.empty()) << r->warnings[0];
+    EXPECT_NEAR(r->bounds.min.x, -0.5f, 1e-5f);
+    EXPECT_NEAR(r->bounds.max.y, 0.5f, 1e-5f);
+    EXPECT_NEAR(r->bounds.radius(), std::sqrt(3.0f) / 2, 1e-4f);
+    ASSERT_EQ(r->materials.size(), 1u);
+    EXPECT_EQ(r->materials[0].roughnessTexture, -1);
+  }
+}
+
+TEST(GltfLoader, SimpleMeshesInstancesOneMeshTwice) {
+  Result<Scene> r = loadGltf(kGood + "SimpleMeshes/glTF/SimpleMeshes.gltf");
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_EQ(r->primitives.size(), 2u);
+  EXPECT_EQ(triangleCount(*r), 2u);
+  EXPECT_NE(r->primitives[0].bounds.min.x, r->primitives[1].bounds.min.x);  // the second node is translated
+  EXPECT_NEAR(r->primitives[1].bounds.min.x - r->primitives[0].bounds.min.x, 1.0f, 1e-5f);
+  EXPECT_TRUE(r->warnings.empty()) << r->warnings[0];
+}
+
+// The G channel of an image file, read by path (the reference for the loader's in-memory decode).
+std::vector<unsigned char> greenOf(const std::string& path, int* w, int* h) {
+  auto in = OIIO::ImageInput::open(path);
+  EXPECT_TRUE(in) << OIIO::geterror();
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  *w = spec.width, *h = spec.height;
+  std::vector<unsigned char> g(size_t(spec.width) * spec.height);
+  int ch = spec.nchannels >= 3 ? 1 : 0;
+  EXPECT_TRUE(in->read_image(0, 0, ch, ch + 1, OIIO::TypeDesc::UINT8, g.data()));
+  return g;
+}
+
+TEST(GltfLoader, RoughnessTexturesAreTheGreenChannel) {
+  struct Case {
+    const char* gltf;
+    const char* image;
+    int size;
+  };
+  for (const Case& c : {Case{"Suzanne/glTF/Suzanne.gltf", "Suzanne/glTF/Suzanne_MetallicRoughness.png", 256},
+                        Case{"Cube/glTF/Cube.gltf", "Cube/glTF/Cube_MetallicRoughness.png", 512},
+                        Case{"TwoSidedPlane/glTF/TwoSidedPlane.gltf",
+                             "TwoSidedPlane/glTF/TwoSidedPlane_MetallicRoughness.png", 256}}) {
+    SCOPED_TRACE(c.gltf);
+    std::vector<std::string> opened;
+    Result<Scene> r = loadGltf(kGood + c.gltf, {}, &opened);
+    ASSERT_TRUE(r) << r.error();
+    ASSERT_EQ(r->textures.size(), 1u);
+    const RoughnessTexture& t = r->textures[0];
+    EXPECT_EQ(t.width, c.size);
+    EXPECT_EQ(t.height, c.size);
+    int w = 0, h = 0;
+    EXPECT_EQ(t.texels, greenOf(kGood + c.image, &w, &h));
+    bool usesTexture = false;
+    for (const Primitive& p : r->primitives) {
+      ASSERT_GE(p.material, 0);
+      usesTexture |= r->materials[size_t(p.material)].roughnessTexture == 0;
+      EXPECT_TRUE(p.hasUv);
+    }
+    EXPECT_TRUE(usesTexture);
+    // Load only what the shading uses: the base colour and normal maps are never opened.
+    for (const std::string& p : opened) {
+      EXPECT_EQ(p.find("BaseColor"), std::string::npos) << p;
+      EXPECT_EQ(p.find("_Normal"), std::string::npos) << p;
+    }
+  }
+  Result<Scene> plane = loadGltf(kGood + "TwoSidedPlane/glTF/TwoSidedPlane.gltf");
+  ASSERT_TRUE(plane);
+  EXPECT_TRUE(plane->materials.at(0).doubleSided);
+}
+
+TEST(GltfLoader, BoxTexturedHasNoRoughnessTexture) {
+  Result<Scene> r = loadGltf(kGood + "BoxTextured/glTF-Binary/BoxTextured.glb");
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->textures.empty());  // base colour only: not decoded
+  EXPECT_TRUE(r->primitives.at(0).hasUv);
+}
+
+// ---------------------------------------------------------------- the shared bad and hard models
+
+TEST(GltfLoader, SharedBadModelsFailWithOneLine) {
+  struct Expect {
+    const char* file;
+    const char* mentions;
+  };
+  const Expect known[] = {{"absolute-path.gltf", "absolute"}, {"path-traversal.gltf", ".."},
+                          {"remote-uri.gltf", "http:"},       {"directory-uri.gltf", "directory"},
+                          {"node-cycle.gltf", "cycle"},       {"truncated.glb", "truncated"},
+                          {"not-json.gltf", "JSON"},          {"missing-buffer-file.gltf", "does not exist"},
+                          {"accessor-past-buffer.gltf", "accessor 0"}, {"accessor-count-overflow.gltf", "accessor 0"}};
+  int seen = 0;
+  for (const auto& entry : fs::directory_iterator(kBad)) {
+    std::string ext = entry.path().extension().string();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    std::string path = entry.path().string();
+    SCOPED_TRACE(path);
+    std::vector<std::string> opened;
+    Result<Scene> r = loadGltf(path, {}, &opened);
+    std::string mentions;
+    for (const Expect& e : known)
+      if (entry.path().filename() == e.file) mentions = e.mentions;
+    expectFailure(r, path, mentions);
+    expectConfined(opened, path);
+    ++seen;
+  }
+  EXPECT_GE(seen, 15);
+}
+
+TEST(GltfLoader, NanTransformLoadsWithAWarning) {
+  std::string path = DIFFENV_TEST_DATA_DIR "/hard/nan-transform.gltf";
+  Result<Scene> r = loadGltf(path);
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  ASSERT_FALSE(r->warnings.empty());
+  EXPECT_NE(r->warnings[0].find("nan-transform.gltf: "), std::string::npos) << r->warnings[0];
+  EXPECT_NE(r->warnings[0].find("degenerate"), std::string::npos) << r->warnings[0];
+}
+
+// ---------------------------------------------------------------- file names and containers
+
+TEST(GltfFiles, ExtensionsAndMissingFiles) {
+  TempDir d;
+  writeText(d / "model.obj", "v 0 0 0\n");
+  expectFailure(loadGltf(d / "model.obj"), d / "model.obj", "extension");
+  expectFailure(loadGltf(d / "noext"), d / "noext", "extension");
+  expectFailure(loadGltf(d / "missing.gltf"), d / "missing.gltf", "not found");
+  fs::create_directory(d.path() / "dir.gltf");
+  expectFailure(loadGltf(d / "dir.gltf"), d / "dir.gltf", "directory");
+  writeText(d / "empty.gltf", "");
+  expectFailure(loadGltf(d / "empty.gltf"), d / "empty.gltf", "empty");
+  writeText(d / "array.gltf", "[1, 2, 3]");
+  expectFailure(loadGltf(d / "array.gltf"), d / "array.gltf", "not an object");
+  writeText(d / "text.glb", quadGltf().dump());
+  expectFailure(loadGltf(d / "text.glb"), d / "text.glb", "magic");
+  // Upper-case extensions are fine.
+  fs::copy_file(kGood + "Box/glTF/Box.gltf", d / "BOX.GLTF");
+  fs::copy_file(kGood + "Box/glTF/Box0.bin", d / "Box0.bin");
+  Result<Scene> r = loadGltf(d / "BOX.GLTF");
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->name, "BOX.GLTF");
+}
+
+TEST(GltfFiles, RequiredExtensionsAreRefused) {
+  json j = quadGltf();
+  j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  expectJsonFails(j, "KHR_draco_mesh_compression");
+}
+
+TEST(GltfFiles, FileSizeAndBufferLimits) {
+  expectFailure(loadGltf(kGood + "Box/glTF-Binary/Box.glb", GltfLimits{.maxFileBytes = 100}),
+                kGood + "Box/glTF-Binary/Box.glb", "limit 100");
+  expectFailure(loadGltf(kGood + "Box/glTF/Box.gltf", GltfLimits{.maxBufferBytes = 10}), kGood + "Box/glTF/Box.gltf",
+                "limit 10");
+  expectFailure(loadGltf(kGood + "Suzanne/glTF/Suzanne.gltf", GltfLimits{.maxTriangles = 5}),
+                kGood + "Suzanne/glTF/Suzanne.gltf", "triangles");
+  // An external buffer over the per-file limit is refused before it is read.
+  TempDir d;
+  Bytes big = quadBin();
+  big.resize(4096);
+  writeBytes(d / "big.bin", big);
+  json j = quadGltf("big.bin");
+  j["buffers"][0]["byteLength"] = big.size();
+  std::vector<std::string> opened;
+  std::string path = save(d, j);
+  expectFailure(loadGltf(path, GltfLimits{.maxFileBytes = 3000}, &opened), path, "limit 3000");
+  EXPECT_EQ(opened.size(), 1u);
+}
+
+TEST(GltfGlb, ContainerChecks) {
+  Bytes good = makeGlb(quadGltf("").dump(), {});
+  TempDir d;
+  auto fails = [&](Bytes b, const std::string& mentions) {
+    writeBytes(d / "x.glb", b);
+    expectFailure(loadGltf(d / "x.glb"), d / "x.glb", mentions);
+  };
+  writeBytes(d / "ok.glb", good);
+  ASSERT_TRUE(loadGltf(d / "ok.glb")) << loadGltf(d / "ok.glb").error();
+  Bytes v1 = good;
+  v1[4] = 1;
+  fails(v1, "version");
+  Bytes notJson = good;
+  notJson[16] = 'X';
+  fails(notJson, "JSON");
+  // A BIN chunk whose length ignores its own 8-byte header: tinygltf 2.7 would copy 8 bytes past the file.
+  Bytes bin = quadBin();
+  json j = quadGltf();
+  j["buffers"][0].erase("uri");
+  Bytes glb = makeGlb(j.dump(), bin);
+  writeBytes(d / "bin.glb", glb);
+  Result<Scene> r = loadGltf(d / "bin.glb");
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(triangleCount(*r), 2u);
+  size_t jsonEnd = 20 + (size_t(glb[12]) | size_t(glb[13]) << 8);
+  uint32_t overrun = uint32_t(glb.size() - jsonEnd);
+  std::memcpy(glb.data() + jsonEnd, &overrun, 4);
+  j["buffers"][0]["byteLength"] = overrun;
+  fails(glb, "BIN chunk");
+  // Trailing bytes after the declared length are ignored.
+  Bytes trailing = makeGlb(quadGltf().dump(), {});
+  trailing.insert(trailing.end(), 16, 0xAB);
+  writeBytes(d / "trailing.glb", trailing);
+  EXPECT_TRUE(loadGltf(d / "trailing.glb"));
+}
+
+TEST(GltfGlb, TruncatedAtEveryLength) {
+  Bytes box = readBytes(kGood + "Box/glTF-Binary/Box.glb");
+  Bytes textured = readBytes(kGood + "BoxTextured/glTF-Binary/BoxTextured.glb");
+  ASSERT_GT(box.size(), 1000u);
+  TempDir d;
+  std::string path = d / "t.glb";
+  for (size_t n = 0; n < box.size(); n += n < 300 ? 1 : 5) {
+    writeBytes(path, Bytes(box.begin(), box.begin() + long(n)));
+    ASSERT_FALSE(loadsCleanlyOrFails(path)) << n;
+  }
+  for (size_t n = 0; n < textured.size(); n += n < 2000 ? 7 : 97) {
+    writeBytes(path, Bytes(textured.begin(), textured.begin() + long(n)));
+    ASSERT_FALSE(loadsCleanlyOrFails(path)) << n;
+  }
+}
+
+TEST(GltfGlb, TruncatedGltfText) {
+  TempDir d;
+  fs::copy_file(kGood + "Box/glTF/Box0.bin", d / "Box0.bin");
+  Bytes text = readBytes(kGood + "Box/glTF/Box.gltf");
+  for (size_t n = 0; n < text.size(); n += 13) {
+    writeBytes(d / "Box.gltf", Bytes(text.begin(), text.begin() + long(n)));
+    loadsCleanlyOrFails(d / "Box.gltf");
+  }
+  Bytes bin = readBytes(kGood + "Box/glTF/Box0.bin");
+  fs::copy_file(kGood + "Box/glTF/Box.gltf", d / "Box.gltf", fs::copy_options::overwrite_existing);
+  for (size_t n = 0; n < bin.size(); n += 37) {
+    writeBytes(d / "Box0.bin", Bytes(bin.begin(), bin.begin() + long(n)));
+    expectFailure(loadGltf(d / "Box.gltf"), d / "Box.gltf");
+  }
+}
+
+// ---------------------------------------------------------------- URIs
+
+TEST(GltfUris, RefusedUnlessInsideTheModelFolder) {
+  TempDir outside, d;
+  writeBytes(outside / "secret.bin", quadBin());
+  writeBytes(d / "quad.bin", quadBin());
+  writeBytes(d / "sub/quad.bin", quadBin());
+  fs::create_symlink(outside / "secret.bin", d / "link.bin");
+  fs::create_directory_symlink(outside.path(), d / "linkdir");
+  ASSERT_EQ(::mkfifo((d / "pipe.bin").c_str(), 0600), 0);
+  std::string up = "../" + outside.path().filename().string() + "/secret.bin";
+  struct Case {
+    std::string uri, mentions;
+  };
+  const Case cases[] = {
+      {outside / "secret.bin", "absolute"},
+      {up, ".."},
+      {"%2e%2e/" + outside.path().filename().string() + "/secret.bin", ".."},
+      {"sub/../../x.bin", ".."},
+      {"..\\x.bin", ".."},
+      {"http://127.0.0.1:9/quad.bin", "http:"},
+      {"HTTPS://example.com/quad.bin", "HTTPS:"},
+      {"file:///etc/passwd", "file:"},
+      {"data:application/x-unknown;base64,AAAA", "data:"},
+      {".", "directory"},
+      {"sub/", "directory"},
+      {"sub", "directory"},
+      {"link.bin", "outside"},
+      {"linkdir/secret.bin", "outside"},
+      {"pipe.bin", "not a regular file"},
+      {"missing.bin", "does not exist"},
+      {"quad.bin%00.txt", "NUL"},
+      {"", "empty"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.uri);
+    json j = quadGltf("placeholder");
+    j["buffers"][0]["uri"] = c.uri;
+    std::vector<std::string> opened;
+    std::string path = save(d, j);
+    Result<Scene> r = loadGltf(path, {}, &opened);
+    expectFailure(r, path, c.mentions);
+    expectConfined(opened, path);
+    for (const std::string& o : opened) EXPECT_EQ(o.find("secret"), std::string::npos) << o;
+  }
+}
+
+TEST(GltfUris, RelativePathsInsideTheFolderLoad) {
+  TempDir d;
+  writeBytes(d / "sub/quad.bin", quadBin());
+  writeBytes(d / "quad copy.bin", quadBin());
+  fs::create_symlink(d / "sub/quad.bin", d / "inside-link.bin");
+  for (const char* uri : {"sub/quad.bin", "./sub/quad.bin", "sub/./quad.bin", "quad%20copy.bin", "quad+copy.bin",
+                          "inside-link.bin"}) {
+    SCOPED_TRACE(uri);
+    std::vector<std::string> opened;
+    std::string path = save(d, quadGltf(uri));
+    Result<Scene> r = loadGltf(path, {}, &opened);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_EQ(triangleCount(*r), 2u);
+    EXPECT_EQ(opened.size(), 2u);
+    expectConfined(opened, path);
+  }
+}
+
+TEST(GltfUris, CurrentDirectoryIsNeverSearched) {
+  // tinygltf also tries "./uri"; the sandbox maps that back into the model folder.
+  TempDir cwd, d;
+  writeBytes(cwd / "only-in-cwd.bin", quadBin());
+  fs::path saved = fs::current_path();
+  fs::current_path(cwd.path());
+  std::string path = save(d, quadGltf("only-in-cwd.bin"));
+  std::vector<std::string> opened;
+  Result<Scene> r = loadGltf(path, {}, &opened);
+  fs::current_path(saved);
+  expectFailure(r, path, "does not exist");
+  EXPECT_EQ(opened.size(), 1u);
+}
+
+// ---------------------------------------------------------------- accessors, buffer views, indices
+
+TEST(GltfBounds, HugeCountsAndLengths) {
+  const unsigned long long two31 = 1ull << 31, two62 = 1ull << 62;
+  json j = quadGltf();
+  j["accessors"][0]["count"] = two31;
+  expectJsonFails(j, "accessor 0 reads past the end of bufferView 0");
+  j["accessors"][0]["count"] = two62;
+  expectJsonFails(j, "accessor 0 reads past");
+  j = quadGltf();
+  j["accessors"][0]["byteOffset"] = 18446744073709551615ull;
+  expectJsonFails(j, "accessor 0 reads past");
+  j = quadGltf();
+  j["buffers"][0]["byteLength"] = two62;
+  expectJsonFails(j, "buffer 0 declares");
+  j = quadGltf();
+  j["bufferViews"][0]["byteLength"] = two62;
+  expectJsonFails(j, "bufferView 0 runs past the end of buffer 0");
+  j = quadGltf();
+  j["bufferViews"][0]["byteOffset"] = 18446744073709551615ull;
+  expectJsonFails(j, "bufferView 0 runs past");
+  j = quadGltf();  // no bufferView: zeros, but still far too many
+  for (int a : {0, 1}) {
+    j["accessors"][a].erase("bufferView");
+    j["accessors"][a]["count"] = two31;
+  }
+  expectJsonFails(j, "POSITION accessor 0 has 2147483648 elements (limit");
+  j = quadGltf();
+  j["accessors"][2]["count"] = two31;
+  expectJsonFails(j, "accessor 2 reads past");
+}
+
+TEST(GltfBounds, Strides) {
+  json j = quadGltf();
+  j["bufferViews"][0]["byteStride"] = 3;
+  expectJsonFails(j, "byteStride");
+  j["bufferViews"][0]["byteStride"] = 256;
+  expectJsonFails(j, "byteStride");
+  j["bufferViews"][0]["byteStride"] = 8;  // smaller than a VEC3 of floats
+  expectJsonFails(j, "stride 8");
+  j["bufferViews"][0]["byteStride"] = 16;  // 3 x 16 + 12 > 48
+  expectJsonFails(j, "accessor 0 reads past");
+  j["bufferViews"][0]["byteStride"] = 12;
+  TempDir d;
+  EXPECT_TRUE(loadJson(d, j));
+  // Interleaved positions and uvs (stride 20).
+  MeshData q = quadData();
+  Bytes bin;
+  for (int v = 0; v < 4; ++v) {
+    append(bin, std::vector<float>(q.pos.begin() + 3 * v, q.pos.begin() + 3 * v + 3));
+    append(bin, std::vector<float>(q.uv.begin() + 2 * v, q.uv.begin() + 2 * v + 2));
+  }
+  append(bin, std::vector<uint16_t>{0, 1, 2, 0, 2, 3});
+  j = quadGltf();
+  j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}};
+  j["bufferViews"] = json::array({{{"buffer", 0}, {"byteLength", 80}, {"byteStride", 20}},
+                                  {{"buffer", 0}, {"byteOffset", 80}, {"byteLength", 12}}});
+  j["accessors"][1] = {{"bufferView", 0}, {"byteOffset", 12}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}};
+  j["accessors"][2]["bufferView"] = 1;
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  const Primitive& p = r->primitives.at(0);
+  EXPECT_EQ(p.bounds.max, glm::vec3(1, 1, 0));
+  for (const Vertex& v : p.vertices) EXPECT_EQ(v.uv, glm::vec2(v.position.x, v.position.y));
+}
+
+TEST(GltfBounds, OutOfRangeIndices) {
+  auto with = [](const std::function<void(json&)>& change) {
+    json j = quadGltf();
+    change(j);
+    return j;
+  };
+  MeshData bad = quadData();
+  bad.idx[4] = 4;
+  expectJsonFails(meshGltf(bad), "index 4 at position 4 is not below the vertex count 4");
+  expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["indices"] = 7; }), "accessor");
+  expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 9; }),
+                  "POSITION refers to accessor 9");
+  expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1; }),
+                  "NORMAL accessor 1 has an unsupported format");
+  expectJsonFails(with([](json& j) { j["accessors"][0]["type"] = "VEC2"; }), "POSITION accessor 0");
+  expectJsonFails(with([](json& j) { j["accessors"][1]["componentType"] = 5121; }), "TEXCOORD_0");  // not normalized
+  expectJsonFails(with([](json& j) { j["accessors"][1]["count"] = 3; }), "TEXCOORD_0 has 3 elements");
+  expectJsonFails(with([](json& j) {
+                    j["accessors"][2]["componentType"] = 5126;
+                    j["accessors"][2]["count"] = 3;
+                  }),
+                  "indices accessor 2 has an unsupported format");
+  expectJsonFails(with([](json& j) { j["accessors"][2]["componentType"] = 5127; }), "componentType");
+  expectJsonFails(with([](json& j) { j["nodes"][0]["mesh"] = 3; }), "node 0 refers to mesh 3");
+  expectJsonFails(with([](json& j) { j["nodes"][0]["children"] = {5}; }), "node 0 has child 5");
+  expectJsonFails(with([](json& j) { j["scenes"][0]["nodes"] = {0, 9}; }), "the scene lists node 9");
+  expectJsonFails(with([](json& j) { j["scene"] = 3; }), "the default scene 3");
+  expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["material"] = 4; }), "material 4 does not exist");
+  expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 7; }), "mode 7");
+  expectJsonFails(with([](json& j) { j["accessors"][0]["bufferView"] = 8; }), "bufferView");
+  expectJsonFails(with([](json& j) { j["bufferViews"][0]["buffer"] = 2; }), "buffer");
+  expectJsonFails(with([](json& j) { j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}}; }),
+                  "refers to texture 0");
+  expectJsonFails(with([](json& j) {
+                    j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+                    j["textures"] = {{{"source", 2}}};
+                  }),
+                  "refers to image 2");
+  expectJsonFails(with([](json& j) {
+                    j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+                    j["textures"] = {{{"source", 0}, {"sampler", 1}}};
+                    j["images"] = {{{"uri", "r.png"}}};
+                  }),
+                  "refers to sampler 1");
+  expectJsonFails(with([](json& j) { j["nodes"][0]["matrix"] = std::vector<double>(15, 1.0); }), "15 values");
+  expectJsonFails(with([](json& j) { j["nodes"][0]["rotation"] = {0, 0, 1}; }), "rotation has 3 values");
+}
+
+TEST(GltfSparse, SubstitutesAndChecksBounds) {
+  // Vertex 2 of the quad moved to (2, 2, 0) by a sparse substitution stored after the quad data.
+  Bytes bin = quadBin();
+  append(bin, std::vector<uint16_t>{2, 0});
+  append(bin, std::vector<float>{2, 2, 0});
+  auto model = [&](const json& sparse) {
+    json j = quadGltf();
+    j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}};
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 92}, {"byteLength", 4}});
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 12}});
+    j["accessors"][0]["sparse"] = sparse;
+    return j;
+  };
+  json sparse = {{"count", 1},
+                 {"indices", {{"bufferView", 3}, {"componentType", 5123}}},
+                 {"values", {{"bufferView", 4}}}};
+  TempDir d;
+  Result<Scene> r = loadJson(d, model(sparse));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->bounds.max, glm::vec3(2, 2, 0));
+  json zeros = model(sparse);  // no bufferView: zeros, then the substitution
+  zeros["accessors"][0].erase("bufferView");
+  r = loadJson(d, zeros);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(triangleCount(*r), 0u);  // three of the four vertices are at the origin
+  EXPECT_TRUE(hasWarning(*r, "zero-area"));
+
+  Bytes saved = bin;
+  bin[92] = 9;  // the sparse index
+  expectJsonFails(model(sparse), "sparse index 9 is not below count 4");
+  bin = saved;
+  json pastIndices = sparse;
+  pastIndices["count"] = 3;
+  expectJsonFails(model(pastIndices), "sparse indices run past");
+  json pastValues = sparse;
+  pastValues["values"]["byteOffset"] = 4;
+  expectJsonFails(model(pastValues), "sparse values run past");
+  json tooMany = sparse;
+  tooMany["count"] = 5;
+  expectJsonFails(model(tooMany), "sparse count 5");
+  json badType = sparse;
+  badType["indices"]["componentType"] = 5126;
+  expectJsonFails(model(badType), "sparse indices have componentType");
+  json negative = sparse;
+  negative["values"]["byteOffset"] = -4;
+  expectJsonFails(model(negative), "sparse values run past");
+}
+
+TEST(GltfJson, DeepNestingIsRefusedWithoutCrashing) {
+  // tinygltf 2.7 recurses per nesting level of "extras" and crashes on this 200 KB file.
+  std::string extras(100000, '[');
+  extras += std::string(100000, ']');
+  std::string text = quadGltf().dump();
+  text.insert(text.size() - 1, ",\"extras\":" + extras);
+  TempDir d;
+  writeText(d / "deep.gltf", text);
+  expectFailure(loadGltf(d / "deep.gltf"), d / "deep.gltf", "nested deeper");
+  Bytes glb = makeGlb(text, {});
+  writeBytes(d / "deep.glb", glb);
+  expectFailure(loadGltf(d / "deep.glb"), d / "deep.glb", "nested deeper");
+}
+
+// ---------------------------------------------------------------- nodes
+
+json chain(int depth) {
+  json j = quadGltf();
+  j["nodes"] = json::array();
+  for (int i = 0; i < depth; ++i) {
+    json n = {{"translation", {0.0, 0.0, 0.5}}};
+    if (i + 1 < depth) n["children"] = {i + 1};
+    else n["mesh"] = 0;
+    j["nodes"].push_back(n);
+  }
+  return j;
+}
+
+TEST(GltfNodes, CyclesDepthAndInstancing) {
+  json self = quadGltf();
+  self["nodes"][0]["children"] = {0};
+  expectJsonFails(self, "cycle");
+  json two = quadGltf();
+  two["nodes"] = {{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}};
+  expectJsonFails(two, "node cycle: node 0 is its own ancestor (via node 1)");
+  json noRoot = two;
+  noRoot.erase("scenes");
+  noRoot.erase("scene");
+  expectJsonFails(noRoot, "cycle");
+
+  TempDir d;
+  Result<Scene> deep = loadJson(d, chain(256));
+  ASSERT_TRUE(deep) << deep.error();
+  EXPECT_NEAR(deep->bounds.min.z, 128.0f, 1e-3f);  // 256 translations of 0.5 composed
+  expectJsonFails(chain(257), "deeper than 256");
+  expectJsonFails(chain(20), "deeper than 10", GltfLimits{.maxNodeDepth = 10});
+
+  // A node with two parents (and a parent listing a child twice) is instancing, not a cycle.
+  json shared = quadGltf();
+  shared["nodes"] = {{{"children", {2, 2}}}, {{"children", {2}}, {"translation", {5, 0, 0}}}, {{"mesh", 0}}};
+  shared["scenes"][0]["nodes"] = {0, 1};
+  Result<Scene> r = loadJson(d, shared);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->primitives.size(), 3u);
+  EXPECT_NEAR(r->bounds.max.x, 6.0f, 1e-5f);
+
+  // No scenes: every node that is nobody's child is a root.
+  json roots = shared;
+  roots.erase("scenes");
+  roots.erase("scene");
+  r = loadJson(d, roots);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->primitives.size(), 3u);
+}
+
+TEST(GltfNodes, ExponentialDagIsCutShort) {
+  // Node i lists node i+1 twice: 2^40 paths. With a mesh the triangle budget stops it, without the
+  // node-instance limit does; either way quickly.
+  json j = quadGltf();
+  j["nodes"] = json::array();
+  for (int i = 0; i < 40; ++i) j["nodes"].push_back({{"children", {i + 1, i + 1}}});
+  j["nodes"].push_back({{"mesh", 0}});
+  auto start = std::chrono::steady_clock::now();
+  expectJsonFails(j, "triangles", GltfLimits{.maxTriangles = 1000});
+  j["nodes"][40].erase("mesh");
+  expectJsonFails(j, "node instances");
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
+}
+
+TEST(GltfNodes, TransformsAreComposedAndApplied) {
+  TempDir d;
+  json j = quadGltf();
+  j["nodes"] = {{{"children", {1}}, {"translation", {10, 0, 0}}},
+                {{"mesh", 0}, {"rotation", {0, 0, 2, 0}}, {"scale", {2, 2, 2}}}};  // 180 deg about z, unnormalised
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_NEAR(r->bounds.min.x, 8.0f, 1e-5f);
+  EXPECT_NEAR(r->bounds.max.x, 10.0f, 1e-5f);
+  EXPECT_NEAR(r->bounds.min.y, -2.0f, 1e-5f);
+  for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_NEAR(v.normal.z, 1.0f, 1e-5f);
+
+  j = quadGltf();
+  j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 3, 4, 5, 1};
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->bounds.min, glm::vec3(3, 4, 5));
+}
+
+// Every triangle's geometric normal (counter-clockwise) agrees with its vertex normals.
+void expectFrontFacesMatchNormals(const Scene& s) {
+  for (const Primitive& p : s.primitives)
+    for (size_t t = 0; t < p.indices.size(); t += 3) {
+      const Vertex &a = p.vertices[p.indices[t]], &b = p.vertices[p.indices[t + 1]], &c = p.vertices[p.indices[t + 2]];
+      glm::vec3 n = glm::cross(b.position - a.position, c.position - a.position);
+      EXPECT_GT(glm::dot(n, a.normal + b.normal + c.normal), 0.0f);
+    }
+}
+
+TEST(GltfNodes, MirrorsKeepCounterClockwiseFrontFaces) {
+  TempDir d;
+  MeshData withNormals = quadData();
+  withNormals.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  for (const MeshData& m : {quadData(), withNormals}) {
+    for (const json& scale : {json{-1, 1, 1}, json{1, -2, 1}, json{-1, -1, -1}, json{1, 1, 1}}) {
+      json j = meshGltf(m);
+      j["nodes"][0]["scale"] = scale;
+      Result<Scene> r = loadJson(d, j);
+      ASSERT_TRUE(r) << r.error();
+      EXPECT_EQ(triangleCount(*r), 2u);
+      expectSane(*r);
+      expectFrontFacesMatchNormals(*r);
+    }
+  }
+}
+
+TEST(GltfNodes, DegenerateOrOverflowingTransformsSkipTheMesh) {
+  TempDir d;
+  struct Case {
+    json node;
+    const char* warning;
+  };
+  const Case cases[] = {
+      {{{"mesh", 0}, {"scale", {1e39, 0, -1e39}}}, "zero scale"},
+      {{{"mesh", 0}, {"scale", {1, 1, 0}}}, "zero scale"},
+      {{{"mesh", 0}, {"rotation", {0, 0, 0, 0}}}, "non-finite"},
+      {{{"mesh", 0}, {"scale", {1e300, 1e300, 1e300}}}, "overflow"},
+      {{{"mesh", 0}, {"matrix", {1, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}}, "determinant"},
+      {{{"mesh", 0}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1}}}, "projective"},
+      {{{"mesh", 0}, {"translation", {1e39, 0, 0}}}, "overflow"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.node.dump());
+    json j = quadGltf();
+    j["nodes"][0] = c.node;
+    Result<Scene> r = loadJson(d, j);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_TRUE(r->primitives.empty());
+    EXPECT_TRUE(hasWarning(*r, c.warning)) << (r->warnings.empty() ? "" : r->warnings[0]);
+    EXPECT_TRUE(hasWarning(*r, "no triangles"));
+  }
+  // A tiny but regular scale is fine.
+  json j = quadGltf();
+  j["nodes"][0]["scale"] = {1e-20, 1e-20, 1e-20};
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(triangleCount(*r), 2u);
+  expectSane(*r);
+}
+
+// ---------------------------------------------------------------- repairs
+
+TEST(GltfRepairs, DegenerateAndNonFiniteTriangles) {
+  MeshData m = quadData();
+  float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  m.pos.insert(m.pos.end(), {nan, 0, 0, 0, inf, 0, 5, 5, 5});
+  m.uv.insert(m.uv.end(), {0, 0, 0, 0, nan, 1});
+  m.idx.insert(m.idx.end(), {0, 1, 1, 4, 0, 1, 5, 1, 2, 0, 2, 0, 6, 0, 1});  // 2 zero-area, 2 non-finite, 1 fine
+  TempDir d;
+  Result<Scene> r = loadJson(d, meshGltf(m));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(triangleCount(*r), 3u);
+  expectSane(*r);
+  EXPECT_TRUE(hasWarning(*r, "model.gltf: 2 zero-area triangle(s) skipped"));
+  EXPECT_TRUE(hasWarning(*r, "2 triangle(s) with non-finite positions"));
+  EXPECT_TRUE(hasWarning(*r, "1 non-finite texture coordinate"));
+  EXPECT_EQ(r->primitives[0].vertices.size(), 5u);  // unused vertices are not kept
+
+  MeshData allBad = quadData();
+  allBad.idx = {0, 0, 1, 2, 2, 2};
+  r = loadJson(d, meshGltf(allBad));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.empty());
+  EXPECT_TRUE(hasWarning(*r, "left without triangles dropped"));
+  EXPECT_TRUE(hasWarning(*r, "no triangles"));
+}
+
+TEST(GltfRepairs, NormalsGeneratedAndReplaced) {
+  TempDir d;
+  // A tent: two faces meeting at the ridge x = 0; shared ridge vertices get the averaged normal.
+  MeshData tent{{-1, 0, 0, 0, 1, 0, 0, 1, 1, -1, 0, 1, 1, 0, 0, 1, 0, 1}, {}, {}, {0, 2, 1, 0, 3, 2, 1, 5, 4, 1, 2, 5}};
+  Result<Scene> r = loadJson(d, meshGltf(tent));
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  EXPECT_TRUE(hasWarning(*r, "smooth normals generated"));
+  for (const Vertex& v : r->primitives.at(0).vertices) {
+    if (v.position.x == 0.0f) {  // ridge: area-weighted sum of two faces on one side and one on the other
+      float side = v.position.z == 0.0f ? 1.0f : -1.0f;
+      EXPECT_NEAR(glm::distance(v.normal, glm::normalize(glm::vec3(side, 3, 0))), 0.0f, 1e-5f);
+    } else {
+      EXPECT_NEAR(std::abs(v.normal.x), std::sqrt(0.5f), 1e-5f);
+    }
+  }
+  expectFrontFacesMatchNormals(*r);
+
+  MeshData broken = quadData();
+  float nan = std::numeric_limits<float>::quiet_NaN();
+  broken.nrm = {0, 0, 1, 0, 0, 0, nan, 0, 1, 0, 0, 5};  // zero, NaN, unnormalised
+  r = loadJson(d, meshGltf(broken));
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  EXPECT_TRUE(hasWarning(*r, "2 zero-length or non-finite normal(s) replaced"));
+  for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_NEAR(v.normal.z, 1.0f, 1e-5f);
+}
+
+TEST(GltfRepairs, PrimitiveModes) {
+  TempDir d;
+  MeshData strip{{0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 2, 0}, {}, {}, {}, 5};  // zig-zag strip: 3 triangles
+  MeshData fan{{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {}, {}, 6};
+  MeshData list = quadData();
+  list.idx.push_back(1);  // a trailing index
+  MeshData unindexed{{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {}, {}, 4};
+  struct Case {
+    MeshData mesh;
+    size_t triangles;
+    const char* warning;
+  };
+  for (const Case& c : {Case{strip, 3, ""}, Case{fan, 2, ""}, Case{list, 2, "trailing"}, Case{unindexed, 2, ""}}) {
+    Result<Scene> r = loadJson(d, meshGltf(c.mesh));
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_EQ(triangleCount(*r), c.triangles);
+    expectSane(*r);
+    for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_NEAR(v.normal.z, 1.0f, 1e-5f);  // all front-facing +z
+    if (*c.warning) {
+      EXPECT_TRUE(hasWarning(*r, c.warning));
+    }
+  }
+  for (int mode : {0, 1, 2, 3}) {
+    MeshData points = quadData();
+    points.mode = mode;
+    Result<Scene> r = loadJson(d, meshGltf(points));
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_TRUE(r->primitives.empty());
+    EXPECT_TRUE(hasWarning(*r, "point/line primitive(s) skipped"));
+  }
+  json noPosition = quadGltf();
+  noPosition["meshes"][0]["primitives"][0]["attributes"].erase("POSITION");
+  Result<Scene> r = loadJson(d, noPosition);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(hasWarning(*r, "without POSITION"));
+}
+
+TEST(GltfRepairs, EmptyScenesAreValid) {
+  TempDir d;
+  json j = quadGltf();
+  j["scenes"][0]["nodes"] = json::array();
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.empty());
+  EXPECT_TRUE(r->bounds.empty());
+  EXPECT_TRUE(hasWarning(*r, "no triangles"));
+}
+
+TEST(GltfRepairs, MaterialsAndQuantisedUvs) {
+  TempDir d;
+  json j = quadGltf();
+  j["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = 3.0;
+  j["materials"][0]["doubleSided"] = true;
+  j["materials"].push_back(json::object());  // unused: not converted
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_EQ(r->materials.size(), 1u);
+  EXPECT_EQ(r->materials[0].roughnessFactor, 1.0f);
+  EXPECT_TRUE(r->materials[0].doubleSided);
+  EXPECT_TRUE(hasWarning(*r, "clamped"));
+  j["materials"][0] = json::object();
+  r = loadJson(d, j);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->materials.at(0).roughnessFactor, 1.0f);  // the glTF default
+  // Normalised unsigned-short texture coordinates.
+  Bytes bin = quadBin();
+  append(bin, std::vector<uint16_t>{0, 0, 65535, 0, 65535, 65535, 0, 65535});
+  j = quadGltf();
+  j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}};
+  j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 92}, {"byteLength", 16}});
+  j["accessors"][1] = {{"bufferView", 3}, {"componentType", 5123}, {"normalized", true}, {"count", 4}, {"type", "VEC2"}};
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_EQ(v.uv, glm::vec2(v.position.x, v.position.y));
+  j["meshes"][0]["primitives"][0]["attributes"].erase("TEXCOORD_0");
+  r = loadJson(d, j);
+  ASSERT_TRUE(r);
+  EXPECT_FALSE(r->primitives.at(0).hasUv);
+}
+
+// ---------------------------------------------------------------- roughness images
+
+void writeImageFile(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type, const void* pixels) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out) << OIIO::geterror();
+  ASSERT_TRUE(out->open(path, OIIO::ImageSpec(w, h, channels, type)));
+  ASSERT_TRUE(out->write_image(type, pixels));
+  out->close();
+}
+
+// 4 x 2 RGB, G = 10 * pixel index.
+Bytes roughnessPng(const TempDir& d) {
+  std::vector<unsigned char> rgb;
+  for (int i = 0; i < 8; ++i) rgb.insert(rgb.end(), {200, (unsigned char)(10 * i), 7});
+  writeImageFile(d / "made.png", 4, 2, 3, OIIO::TypeDesc::UINT8, rgb.data());
+  return readBytes(d / "made.png");
+}
+
+const std::vector<unsigned char> kGreen = {0, 10, 20, 30, 40, 50, 60, 70};
+
+json texturedQuad(const json& image, const json& sampler = nullptr) {
+  json j = quadGltf();
+  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+  j["textures"] = {{{"source", 0}}};
+  if (!sampler.is_null()) {
+    j["samplers"] = {sampler};
+    j["textures"][0]["sampler"] = 0;
+  }
+  j["images"] = {image};
+  return j;
+}
+
+// quadGltf() in a GLB whose BIN chunk holds the quad and then `image`, used as the roughness texture.
+Bytes roughnessGlb(const Bytes& image) {
+  Bytes bin = quadBin();
+  bin.insert(bin.end(), image.begin(), image.end());
+  json j = texturedQuad({{"bufferView", 3}, {"mimeType", "image/png"}});
+  j["buffers"][0] = {{"byteLength", bin.size()}};
+  j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 92}, {"byteLength", image.size()}});
+  return makeGlb(j.dump(), bin);
+}
+
+uint32_t crc32(const unsigned char* p, size_t n) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  return ~c;
+}
+
+// A 60-byte PNG whose header claims w x h pixels (a decompression bomb's first bytes).
+Bytes pngClaiming(uint32_t w, uint32_t h) {
+  Bytes b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  auto be32 = [&](uint32_t v) { b.insert(b.end(), {uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)}); };
+  auto chunk = [&](const char* type, const Bytes& data) {
+    be32(uint32_t(data.size()));
+    size_t start = b.size();
+    b.insert(b.end(), type, type + 4);
+    b.insert(b.end(), data.begin(), data.end());
+    be32(crc32(b.data() + start, b.size() - start));
+  };
+  Bytes ihdr;
+  for (uint32_t v : {w, h}) ihdr.insert(ihdr.end(), {uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)});
+  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});
+  chunk("IHDR", ihdr);
+  chunk("IDAT", {0x78, 0x9c, 0x03, 0x00});
+  chunk("IEND", {});
+  return b;
+}
+
+TEST(GltfImages, GreenChannelFromFileDataUriAndBufferView) {
+  TempDir d;
+  Bytes png = roughnessPng(d);
+  writeBytes(d / "r.png", png);
+  json sampler = {{"wrapS", 33071}, {"wrapT", 33648}};
+  for (const json& image : {json{{"uri", "r.png"}}, json{{"uri", "data:image/png;base64," + base64(png)}}}) {
+    Result<Scene> r = loadJson(d, texturedQuad(image, sampler));
+    ASSERT_TRUE(r) << r.error();
+    ASSERT_EQ(r->textures.size(), 1u);
+    EXPECT_EQ(r->textures[0].width, 4);
+    EXPECT_EQ(r->textures[0].height, 2);
+    EXPECT_EQ(r->textures[0].texels, kGreen);
+    EXPECT_EQ(r->textures[0].wrapS, Wrap::ClampToEdge);
+    EXPECT_EQ(r->textures[0].wrapT, Wrap::MirroredRepeat);
+    EXPECT_EQ(r->materials.at(0).roughnessTexture, 0);
+  }
+  writeBytes(d / "r.glb", roughnessGlb(png));
+  Result<Scene> r = loadGltf(d / "r.glb");
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_EQ(r->textures.size(), 1u);
+  EXPECT_EQ(r->textures[0].texels, kGreen);
+  EXPECT_EQ(r->textures[0].wrapS, Wrap::Repeat);  // no sampler
+  // An unknown wrap mode falls back to REPEAT with a warning.
+  r = loadJson(d, texturedQuad({{"uri", "r.png"}}, {{"wrapS", 1234}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->textures.at(0).wrapS, Wrap::Repeat);
+  EXPECT_TRUE(hasWarning(*r, "wrap mode 1234"));
+}
+
+TEST(GltfImages, SixteenBitGreyIsQuantised) {
+  TempDir d;
+  std::vector<uint16_t> grey = {0, 65535, 25700, 32896};
+  writeImageFile(d / "g16.png", 4, 1, 1, OIIO::TypeDesc::UINT16, grey.data());
+  Result<Scene> r = loadJson(d, texturedQuad({{"uri", "g16.png"}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->textures.at(0).texels, (std::vector<unsigned char>{0, 255, 100, 128}));
+}
+
+TEST(GltfImages, BadRoughnessImagesFail) {
+  TempDir d;
+  Bytes png = roughnessPng(d);
+  writeBytes(d / "huge.png", pngClaiming(100000, 100000));
+  writeBytes(d / "cut.png", Bytes(png.begin(), png.begin() + long(png.size() / 2)));
+  writeText(d / "gif.png", "GIF89a not really");
+  writeBytes(d / "bad-idat.png", pngClaiming(4, 2));  // complete chunks, but no pixel data inside
+  writeBytes(d / "r.png", png);
+  std::string huge = save(d, texturedQuad({{"uri", "huge.png"}}));
+  expectFailure(loadGltf(huge), huge, "is 100000 x 100000 pixels (limit");
+  struct Case {
+    json image;
+    const char* mentions;
+  };
+  for (const Case& c : {Case{{{"uri", "cut.png"}}, "truncated PNG"}, Case{{{"uri", "gif.png"}}, "not a PNG or JPEG"},
+                        Case{{{"uri", "bad-idat.png"}}, "cannot be decoded"},
+                        Case{{{"uri", "../r.png"}}, ".."}, Case{{{"uri", "nope.png"}}, "does not exist"},
+                        Case{{{"uri", "/etc/passwd"}}, "absolute"}, Case{{{"bufferView", 9}}, "bufferView"}}) {
+    SCOPED_TRACE(c.image.dump());
+    std::vector<std::string> opened;
+    std::string path = save(d, texturedQuad(c.image));
+    expectFailure(loadGltf(path, {}, &opened), path, c.mentions);
+    expectConfined(opened, path);
+  }
+  std::string path = save(d, texturedQuad({{"uri", "r.png"}}));
+  expectFailure(loadGltf(path, GltfLimits{.maxImageDimension = 2}), path, "4 x 2 pixels (limit 2");
+  expectFailure(loadGltf(path, GltfLimits{.maxImagePixels = 7}), path, "limit");
+  // A bufferView image whose view runs past the buffer.
+  Bytes glb = roughnessGlb(png);
+  writeBytes(d / "past.glb", glb);
+  json j = texturedQuad({{"bufferView", 3}});
+  j["buffers"][0] = {{"byteLength", 92 + png.size()}};
+  j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 92}, {"byteLength", png.size() + 1000}});
+  Bytes bin = quadBin();
+  bin.insert(bin.end(), png.begin(), png.end());
+  writeBytes(d / "past.glb", makeGlb(j.dump(), bin));
+  expectFailure(loadGltf(d / "past.glb"), d / "past.glb", "runs past the end of buffer 0");
+}
+
+TEST(GltfImages, UnusedImagesAreNeitherReadNorDecoded) {
+  TempDir d;
+  Bytes png = roughnessPng(d);
+  writeBytes(d / "base.png", png);
+  json j = quadGltf();
+  j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+  j["materials"][0]["normalTexture"] = {{"index", 1}};
+  j["textures"] = {{{"source", 0}}, {{"source", 1}}, {{"source", 2}}};
+  j["images"] = {{{"uri", "base.png"}}, {{"uri", "../../etc/passwd"}}, {{"uri", "data:image/png;base64,AAAA"}}};
+  std::vector<std::string> opened;
+  std::string path = save(d, j);
+  Result<Scene> r = loadGltf(path, {}, &opened);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->textures.empty());
+  EXPECT_EQ(opened, std::vector<std::string>{path});
+  // A roughness texture on another texture coordinate set is ignored with a warning.
+  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}, {"texCoord", 1}};
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->textures.empty());
+  EXPECT_EQ(r->materials.at(0).roughnessTexture, -1);
+  EXPECT_TRUE(hasWarning(*r, "TEXCOORD_1"));
+}
+
+// ---------------------------------------------------------------- fuzzing
+
+void flipBits(Bytes& b, std::mt19937& rng, size_t from, size_t to) {
+  int flips = 1 + int(rng() % 8);
+  for (int k = 0; k < flips; ++k) b[from + rng() % (to - from)] ^= uint8_t(1u << (rng() % 8));
+}
+
+TEST(GltfFuzz, BitFlippedGlb) {
+  std::mt19937 rng(20240611);
+  TempDir d;
+  Bytes png = roughnessPng(d);
+  std::vector<Bytes> seeds = {readBytes(kGood + "Box/glTF-Binary/Box.glb"),
+                              readBytes(kGood + "BoxTextured/glTF-Binary/BoxTextured.glb"), roughnessGlb(png)};
+  int loaded = 0, cases = 0;
+  for (const Bytes& seed : seeds) {
+    ASSERT_FALSE(seed.empty());
+    for (int i = 0; i < 150; ++i, ++cases) {
+      Bytes b = seed;
+      bool tail = i % 2 && b.size() > 400;  // half the cases hit the data after the JSON
+      flipBits(b, rng, tail ? b.size() - std::min<size_t>(b.size() - 20, 400) : 0, b.size());
+      writeBytes(d / "f.glb", b);
+      loaded += loadsCleanlyOrFails(d / "f.glb");
+    }
+  }
+  EXPECT_GT(loaded, 0);
+  EXPECT_LT(loaded, cases);
+}
+
+TEST(GltfFuzz, BitFlippedGltfAndBin) {
+  std::mt19937 rng(7);
+  TempDir d;
+  Bytes text = readBytes(kGood + "Box/glTF/Box.gltf"), bin = readBytes(kGood + "Box/glTF/Box0.bin");
+  for (int i = 0; i < 300; ++i) {
+    Bytes t = text, b = bin;
+    if (i % 3) flipBits(t, rng, 0, t.size());
+    else flipBits(b, rng, 0, b.size());
+    writeBytes(d / "Box.gltf", t);
+    writeBytes(d / "Box0.bin", b);
+    loadsCleanlyOrFails(d / "Box.gltf");
+  }
+}
+
+// Replaces random numbers in the document with extreme values and drops random members.
+void mutate(json& j, std::mt19937& rng) {
+  static const json extremes[] = {-1, 0, 1, 2, 3, 4, 255, 65535, 2147483647, 2147483648ull, 4294967296ull, 4294967297ull,
+                                  9007199254740992ull, 9223372036854775808ull, 18446744073709551615ull, -2147483648ll,
+                                  1e39, -1e39, 1e-39, 0.5, 5120, 5126, 5127};
+  std::vector<json*> numbers, objects;
+  std::function<void(json&)> walk = [&](json& v) {
+    if (v.is_number()) numbers.push_back(&v);
+    if (v.is_object()) objects.push_back(&v);
+    if (v.is_structured())
+      for (json& c : v) walk(c);
+  };
+  walk(j);
+  int edits = 1 + int(rng() % 3);
+  for (int k = 0; k < edits; ++k) {
+    if (rng() % 5 == 0 && !objects.empty()) {
+      json& o = *objects[rng() % objects.size()];
+      if (!o.empty()) o.erase(std::next(o.begin(), long(rng() % o.size())));
+      return;  // pointers may dangle now
+    }
+    if (!numbers.empty()) *numbers[rng() % numbers.size()] = extremes[rng() % std::size(extremes)];
+  }
+}
+
+TEST(GltfFuzz, MutatedJsonValues) {
+  std::mt19937 rng(99);
+  TempDir d;
+  writeBytes(d / "r.png", roughnessPng(d));
+  fs::copy_file(kGood + "Box/glTF/Box0.bin", d / "Box0.bin");
+  json box = json::parse(readBytes(kGood + "Box/glTF/Box.gltf"));
+  MeshData sparseish = quadData();
+  sparseish.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  std::vector<json> seeds = {quadGltf(), texturedQuad({{"uri", "r.png"}}, {{"wrapS", 33071}}), box,
+                             meshGltf(sparseish), chain(5)};
+  for (int i = 0; i < 600; ++i) {
+    json j = seeds[size_t(i) % seeds.size()];
+    mutate(j, rng);
+    save(d, j, "m.gltf");
+    loadsCleanlyOrFails(d / "m.gltf");
+  }
+}
+
+}  // namespace
+}  // namespace diffenv

@@ -1,0 +1,75 @@
+// resources.h — buffers, images and samplers with their memory: plain structs, create/destroy pairs.
+#pragma once
+#include <cstdint>
+
+#include <vulkan/vulkan.h>
+
+#include "renderer/vk/context.h"
+
+namespace diffenv {
+
+struct Buffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkDeviceSize size = 0;
+  void* mapped = nullptr;  // host-visible buffers stay mapped
+};
+
+struct Image {
+  VkImage image = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkImageView view = VK_NULL_HANDLE;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  uint32_t width = 0, height = 0, mipLevels = 1, layers = 1;
+  VkDeviceSize bytes = 0;  // device memory size
+};
+
+enum class MemoryKind { DeviceLocal, HostVisible };
+
+Buffer createBuffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind);
+void destroyBuffer(const VulkanContext& ctx, Buffer& b);
+
+struct ImageDesc {
+  VkFormat format;
+  uint32_t width, height;
+  uint32_t mipLevels = 1;
+  uint32_t layers = 1;
+  VkImageUsageFlags usage;
+  VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+  VkImageViewType viewType = VK_IMAGE_VIEW_TYPE_2D;
+};
+Image createImage(const VulkanContext& ctx, const ImageDesc& desc);
+void destroyImage(const VulkanContext& ctx, Image& img);
+
+// A host-visible buffer holding `bytes`, copied into mip `level` / array `layer` of `img`, which must
+// be in TRANSFER_DST_OPTIMAL; the staging buffer is returned so it outlives the recorded copy.
+Buffer stageUpload(const VulkanContext& ctx, VkCommandBuffer cmd, const Image& img, uint32_t level, uint32_t layer,
+                   const void* bytes, VkDeviceSize size);
+
+// Full-subresource layout transition with a conservative barrier.
+void transitionImage(VkCommandBuffer cmd, const Image& img, VkImageLayout from, VkImageLayout to,
+                     VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT);
+
+// True when `format` supports `features` for optimally tiled images on this device.
+bool formatSupports(const VulkanContext& ctx, VkFormat format, VkFormatFeatureFlags features);
+
+struct SamplerDesc {
+  VkFilter filter = VK_FILTER_LINEAR;
+  VkSamplerMipmapMode mipmap = VK_SAMPLER_MIPMAP_MODE_LINEAR;
+  VkSamplerAddressMode u = VK_SAMPLER_ADDRESS_MODE_REPEAT, v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  float maxLod = VK_LOD_CLAMP_NONE;
+};
+VkSampler createSampler(const VulkanContext& ctx, const SamplerDesc& desc);
+
+// SPIR-V words -> a shader module (the caller destroys it once its pipelines exist).
+VkShaderModule createShaderModule(const VulkanContext& ctx, const uint32_t* code, size_t bytes);
+// A pipeline layout of `setCount` set layouts and one push-constant range.
+VkPipelineLayout createPipelineLayout(const VulkanContext& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
+                                      VkPushConstantRange push);
+// A descriptor pool for `maxSets` sets drawing on `sizes`, and `count` sets of one layout from it.
+VkDescriptorPool createDescriptorPool(const VulkanContext& ctx, uint32_t maxSets, const VkDescriptorPoolSize* sizes,
+                                      uint32_t sizeCount);
+void allocateDescriptorSets(const VulkanContext& ctx, VkDescriptorPool pool, VkDescriptorSetLayout layout,
+                            uint32_t count, VkDescriptorSet* out);
+
+}  // namespace diffenv
