@@ -16,10 +16,10 @@
 #include "app/bench/system.h"
 #include "app/cli/commands.h"
 #include "app/cli/scene_options.h"
-#include "renderer/vk/context.h"
+#include "renderer/core/result.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
-#include "renderer/core/result.h"
+#include "renderer/vk/context.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -130,9 +130,9 @@ std::string duration(double s) {
 // Runs the plotter: app/bench/plot.py results.csv pareto.png. Throws std::runtime_error when it fails.
 void plot(const std::string& python, const std::string& script, const std::string& csv, const std::string& png) {
   int rc = runProcess({python, script, csv, png});
-  if (rc != 0) throw std::runtime_error("bench: " + script + " failed (exit " + std::to_string(rc) + "); " + png + " not written");
+  if (rc != 0)
+    throw std::runtime_error("bench: " + script + " failed (exit " + std::to_string(rc) + "); " + png + " not written");
 }
-
 
 // The luminance clamp's bias and benefit on scene `s` in environment `e` (BenchInfo::ClampInfo): for each
 // cap (`caps`: multiples of the environment's mean luminance), the clamped CPU expectation and the clamped GPU estimator (stratified: unbiased but for the clamp)
@@ -202,8 +202,10 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
     c.plainPsnr1 = plain1;
     c.plainPsnr2s = plain2;
     info.clamps.push_back(c);
-    std::fprintf(stderr, "clamp %.3g (%g x mean) on %s / %s: bias %.2f dB; stratified %u spp, %u frames: %.2f dB clamped, "
-                 "%.2f dB unclamped\n", cap, multiple, s.name.c_str(), e.name.c_str(), c.biasPsnr, spp, frames2s, c.psnr2s, plain2);
+    std::fprintf(stderr,
+                 "clamp %.3g (%g x mean) on %s / %s: bias %.2f dB; stratified %u spp, %u frames: %.2f dB clamped, "
+                 "%.2f dB unclamped\n",
+                 cap, multiple, s.name.c_str(), e.name.c_str(), c.biasPsnr, spp, frames2s, c.psnr2s, plain2);
   }
 }
 
@@ -215,7 +217,8 @@ int runBench(const BenchOptions& o) {
   Plan plan = makePlan(o);
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec)) throw InputError{"-o: " + o.outDir + " is not a folder"};
+  if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
+    throw InputError{"-o: " + o.outDir + " is not a folder"};
   const std::string csvPath = o.outDir + "/results.csv", pngPath = o.outDir + "/pareto.png",
                     mdPath = o.outDir + "/report.md", refsDir = o.outDir + "/refs";
   if (fs::exists(csvPath, ec) && !o.force)
@@ -243,9 +246,12 @@ int runBench(const BenchOptions& o) {
     envs.push_back(std::move(e));
   }
   const std::string python = findPython(), script = findPlotScript();
-  if (script.empty()) throw std::runtime_error("bench: the plotting script (app/bench/plot.py) not found (beside the executable, in ../share/diffenv or the source tree)");
+  if (script.empty())
+    throw std::runtime_error(
+        "bench: the plotting script (app/bench/plot.py) not found (beside the executable, in ../share/diffenv or the source tree)");
   if (runProcess({python, script, "--check"}, true) != 0)
-    throw std::runtime_error("bench: plotting needs " + python + " with matplotlib (Debian: apt install python3-matplotlib)");
+    throw std::runtime_error("bench: plotting needs " + python +
+                             " with matplotlib (Debian: apt install python3-matplotlib)");
   fs::create_directories(o.outDir, ec);
   if (ec) throw InputError{"-o: cannot create " + o.outDir + ": " + ec.message()};
 
@@ -260,17 +266,20 @@ int runBench(const BenchOptions& o) {
   info.frameCap = plan.frameCap;
   for (const BenchScene& s : scenes) info.scenes.push_back({s.name, s.description});
   for (const BenchEnv& e : envs)
-    info.envs.push_back({e.name, e.source == "builtin" ? "built-in, generated in code" : e.source, e.env.levels[0].width,
-                         e.env.levels[0].height});
+    info.envs.push_back({e.name, e.source == "builtin" ? "built-in, generated in code" : e.source,
+                         e.env.levels[0].width, e.env.levels[0].height});
   if (std::find(plan.methods.begin(), plan.methods.end(), DE_METHOD_PREFILTERED) != plan.methods.end())
-    info.notes.push_back("prefiltered ignores the samples per pixel (one pyramid lookup per pixel): it runs once, as spp 1.");
-  info.notes.push_back("Error: the GPU image at the reference size (same camera and aspect) against the CPU ground truth, "
-                       "both without background, so the error is over the model's pixels only (the MSE divided by the "
-                       "fraction of pixels the model covers). Pixels on which the rasteriser and the reference's ray cast "
-                       "disagree about coverage (a pixel centre on a silhouette; typically 0-3 per image) are left out: "
-                       "one of them, model against black, outweighs every estimator error.");
-  info.notes.push_back("Frame times include the background pass; the pyramid build is not in any frame time. build_ms is "
-                       "the wall time of the build (ensurePyramid: plan, allocate, dispatch, wait).");
+    info.notes.push_back(
+        "prefiltered ignores the samples per pixel (one pyramid lookup per pixel): it runs once, as spp 1.");
+  info.notes.push_back(
+      "Error: the GPU image at the reference size (same camera and aspect) against the CPU ground truth, "
+      "both without background, so the error is over the model's pixels only (the MSE divided by the "
+      "fraction of pixels the model covers). Pixels on which the rasteriser and the reference's ray cast "
+      "disagree about coverage (a pixel centre on a silhouette; typically 0-3 per image) are left out: "
+      "one of them, model against black, outweighs every estimator error.");
+  info.notes.push_back(
+      "Frame times include the background pass; the pyramid build is not in any frame time. build_ms is "
+      "the wall time of the build (ensurePyramid: plan, allocate, dispatch, wait).");
 
   const uint32_t sizes[2][2] = {{info.primaryW, info.primaryH}, {info.secondaryW, info.secondaryH}};
   size_t totalRuns = 0;
@@ -313,13 +322,15 @@ int runBench(const BenchOptions& o) {
               // The wall time of ensurePyramid is what a user waits for (and lavapipe's timestamps do not
               // bracket compute dispatches); the renderer's own GPU figure goes into the report beside it.
               buildMs = wall;
-              info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height, r.pyramid.layout.levels.size(),
-                                       r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
-                                       r.pyramid.bytes / 1048576.0, r.pyramid.buildMs, wall,
-                                       r.pyramid.layout.lookupCount()});
-              std::fprintf(stderr, "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
-                           e.name.c_str(), r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
-                           r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, wall, r.pyramid.buildMs);
+              info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height,
+                                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
+                                       r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs,
+                                       wall, r.pyramid.layout.lookupCount()});
+              std::fprintf(
+                  stderr,
+                  "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
+                  e.name.c_str(), r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
+                  r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, wall, r.pyramid.buildMs);
             }
             for (uint32_t spp : spps) {
               ShadingSettings sh = s.shading;
@@ -366,7 +377,8 @@ int runBench(const BenchOptions& o) {
               std::vector<ImageRGBA> images = accumulateCheckpoints(r, errIn, checkpoints);
               std::map<uint32_t, CompareResult> errors;
               for (size_t i = 0; i < checkpoints.size(); ++i) {
-                Result<CompareResult> c = compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref), false}, refImg);
+                Result<CompareResult> c =
+                    compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref), false}, refImg);
                 if (!c) throw std::runtime_error("bench: " + c.error());
                 errors[checkpoints[i]] = *c;
               }
@@ -381,10 +393,12 @@ int runBench(const BenchOptions& o) {
               ++done;
               double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - runStart).count();
               double eta = elapsed / double(done) * double(totalRuns - done);
-              std::fprintf(stderr, "[%zu/%zu] %s %s %s %u spp: %.2f ms (%.1f fps) at %ux%u, %.2f ms at %ux%u; %.2f dB, 2 s: %.2f dB  (eta %s)\n",
-                           done, totalRuns, s.name.c_str(), e.name.c_str(), methodName(method), spp, res[0].medianMs,
-                           res[0].fps(), res[0].width, res[0].height, res[1].medianMs, res[1].width, res[1].height,
-                           res[0].psnr[0], res[0].psnr[2], duration(eta).c_str());
+              std::fprintf(
+                  stderr,
+                  "[%zu/%zu] %s %s %s %u spp: %.2f ms (%.1f fps) at %ux%u, %.2f ms at %ux%u; %.2f dB, 2 s: %.2f dB  (eta %s)\n",
+                  done, totalRuns, s.name.c_str(), e.name.c_str(), methodName(method), spp, res[0].medianMs,
+                  res[0].fps(), res[0].width, res[0].height, res[1].medianMs, res[1].width, res[1].height,
+                  res[0].psnr[0], res[0].psnr[2], duration(eta).c_str());
             }
           }
           writeCsv(csvPath, rows, info);  // after every scene: a partial run leaves its rows

@@ -12,19 +12,19 @@
 namespace diffenv {
 
 struct BenchOptions {
-  std::string outDir;              // -o: results.csv, pareto.png, report.md, refs/ (the reference cache)
-  std::vector<std::string> envs;   // --env, repeatable; "builtin" is always first
-  std::string model;               // --model: a glTF with a roughness texture (empty: that scene is skipped)
-  bool quick = false;              // --quick: CI smoke run (< 5 min on 2 cores)
-  std::string methods;             // --methods a,b (default: all)
-  std::string spp;                 // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,16)
-  uint32_t frames = 0;             // --frames: timed frames per run, at least (0: the mode's default)
-  std::string refSize;             // --ref-size WxH (default 320x180; quick 160x90)
-  double refDensity = 0.0;         // --ref-density: reference quadrature density (0: 1, quick 0.5)
-  std::string scenes;              // --scenes a,b: subset of sphere-checker, fig6, textured
-  int device = -1;                 // --device
-  bool force = false;              // --force: replace an existing DIR/results.csv
-  std::string commandLine;         // for the report
+  std::string outDir;             // -o: results.csv, pareto.png, report.md, refs/ (the reference cache)
+  std::vector<std::string> envs;  // --env, repeatable; "builtin" is always first
+  std::string model;              // --model: a glTF with a roughness texture (empty: that scene is skipped)
+  bool quick = false;             // --quick: CI smoke run (< 5 min on 2 cores)
+  std::string methods;            // --methods a,b (default: all)
+  std::string spp;                // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,16)
+  uint32_t frames = 0;            // --frames: timed frames per run, at least (0: the mode's default)
+  std::string refSize;            // --ref-size WxH (default 320x180; quick 160x90)
+  double refDensity = 0.0;        // --ref-density: reference quadrature density (0: 1, quick 0.5)
+  std::string scenes;             // --scenes a,b: subset of sphere-checker, fig6, textured
+  int device = -1;                // --device
+  bool force = false;             // --force: replace an existing DIR/results.csv
+  std::string commandLine;        // for the report
 };
 
 int runBench(const BenchOptions& o);
@@ -63,7 +63,8 @@ std::vector<uint32_t> parseSppList(const std::string& flag, const std::string& s
 // "paper,filtered" -> method ids in the order DE_METHOD_*; throws InputError naming `flag`.
 std::vector<uint32_t> parseMethodList(const std::string& flag, const std::string& s);
 // "sphere-checker,fig6" -> names, validated against `known`; throws InputError naming `flag`.
-std::vector<std::string> parseNameList(const std::string& flag, const std::string& s, const std::vector<std::string>& known);
+std::vector<std::string> parseNameList(const std::string& flag, const std::string& s,
+                                       const std::vector<std::string>& known);
 // Short name for an environment file: its lowercase stem, characters outside [a-z0-9_-] as '-'.
 std::string envShortName(const std::string& path);
 // Makes names unique by appending -2, -3, ...

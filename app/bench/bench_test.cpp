@@ -63,18 +63,18 @@ TEST(Bench, SppListIsSortedUniqueAndChecked) {
     try {
       parseSppList("--spp", bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.message.rfind("--spp: ", 0), 0u) << e.message;
-    }
+    } catch (const InputError& e) { EXPECT_EQ(e.message.rfind("--spp: ", 0), 0u) << e.message; }
   }
 }
 
 TEST(Bench, MethodAndSceneListsAreChecked) {
-  EXPECT_EQ(parseMethodList("--methods", "prefiltered,Paper"), (std::vector<uint32_t>{DE_METHOD_PAPER, DE_METHOD_PREFILTERED}));
+  EXPECT_EQ(parseMethodList("--methods", "prefiltered,Paper"),
+            (std::vector<uint32_t>{DE_METHOD_PAPER, DE_METHOD_PREFILTERED}));
   EXPECT_THROW(parseMethodList("--methods", "paper,fast"), InputError);
   EXPECT_THROW(parseMethodList("--methods", ""), InputError);
   std::vector<std::string> known = {"sphere-checker", "fig6", "textured"};
-  EXPECT_EQ(parseNameList("--scenes", "fig6,sphere-checker,fig6", known), (std::vector<std::string>{"fig6", "sphere-checker"}));
+  EXPECT_EQ(parseNameList("--scenes", "fig6,sphere-checker,fig6", known),
+            (std::vector<std::string>{"fig6", "sphere-checker"}));
   EXPECT_THROW(parseNameList("--scenes", "teapot", known), InputError);
 }
 
@@ -105,8 +105,8 @@ TEST(Bench, ErrorOverCoverage) {
 
 TEST(Bench, TimeToReachInterpolatesInLogTime) {
   std::vector<AccumPoint> c = {{10, 20}, {1000, 30}, {2000, 33}};
-  EXPECT_DOUBLE_EQ(timeToReach(c, 15), 10);          // already there after one frame
-  EXPECT_NEAR(timeToReach(c, 25), 100, 1e-9);        // halfway in dB = geometric mean of times
+  EXPECT_DOUBLE_EQ(timeToReach(c, 15), 10);    // already there after one frame
+  EXPECT_NEAR(timeToReach(c, 25), 100, 1e-9);  // halfway in dB = geometric mean of times
   EXPECT_NEAR(timeToReach(c, 33), 2000, 1e-9);
   EXPECT_EQ(timeToReach(c, 40), kInf);
   EXPECT_EQ(timeToReach({}, 10), kInf);
@@ -114,7 +114,8 @@ TEST(Bench, TimeToReachInterpolatesInLogTime) {
   EXPECT_NEAR(timeToReach({{10, 20}, {100, 31}, {1000, 29}, {2000, 35}}, 30), 10.0 * std::pow(10.0, 10.0 / 11.0), 1e-9);
 }
 
-BenchRow row(const std::string& method, uint32_t spp, double ms, std::vector<double> psnr, uint32_t w = 1280, uint32_t h = 720) {
+BenchRow row(const std::string& method, uint32_t spp, double ms, std::vector<double> psnr, uint32_t w = 1280,
+             uint32_t h = 720) {
   BenchRow r;
   r.scene = "sphere-checker";
   r.env = "builtin";
@@ -138,7 +139,7 @@ BenchInfo info() {
 
 TEST(Bench, TargetsFromRows) {
   std::vector<BenchRow> rows = {
-      row("paper", 1, 40, {10, 20, 23, 26, 29}),       // 25 frames per second
+      row("paper", 1, 40, {10, 20, 23, 26, 29}),  // 25 frames per second
       row("paper", 16, 100, {22, 30, 33, 36, 39}),
       row("stratified", 4, 25, {20, 35, 41, 46, 50}),  // 40 fps, 41 dB after 2 s
       row("stratified", 64, 200, {30, 40, 44, 48, 52}),
@@ -160,8 +161,8 @@ TEST(Bench, TargetsFromRows) {
   // than stratified 4 spp (between 25 ms at 20 dB and 1000 ms at 35 dB: 25 x 40^(2/3) = 292 ms).
   EXPECT_NEAR(timeToReachPsnr(rows, "sphere-checker", "builtin", "stratified", 1280, 720, 30), 200, 1e-9);
   rows[3].psnr[0] = 20;  // without that first frame, 4 spp wins
-  EXPECT_NEAR(timeToReachPsnr(rows, "sphere-checker", "builtin", "stratified", 1280, 720, 30), 25.0 * std::pow(40.0, 2.0 / 3.0),
-              1e-6);
+  EXPECT_NEAR(timeToReachPsnr(rows, "sphere-checker", "builtin", "stratified", 1280, 720, 30),
+              25.0 * std::pow(40.0, 2.0 / 3.0), 1e-6);
   rows[3].psnr[0] = 30;
   const EqualErrorLevel& e30 = t.equalError[0];
   EXPECT_EQ(e30.best, "stratified");
@@ -194,14 +195,16 @@ TEST(Bench, CsvRowsHaveEveryColumn) {
   EXPECT_EQ(f[2], i.device);
   EXPECT_EQ(f.back(), "inf");
   std::vector<std::string> header = csvSplit(csvHeader());
-  for (const char* need : {"timestamp", "machine", "device", "driver", "threads", "scene", "env", "method", "spp", "width",
-                           "height", "frames_timed", "median_ms", "p10_ms", "p90_ms", "fps", "memory_mb", "build_ms",
-                           "ref_width", "ref_height", "rmse", "psnr", "psnr_1s", "psnr_2s"})
+  for (const char* need :
+       {"timestamp", "machine",  "device",    "driver",       "threads",   "scene",  "env",     "method",
+        "spp",       "width",    "height",    "frames_timed", "median_ms", "p10_ms", "p90_ms",  "fps",
+        "memory_mb", "build_ms", "ref_width", "ref_height",   "rmse",      "psnr",   "psnr_1s", "psnr_2s"})
     EXPECT_NE(std::find(header.begin(), header.end(), need), header.end()) << need;
 }
 
 TEST(Bench, ReportAndSummaryMentionTheTargets) {
-  std::vector<BenchRow> rows = {row("paper", 1, 40, {10, 20, 23, 26, 29}), row("prefiltered", 1, 10, {46, 46, 46, 46, 46})};
+  std::vector<BenchRow> rows = {row("paper", 1, 40, {10, 20, 23, 26, 29}),
+                                row("prefiltered", 1, 10, {46, 46, 46, 46, 46})};
   std::string md = reportMarkdown(rows, info());
   EXPECT_NE(md.find("prefiltered >= 60 fps"), std::string::npos);
   EXPECT_NE(md.find("### sphere-checker / builtin"), std::string::npos);

@@ -45,7 +45,8 @@ uint64_t frameMemoryBytes(const Renderer& r, uint32_t method) {
   return b;
 }
 
-std::vector<ImageRGBA> accumulateCheckpoints(Renderer& r, const FrameInputs& in, const std::vector<uint32_t>& checkpoints) {
+std::vector<ImageRGBA> accumulateCheckpoints(Renderer& r, const FrameInputs& in,
+                                             const std::vector<uint32_t>& checkpoints) {
   updateFrameParams(r, in);
   std::vector<ImageRGBA> out;
   uint32_t done = 0;

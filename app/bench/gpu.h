@@ -22,7 +22,8 @@ FrameTiming timeFrames(Renderer& r, const FrameInputs& in, uint32_t warmup, uint
 uint64_t frameMemoryBytes(const Renderer& r, uint32_t method);
 
 // Renders one running mean (restarted) and reads it back after each count in `checkpoints` (increasing, >= 1).
-std::vector<ImageRGBA> accumulateCheckpoints(Renderer& r, const FrameInputs& in, const std::vector<uint32_t>& checkpoints);
+std::vector<ImageRGBA> accumulateCheckpoints(Renderer& r, const FrameInputs& in,
+                                             const std::vector<uint32_t>& checkpoints);
 
 // Resizes the target only when its size differs.
 void ensureTargetSize(Renderer& r, uint32_t width, uint32_t height);

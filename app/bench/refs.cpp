@@ -27,8 +27,9 @@ std::string referenceKey(const BenchScene& s, const std::string& envKey, const S
     << "roughness " << uint32_t(shading.roughnessMode) << " " << shading.checkerA << " " << shading.checkerB << " "
     << shading.checkerScale << " " << shading.uniformRoughness << " clamp " << shading.luminanceClamp << " background "
     << shading.background << "\n"
-    << "camera " << s.camera.yawDeg << " " << s.camera.pitchDeg << " " << s.camera.distance << " " << s.camera.fovYDeg << " "
-    << s.camera.target.x << " " << s.camera.target.y << " " << s.camera.target.z << " " << s.camera.radius << "\n"
+    << "camera " << s.camera.yawDeg << " " << s.camera.pitchDeg << " " << s.camera.distance << " " << s.camera.fovYDeg
+    << " " << s.camera.target.x << " " << s.camera.target.y << " " << s.camera.target.z << " " << s.camera.radius
+    << "\n"
     << "size " << w << "x" << h << "\n"
     << "density " << density << "\n";
   return k.str();
@@ -46,9 +47,9 @@ std::string readAll(const std::string& path) {
 
 }  // namespace
 
-ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std::string& envName, const std::string& envKey,
-                          const ShadingSettings& shading, int w, int h, double density, const std::string& refsDir,
-                          const std::string& version, bool* reused) {
+ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std::string& envName,
+                          const std::string& envKey, const ShadingSettings& shading, int w, int h, double density,
+                          const std::string& refsDir, const std::string& version, bool* reused) {
   std::filesystem::create_directories(refsDir);
   std::string stem = refsDir + "/" + s.name + "-" + envName + "-" + std::to_string(w) + "x" + std::to_string(h);
   std::string exr = stem + ".exr", keyPath = stem + ".key";
@@ -78,8 +79,8 @@ ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std
   };
   ImageRGBA img = renderReference(s.scene, env, cameraMatrices(s.camera, w, h), shading, ro);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "%sreference %s / %s %dx%d: computed in %.1f s\n", tty ? "\r" : "", s.name.c_str(), envName.c_str(),
-               w, h, secs);
+  std::fprintf(stderr, "%sreference %s / %s %dx%d: computed in %.1f s\n", tty ? "\r" : "", s.name.c_str(),
+               envName.c_str(), w, h, secs);
   WriteOptions wo;
   wo.exrPixel = ExrPixel::Float;
   Result<bool> wr = writeImage(exr, img, wo);

@@ -3,9 +3,9 @@
 #include <string>
 
 #include "app/bench/bench.h"
+#include "renderer/core/settings.h"
 #include "renderer/io/environment.h"
 #include "renderer/io/image_io.h"
-#include "renderer/core/settings.h"
 
 namespace diffenv {
 
@@ -16,8 +16,8 @@ std::string referenceKey(const BenchScene& s, const std::string& envKey, const S
 
 // DIR/refs/<scene>-<env>-<W>x<H>.exr (float) and .key: read when the key file matches, else computed on the
 // CPU (all cores) and written atomically. `reused` tells which. Throws std::runtime_error on write failures.
-ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std::string& envName, const std::string& envKey,
-                          const ShadingSettings& shading, int w, int h, double density, const std::string& refsDir,
-                          const std::string& version, bool* reused = nullptr);
+ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std::string& envName,
+                          const std::string& envKey, const ShadingSettings& shading, int w, int h, double density,
+                          const std::string& refsDir, const std::string& version, bool* reused = nullptr);
 
 }  // namespace diffenv

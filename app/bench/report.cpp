@@ -38,7 +38,8 @@ std::string ms(double v) {
 const BenchRow* findRow(const std::vector<BenchRow>& rows, const std::string& scene, const std::string& env,
                         const std::string& method, uint32_t spp, uint32_t w, uint32_t h) {
   for (const BenchRow& r : rows)
-    if (r.scene == scene && r.env == env && r.method == method && r.spp == spp && r.width == w && r.height == h) return &r;
+    if (r.scene == scene && r.env == env && r.method == method && r.spp == spp && r.width == w && r.height == h)
+      return &r;
   return nullptr;
 }
 
@@ -53,13 +54,34 @@ std::string csvHeader() {
 }
 
 std::string csvLine(const BenchRow& r, const BenchInfo& info) {
-  std::vector<std::string> f = {r.timestamp, info.machine, info.device, info.driver, std::to_string(info.threads),
-                                info.version, info.mode, r.scene, r.env, r.method, std::to_string(r.spp),
-                                std::to_string(r.width), std::to_string(r.height), std::to_string(r.framesTimed),
-                                num(r.medianMs, "%.3f"), num(r.p10Ms, "%.3f"), num(r.p90Ms, "%.3f"), num(r.wallMs, "%.3f"), num(r.cpuMs, "%.3f"),
-                                num(r.fps(), "%.2f"), num(r.memoryMb, "%.2f"), num(r.buildMs, "%.1f"),
-                                std::to_string(r.refWidth), std::to_string(r.refHeight), num(r.refDensity, "%g"),
-                                num(r.coverage, "%.4f"), num(r.rmse, "%.6g"), num(r.psnr[0], "%.2f")};
+  std::vector<std::string> f = {r.timestamp,
+                                info.machine,
+                                info.device,
+                                info.driver,
+                                std::to_string(info.threads),
+                                info.version,
+                                info.mode,
+                                r.scene,
+                                r.env,
+                                r.method,
+                                std::to_string(r.spp),
+                                std::to_string(r.width),
+                                std::to_string(r.height),
+                                std::to_string(r.framesTimed),
+                                num(r.medianMs, "%.3f"),
+                                num(r.p10Ms, "%.3f"),
+                                num(r.p90Ms, "%.3f"),
+                                num(r.wallMs, "%.3f"),
+                                num(r.cpuMs, "%.3f"),
+                                num(r.fps(), "%.2f"),
+                                num(r.memoryMb, "%.2f"),
+                                num(r.buildMs, "%.1f"),
+                                std::to_string(r.refWidth),
+                                std::to_string(r.refHeight),
+                                num(r.refDensity, "%g"),
+                                num(r.coverage, "%.4f"),
+                                num(r.rmse, "%.6g"),
+                                num(r.psnr[0], "%.2f")};
   for (int k = 1; k < kCheckpoints; ++k) {
     f.push_back(std::to_string(r.frames[k]));
     f.push_back(num(r.psnr[k], "%.2f"));
@@ -115,7 +137,8 @@ double timeToReachPsnr(const std::vector<BenchRow>& rows, const std::string& sce
   return best;
 }
 
-TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info, const std::vector<double>& levels) {
+TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info,
+                             const std::vector<double>& levels) {
   TargetReport t;
   if (info.scenes.empty() || info.envs.empty()) return t;
   t.scene = info.scenes[0].name;
@@ -185,21 +208,23 @@ std::string verdict(bool ok) { return ok ? "**met**" : "**missed**"; }
 double paperHorizonMs(const std::vector<BenchRow>& rows, const TargetReport& t, const BenchInfo& info) {
   double h = 0;
   for (const BenchRow& r : rows)
-    if (r.scene == t.scene && r.env == t.env && r.method == "paper" && r.width == info.primaryW && r.height == info.primaryH)
+    if (r.scene == t.scene && r.env == t.env && r.method == "paper" && r.width == info.primaryW &&
+        r.height == info.primaryH)
       h = std::max(h, double(r.frames[kCheckpoints - 1]) * r.medianMs);
   return h;
 }
 
 std::string ratioText(const EqualErrorLevel& e, double horizon) {
   if (e.best.empty()) return "n/a (no on-the-fly method gets there)";
-  if (std::isinf(e.paperMs)) return "> " + num(horizon / e.bestMs, "%.1f") + "x (paper never, within " + ms(horizon) + ")";
+  if (std::isinf(e.paperMs))
+    return "> " + num(horizon / e.bestMs, "%.1f") + "x (paper never, within " + ms(horizon) + ")";
   return num(e.ratio, "%.1f") + "x";
 }
 
 void targetsSection(std::ostringstream& md, const std::vector<BenchRow>& rows, const BenchInfo& info) {
   TargetReport t = evaluateTargets(rows, info, kLevels);
-  md << "## Targets\n\nScene `" << t.scene << "`, environment `" << t.env << "`, " << info.primaryW << "x" << info.primaryH
-     << ". PSNR is over the model's pixels, against the CPU ground truth at the reference size.\n\n";
+  md << "## Targets\n\nScene `" << t.scene << "`, environment `" << t.env << "`, " << info.primaryW << "x"
+     << info.primaryH << ". PSNR is over the model's pixels, against the CPU ground truth at the reference size.\n\n";
   md << "| target | measured | verdict |\n|---|---|---|\n";
   if (t.havePrefiltered) {
     md << "| prefiltered >= 60 fps | " << num(t.preFps, "%.1f") << " fps | " << verdict(t.preFps >= 60) << " |\n";
@@ -208,13 +233,13 @@ void targetsSection(std::ostringstream& md, const std::vector<BenchRow>& rows, c
        << verdict(t.preBuildMs <= 1000) << " |\n";
   }
   if (t.haveOnTheFly) {
-    md << "| best on-the-fly >= 30 fps orbiting | " << t.otfMethod << " " << t.otfSpp << " spp: " << num(t.otfFps, "%.1f")
-       << " fps | " << verdict(t.otfFps >= 30) << " |\n";
+    md << "| best on-the-fly >= 30 fps orbiting | " << t.otfMethod << " " << t.otfSpp
+       << " spp: " << num(t.otfFps, "%.1f") << " fps | " << verdict(t.otfFps >= 30) << " |\n";
     md << "| ... and >= 40 dB within 2 s of stopping | " << num(t.otfPsnr2s, "%.2f") << " dB after 2 s | "
        << verdict(t.otfFps >= 30 && t.otfPsnr2s >= 40) << " |\n";
-    md << "| (best 2 s PSNR at any frame rate) | " << t.acc2sMethod << " " << t.acc2sSpp << " spp: " << num(t.acc2sPsnr, "%.2f")
-       << " dB at " << num(t.acc2sFps, "%.1f") << " fps | " << (t.acc2sPsnr >= 40 ? "40 dB reachable" : "40 dB not reached")
-       << " |\n";
+    md << "| (best 2 s PSNR at any frame rate) | " << t.acc2sMethod << " " << t.acc2sSpp
+       << " spp: " << num(t.acc2sPsnr, "%.2f") << " dB at " << num(t.acc2sFps, "%.1f") << " fps | "
+       << (t.acc2sPsnr >= 40 ? "40 dB reachable" : "40 dB not reached") << " |\n";
   }
   double horizon = paperHorizonMs(rows, t, info);
   bool anyRatio = false, allMet = true;
@@ -244,8 +269,8 @@ void targetsSection(std::ostringstream& md, const std::vector<BenchRow>& rows, c
   md << "\n";
 }
 
-void resultsTable(std::ostringstream& md, const std::vector<BenchRow>& rows, const BenchInfo& info, const std::string& scene,
-                  const std::string& env) {
+void resultsTable(std::ostringstream& md, const std::vector<BenchRow>& rows, const BenchInfo& info,
+                  const std::string& scene, const std::string& env) {
   md << "### " << scene << " / " << env << "\n\n";
   md << "| method | spp | ms " << info.primaryW << "x" << info.primaryH << " | fps | ms " << info.secondaryW << "x"
      << info.secondaryH << " | cost ratio | CPU ms | MB | PSNR 1 frame | 1 s | 2 s | 8 s | RMSE |\n";
@@ -253,9 +278,10 @@ void resultsTable(std::ostringstream& md, const std::vector<BenchRow>& rows, con
   for (const BenchRow& r : rows) {
     if (r.scene != scene || r.env != env || r.width != info.primaryW || r.height != info.primaryH) continue;
     const BenchRow* s = findRow(rows, scene, env, r.method, r.spp, info.secondaryW, info.secondaryH);
-    md << "| " << r.method << " | " << r.spp << " | " << num(r.medianMs, "%.2f") << " | " << num(r.fps(), "%.1f") << " | "
-       << (s ? num(s->medianMs, "%.2f") : "-") << " | " << (s && s->medianMs > 0 ? num(r.medianMs / s->medianMs, "%.2f") : "-")
-       << " | " << num(r.cpuMs, "%.1f") << " | " << num(r.memoryMb, "%.1f") << " | " << num(r.psnr[0], "%.2f") << " | " << num(r.psnr[1], "%.2f") << " | "
+    md << "| " << r.method << " | " << r.spp << " | " << num(r.medianMs, "%.2f") << " | " << num(r.fps(), "%.1f")
+       << " | " << (s ? num(s->medianMs, "%.2f") : "-") << " | "
+       << (s && s->medianMs > 0 ? num(r.medianMs / s->medianMs, "%.2f") : "-") << " | " << num(r.cpuMs, "%.1f") << " | "
+       << num(r.memoryMb, "%.1f") << " | " << num(r.psnr[0], "%.2f") << " | " << num(r.psnr[1], "%.2f") << " | "
        << num(r.psnr[2], "%.2f") << " | " << num(r.psnr[4], "%.2f") << " | " << num(r.rmse, "%.4g") << " |\n";
   }
   md << "\n";
@@ -268,20 +294,21 @@ std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& i
   md << "# diffenv bench (" << info.mode << ")\n\n";
   md << "- machine: " << info.machine << "\n- device: " << info.device << "\n- driver: " << info.driver
      << "\n- threads: " << info.threads << "\n- " << info.version << "\n- started: " << info.started << ", took "
-     << num(info.durationS / 60.0, "%.1f") << " min\n- load average (1, 5, 15 min): " << info.loadStart << " at the start, "
-     << info.loadEnd << " at the end\n- command: `" << info.command << "`\n";
+     << num(info.durationS / 60.0, "%.1f") << " min\n- load average (1, 5, 15 min): " << info.loadStart
+     << " at the start, " << info.loadEnd << " at the end\n- command: `" << info.command << "`\n";
   if (!rows.empty())
-    md << "- reference: " << rows[0].refWidth << "x" << rows[0].refHeight << ", quadrature density " << rows[0].refDensity
-       << "; accumulation capped at " << info.frameCap << " frames\n";
+    md << "- reference: " << rows[0].refWidth << "x" << rows[0].refHeight << ", quadrature density "
+       << rows[0].refDensity << "; accumulation capped at " << info.frameCap << " frames\n";
   md << "\n";
   targetsSection(md, rows, info);
   if (!info.pyramids.empty()) {
     md << "## Pyramid builds (prefiltered)\n\n| environment | size | levels | atlas | MB | lookups | GPU timestamps | wall "
           "(build_ms) | lookups/s |\n|---|---|---:|---|---:|---:|---:|---:|---:|\n";
     for (const auto& p : info.pyramids)
-      md << "| " << p.env << " | " << p.envW << "x" << p.envH << " | " << p.levels << " | " << p.atlasW << "x" << p.atlasH
-         << " | " << num(p.mb, "%.1f") << " | " << num(p.lookups / 1e6, "%.1f") << " M | " << ms(p.buildMs) << " | "
-         << ms(p.wallMs) << " | " << (p.wallMs > 0 ? num(p.lookups / (p.wallMs * 1e3), "%.1f") + " M" : "-") << " |\n";
+      md << "| " << p.env << " | " << p.envW << "x" << p.envH << " | " << p.levels << " | " << p.atlasW << "x"
+         << p.atlasH << " | " << num(p.mb, "%.1f") << " | " << num(p.lookups / 1e6, "%.1f") << " M | " << ms(p.buildMs)
+         << " | " << ms(p.wallMs) << " | " << (p.wallMs > 0 ? num(p.lookups / (p.wallMs * 1e3), "%.1f") + " M" : "-")
+         << " |\n";
     md << "\n";
   }
   if (!info.clamps.empty()) {
@@ -289,11 +316,13 @@ std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& i
           "Each cone sample's luminance is capped at L (here a multiple of the environment's mean luminance) before averaging. Bias: the clamped expectation (CPU, exact) "
           "against the unclamped ground truth; a PSNR of inf means no sample ever reaches L. Beside it, the clamped and the "
           "unclamped estimator against the unclamped ground truth, after 1 frame and after the frames that fit in 2 s at "
-       << info.primaryW << "x" << info.primaryH << ".\n\n"
+       << info.primaryW << "x" << info.primaryH
+       << ".\n\n"
           "| environment | estimator | L (x mean luminance) | bias PSNR | clamped 1 frame | clamped 2 s | unclamped 1 frame | unclamped 2 s | frames in 2 s |\n"
           "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& c : info.clamps)
-      md << "| " << c.env << " | " << c.method << " " << c.spp << " spp | " << num(c.clamp, "%.3g") << " (" << num(c.multipleOfMean, "%g") << "x) | "
+      md << "| " << c.env << " | " << c.method << " " << c.spp << " spp | " << num(c.clamp, "%.3g") << " ("
+         << num(c.multipleOfMean, "%g") << "x) | "
          << (std::isfinite(c.biasPsnr) ? num(c.biasPsnr, "%.2f") + " dB" : std::string("inf")) << " | "
          << num(c.psnr1, "%.2f") << " | " << num(c.psnr2s, "%.2f") << " | " << num(c.plainPsnr1, "%.2f") << " | "
          << num(c.plainPsnr2s, "%.2f") << " | " << c.frames2s << " |\n";
@@ -301,7 +330,8 @@ std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& i
   }
   md << "## Scenes and environments\n\n";
   for (const auto& s : info.scenes) md << "- `" << s.name << "`: " << s.description << "\n";
-  for (const auto& e : info.envs) md << "- `" << e.name << "`: " << e.source << " (" << e.width << "x" << e.height << ")\n";
+  for (const auto& e : info.envs)
+    md << "- `" << e.name << "`: " << e.source << " (" << e.width << "x" << e.height << ")\n";
   md << "\n## Results\n\nFrame times are medians of GPU timestamps; cost ratio = time at " << info.primaryW << "x"
      << info.primaryH << " / time at " << info.secondaryW << "x" << info.secondaryH
      << " (4x the pixels). CPU ms: process CPU time per frame at " << info.primaryW << "x" << info.primaryH
@@ -327,12 +357,13 @@ std::string summaryText(const std::vector<BenchRow>& rows, const BenchInfo& info
     s << "  prefiltered: " << num(t.preFps, "%.1f") << " fps (target 60), " << num(t.prePsnr, "%.2f")
       << " dB (target 45), pyramid " << ms(t.preBuildMs) << " (target 1 s)\n";
   if (t.haveOnTheFly)
-    s << "  best on-the-fly: " << t.otfMethod << " " << t.otfSpp << " spp, " << num(t.otfFps, "%.1f") << " fps (target 30), "
-      << num(t.otfPsnr2s, "%.2f") << " dB after 2 s (target 40)\n";
+    s << "  best on-the-fly: " << t.otfMethod << " " << t.otfSpp << " spp, " << num(t.otfFps, "%.1f")
+      << " fps (target 30), " << num(t.otfPsnr2s, "%.2f") << " dB after 2 s (target 40)\n";
   double horizon = paperHorizonMs(rows, t, info);
   for (const EqualErrorLevel& e : t.equalError)
-    if (!e.best.empty()) s << "  " << num(e.psnr, "%.0f") << " dB: " << e.best << " " << ms(e.bestMs) << ", paper "
-                           << ms(e.paperMs) << ": " << ratioText(e, horizon) << " (target 10x)\n";
+    if (!e.best.empty())
+      s << "  " << num(e.psnr, "%.0f") << " dB: " << e.best << " " << ms(e.bestMs) << ", paper " << ms(e.paperMs)
+        << ": " << ratioText(e, horizon) << " (target 10x)\n";
   return s.str();
 }
 

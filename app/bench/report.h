@@ -24,8 +24,8 @@ struct BenchRow {
   double buildMs = 0;                         // pyramid build (prefiltered), else 0
   uint32_t refWidth = 0, refHeight = 0;
   double refDensity = 0;
-  double coverage = 0;  // fraction of reference pixels on the model (the error is over those)
-  double rmse = 0;      // of one frame, linear, over the model's pixels
+  double coverage = 0;                 // fraction of reference pixels on the model (the error is over those)
+  double rmse = 0;                     // of one frame, linear, over the model's pixels
   uint32_t frames[kCheckpoints] = {};  // frames accumulated at each checkpoint (frames[0] = 1)
   double psnr[kCheckpoints] = {};      // tone-mapped PSNR (dB) over the model's pixels at each checkpoint
   double fps() const { return medianMs > 0 ? 1000.0 / medianMs : 0.0; }
@@ -64,11 +64,11 @@ struct BenchInfo {
   struct ClampInfo {
     std::string env, method;
     uint32_t spp = 0;
-    double clamp = 0;          // per-sample luminance cap
-    double multipleOfMean = 0; // clamp / the environment's mean luminance
-    double biasPsnr = 0;       // clamped expectation vs ground truth (inf: no bias)
-    uint32_t frames2s = 0;     // frames accumulated in 2 s at the primary size
-    double psnr1 = 0, psnr2s = 0;          // clamped estimator, 1 frame / 2 s
+    double clamp = 0;                        // per-sample luminance cap
+    double multipleOfMean = 0;               // clamp / the environment's mean luminance
+    double biasPsnr = 0;                     // clamped expectation vs ground truth (inf: no bias)
+    uint32_t frames2s = 0;                   // frames accumulated in 2 s at the primary size
+    double psnr1 = 0, psnr2s = 0;            // clamped estimator, 1 frame / 2 s
     double plainPsnr1 = 0, plainPsnr2s = 0;  // the same estimator without the clamp
   };
   std::vector<ClampInfo> clamps;
@@ -88,9 +88,9 @@ void writeTextFile(const std::string& path, const std::string& text);
 struct EqualErrorLevel {
   double psnr = 0;
   std::vector<std::pair<std::string, double>> timeMs;  // per method present: time to reach psnr (inf: never)
-  std::string best;     // fastest on-the-fly method other than paper that reaches it ("" if none)
+  std::string best;  // fastest on-the-fly method other than paper that reaches it ("" if none)
   double bestMs = 0, paperMs = 0;
-  double ratio = 0;     // paperMs / bestMs (inf when paper never reaches it; 0 when best does not)
+  double ratio = 0;  // paperMs / bestMs (inf when paper never reaches it; 0 when best does not)
 };
 
 struct TargetReport {
@@ -111,7 +111,8 @@ struct TargetReport {
 // Time (ms) `method` needs to reach `psnr` on scene/env at w x h: min over spp of its accumulation curve.
 double timeToReachPsnr(const std::vector<BenchRow>& rows, const std::string& scene, const std::string& env,
                        const std::string& method, uint32_t w, uint32_t h, double psnr);
-TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info, const std::vector<double>& levels);
+TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info,
+                             const std::vector<double>& levels);
 
 std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& info);
 std::string summaryText(const std::vector<BenchRow>& rows, const BenchInfo& info);

@@ -5,8 +5,8 @@
 
 #include "app/bench/bench.h"
 #include "app/cli/scene_options.h"
-#include "renderer/io/gltf_loader.h"
 #include "renderer/core/result.h"
+#include "renderer/io/gltf_loader.h"
 
 namespace diffenv {
 
@@ -65,13 +65,16 @@ BenchScene makeTexturedScene(const std::string& path) {
   b.scene = r.take();
   bool textured = false;
   for (const Primitive& p : b.scene.primitives)
-    if (p.material >= 0 && p.material < int(b.scene.materials.size()) && b.scene.materials[p.material].roughnessTexture >= 0)
+    if (p.material >= 0 && p.material < int(b.scene.materials.size()) &&
+        b.scene.materials[p.material].roughnessTexture >= 0)
       textured = true;
-  if (!textured) throw InputError{"--model: " + path + " has no metallicRoughness texture (the bench's textured scene needs one)"};
+  if (!textured)
+    throw InputError{"--model: " + path + " has no metallicRoughness texture (the bench's textured scene needs one)"};
   size_t triangles = 0;
   for (const Primitive& p : b.scene.primitives) triangles += p.indices.size() / 3;
   std::ostringstream d;
-  d << std::filesystem::path(path).filename().string() << ", " << triangles << " triangles, roughness = factor x texture";
+  d << std::filesystem::path(path).filename().string() << ", " << triangles
+    << " triangles, roughness = factor x texture";
   b.description = d.str();
   auto size = std::filesystem::file_size(path, ec);
   auto mtime = std::filesystem::last_write_time(path, ec).time_since_epoch().count();

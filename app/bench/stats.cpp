@@ -90,7 +90,8 @@ std::vector<std::string> splitCommas(const std::string& flag, const std::string&
     if (a == std::string::npos) throw InputError{flag + ": empty item in '" + s + "'"};
     out.push_back(item.substr(a, b - a + 1));
   }
-  if (out.empty() || (!s.empty() && s.back() == ',')) throw InputError{flag + ": '" + s + "' is not a comma-separated list"};
+  if (out.empty() || (!s.empty() && s.back() == ','))
+    throw InputError{flag + ": '" + s + "' is not a comma-separated list"};
   return out;
 }
 
@@ -123,7 +124,8 @@ std::vector<uint32_t> parseMethodList(const std::string& flag, const std::string
   return {ids.begin(), ids.end()};
 }
 
-std::vector<std::string> parseNameList(const std::string& flag, const std::string& s, const std::vector<std::string>& known) {
+std::vector<std::string> parseNameList(const std::string& flag, const std::string& s,
+                                       const std::vector<std::string>& known) {
   std::vector<std::string> out;
   for (const std::string& item : splitCommas(flag, s)) {
     if (std::find(known.begin(), known.end(), item) == known.end()) {
@@ -185,7 +187,8 @@ double timeToReach(const std::vector<AccumPoint>& curve, double psnr) {
     double f = (psnr - a.psnr) / (b.psnr - a.psnr);
     if (!std::isfinite(f)) return b.timeMs;  // b is inf dB
     f = std::clamp(f, 0.0, 1.0);
-    if (a.timeMs > 0.0 && b.timeMs > 0.0) return std::exp(std::log(a.timeMs) + f * (std::log(b.timeMs) - std::log(a.timeMs)));
+    if (a.timeMs > 0.0 && b.timeMs > 0.0)
+      return std::exp(std::log(a.timeMs) + f * (std::log(b.timeMs) - std::log(a.timeMs)));
     return a.timeMs + f * (b.timeMs - a.timeMs);
   }
   return inf;

@@ -6,10 +6,10 @@
 namespace diffenv {
 
 std::string hostName();
-std::string cpuModel();         // /proc/cpuinfo "model name" (or "unknown CPU")
-int benchThreads();             // LP_NUM_THREADS if set (lavapipe's rasteriser threads), else hardware threads
-std::string loadAverage();      // "1.23 0.98 0.50" from /proc/loadavg, or "n/a"
-std::string isoTimeUtc();       // 2024-01-31T12:34:56Z
+std::string cpuModel();     // /proc/cpuinfo "model name" (or "unknown CPU")
+int benchThreads();         // LP_NUM_THREADS if set (lavapipe's rasteriser threads), else hardware threads
+std::string loadAverage();  // "1.23 0.98 0.50" from /proc/loadavg, or "n/a"
+std::string isoTimeUtc();   // 2024-01-31T12:34:56Z
 
 // The interpreter for app/bench/plot.py: /usr/bin/python3 if it exists (Debian's, with python3-matplotlib),
 // else python3 from PATH.

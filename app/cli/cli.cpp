@@ -11,9 +11,9 @@
 #include "app/cli/commands.h"
 #include "app/demo/demo.h"
 #include "app/viewer/viewer.h"
-#include "renderer/vk/context.h"
 #include "renderer/core/result.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/context.h"
 
 namespace diffenv {
 
@@ -60,7 +60,8 @@ int runCli(int argc, char** argv) {
   renderCmd->add_flag("--exr-float", render.exrFloat, "write 32-bit float EXR instead of half");
 
   ReferenceCommandOptions ref;
-  CLI::App* refCmd = app.add_subcommand("reference", "compute the exact expectation of the paper's kernel per pixel on the CPU");
+  CLI::App* refCmd =
+      app.add_subcommand("reference", "compute the exact expectation of the paper's kernel per pixel on the CPU");
   addSceneOptions(*refCmd, ref.scene);
   refCmd->add_option("-o,--output", ref.output, "output .exr (or .png)")->required();
   refCmd->add_option("--threads", ref.threads, "worker threads (default: all cores)");
@@ -77,10 +78,13 @@ int runCli(int argc, char** argv) {
   CLI::App* devCmd = app.add_subcommand("devices", "list Vulkan devices and their drivers");
 
   BenchOptions bench;
-  CLI::App* benchCmd = app.add_subcommand("bench", "benchmark every method x samples per pixel x scene x environment: "
-                                                   "frame time, memory, error against the CPU ground truth");
-  benchCmd->add_option("-o,--output", bench.outDir, "output folder: results.csv, report.md, pareto.png, refs/")->required();
-  benchCmd->add_option("--env", bench.envs, "an HDR environment file, repeatable (the built-in one is always included)");
+  CLI::App* benchCmd = app.add_subcommand("bench",
+                                          "benchmark every method x samples per pixel x scene x environment: "
+                                          "frame time, memory, error against the CPU ground truth");
+  benchCmd->add_option("-o,--output", bench.outDir, "output folder: results.csv, report.md, pareto.png, refs/")
+      ->required();
+  benchCmd->add_option("--env", bench.envs,
+                       "an HDR environment file, repeatable (the built-in one is always included)");
   benchCmd->add_option("--model", bench.model, "a .gltf/.glb with a metallicRoughness texture (the 'textured' scene)");
   benchCmd->add_flag("--quick", bench.quick, "CI smoke run: spp 1,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
   benchCmd->add_option("--methods", bench.methods, "comma-separated subset of paper,stratified,filtered,prefiltered");
@@ -97,17 +101,21 @@ int runCli(int argc, char** argv) {
   addSceneOptions(app, viewer.scene);
   app.add_option("--device", viewer.device, "Vulkan device index (see `diffenv devices`)");
   app.add_option("--frames", viewer.frames, "viewer: stop accumulating after K frames (default 4096)");
-  app.add_option("--screenshot", viewer.screenshot, "viewer: write the image (.exr linear, .png tone-mapped) once --frames are accumulated");
+  app.add_option("--screenshot", viewer.screenshot,
+                 "viewer: write the image (.exr linear, .png tone-mapped) once --frames are accumulated");
   app.add_flag("--quit-after-screenshot", viewer.quitAfterScreenshot, "viewer: exit after --screenshot is written");
-  app.add_option("--settings", viewer.settingsPath, "viewer: settings file (default $XDG_CONFIG_HOME/diffenv/viewer.json)");
+  app.add_option("--settings", viewer.settingsPath,
+                 "viewer: settings file (default $XDG_CONFIG_HOME/diffenv/viewer.json)");
   app.add_flag("--no-settings", viewer.noSettings, "viewer: neither read nor write the settings file");
   app.add_flag("--print-settings", viewer.printSettings, "viewer: print the effective settings as JSON and exit");
-  app.add_option("--shader-dir", viewer.shaderDir, "viewer: hot-reload shaders from this folder (default: the source tree's)");
+  app.add_option("--shader-dir", viewer.shaderDir,
+                 "viewer: hot-reload shaders from this folder (default: the source tree's)");
   app.add_flag("--no-hot-reload", viewer.noHotReload, "viewer: do not watch the shader folder");
   app.add_flag("--vsync", viewer.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
   app.add_flag("--hide-panel", viewer.hidePanel, "viewer: start with the panel hidden (H toggles it)");
   app.add_flag("-v,--verbose", viewer.verbose, "viewer: status lines on stderr");
-  addDemoOptions(app, viewer.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
+  addDemoOptions(app,
+                 viewer.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
 
   try {
     app.parse(argc, argv);
@@ -137,8 +145,9 @@ int runCli(int argc, char** argv) {
     }
     return guarded([&] { return runBench(bench); });
   }
-  for (const char* name : {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera", "--exposure",
-                           "--tonemap", "--method", "--samples", "--seed", "--no-background", "--luminance-clamp"})
+  for (const char* name :
+       {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera", "--exposure",
+        "--tonemap", "--method", "--samples", "--seed", "--no-background", "--luminance-clamp"})
     if (CLI::Option* opt = app.get_option_no_throw(name); opt && opt->count() > 0) viewer.given.insert(name);
   return guarded([&] { return runViewer(viewer); });
 }

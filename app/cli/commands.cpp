@@ -11,11 +11,11 @@
 #include <filesystem>
 
 #include "app/cli/figures.h"
-#include "renderer/vk/context.h"
-#include "renderer/io/image_io.h"
+#include "renderer/core/result.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
-#include "renderer/core/result.h"
+#include "renderer/io/image_io.h"
+#include "renderer/vk/context.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -87,8 +87,9 @@ int runRender(const RenderOptions& o) {
       if (shading.method == DE_METHOD_PREFILTERED) {
         ensurePyramid(r);
         if (o.time)
-          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n", r.pyramid.layout.levels.size(),
-                       r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
+                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
+                       r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
       }
       std::vector<double> times = renderFrames(r, in, o.frames);
       ImageRGBA img = readbackTarget(r);
@@ -134,8 +135,10 @@ int runReference(const ReferenceCommandOptions& o) {
     lastPercent = percent;
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     double eta = f > 0.01 ? elapsed * (1.0 - f) / f : 0.0;
-    std::fprintf(stderr, tty ? "\rreference: %3d%%  %.0f s elapsed, ~%.0f s left " : "reference: %3d%%  %.0f s elapsed, ~%.0f s left\n",
-                 percent, elapsed, eta);
+    std::fprintf(
+        stderr,
+        tty ? "\rreference: %3d%%  %.0f s elapsed, ~%.0f s left " : "reference: %3d%%  %.0f s elapsed, ~%.0f s left\n",
+        percent, elapsed, eta);
     std::fflush(stderr);
   };
   ImageRGBA img = renderReference(scene, env, cameraMatrices(cam, ro.width, ro.height), shading, ro);

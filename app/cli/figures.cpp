@@ -82,8 +82,8 @@ void applyNamedSceneDefaults(SceneOptions& o, const std::function<bool(const std
     if (!roughnessGiven) o.roughnessSource = RoughnessMode::Material;
     set("--size", o.size, std::string("1000x260"), false);
     set("--camera", o.camera, std::string("0,0,0"), true);  // from the front; distance: fit the row
-    o.fovYDeg = 10.0;       // a long lens: the outer spheres stay round
-    o.targetOffsetY = -0.38;  // the row in the upper part, room for the labels below
+    o.fovYDeg = 10.0;                                       // a long lens: the outer spheres stay round
+    o.targetOffsetY = -0.38;                                // the row in the upper part, room for the labels below
     const float half = kFig6Spacing * float(kFig6Spheres / 2) + 1.0f;
     o.fitExtent = glm::dvec2(half + 0.35, 1.52);
   }
@@ -109,7 +109,8 @@ bool projectToPixel(const CameraMatrices& m, glm::vec3 world, int width, int hei
   return std::isfinite(pixel.x) && std::isfinite(pixel.y);
 }
 
-void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image, const DisplaySettings& display) {
+void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image,
+                      const DisplaySettings& display) {
   TextStyle style;
   style.scale = std::max(1, int(std::lround(image.height / 130.0)));
   for (const FigureLabel& l : figureLabels(o)) {

@@ -40,7 +40,8 @@ bool projectToPixel(const CameraMatrices& m, glm::vec3 world, int width, int hei
 
 // Draws figureLabels(o) into a linear image seen through `camera` (for PNG output: the labels are blended
 // in display space, see app/cli/text_overlay.h). Text size follows the image height.
-void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image, const DisplaySettings& display);
+void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image,
+                      const DisplaySettings& display);
 
 // The options for showing `scene` instead of o.scene (a model opened in the viewer): o's camera extras
 // (lens, aim, fit) only for the scene they were made for, a named scene's own camera for a named scene.

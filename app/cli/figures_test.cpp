@@ -21,9 +21,7 @@ TEST(Figures, Figure6IsFiveSpheresFromZeroToPointEight) {
   for (int i = 0; i < 5; ++i) {
     EXPECT_FLOAT_EQ(s.materials[i].roughnessFactor, 0.2f * i);
     EXPECT_EQ(s.primitives[i].material, i);
-    if (i) {
-      EXPECT_GT(s.primitives[i].bounds.center().x, s.primitives[i - 1].bounds.center().x + 2.0f);
-    }
+    if (i) { EXPECT_GT(s.primitives[i].bounds.center().x, s.primitives[i - 1].bounds.center().x + 2.0f); }
   }
   EXPECT_TRUE(isNamedScene("figure5"));
   EXPECT_FALSE(isNamedScene("sphere"));

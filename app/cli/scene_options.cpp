@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "app/cli/figures.h"
-#include "renderer/io/gltf_loader.h"
 #include "renderer/core/result.h"
+#include "renderer/io/gltf_loader.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -31,7 +31,8 @@ std::vector<double> parseNumbers(const std::string& flag, const std::string& s, 
       throw InputError{flag + ": '" + s + "' is not " + std::to_string(count) + " comma-separated numbers"};
     }
   }
-  if (out.size() != count) throw InputError{flag + ": '" + s + "' needs " + std::to_string(count) + " comma-separated numbers"};
+  if (out.size() != count)
+    throw InputError{flag + ": '" + s + "' needs " + std::to_string(count) + " comma-separated numbers"};
   return out;
 }
 
@@ -48,13 +49,15 @@ std::string lower(std::string s) {
 
 void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   if (positionalScene) app.add_option("scene", o.scene, "a .gltf/.glb model, or 'sphere' (default)");
-  app.add_option("--env", o.env, "environment: Radiance .hdr or OpenEXR lat-long file, or an installed name "
-                                 "(e.g. courtyard); default: the built-in one");
+  app.add_option("--env", o.env,
+                 "environment: Radiance .hdr or OpenEXR lat-long file, or an installed name "
+                 "(e.g. courtyard); default: the built-in one");
   app.add_option("--size", o.size, "image size WxH (default 800x600)");
   app.add_option("--roughness", o.roughness, "uniform roughness t in [0, 1] everywhere");
   app.add_option("--checker", o.checker, "checker of two roughness values A,B over the UVs (the paper's fig 5)");
   app.add_option("--checker-scale", o.checkerScale, "checker squares per UV unit (default 8)");
-  app.add_option("--camera", o.camera, "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)");
+  app.add_option("--camera", o.camera,
+                 "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)");
   app.add_option("--exposure", o.exposure, "exposure in EV for tone-mapped output (default 0)");
   app.add_option("--tonemap", o.tonemap, "aces (default), reinhard or clamp");
   app.add_option("--method", o.method, "estimator: paper (default), stratified, filtered, prefiltered");
@@ -62,9 +65,11 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
-  app.add_option("--pyramid", o.pyramid, "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
-  app.add_option("--scene", o.sceneFlag, "figure5 or figure6 (the paper's figures, with their own defaults that flags "
-                                         "override), or what SCENE takes");
+  app.add_option("--pyramid", o.pyramid,
+                 "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
+  app.add_option("--scene", o.sceneFlag,
+                 "figure5 or figure6 (the paper's figures, with their own defaults that flags "
+                 "override), or what SCENE takes");
   // After parsing (the option values are stored by then): --scene vs SCENE, then a named scene's defaults.
   CLI::App* self = &app;
   app.final_callback([self, &o, positionalScene] {
@@ -87,8 +92,7 @@ Size parseSize(const std::string& s) {
   char x = 0, extra = 0;
   if (std::sscanf(s.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
     throw InputError{"--size: '" + s + "' is not WxH (e.g. 1280x720)"};
-  if (w < 1 || h < 1 || w > 16384 || h > 16384)
-    throw InputError{"--size: " + s + " is outside 1x1 .. 16384x16384"};
+  if (w < 1 || h < 1 || w > 16384 || h > 16384) throw InputError{"--size: " + s + " is outside 1x1 .. 16384x16384"};
   return {w, h};
 }
 
@@ -112,8 +116,9 @@ Environment loadEnvironmentOption(const std::string& env) {
     if (path.empty()) {
       std::string known;
       for (const std::string& n : listInstalledEnvironments()) known += (known.empty() ? "" : ", ") + n;
-      throw InputError{env + ": no such file, and no installed environment of that name" +
-                       (known.empty() ? std::string(" (none installed; Debian: blender-data)") : " (installed: " + known + ")")};
+      throw InputError{
+          env + ": no such file, and no installed environment of that name" +
+          (known.empty() ? std::string(" (none installed; Debian: blender-data)") : " (installed: " + known + ")")};
     }
   }
   Result<Environment> r = loadEnvironment(path);
@@ -172,7 +177,8 @@ ShadingSettings shadingFrom(const SceneOptions& o) {
 
 DisplaySettings displayFrom(const SceneOptions& o) {
   DisplaySettings d;
-  if (!(std::isfinite(o.exposure) && std::fabs(o.exposure) <= 40.0f)) throw InputError{"--exposure: must be in -40 .. 40 EV"};
+  if (!(std::isfinite(o.exposure) && std::fabs(o.exposure) <= 40.0f))
+    throw InputError{"--exposure: must be in -40 .. 40 EV"};
   d.exposureEv = o.exposure;
   std::string t = lower(o.tonemap);
   if (t == "aces") d.tonemap = DE_TONEMAP_ACES;
@@ -191,7 +197,8 @@ PyramidConfig pyramidFrom(const SceneOptions& o) {
   if (v[0] < 2 || v[0] > DE_PYRAMID_MAX_LEVELS || v[0] != std::floor(v[0]))
     throw InputError{"--pyramid: LEVELS must be an integer in 2 .. " + std::to_string(DE_PYRAMID_MAX_LEVELS)};
   if (v[1] < 1 || v[1] > 1024) throw InputError{"--pyramid: TEXELS_PER_CONE must be in 1 .. 1024"};
-  if (v[2] < 1 || v[2] > 64 || v[2] != std::floor(v[2])) throw InputError{"--pyramid: RINGS must be an integer in 1 .. 64"};
+  if (v[2] < 1 || v[2] > 64 || v[2] != std::floor(v[2]))
+    throw InputError{"--pyramid: RINGS must be an integer in 1 .. 64"};
   c.levels = uint32_t(v[0]);
   c.texelsPerCone = v[1];
   c.maxRings = uint32_t(v[2]);
@@ -207,7 +214,8 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
   if (!o.camera.empty()) {
     auto v = parseNumbers("--camera", o.camera, 3);
     if (v[1] < -90.0 || v[1] > 90.0) throw InputError{"--camera: pitch must be in -90 .. 90 degrees"};
-    if (v[2] < 0.0 || v[2] > 1e6) throw InputError{"--camera: distance must be in 0 .. 1e6 bounding radii (0: frame the model)"};
+    if (v[2] < 0.0 || v[2] > 1e6)
+      throw InputError{"--camera: distance must be in 0 .. 1e6 bounding radii (0: frame the model)"};
     cam.yawDeg = v[0];
     cam.pitchDeg = v[1];
     cam.distance = v[2];
@@ -217,8 +225,7 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
     try {
       Size z = parseSize(o.size);
       aspect = double(z.width) / double(z.height);
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
     cam.distance = fitDistance(o, cam, aspect);
   }
   return cam;

@@ -7,10 +7,10 @@
 #include <CLI/CLI.hpp>
 
 #include "renderer/core/camera.h"
-#include "renderer/io/environment.h"
-#include "renderer/cpu/pyramid.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/cpu/pyramid.h"
+#include "renderer/io/environment.h"
 
 namespace diffenv {
 
@@ -19,9 +19,9 @@ struct SceneOptions {
   std::string env;               // file, installed name (e.g. courtyard), or empty = built-in
   std::string size = "800x600";
   std::optional<float> roughness;
-  std::string checker;           // "A,B"
+  std::string checker;  // "A,B"
   float checkerScale = 8.0f;
-  std::string camera;            // "YAW,PITCH,DIST"
+  std::string camera;  // "YAW,PITCH,DIST"
   float exposure = 0.0f;
   std::string tonemap = "aces";
   std::string method = "paper";
@@ -29,15 +29,15 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
-  std::string pyramid;           // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
-  std::string sceneFlag;         // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+  std::string pyramid;    // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
-  std::set<std::string> implied;              // flags whose values the named scene chose (the viewer takes them)
+  std::set<std::string> implied;                 // flags whose values the named scene chose (the viewer takes them)
   std::optional<RoughnessMode> roughnessSource;  // the scene's roughness source when no --roughness/--checker
-  double fovYDeg = 0.0;                       // vertical field of view in degrees; 0: the camera's default
-  double targetOffsetY = 0.0;                 // the camera looks at the bounds centre raised by this (world units)
-  glm::dvec2 fitExtent{0.0};                  // half width, half height about the target that "frame the model" fits
+  double fovYDeg = 0.0;                          // vertical field of view in degrees; 0: the camera's default
+  double targetOffsetY = 0.0;                    // the camera looks at the bounds centre raised by this (world units)
+  glm::dvec2 fitExtent{0.0};                     // half width, half height about the target that "frame the model" fits
 };
 
 // Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.

@@ -153,7 +153,8 @@ void drawText(ImageRGBA& image, const DisplaySettings& display, const std::strin
   // Coverage of the text and of its outline (the text dilated by `ring`), on the padded rectangle.
   std::vector<float> textA(size_t(w) * h, 0.0f), ringA(size_t(w) * h, 0.0f);
   for (int my = 0; my < mask.height; ++my)
-    for (int mx = 0; mx < mask.width; ++mx) textA[size_t(my + pad) * w + (mx + pad)] = mask.alpha[size_t(my) * mask.width + mx] / 255.0f;
+    for (int mx = 0; mx < mask.width; ++mx)
+      textA[size_t(my + pad) * w + (mx + pad)] = mask.alpha[size_t(my) * mask.width + mx] / 255.0f;
   if (ring > 0) {
     std::vector<float> rows(size_t(w) * h, 0.0f);  // separable square dilation
     for (int py = 0; py < h; ++py)

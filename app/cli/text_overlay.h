@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "renderer/io/image_io.h"
 #include "renderer/core/settings.h"
+#include "renderer/io/image_io.h"
 
 namespace diffenv {
 
@@ -21,11 +21,11 @@ inline constexpr int kTextLineHeight = 13;
 enum class TextAlign { Left, Center, Right };
 
 struct TextStyle {
-  int scale = 1;                      // whole enlargement factor, >= 1
+  int scale = 1;                        // whole enlargement factor, >= 1
   float color[3] = {1.0f, 1.0f, 1.0f};  // display sRGB in [0, 1]
-  float outline = 0.85f;              // opacity of a dark outline one font pixel wide (0: none)
-  float box = 0.0f;                   // opacity of a dark box behind the text (0: none)
-  int boxPadding = 6;                 // pixels around the text inside the box
+  float outline = 0.85f;                // opacity of a dark outline one font pixel wide (0: none)
+  float box = 0.0f;                     // opacity of a dark box behind the text (0: none)
+  int boxPadding = 6;                   // pixels around the text inside the box
 };
 
 // Width and height in pixels of `text` (UTF-8, one line) at `scale`.

@@ -72,9 +72,7 @@ TEST(TextOverlay, WhiteTextOnlyInsideItsBox) {
     for (int x = 0; x < img.width; ++x) {
       size_t i = (size_t(y) * img.width + x) * 4;
       bool inside = x >= 10 && x < 10 + w && y >= 5 && y < 5 + 13;
-      if (!inside) {
-        ASSERT_EQ(img.rgba[i], before.rgba[i]) << x << "," << y;
-      }
+      if (!inside) { ASSERT_EQ(img.rgba[i], before.rgba[i]) << x << "," << y; }
       white += d[i] == 255 && d[i + 1] == 255 && d[i + 2] == 255;
     }
   EXPECT_GT(white, 10);

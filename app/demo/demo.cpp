@@ -13,15 +13,15 @@
 #include <regex>
 
 #include "app/cli/commands.h"
-#include "app/demo/layout.h"
-#include "app/demo/timeline.h"
 #include "app/cli/figures.h"
 #include "app/cli/text_overlay.h"
+#include "app/demo/layout.h"
+#include "app/demo/timeline.h"
 #include "app/viewer/viewer.h"
-#include "renderer/vk/context.h"
-#include "renderer/io/image_io.h"
-#include "renderer/gpu/renderer.h"
 #include "renderer/core/result.h"
+#include "renderer/gpu/renderer.h"
+#include "renderer/io/image_io.h"
+#include "renderer/vk/context.h"
 
 namespace diffenv {
 
@@ -76,15 +76,18 @@ void prepareFrameDir(const std::string& dir, bool force) {
     }
     if (entries == 0) return;
     if (!force)
-      throw InputError{"-o: " + dir + " is not empty (" + std::to_string(entries) + " entries, " + std::to_string(frames) +
+      throw InputError{"-o: " + dir + " is not empty (" + std::to_string(entries) + " entries, " +
+                       std::to_string(frames) +
                        " frames): use a new or empty folder, or --force to replace its frame_NNNNN.png"};
     for (fs::directory_iterator it(p, ec), end; !ec && it != end; it.increment(ec))
       if (isFrameFile(it->path().filename().string()) && !fs::is_directory(it->path())) fs::remove(it->path(), ec);
     return;
   }
   fs::path parent = p.parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec)) throw InputError{"-o: " + dir + ": folder " + parent.string() + " does not exist"};
-  if (!fs::create_directory(p, ec) && ec) throw InputError{"-o: " + dir + ": cannot create the folder (" + ec.message() + ")"};
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError{"-o: " + dir + ": folder " + parent.string() + " does not exist"};
+  if (!fs::create_directory(p, ec) && ec)
+    throw InputError{"-o: " + dir + ": cannot create the folder (" + ec.message() + ")"};
 }
 
 // ffmpeg reading raw RGB frames on stdin, writing a temporary file beside the video, renamed at the end.
@@ -98,7 +101,8 @@ VideoPipe openVideo(const std::string& ffmpeg, const std::string& file, uint32_t
   VideoPipe v;
   v.dest = file;
   fs::path d(file);
-  v.temp = (d.parent_path() / ("." + d.stem().string() + ".tmp" + std::to_string(::getpid()) + d.extension().string())).string();
+  v.temp = (d.parent_path() / ("." + d.stem().string() + ".tmp" + std::to_string(::getpid()) + d.extension().string()))
+               .string();
   char rate[32];
   std::snprintf(rate, sizeof(rate), "%.6g", fps);
   std::string cmd = shellQuote(ffmpeg) + " -hide_banner -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " +
@@ -143,29 +147,44 @@ void writeVideoFrame(VideoPipe& v, const ImageRGBA& img, const DisplaySettings& 
 }  // namespace
 
 void addDemoOptions(CLI::App& app, DemoOptions& o) {
-  app.add_flag("--demo", o.enabled, "presentation loop: auto-orbit, roughness sweep, checker, environments, estimators, "
-                                    "captions; any key or mouse move pauses, Space resumes");
-  app.add_flag("--headless", o.headless, "demo: no window; frame i at time i/fps to -o DIR (frame_00000.png ...) and/or "
-                                         "--video; --frames N output frames (default: one loop)");
+  app.add_flag("--demo", o.enabled,
+               "presentation loop: auto-orbit, roughness sweep, checker, environments, estimators, "
+               "captions; any key or mouse move pauses, Space resumes");
+  app.add_flag("--headless", o.headless,
+               "demo: no window; frame i at time i/fps to -o DIR (frame_00000.png ...) and/or "
+               "--video; --frames N output frames (default: one loop)");
   app.add_option("--fps", o.fps, "demo --headless: frames per second of the timeline (default 30)");
-  app.add_option("-o,--output", o.outDir, "demo --headless: folder for the numbered PNG frames (new or empty, or --force)");
+  app.add_option("-o,--output", o.outDir,
+                 "demo --headless: folder for the numbered PNG frames (new or empty, or --force)");
   app.add_option("--video", o.video, "demo --headless: encode to this video file with ffmpeg (must be on PATH)");
   app.add_option("--timeline", o.timeline, "demo: timeline JSON (default: assets/demo/timeline.json)");
   app.add_flag("--force", o.force, "demo --headless: replace the frame_NNNNN.png already in the -o folder");
-  app.add_option("--accumulate", o.accumulate, "demo --headless: renderer frames averaged per output frame (default 1)");
+  app.add_option("--accumulate", o.accumulate,
+                 "demo --headless: renderer frames averaged per output frame (default 1)");
 }
 
 void checkDemoOptions(const DemoOptions& o) {
   if (!o.enabled) {
-    const char* flag = o.headless ? "--headless" : o.fps != -1.0 ? "--fps" : !o.outDir.empty() ? "-o" : !o.video.empty() ? "--video"
-                     : !o.timeline.empty() ? "--timeline" : o.force ? "--force" : o.accumulate ? "--accumulate" : nullptr;
+    const char* flag = o.headless            ? "--headless"
+                       : o.fps != -1.0       ? "--fps"
+                       : !o.outDir.empty()   ? "-o"
+                       : !o.video.empty()    ? "--video"
+                       : !o.timeline.empty() ? "--timeline"
+                       : o.force             ? "--force"
+                       : o.accumulate        ? "--accumulate"
+                                             : nullptr;
     if (flag) throw InputError{std::string(flag) + " needs --demo"};
     return;
   }
-  if (o.fps != -1.0 && !(std::isfinite(o.fps) && o.fps > 0.0 && o.fps <= 240.0)) throw InputError{"--fps: must be in (0, 240]"};
+  if (o.fps != -1.0 && !(std::isfinite(o.fps) && o.fps > 0.0 && o.fps <= 240.0))
+    throw InputError{"--fps: must be in (0, 240]"};
   if (o.accumulate > 65536) throw InputError{"--accumulate: must be in 1 .. 65536"};
   if (!o.headless) {
-    const char* flag = !o.outDir.empty() ? "-o" : !o.video.empty() ? "--video" : o.force ? "--force" : o.accumulate ? "--accumulate" : nullptr;
+    const char* flag = !o.outDir.empty()  ? "-o"
+                       : !o.video.empty() ? "--video"
+                       : o.force          ? "--force"
+                       : o.accumulate     ? "--accumulate"
+                                          : nullptr;
     if (flag) throw InputError{std::string(flag) + " needs --demo --headless"};
   }
 }
@@ -175,7 +194,8 @@ std::string demoTimelinePath(const DemoOptions& o) { return o.timeline.empty() ?
 int runDemoHeadless(const ViewerOptions& o) {
   const DemoOptions& d = o.demo;
   checkDemoOptions(d);
-  if (d.outDir.empty() && d.video.empty()) throw InputError{"--demo --headless needs -o DIR (PNG frames) and/or --video FILE"};
+  if (d.outDir.empty() && d.video.empty())
+    throw InputError{"--demo --headless needs -o DIR (PNG frames) and/or --video FILE"};
   const DemoTimeline tl = loadTimeline(demoTimelinePath(d));
   const double fps = d.fps > 0.0 ? d.fps : kDefaultDemoFps;
   const uint32_t accumulate = std::max(1u, d.accumulate);
@@ -191,10 +211,13 @@ int runDemoHeadless(const ViewerOptions& o) {
   std::string ffmpeg;
   if (!d.video.empty()) {
     ffmpeg = findOnPath("ffmpeg");
-    if (ffmpeg.empty()) throw InputError{"--video: ffmpeg is not on PATH (install it, e.g. apt-get install ffmpeg, or write PNG frames with -o DIR)"};
+    if (ffmpeg.empty())
+      throw InputError{
+          "--video: ffmpeg is not on PATH (install it, e.g. apt-get install ffmpeg, or write PNG frames with -o DIR)"};
     fs::path parent = fs::path(d.video).parent_path();
     std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec)) throw InputError{"--video: " + d.video + ": folder " + parent.string() + " does not exist"};
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw InputError{"--video: " + d.video + ": folder " + parent.string() + " does not exist"};
     if (fs::is_directory(d.video, ec)) throw InputError{"--video: " + d.video + " is a folder"};
   }
   const Scene scene = loadSceneOption(so.scene);

@@ -14,14 +14,14 @@ namespace diffenv {
 struct ViewerOptions;
 
 struct DemoOptions {
-  bool enabled = false;    // --demo
-  bool headless = false;   // --headless: no window, frames to -o DIR and/or --video FILE
-  double fps = -1.0;       // --fps (not given: 30)
-  std::string outDir;      // -o DIR: frame_00000.png ...
-  std::string video;       // --video FILE: through ffmpeg, if on PATH
-  std::string timeline;    // --timeline FILE ("": the shipped assets/demo/timeline.json)
-  bool force = false;      // --force: replace the frame_*.png already in DIR
-  uint32_t accumulate = 0; // --accumulate K: renderer frames averaged per output frame (0: 1)
+  bool enabled = false;     // --demo
+  bool headless = false;    // --headless: no window, frames to -o DIR and/or --video FILE
+  double fps = -1.0;        // --fps (not given: 30)
+  std::string outDir;       // -o DIR: frame_00000.png ...
+  std::string video;        // --video FILE: through ffmpeg, if on PATH
+  std::string timeline;     // --timeline FILE ("": the shipped assets/demo/timeline.json)
+  bool force = false;       // --force: replace the frame_*.png already in DIR
+  uint32_t accumulate = 0;  // --accumulate K: renderer frames averaged per output frame (0: 1)
 };
 
 inline constexpr double kDefaultDemoFps = 30.0;

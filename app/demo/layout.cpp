@@ -40,7 +40,8 @@ DemoLayout demoLayout(int width, int height, const DemoCaption& c) {
   d.title.x = (width - d.title.width) / 2;
   d.title.y = height - margin - d.title.padding - d.title.height;
   d.stats = fit(c.stats, std::max(1, (2 * big + 1) / 3), width - 2 * margin);
-  d.stats.x = std::max(margin + d.stats.padding, width - margin - d.stats.padding - d.stats.width);  // clear of the panel
+  d.stats.x =
+      std::max(margin + d.stats.padding, width - margin - d.stats.padding - d.stats.width);  // clear of the panel
   d.stats.y = margin + d.stats.padding;
   return d;
 }

@@ -3,8 +3,8 @@
 #include <string>
 
 #include "app/demo/timeline.h"
-#include "renderer/io/image_io.h"
 #include "renderer/core/settings.h"
+#include "renderer/io/image_io.h"
 
 namespace diffenv {
 

@@ -11,10 +11,10 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
-#include "app/demo/layout.h"
-#include "app/demo/timeline.h"
 #include "app/cli/figures.h"
 #include "app/cli/text_overlay.h"
+#include "app/demo/layout.h"
+#include "app/demo/timeline.h"
 #include "app/viewer/session.h"
 #include "renderer/core/result.h"
 
@@ -26,11 +26,11 @@ struct DemoPlayer {
   std::string userEnv;
   std::map<std::string, std::shared_future<Environment>> loading;  // by spec, started ahead of use
   std::map<std::string, std::string> failed;                       // spec -> error, reported once
-  std::string shownEnv;        // spec of the environment the demo put on the renderer
-  double clock = 0.0;          // demo time: advances only while playing
+  std::string shownEnv;  // spec of the environment the demo put on the renderer
+  double clock = 0.0;    // demo time: advances only while playing
   double lastNow = -1.0;
   bool paused = false;
-  double yawOffset = 0.0;      // where the user left the orbit, kept on resume
+  double yawOffset = 0.0;  // where the user left the orbit, kept on resume
   bool haveCursor = false;
   double cursorX = 0.0, cursorY = 0.0;
   DemoFrame frame;
@@ -53,7 +53,8 @@ constexpr double kPrefetchSeconds = 4.0;  // environments load on a worker this 
 
 std::shared_future<Environment>& prefetch(DemoPlayer& d, const KnownEnv& k) {
   auto it = d.loading.find(k.spec);
-  if (it == d.loading.end()) it = d.loading.emplace(k.spec, std::async(std::launch::async, loadEnvironmentOption, k.spec).share()).first;
+  if (it == d.loading.end())
+    it = d.loading.emplace(k.spec, std::async(std::launch::async, loadEnvironmentOption, k.spec).share()).first;
   return it->second;
 }
 
@@ -63,7 +64,8 @@ const Environment* environmentFor(DemoPlayer& d, const KnownEnv& k) {
   try {
     return &f.get();
   } catch (const InputError& e) {
-    if (!d.failed.count(k.spec)) std::fprintf(stderr, "diffenv: warning: demo: skipping %s: %s\n", k.name.c_str(), e.message.c_str());
+    if (!d.failed.count(k.spec))
+      std::fprintf(stderr, "diffenv: warning: demo: skipping %s: %s\n", k.name.c_str(), e.message.c_str());
     d.failed[k.spec] = e.message;
   }
   return nullptr;
@@ -110,7 +112,8 @@ void drawLine(ImDrawList* dl, const CaptionLine& l, float toWindow) {
   if (l.text.empty()) return;
   const float x = float(l.x) * toWindow, y = float(l.y) * toWindow, pad = float(l.padding) * toWindow;
   const float w = float(l.width) * toWindow, h = float(l.height) * toWindow;
-  dl->AddRectFilled(ImVec2(x - pad, y - pad), ImVec2(x + w + pad, y + h + pad), IM_COL32(0, 0, 0, int(kCaptionBoxOpacity * 255.0f + 0.5f)));
+  dl->AddRectFilled(ImVec2(x - pad, y - pad), ImVec2(x + w + pad, y + h + pad),
+                    IM_COL32(0, 0, 0, int(kCaptionBoxOpacity * 255.0f + 0.5f)));
   dl->AddText(ImGui::GetFont(), float(textHeight(l.scale)) * toWindow, ImVec2(x, y), IM_COL32_WHITE, l.text.c_str());
 }
 
@@ -132,8 +135,8 @@ void drawLabels(ViewerSession& s, ImDrawList* dl, float fbW, float fbH, float to
     for (int dy = -1; dy <= 1; ++dy)  // a dark outline, as in the PNG labels
       for (int dx = -1; dx <= 1; ++dx)
         if (dx || dy)
-          dl->AddText(ImGui::GetFont(), h * toWindow, ImVec2((x + dx * o1) * toWindow, (y + dy * o1) * toWindow), IM_COL32(0, 0, 0, 217),
-                      l.text.c_str());
+          dl->AddText(ImGui::GetFont(), h * toWindow, ImVec2((x + dx * o1) * toWindow, (y + dy * o1) * toWindow),
+                      IM_COL32(0, 0, 0, 217), l.text.c_str());
     dl->AddText(ImGui::GetFont(), h * toWindow, ImVec2(x * toWindow, y * toWindow), IM_COL32_WHITE, l.text.c_str());
   }
 }

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/scene_options.h"
-#include "renderer/io/environment.h"
 #include "renderer/core/result.h"
+#include "renderer/io/environment.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -34,7 +34,8 @@ std::string lower(std::string s) {
   return s;
 }
 
-double number(const std::string& src, const std::string& field, const json& v, double lo, double hi, const char* range) {
+double number(const std::string& src, const std::string& field, const json& v, double lo, double hi,
+              const char* range) {
   if (!v.is_number()) bad(src, field, std::string("must be a number in ") + range);
   double d = v.get<double>();
   if (!(std::isfinite(d) && d >= lo && d <= hi)) bad(src, field, std::string("must be a number in ") + range);
@@ -42,7 +43,8 @@ double number(const std::string& src, const std::string& field, const json& v, d
 }
 
 // A number (held) or [from, to] (interpolated), each in [lo, hi].
-void range2(const std::string& src, const std::string& field, const json& v, double lo, double hi, const char* range, float out[2]) {
+void range2(const std::string& src, const std::string& field, const json& v, double lo, double hi, const char* range,
+            float out[2]) {
   const std::string why = std::string("must be a number or [from, to], each in ") + range;
   auto one = [&](const json& x) {
     if (!x.is_number()) bad(src, field, why);
@@ -59,7 +61,8 @@ void range2(const std::string& src, const std::string& field, const json& v, dou
   out[0] = out[1] = one(v);
 }
 
-void checkKeys(const std::string& src, const std::string& where, const json& obj, std::initializer_list<const char*> known) {
+void checkKeys(const std::string& src, const std::string& where, const json& obj,
+               std::initializer_list<const char*> known) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     const std::string& k = it.key();
     if (!k.empty() && k[0] == '_') continue;  // "_comment" and the like: JSON has no comments
@@ -105,7 +108,8 @@ std::string roughnessText(const ShadingSettings& s) {
 }
 
 void replaceAll(std::string& s, const std::string& from, const std::string& to) {
-  for (size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+  for (size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size())
+    s.replace(pos, from.size(), to);
 }
 
 }  // namespace
@@ -157,7 +161,8 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     bad(src, "version", "must be 1");
   if (j.contains("seed")) tl.seed = uint32_t(number(src, "seed", j["seed"], 0, 4294967295.0, "0 .. 4294967295"));
   float checkerScale = 8.0f;
-  if (j.contains("checker_scale")) checkerScale = float(number(src, "checker_scale", j["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
+  if (j.contains("checker_scale"))
+    checkerScale = float(number(src, "checker_scale", j["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
   if (!j.contains("segments")) bad(src, "segments", "missing (a list of segments)");
   const json& list = j["segments"];
   if (!list.is_array() || list.empty()) bad(src, "segments", "must be a non-empty list of segments");
@@ -171,8 +176,9 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     const std::string at = "segments[" + std::to_string(i) + "]";
     const json& o = list[i];
     if (!o.is_object()) bad(src, at, "must be an object");
-    checkKeys(src, at, o, {"duration_s", "caption", "env", "method", "samples", "roughness", "checker", "checker_mix", "checker_scale",
-                           "orbit_deg_per_s", "ease"});
+    checkKeys(src, at, o,
+              {"duration_s", "caption", "env", "method", "samples", "roughness", "checker", "checker_mix",
+               "checker_scale", "orbit_deg_per_s", "ease"});
     DemoSegment s = prev;
     s.roughness[0] = s.roughness[1] = prev.roughness[1];  // hold where the last one ended
     s.checker = false;
@@ -188,7 +194,8 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
       if (s.caption.find('\n') != std::string::npos) bad(src, at + ".caption", "must be one line");
     }
     if (o.contains("env")) {
-      if (!o["env"].is_string()) bad(src, at + ".env", "must be a string (builtin, courtyard, main, next, a name or a file)");
+      if (!o["env"].is_string())
+        bad(src, at + ".env", "must be a string (builtin, courtyard, main, next, a name or a file)");
       s.env = resolveEnv(src, at + ".env", o["env"].get<std::string>());
     }
     s.nextRepeats = !o.contains("env") && s.env == "next";  // stays on the environment the last "next" chose
@@ -197,7 +204,8 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
       try {
         s.method = methodFromName(o["method"].get<std::string>());
       } catch (const InputError&) {
-        bad(src, at + ".method", "'" + o["method"].get<std::string>() + "' is not one of paper, stratified, filtered, prefiltered");
+        bad(src, at + ".method",
+            "'" + o["method"].get<std::string>() + "' is not one of paper, stratified, filtered, prefiltered");
       }
     }
     if (o.contains("samples")) {
@@ -209,14 +217,17 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     if (o.contains("roughness")) range2(src, at + ".roughness", o["roughness"], 0.0, 1.0, "[0, 1]", s.roughness);
     if (o.contains("checker") && !o["checker"].is_null()) {
       const json& v = o["checker"];
-      if (!v.is_array() || v.size() != 2) bad(src, at + ".checker", "must be [a, b] (two roughness values in [0, 1]) or null");
+      if (!v.is_array() || v.size() != 2)
+        bad(src, at + ".checker", "must be [a, b] (two roughness values in [0, 1]) or null");
       s.checker = true;
       s.checkerAB[0] = float(number(src, at + ".checker", v[0], 0.0, 1.0, "[0, 1]"));
       s.checkerAB[1] = float(number(src, at + ".checker", v[1], 0.0, 1.0, "[0, 1]"));
     }
     if (o.contains("checker_mix")) range2(src, at + ".checker_mix", o["checker_mix"], 0.0, 1.0, "[0, 1]", s.checkerMix);
-    if (o.contains("checker_scale")) s.checkerScale = float(number(src, at + ".checker_scale", o["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
-    if (o.contains("orbit_deg_per_s")) s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
+    if (o.contains("checker_scale"))
+      s.checkerScale = float(number(src, at + ".checker_scale", o["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
+    if (o.contains("orbit_deg_per_s"))
+      s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
     if (o.contains("ease")) {
       std::string e = o["ease"].is_string() ? lower(o["ease"].get<std::string>()) : "";
       if (e != "smooth" && e != "linear") bad(src, at + ".ease", "must be \"smooth\" or \"linear\"");
@@ -247,7 +258,8 @@ std::vector<KnownEnv> knownEnvironments(const std::string& userEnv) {
   return out;
 }
 
-DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv, double time) {
+DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv,
+                           double time) {
   DemoFrame f;
   if (tl.segments.empty()) return f;
   if (!std::isfinite(time) || time < 0.0) time = 0.0;

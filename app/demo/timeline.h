@@ -29,9 +29,9 @@ namespace diffenv {
 struct DemoSegment {
   double duration = 1.0;  // seconds
   std::string caption;
-  std::string env;        // "main", "next", "builtin", "courtyard", or a spec for loadEnvironmentOption
+  std::string env;           // "main", "next", "builtin", "courtyard", or a spec for loadEnvironmentOption
   bool nextRepeats = false;  // env inherited from a "next" segment: keep the environment it chose
-  uint32_t method = 0;    // DE_METHOD_*
+  uint32_t method = 0;       // DE_METHOD_*
   uint32_t samples = 16;
   float roughness[2] = {0.25f, 0.25f};  // from, to
   bool checker = false;
@@ -46,7 +46,7 @@ struct DemoTimeline {
   std::string source;  // the file it came from, for messages
   std::vector<DemoSegment> segments;
   uint32_t seed = 1;
-  double duration() const;  // one loop, seconds
+  double duration() const;      // one loop, seconds
   double orbitPerLoop() const;  // degrees of yaw one loop adds
 };
 
@@ -75,7 +75,8 @@ struct DemoFrame {
   double yawDeg = 0.0;      // orbit since the start, added to the camera's yaw
 };
 // `envs`: knownEnvironments(); `userEnv`: the --env value ("" if none). Pure: the same inputs, the same frame.
-DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv, double time);
+DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv,
+                           double time);
 
 // The two caption lines: the segment's caption, and what is shown (roughness, estimator, samples, fps, environment).
 struct DemoCaption {

@@ -17,13 +17,12 @@ DemoTimeline parse(const char* text) { return parseTimeline(json::parse(text), "
 std::string errorOf(const char* text) {
   try {
     parse(text);
-  } catch (const InputError& e) {
-    return e.message;
-  }
+  } catch (const InputError& e) { return e.message; }
   return "";
 }
 
-const std::vector<KnownEnv> kEnvs{{"builtin", "builtin"}, {"courtyard", "/x/courtyard.exr"}, {"studio", "/x/studio.exr"}};
+const std::vector<KnownEnv> kEnvs{
+    {"builtin", "builtin"}, {"courtyard", "/x/courtyard.exr"}, {"studio", "/x/studio.exr"}};
 
 TEST(DemoTimeline, SegmentsInheritWhatTheyDoNotSay) {
   DemoTimeline tl = parse(R"({"seed": 3, "segments": [
@@ -100,9 +99,12 @@ TEST(DemoTimeline, EnvironmentsNextMainAndCaptions) {
 TEST(DemoTimeline, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(errorOf(R"([1, 2])"), "t.json: the timeline must be a JSON object with a \"segments\" list");
   EXPECT_EQ(errorOf(R"({"segments": []})"), "t.json: segments: must be a non-empty list of segments");
-  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 0}]})"), "t.json: segments[0].duration_s: must be a number in (0, 3600]");
-  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "samples": 2.5}]})"), "t.json: segments[0].samples: must be a whole number in 1 .. 4096");
-  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "ease": "bounce"}]})"), "t.json: segments[0].ease: must be \"smooth\" or \"linear\"");
+  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 0}]})"),
+            "t.json: segments[0].duration_s: must be a number in (0, 3600]");
+  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "samples": 2.5}]})"),
+            "t.json: segments[0].samples: must be a whole number in 1 .. 4096");
+  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "ease": "bounce"}]})"),
+            "t.json: segments[0].ease: must be \"smooth\" or \"linear\"");
   EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "checker_mix": [0, 1, 2]}]})"),
             "t.json: segments[0].checker_mix: must be a number or [from, to], each in [0, 1]");
   EXPECT_EQ(errorOf(R"({"version": 2, "segments": [{"duration_s": 1}]})"), "t.json: version: must be 1");

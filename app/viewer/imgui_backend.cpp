@@ -41,7 +41,8 @@ ImguiLayer createImgui(const VulkanContext& ctx, GLFWwindow* window, const Prese
       io.FontGlobalScale = uiScale;
       ImGui::GetStyle().ScaleAllSizes(uiScale);
     }
-    if (!ImGui_ImplGlfw_InitForVulkan(window, false)) throw VulkanError("ImGui GLFW backend init failed", VK_ERROR_INITIALIZATION_FAILED);
+    if (!ImGui_ImplGlfw_InitForVulkan(window, false))
+      throw VulkanError("ImGui GLFW backend init failed", VK_ERROR_INITIALIZATION_FAILED);
     layer.glfw = true;
 
     VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
@@ -64,7 +65,8 @@ ImguiLayer createImgui(const VulkanContext& ctx, GLFWwindow* window, const Prese
     info.ImageCount = uint32_t(presenter.swapchain.images.size());
     info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
     info.CheckVkResultFn = checkVk;
-    if (!ImGui_ImplVulkan_Init(&info, presenter.pass)) throw VulkanError("ImGui Vulkan backend init failed", VK_ERROR_INITIALIZATION_FAILED);
+    if (!ImGui_ImplVulkan_Init(&info, presenter.pass))
+      throw VulkanError("ImGui Vulkan backend init failed", VK_ERROR_INITIALIZATION_FAILED);
     layer.vulkan = true;
     layer.minImageCount = info.MinImageCount;
     bool fonts = false;

@@ -23,14 +23,13 @@ void start(AsyncLoad<T>& a, const std::string& name, F load) {
 
 template <class T, class F>
 std::optional<Loaded<T>> take(AsyncLoad<T>& a, F load) {
-  if (!a.running.valid() || a.running.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+  if (!a.running.valid() || a.running.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return std::nullopt;
   Loaded<T> out;
   out.name = a.runningName;
   try {
     out.value.emplace(a.running.get());
-  } catch (const InputError& e) {
-    out.error = e.message;
-  } catch (const std::exception& e) {
+  } catch (const InputError& e) { out.error = e.message; } catch (const std::exception& e) {
     out.error = out.name + ": " + e.what();
   }
   a.running = {};
@@ -52,9 +51,7 @@ void requestEnvironment(Loaders& l, const std::string& name) { start(l.env, name
 std::optional<Loaded<Scene>> takeModel(Loaders& l) { return take(l.model, loadModel); }
 std::optional<Loaded<Environment>> takeEnvironment(Loaders& l) { return take(l.env, loadEnv); }
 
-bool busy(const Loaders& l, bool model) {
-  return model ? l.model.running.valid() : l.env.running.valid();
-}
+bool busy(const Loaders& l, bool model) { return model ? l.model.running.valid() : l.env.running.valid(); }
 
 std::string kindOfPath(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();

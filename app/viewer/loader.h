@@ -4,8 +4,8 @@
 #include <optional>
 #include <string>
 
-#include "renderer/io/environment.h"
 #include "renderer/core/scene.h"
+#include "renderer/io/environment.h"
 
 namespace diffenv {
 

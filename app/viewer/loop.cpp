@@ -7,8 +7,8 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
-#include "app/viewer/screenshot.h"
 #include "app/viewer/gestures.h"
+#include "app/viewer/screenshot.h"
 #include "app/viewer/session.h"
 #include "app/viewer/ui.h"
 #include "renderer/gpu/shader_compiler.h"
@@ -22,8 +22,9 @@ namespace {
 
 bool sameShading(const ShadingSettings& a, const ShadingSettings& b) {
   return a.roughnessMode == b.roughnessMode && a.uniformRoughness == b.uniformRoughness && a.checkerA == b.checkerA &&
-         a.checkerB == b.checkerB && a.checkerScale == b.checkerScale && a.method == b.method && a.samples == b.samples &&
-         a.seed == b.seed && a.background == b.background && a.luminanceClamp == b.luminanceClamp;
+         a.checkerB == b.checkerB && a.checkerScale == b.checkerScale && a.method == b.method &&
+         a.samples == b.samples && a.seed == b.seed && a.background == b.background &&
+         a.luminanceClamp == b.luminanceClamp;
 }
 
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
@@ -51,7 +52,8 @@ void takeScreenshot(ViewerSession& s, const std::string& path, const std::string
   Result<std::string> r = writeScreenshot(s.renderer, path, ext, s.settings.display);
   s.status.screenshotFailed = !r;
   s.status.screenshotMessage = r ? "saved " + *r : r.error();
-  std::fprintf(stderr, "diffenv: %s%s\n", r ? "screenshot: " : "screenshot failed: ", r ? r->c_str() : r.error().c_str());
+  std::fprintf(stderr, "diffenv: %s%s\n",
+               r ? "screenshot: " : "screenshot failed: ", r ? r->c_str() : r.error().c_str());
 }
 
 void screenshots(ViewerSession& s) {
@@ -109,12 +111,11 @@ void finishLoads(ViewerSession& s) {
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
         persistSettings(s);
-      } catch (const InputError& e) {
-        error = e.message;
-      }
+      } catch (const InputError& e) { error = e.message; }
     }
     s.status.modelError = error;
-    if (!error.empty()) std::fprintf(stderr, "diffenv: error: %s (keeping %s)\n", error.c_str(), s.status.modelName.c_str());
+    if (!error.empty())
+      std::fprintf(stderr, "diffenv: error: %s (keeping %s)\n", error.c_str(), s.status.modelName.c_str());
   }
   if (auto e = takeEnvironment(s.loaders)) {
     std::string error = e->error;
@@ -124,12 +125,11 @@ void finishLoads(ViewerSession& s) {
         s.settings.env = e->name == "builtin" ? "" : absoluteOr(e->name);
         s.status.envName = nameOf(s.settings.env);
         persistSettings(s);
-      } catch (const InputError& x) {
-        error = x.message;
-      }
+      } catch (const InputError& x) { error = x.message; }
     }
     s.status.envError = error;
-    if (!error.empty()) std::fprintf(stderr, "diffenv: error: %s (keeping %s)\n", error.c_str(), s.status.envName.c_str());
+    if (!error.empty())
+      std::fprintf(stderr, "diffenv: error: %s (keeping %s)\n", error.c_str(), s.status.envName.c_str());
   }
   s.status.loadingModel = busy(s.loaders, true);
   s.status.loadingEnv = busy(s.loaders, false);
@@ -151,18 +151,18 @@ void hotReload(ViewerSession& s, double now) {
       replacePresentShaders(s.ctx, s.presenter, rc.shaders.present);
       s.shaders.present = rc.shaders.present;
     }
-  } catch (const VulkanError& e) {
-    error = std::string("pipeline rebuild failed, keeping the old one: ") + e.what();
-  }
+  } catch (const VulkanError& e) { error = std::string("pipeline rebuild failed, keeping the old one: ") + e.what(); }
   for (const std::string& name : rc.ignored)
-    std::fprintf(stderr, "diffenv: shader reload: %s is not hot-reloaded (restart the viewer to use it)\n", name.c_str());
+    std::fprintf(stderr, "diffenv: shader reload: %s is not hot-reloaded (restart the viewer to use it)\n",
+                 name.c_str());
   if (!error.empty()) {
     s.status.shaderFailed = true;
     s.status.shaderMessage = firstLines(error, 8);
     std::fprintf(stderr, "diffenv: shader reload failed: %s\n", s.status.shaderMessage.c_str());
   } else if (rc.scene || rc.present) {
     s.status.shaderFailed = false;
-    s.status.shaderMessage = "reloaded " + changed.front() + (changed.size() > 1 ? " and " + std::to_string(changed.size() - 1) + " more" : "");
+    s.status.shaderMessage = "reloaded " + changed.front() +
+                             (changed.size() > 1 ? " and " + std::to_string(changed.size() - 1) + " more" : "");
     std::fprintf(stderr, "diffenv: shaders reloaded (%s)\n", changed.front().c_str());
   }
 }
@@ -234,7 +234,8 @@ void runFrameLoop(ViewerSession& s) {
       requested = fb;
       imguiSwapchainChanged(s.imgui, s.presenter);
       if (s.options->verbose)
-        std::fprintf(stderr, "diffenv: viewer: swapchain %ux%u\n", s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
+        std::fprintf(stderr, "diffenv: viewer: swapchain %ux%u\n", s.presenter.swapchain.extent.width,
+                     s.presenter.swapchain.extent.height);
     }
     const VkExtent2D full = s.presenter.swapchain.extent;
 
@@ -278,17 +279,17 @@ void runFrameLoop(ViewerSession& s) {
       nextReport = now + 5.0;
       std::vector<float> v = s.status.frameMs;
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      std::fprintf(stderr, "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated\n", tw, th,
-                   preview ? " (preview)" : "", v[v.size() / 2], v.size(), s.status.gpuMs, s.renderer.accumulated);
+      std::fprintf(stderr,
+                   "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated\n", tw,
+                   th, preview ? " (preview)" : "", v[v.size() / 2], v.size(), s.status.gpuMs, s.renderer.accumulated);
     }
     bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
-    idle = !render && !pendingShot && !busy(s.loaders, true) && !busy(s.loaders, false) && now - s.window.lastEvent > 0.5;
+    idle =
+        !render && !pendingShot && !busy(s.loaders, true) && !busy(s.loaders, false) && now - s.window.lastEvent > 0.5;
   }
 }
 
-std::string windowTitle(const ViewerSession& s) {
-  return "diffenv - " + s.status.modelName + " - " + s.status.envName;
-}
+std::string windowTitle(const ViewerSession& s) { return "diffenv - " + s.status.modelName + " - " + s.status.envName; }
 
 void persistSettings(ViewerSession& s) {
   if (s.settingsPath.empty()) return;

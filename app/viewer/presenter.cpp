@@ -132,7 +132,8 @@ void destroyFramebuffers(const VulkanContext& ctx, Presenter& p) {
 }
 
 void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
-  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                                 nullptr};
   VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   li.bindingCount = 1;
   li.pBindings = &b;
@@ -144,7 +145,8 @@ void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
   allocateDescriptorSets(ctx, p.pool, p.setLayout, 1, &p.set);
   // Bilinear only matters for the preview stretch; RGBA32F linear filtering is optional on some GPUs.
   SamplerDesc sd;
-  sd.filter = formatSupports(ctx, kColorFormat, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+  sd.filter = formatSupports(ctx, kColorFormat, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR
+                                                                                                   : VK_FILTER_NEAREST;
   sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
   sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
   sd.maxLod = 0.0f;
@@ -164,8 +166,9 @@ void makeSync(const VulkanContext& ctx, Presenter& p) {
   VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
 }
 
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags srcStage,
-                  VkAccessFlags srcAccess, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) {
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
+                  VkAccessFlags dstAccess) {
   VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   b.srcAccessMask = srcAccess;
   b.dstAccessMask = dstAccess;
@@ -184,7 +187,8 @@ PresentShaders embeddedPresentShaders() {
           std::vector<uint32_t>(std::begin(spv_present_frag), std::end(spv_present_frag))};
 }
 
-Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref, VkExtent2D framebuffer) {
+Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref,
+                          VkExtent2D framebuffer) {
   Presenter p;
   p.surface = surface;
   p.preference = pref;

@@ -10,9 +10,9 @@
 #include <vulkan/vulkan.h>
 
 #include "app/viewer/swapchain.h"
+#include "renderer/core/settings.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/resources.h"
-#include "renderer/core/settings.h"
 
 namespace diffenv {
 
@@ -34,12 +34,13 @@ struct Presenter {
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkFence frameDone = VK_NULL_HANDLE;      // signalled when the last submitted frame finished
+  VkFence frameDone = VK_NULL_HANDLE;  // signalled when the last submitted frame finished
   VkSemaphore imageReady = VK_NULL_HANDLE;
-  bool stale = false;                      // OUT_OF_DATE / SUBOPTIMAL seen: recreate before the next frame
+  bool stale = false;  // OUT_OF_DATE / SUBOPTIMAL seen: recreate before the next frame
 };
 
-Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref, VkExtent2D framebuffer);
+Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref,
+                          VkExtent2D framebuffer);
 void destroyPresenter(const VulkanContext& ctx, Presenter& p);
 
 // Waits for the device, then replaces the swapchain and its framebuffers (same format, same pass).

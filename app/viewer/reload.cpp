@@ -49,7 +49,8 @@ std::vector<std::string> pollShaderChanges(ShaderWatch& w, double now, double in
   auto next = scan(w.dir);
   for (const auto& [name, stamp] : next) {
     auto it = w.stamps.find(name);
-    if (it == w.stamps.end() || it->second.mtime != stamp.mtime || it->second.size != stamp.size) changed.push_back(name);
+    if (it == w.stamps.end() || it->second.mtime != stamp.mtime || it->second.size != stamp.size)
+      changed.push_back(name);
   }
   for (const auto& [name, stamp] : w.stamps)
     if (!next.count(name)) changed.push_back(name);  // deleted (or mid-rename by an editor)
@@ -57,7 +58,8 @@ std::vector<std::string> pollShaderChanges(ShaderWatch& w, double now, double in
   return changed;
 }
 
-Recompiled recompileChanged(const std::string& dir, const std::vector<std::string>& changed, const ShaderCache& current) {
+Recompiled recompileChanged(const std::string& dir, const std::vector<std::string>& changed,
+                            const ShaderCache& current) {
   Recompiled out;
   out.shaders = current;
   bool all = false;

@@ -17,7 +17,7 @@ struct ShaderWatch {
     uintmax_t size = 0;
     bool exists = false;
   };
-  std::string dir;  // "" = not watching
+  std::string dir;                      // "" = not watching
   std::map<std::string, Stamp> stamps;  // paths relative to dir: *.vert, *.frag, *.comp, shared/*
   double nextPoll = 0.0;
 };
@@ -35,13 +35,14 @@ struct ShaderCache {
 };
 
 struct Recompiled {
-  ShaderCache shaders;  // `current` with the affected stages replaced
+  ShaderCache shaders;                  // `current` with the affected stages replaced
   bool scene = false, present = false;  // which pipelines need rebuilding
-  std::string error;  // non-empty: compile failed (glslang log), nothing should change
-  std::vector<std::string> ignored;  // changed stage files no pipeline here is built from (prefilter.comp)
+  std::string error;                    // non-empty: compile failed (glslang log), nothing should change
+  std::vector<std::string> ignored;     // changed stage files no pipeline here is built from (prefilter.comp)
 };
 
 // Recompiles the stages that `changed` affects (all of them when a shared/ file changed).
-Recompiled recompileChanged(const std::string& dir, const std::vector<std::string>& changed, const ShaderCache& current);
+Recompiled recompileChanged(const std::string& dir, const std::vector<std::string>& changed,
+                            const ShaderCache& current);
 
 }  // namespace diffenv

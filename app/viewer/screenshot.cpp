@@ -31,7 +31,8 @@ Result<std::string> reserveScreenshotPath(const std::string& dir, const std::str
   return Result<std::string>::fail(dir + ": no free screenshot name");
 }
 
-Result<std::string> writeScreenshot(Renderer& r, const std::string& path, const std::string& ext, const DisplaySettings& display) {
+Result<std::string> writeScreenshot(Renderer& r, const std::string& path, const std::string& ext,
+                                    const DisplaySettings& display) {
   std::string dest = path;
   bool reserved = false;
   if (dest.empty()) {

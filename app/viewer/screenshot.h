@@ -3,8 +3,8 @@
 #include <ctime>
 #include <string>
 
-#include "renderer/gpu/renderer.h"
 #include "renderer/core/result.h"
+#include "renderer/gpu/renderer.h"
 
 namespace diffenv {
 
@@ -15,6 +15,7 @@ Result<std::string> reserveScreenshotPath(const std::string& dir, const std::str
 // Reads the target back and writes it: .png through displayColor with `display` (exactly what
 // `diffenv render -o x.png` writes), .exr linear half float. No frame may be in flight.
 // `path` empty: a reserved name in the current directory with extension `ext` ("png" or "exr").
-Result<std::string> writeScreenshot(Renderer& r, const std::string& path, const std::string& ext, const DisplaySettings& display);
+Result<std::string> writeScreenshot(Renderer& r, const std::string& path, const std::string& ext,
+                                    const DisplaySettings& display);
 
 }  // namespace diffenv

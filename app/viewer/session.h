@@ -5,14 +5,14 @@
 #include <string>
 
 #include "app/demo/player.h"
-#include "app/viewer/presenter.h"
-#include "app/viewer/viewer.h"
 #include "app/viewer/imgui_backend.h"
 #include "app/viewer/loader.h"
+#include "app/viewer/presenter.h"
 #include "app/viewer/reload.h"
 #include "app/viewer/settings.h"
 #include "app/viewer/state.h"
 #include "app/viewer/timing.h"
+#include "app/viewer/viewer.h"
 #include "app/viewer/window.h"
 #include "renderer/gpu/renderer.h"
 
@@ -34,14 +34,14 @@ struct ViewerSession {
   Loaders loaders;
   ViewerStatus status;
   UiText text;
-  OrbitCamera camera, home;  // home: where R returns to
+  OrbitCamera camera, home;          // home: where R returns to
   std::optional<FrameInputs> shown;  // what the running mean holds
-  double lastChange = -1e9;   // glfwGetTime() of the last change of FrameInputs
+  double lastChange = -1e9;          // glfwGetTime() of the last change of FrameInputs
   double lastScroll = -1e9;
   double lastFrameTime = 0.0;
   bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
   bool flagShotDone = false;
-  std::string title;  // the window's title now
+  std::string title;                 // the window's title now
   std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
 };
 

@@ -49,8 +49,7 @@ void field(const json& j, const char* key, T& out, std::string* problems, Ok ok)
       out = v;
       return;
     }
-  } catch (const json::exception&) {
-  }
+  } catch (const json::exception&) {}
   if (problems) *problems += (problems->empty() ? "" : ", ") + std::string(key);
 }
 
@@ -107,22 +106,22 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "model", s.model, problems, [](const std::string& v) { return !v.empty(); });
   field(j, "environment", s.env, problems, any);
   std::string rough = roughnessName(sh.roughnessMode);
-  field(j, "roughnessSource", rough, problems, [](const std::string& v) {
-    return v == "material" || v == "uniform" || v == "checker";
-  });
-  sh.roughnessMode = rough == "uniform" ? RoughnessMode::Uniform : rough == "checker" ? RoughnessMode::Checker : RoughnessMode::Material;
+  field(j, "roughnessSource", rough, problems,
+        [](const std::string& v) { return v == "material" || v == "uniform" || v == "checker"; });
+  sh.roughnessMode = rough == "uniform"   ? RoughnessMode::Uniform
+                     : rough == "checker" ? RoughnessMode::Checker
+                                          : RoughnessMode::Material;
   field(j, "roughness", sh.uniformRoughness, problems, unit);
   field(j, "checkerA", sh.checkerA, problems, unit);
   field(j, "checkerB", sh.checkerB, problems, unit);
-  field(j, "checkerScale", sh.checkerScale, problems, [](float v) { return std::isfinite(v) && v > 0.0f && v <= 1e6f; });
+  field(j, "checkerScale", sh.checkerScale, problems,
+        [](float v) { return std::isfinite(v) && v > 0.0f && v <= 1e6f; });
   std::string method = methodName(sh.method);
   field(j, "method", method, problems, [](const std::string& v) {
     try {
       methodFromName(v);
       return true;
-    } catch (const InputError&) {
-      return false;
-    }
+    } catch (const InputError&) { return false; }
   });
   sh.method = methodFromName(method);
   field(j, "samples", sh.samples, problems, [](uint32_t v) { return v >= 1 && v <= 65536; });
@@ -130,11 +129,16 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "background", sh.background, problems, any);
   field(j, "luminanceClamp", sh.luminanceClamp, problems, [](float v) { return std::isfinite(v) && v >= 0.0f; });
   field(j, "accumulate", s.accumulate, problems, any);
-  field(j, "previewScale", s.previewScale, problems, [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
-  field(j, "exposure", s.display.exposureEv, problems, [](float v) { return std::isfinite(v) && std::fabs(v) <= 40.0f; });
+  field(j, "previewScale", s.previewScale, problems,
+        [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
+  field(j, "exposure", s.display.exposureEv, problems,
+        [](float v) { return std::isfinite(v) && std::fabs(v) <= 40.0f; });
   std::string tonemap = tonemapName(s.display.tonemap);
-  field(j, "tonemap", tonemap, problems, [](const std::string& v) { return v == "aces" || v == "reinhard" || v == "clamp"; });
-  s.display.tonemap = tonemap == "reinhard" ? DE_TONEMAP_REINHARD : tonemap == "clamp" ? DE_TONEMAP_CLAMP : DE_TONEMAP_ACES;
+  field(j, "tonemap", tonemap, problems,
+        [](const std::string& v) { return v == "aces" || v == "reinhard" || v == "clamp"; });
+  s.display.tonemap = tonemap == "reinhard" ? DE_TONEMAP_REINHARD
+                      : tonemap == "clamp"  ? DE_TONEMAP_CLAMP
+                                            : DE_TONEMAP_ACES;
   field(j, "showPanel", s.showPanel, problems, any);
   field(j, "windowWidth", s.windowWidth, problems, [](int v) { return v >= 64 && v <= 16384; });
   field(j, "windowHeight", s.windowHeight, problems, [](int v) { return v >= 64 && v <= 16384; });
@@ -153,7 +157,10 @@ std::optional<ViewerSettings> loadSettingsFile(const std::string& path, std::str
   }
   json j = json::parse(text.str(), nullptr, false);
   if (j.is_discarded() || !j.is_object()) {
-    if (warning) *warning = path + (j.is_discarded() ? ": settings file is not valid JSON" : ": settings file is not a JSON object") + ", ignoring it";
+    if (warning)
+      *warning = path +
+                 (j.is_discarded() ? ": settings file is not valid JSON" : ": settings file is not a JSON object") +
+                 ", ignoring it";
     return std::nullopt;
   }
   std::string problems;

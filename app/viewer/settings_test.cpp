@@ -61,7 +61,8 @@ TEST(ViewerSettings, FloatsAreWrittenShort) {
 }
 
 TEST(ViewerSettings, BadFieldsAreSkippedAndNamed) {
-  auto j = nlohmann::json::parse(R"({"roughness": 2, "samples": "many", "method": "magic", "exposure": 1.5, "tonemap": "clamp"})");
+  auto j = nlohmann::json::parse(
+      R"({"roughness": 2, "samples": "many", "method": "magic", "exposure": 1.5, "tonemap": "clamp"})");
   std::string problems;
   ViewerSettings r = settingsFromJson(j, ViewerSettings{}, &problems);
   EXPECT_NE(problems.find("roughness"), std::string::npos);

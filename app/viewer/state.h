@@ -10,18 +10,18 @@ struct ViewerStatus {
   std::string modelName, envName;    // shown now
   std::string modelError, envError;  // the last failed open (one line), cleared by a good one
   bool loadingModel = false, loadingEnv = false;
-  std::string shaderDir;             // "" = hot reload off
-  std::string shaderMessage;         // last reload result
+  std::string shaderDir;      // "" = hot reload off
+  std::string shaderMessage;  // last reload result
   bool shaderFailed = false;
   std::string screenshotMessage;
   bool screenshotFailed = false;
-  std::string settingsPath;          // "" = not persisted
-  uint32_t accumulated = 0;          // frames in the running mean
-  uint32_t frameLimit = 0;           // accumulation stops here
+  std::string settingsPath;  // "" = not persisted
+  uint32_t accumulated = 0;  // frames in the running mean
+  uint32_t frameLimit = 0;   // accumulation stops here
   uint32_t targetWidth = 0, targetHeight = 0;
-  bool preview = false;              // rendering at the preview scale now
-  std::vector<float> frameMs;        // recent loop times of rendered frames, oldest first
-  float gpuMs = 0.0f;                // GPU time of the last rendered frame (0: unknown)
+  bool preview = false;        // rendering at the preview scale now
+  std::vector<float> frameMs;  // recent loop times of rendered frames, oldest first
+  float gpuMs = 0.0f;          // GPU time of the last rendered frame (0: unknown)
   std::string device, presentMode;
 };
 

@@ -43,7 +43,8 @@ double gpuTimerRead(const VulkanContext& ctx, GpuTimer& t) {
   if (!t.pool || !t.written) return -1.0;
   t.written = false;
   uint64_t ts[2] = {0, 0};
-  VkResult r = vkGetQueryPoolResults(ctx.device, t.pool, 0, 2, sizeof(ts), ts, sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
+  VkResult r =
+      vkGetQueryPoolResults(ctx.device, t.pool, 0, 2, sizeof(ts), ts, sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
   if (r == VK_NOT_READY) return -1.0;
   VK_CHECK(r);
   return ts[1] >= ts[0] ? double(ts[1] - ts[0]) * t.periodMs : -1.0;

@@ -45,13 +45,15 @@ void shadingSection(ViewerSettings& s) {
   if (sh.roughnessMode == RoughnessMode::Checker) {
     ImGui::SliderFloat("checker A", &sh.checkerA, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
     ImGui::SliderFloat("checker B", &sh.checkerB, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
-    ImGui::SliderFloat("checker scale", &sh.checkerScale, 0.5f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
+    ImGui::SliderFloat("checker scale", &sh.checkerScale, 0.5f, 64.0f, "%.1f",
+                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
   }
   int method = int(sh.method);
   const char* methods[] = {"paper", "stratified", "filtered", "prefiltered"};
   if (ImGui::Combo("estimator", &method, methods, int(DE_METHOD_COUNT))) sh.method = uint32_t(method);
   int spp = int(sh.samples);
-  if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
+  if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d",
+                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
     sh.samples = uint32_t(std::clamp(spp, 1, 65536));
 }
 
@@ -59,8 +61,8 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
   ImGui::Checkbox("accumulate", &s.accumulate);
   unsigned long long samples = (unsigned long long)st.accumulated * s.shading.samples;
   const bool done = s.accumulate && st.accumulated >= st.frameLimit;
-  ImGui::TextColored(done ? kGreen : ImGui::GetStyleColorVec4(ImGuiCol_Text), "accumulated: %u frames x %u spp = %llu samples",
-                     st.accumulated, s.shading.samples, samples);
+  ImGui::TextColored(done ? kGreen : ImGui::GetStyleColorVec4(ImGuiCol_Text),
+                     "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
   if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
   ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");
@@ -90,8 +92,8 @@ void statsSection(const ViewerStatus& st) {
                      ImVec2(ImGui::GetFontSize() * 20.0f, 40.0f));
   }
   ImGui::PushStyleColor(ImGuiCol_Text, kDim);
-  ImGui::TextWrapped("%ux%u%s  %s, %s", st.targetWidth, st.targetHeight, st.preview ? " (preview)" : "", st.device.c_str(),
-                     st.presentMode.c_str());
+  ImGui::TextWrapped("%ux%u%s  %s, %s", st.targetWidth, st.targetHeight, st.preview ? " (preview)" : "",
+                     st.device.c_str(), st.presentMode.c_str());
   ImGui::PopStyleColor();
 }
 
@@ -126,13 +128,16 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   // A fixed width (long paths wrap), at most the window's height (then it scrolls).
   const float width = ImGui::GetFontSize() * 28.0f;
-  ImGui::SetNextWindowSizeConstraints(ImVec2(width, 0), ImVec2(width, std::max(100.0f, ImGui::GetIO().DisplaySize.y - 16.0f)));
+  ImGui::SetNextWindowSizeConstraints(ImVec2(width, 0),
+                                      ImVec2(width, std::max(100.0f, ImGui::GetIO().DisplaySize.y - 16.0f)));
   ImGui::Begin("diffenv", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
   ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
   messagesSection(st);
   if (ImGui::CollapsingHeader("files", ImGuiTreeNodeFlags_DefaultOpen)) {
-    fileRow("Model", st.modelName, st.loadingModel, st.modelError, text.modelPath, req.openModel, ".gltf/.glb or sphere", "sphere");
-    fileRow("Environment", st.envName, st.loadingEnv, st.envError, text.envPath, req.openEnv, ".hdr/.exr, name, or empty", "builtin");
+    fileRow("Model", st.modelName, st.loadingModel, st.modelError, text.modelPath, req.openModel,
+            ".gltf/.glb or sphere", "sphere");
+    fileRow("Environment", st.envName, st.loadingEnv, st.envError, text.envPath, req.openEnv,
+            ".hdr/.exr, name, or empty", "builtin");
     ImGui::TextColored(kDim, "or drop a file on the window");
   }
   if (ImGui::CollapsingHeader("shading", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -143,8 +148,10 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
   if (ImGui::CollapsingHeader("statistics", ImGuiTreeNodeFlags_DefaultOpen)) statsSection(st);
   buttonsRow(req);
   if (ImGui::CollapsingHeader("help")) {
-    ImGui::TextColored(kDim, "left drag: orbit  right/middle: pan\nwheel: zoom  F: frame  R: reset\nP: PNG  Shift+P: EXR screenshot\n"
-                             "H: panel  F11: fullscreen  Esc: quit");
+    ImGui::TextColored(
+        kDim,
+        "left drag: orbit  right/middle: pan\nwheel: zoom  F: frame  R: reset\nP: PNG  Shift+P: EXR screenshot\n"
+        "H: panel  F11: fullscreen  Esc: quit");
     if (!st.shaderDir.empty()) {
       ImGui::PushStyleColor(ImGuiCol_Text, kDim);
       ImGui::TextWrapped("hot reload: %s", st.shaderDir.c_str());

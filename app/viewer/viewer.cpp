@@ -59,7 +59,8 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   int fw = 0, fh = 0;
   framebufferSize(s.window, fw, fh);
   VkExtent2D fb{uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))};
-  s.presenter = createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
+  s.presenter =
+      createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
   // The prefiltered pyramid takes seconds on lavapipe: build it in slices between frames (the filtered
   // estimator draws meanwhile) so that the window stays responsive.
@@ -125,9 +126,7 @@ bool fitsItself(const SceneOptions& o) {
   size_t comma = o.camera.rfind(',');
   try {
     return comma != std::string::npos && std::stod(o.camera.substr(comma + 1)) == 0.0;
-  } catch (const std::exception&) {
-    return false;
-  }
+  } catch (const std::exception&) { return false; }
 }
 
 }  // namespace
@@ -136,7 +135,8 @@ OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std:
   const SceneOptions o = sceneOptionsFor(s.options->scene, name);
   OrbitCamera cam = cameraFrom(o, scene);
   const VkExtent2D e = s.presenter.swapchain.extent;
-  if (fitsItself(o) && e.width > 0 && e.height > 0) cam.distance = fitDistance(o, cam, double(e.width) / double(e.height));
+  if (fitsItself(o) && e.width > 0 && e.height > 0)
+    cam.distance = fitDistance(o, cam, double(e.width) / double(e.height));
   return cam;
 }
 
@@ -144,7 +144,8 @@ int runViewer(const ViewerOptions& o) {
   checkDemoOptions(o.demo);
   if (o.demo.enabled && o.demo.headless) return runDemoHeadless(o);
   // The demo neither reads nor writes the settings file: it starts from the defaults and leaves no trace.
-  std::string path = o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
+  std::string path =
+      o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
   ViewerSettings saved;
   if (!path.empty()) {
     std::string warning;
@@ -159,7 +160,8 @@ int runViewer(const ViewerOptions& o) {
   if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
   if (o.frames > 10000000) throw InputError{"--frames: must be at most 10000000 (0: the default limit, 4096)"};
   if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
-  if (o.quitAfterScreenshot && o.screenshot.empty()) throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
+  if (o.quitAfterScreenshot && o.screenshot.empty())
+    throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
   if (o.printSettings) {
     std::printf("%s\n", settingsToJson(settings).dump(2).c_str());
     return 0;
@@ -171,10 +173,13 @@ int runViewer(const ViewerOptions& o) {
   if (!why.empty()) {
     const char* display = std::getenv("DISPLAY");
     if (why == "no $DISPLAY")
-      std::fprintf(stderr, "diffenv: error: no display for the viewer (run `diffenv render -o shot.png` for headless output)\n");
+      std::fprintf(
+          stderr, "diffenv: error: no display for the viewer (run `diffenv render -o shot.png` for headless output)\n");
     else
-      std::fprintf(stderr, "diffenv: error: no display for the viewer: %s%s%s (run `diffenv render -o shot.png` for headless output)\n",
-                   display ? display : "", display ? ": " : "", why.c_str());
+      std::fprintf(
+          stderr,
+          "diffenv: error: no display for the viewer: %s%s%s (run `diffenv render -o shot.png` for headless output)\n",
+          display ? display : "", display ? ": " : "", why.c_str());
     return 1;
   }
   ViewerSession s;
@@ -183,10 +188,12 @@ int runViewer(const ViewerOptions& o) {
   s.settingsPath = path;
   s.demo = demo;
   try {
-    Scene scene = loadInitial<Scene>(settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
-                                     s.status.modelError);
-    Environment env = loadInitial<Environment>(settings.env, given.count("--env") > 0, loadEnvironmentOption,
-                                               [] { return makeBuiltinEnvironment(); }, s.status.envError);
+    Scene scene = loadInitial<Scene>(
+        settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
+        s.status.modelError);
+    Environment env = loadInitial<Environment>(
+        settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
+        s.status.envError);
     if (!s.status.modelError.empty()) s.settings.model = "sphere";
     if (!s.status.envError.empty()) s.settings.env = "";
     s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();

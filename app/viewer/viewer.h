@@ -5,8 +5,8 @@
 #include <set>
 #include <string>
 
-#include "app/demo/demo.h"
 #include "app/cli/scene_options.h"
+#include "app/demo/demo.h"
 
 namespace diffenv {
 
@@ -14,18 +14,18 @@ struct ViewerOptions {
   SceneOptions scene;
   std::set<std::string> given;  // scene flags given on the command line: they override the settings file
   int device = -1;
-  uint32_t frames = 0;          // stop accumulating after this many frames (0: kDefaultFrameLimit)
-  std::string screenshot;       // write the target here once `frames` (default 1) frames are accumulated
+  uint32_t frames = 0;     // stop accumulating after this many frames (0: kDefaultFrameLimit)
+  std::string screenshot;  // write the target here once `frames` (default 1) frames are accumulated
   bool quitAfterScreenshot = false;
-  std::string settingsPath;     // "" = defaultSettingsPath()
-  bool noSettings = false;      // neither read nor write the settings file
-  bool printSettings = false;   // print the effective settings as JSON and exit
-  std::string shaderDir;        // hot reload source; "" = DIFFENV_SHADER_DIR when it exists
+  std::string settingsPath;    // "" = defaultSettingsPath()
+  bool noSettings = false;     // neither read nor write the settings file
+  bool printSettings = false;  // print the effective settings as JSON and exit
+  std::string shaderDir;       // hot reload source; "" = DIFFENV_SHADER_DIR when it exists
   bool noHotReload = false;
-  bool vsync = false;           // FIFO instead of MAILBOX/IMMEDIATE
+  bool vsync = false;  // FIFO instead of MAILBOX/IMMEDIATE
   bool hidePanel = false;
-  bool verbose = false;         // status lines on stderr (start, swapchain changes, loads)
-  DemoOptions demo;             // --demo: the presentation loop (headless: frames instead of a window)
+  bool verbose = false;  // status lines on stderr (start, swapchain changes, loads)
+  DemoOptions demo;      // --demo: the presentation loop (headless: frames instead of a window)
 };
 
 inline constexpr uint32_t kDefaultFrameLimit = 4096;

@@ -19,8 +19,8 @@ struct WindowInput {
   double panDx = 0, panDy = 0;      // framebuffer pixels, right or middle drag
   double scroll = 0;                // wheel steps, > 0 away from the user
   std::vector<KeyPress> keys;
-  std::vector<std::string> drops;   // dropped file paths
-  bool dragging = false;            // a camera button is held now
+  std::vector<std::string> drops;  // dropped file paths
+  bool dragging = false;           // a camera button is held now
   bool any() const { return orbitDx || orbitDy || panDx || panDy || scroll || !keys.empty() || !drops.empty(); }
 };
 

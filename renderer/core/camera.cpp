@@ -30,7 +30,9 @@ CameraMatrices cameraMatrices(const OrbitCamera& cam, int width, int height) {
   dist = std::clamp(dist, 1e-3, 1e6) * radius;
   double yaw = glm::radians(std::isfinite(cam.yawDeg) ? cam.yawDeg : 0.0);
   double pitch = glm::radians(std::clamp(std::isfinite(cam.pitchDeg) ? cam.pitchDeg : 0.0, -90.0, 90.0));
-  glm::dvec3 target = (std::isfinite(cam.target.x) && std::isfinite(cam.target.y) && std::isfinite(cam.target.z)) ? cam.target : glm::dvec3(0.0);
+  glm::dvec3 target = (std::isfinite(cam.target.x) && std::isfinite(cam.target.y) && std::isfinite(cam.target.z))
+                          ? cam.target
+                          : glm::dvec3(0.0);
 
   // view = T(0,0,-dist) * Rx(pitch) * Ry(-yaw) * T(-target): no look-at, so no flip at pitch +-90.
   glm::dmat4 view(1.0);
@@ -42,7 +44,8 @@ CameraMatrices cameraMatrices(const OrbitCamera& cam, int width, int height) {
   // Near and far planes bracket the bounding sphere, and never collapse.
   double nearPlane = std::max(dist - 1.5 * radius, dist * 1e-3);
   double farPlane = std::max(dist + 1.5 * radius, nearPlane * 2.0);
-  glm::dmat4 proj = glm::perspectiveRH_ZO(glm::radians(std::clamp(cam.fovYDeg, 1.0, 170.0)), aspect, nearPlane, farPlane);
+  glm::dmat4 proj =
+      glm::perspectiveRH_ZO(glm::radians(std::clamp(cam.fovYDeg, 1.0, 170.0)), aspect, nearPlane, farPlane);
   proj[1][1] *= -1.0;  // Vulkan: y points down in clip space
 
   CameraMatrices m;

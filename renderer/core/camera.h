@@ -7,11 +7,11 @@
 namespace diffenv {
 
 struct OrbitCamera {
-  double yawDeg = 30.0;     // about +Y, 0 looks down -Z
-  double pitchDeg = 15.0;   // positive looks down on the model; clamped to [-90, 90]
-  double distance = 0.0;    // in bounding radii; <= 0 means "frame the model"
-  glm::dvec3 target{0.0};   // orbit centre (the model's bounds centre unless panned)
-  double radius = 1.0;      // the model's bounding radius
+  double yawDeg = 30.0;    // about +Y, 0 looks down -Z
+  double pitchDeg = 15.0;  // positive looks down on the model; clamped to [-90, 90]
+  double distance = 0.0;   // in bounding radii; <= 0 means "frame the model"
+  glm::dvec3 target{0.0};  // orbit centre (the model's bounds centre unless panned)
+  double radius = 1.0;     // the model's bounding radius
   double fovYDeg = 40.0;
 };
 

@@ -60,7 +60,8 @@ void updateBounds(Scene& scene) {
   const glm::dvec3 c = scene.bounds.center();
   double r2 = 0.0;
   for (const Primitive& prim : scene.primitives)
-    for (const Vertex& v : prim.vertices) r2 = std::max(r2, glm::dot(glm::dvec3(v.position) - c, glm::dvec3(v.position) - c));
+    for (const Vertex& v : prim.vertices)
+      r2 = std::max(r2, glm::dot(glm::dvec3(v.position) - c, glm::dvec3(v.position) - c));
   scene.radius = float(std::sqrt(r2));
 }
 

@@ -66,7 +66,7 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<RoughnessTexture> textures;
   Bounds bounds;
-  float radius = 0.0f;  // of the smallest sphere about bounds.center() holding every vertex
+  float radius = 0.0f;                // of the smallest sphere about bounds.center() holding every vertex
   std::vector<std::string> warnings;  // repairs made at load (skipped triangles, generated normals, ...)
 };
 

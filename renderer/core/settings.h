@@ -17,12 +17,12 @@ struct ShadingSettings {
   float uniformRoughness = 0.25f;
   float checkerA = 0.0f;
   float checkerB = 0.6f;
-  float checkerScale = 8.0f;       // squares per UV unit
+  float checkerScale = 8.0f;  // squares per UV unit
   uint32_t method = DE_METHOD_PAPER;
-  uint32_t samples = 16;           // cone samples per pixel per frame
+  uint32_t samples = 16;  // cone samples per pixel per frame
   uint32_t seed = 1;
   bool background = true;
-  float luminanceClamp = 0.0f;     // per-sample luminance cap, 0 = off
+  float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
 };
 
 struct DisplaySettings {

@@ -25,8 +25,8 @@ TEST(Shading, ReflectionIsMirror) {
     vec3 n = randomUnit(rng), v = randomUnit(rng);
     vec3 r = reflectRay(v, n);
     EXPECT_NEAR(glm::length(r), 1.0, 1e-12);
-    EXPECT_NEAR(dot(r, n), -dot(v, n), 1e-12);                 // normal component flips
-    EXPECT_NEAR(glm::length(glm::cross(r - v, n)), 0.0, 1e-12);  // r - v lies along n
+    EXPECT_NEAR(dot(r, n), -dot(v, n), 1e-12);                                // normal component flips
+    EXPECT_NEAR(glm::length(glm::cross(r - v, n)), 0.0, 1e-12);               // r - v lies along n
     EXPECT_NEAR(glm::length(r + v - 2.0 * (v - dot(v, n) * n)), 0.0, 1e-12);  // tangential part kept
   }
   // Head-on view: straight back.
@@ -60,8 +60,14 @@ TEST(Shading, FrameOrthonormalEverywhere) {
   std::mt19937 rng(5);
   for (int i = 0; i < 10000; ++i) expectOrthonormal(frameFromAxis(randomUnit(rng)), 1e-12);
   // Every coordinate axis and the sign switch at b.z = 0, where a naive frame breaks.
-  const vec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
-                       glm::normalize(vec3(1, 1, 1e-17)), glm::normalize(vec3(0, 1e-9, -1))};
+  const vec3 axes[] = {{1, 0, 0},
+                       {-1, 0, 0},
+                       {0, 1, 0},
+                       {0, -1, 0},
+                       {0, 0, 1},
+                       {0, 0, -1},
+                       glm::normalize(vec3(1, 1, 1e-17)),
+                       glm::normalize(vec3(0, 1e-9, -1))};
   for (vec3 a : axes) expectOrthonormal(frameFromAxis(a), 1e-12);
 }
 

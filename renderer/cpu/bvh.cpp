@@ -10,10 +10,10 @@ namespace diffenv {
 namespace {
 
 constexpr int kBins = 16;
-constexpr uint32_t kMaxLeaf = 4;      // a node with more triangles is always split
-constexpr int kMaxSahDepth = 48;      // below this depth splits are by median: depth stays bounded
-constexpr int kStackSize = 128;       // > kMaxSahDepth + log2(max triangles) + 1
-constexpr double kBoxPad = 1e-12;     // relative widening of slab distances against rounding (cf. Ize 2013)
+constexpr uint32_t kMaxLeaf = 4;   // a node with more triangles is always split
+constexpr int kMaxSahDepth = 48;   // below this depth splits are by median: depth stays bounded
+constexpr int kStackSize = 128;    // > kMaxSahDepth + log2(max triangles) + 1
+constexpr double kBoxPad = 1e-12;  // relative widening of slab distances against rounding (cf. Ize 2013)
 
 struct Box {
   glm::vec3 lo{1e30f}, hi{-1e30f};
@@ -77,13 +77,17 @@ Bvh::Bvh(const Scene& scene) {
   std::vector<BuildItem> items;
   for (size_t pi = 0; pi < scene.primitives.size(); ++pi) {
     const Primitive& prim = scene.primitives[pi];
-    bool doubleSided = prim.material >= 0 && prim.material < int(scene.materials.size()) &&
-                       scene.materials[prim.material].doubleSided;
+    bool doubleSided =
+        prim.material >= 0 && prim.material < int(scene.materials.size()) && scene.materials[prim.material].doubleSided;
     for (size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
       uint32_t i0 = prim.indices[k], i1 = prim.indices[k + 1], i2 = prim.indices[k + 2];
       if (i0 >= prim.vertices.size() || i1 >= prim.vertices.size() || i2 >= prim.vertices.size()) continue;
-      Tri tri{prim.vertices[i0].position, prim.vertices[i1].position, prim.vertices[i2].position,
-              uint32_t(pi), uint32_t(k / 3), !doubleSided};
+      Tri tri{prim.vertices[i0].position,
+              prim.vertices[i1].position,
+              prim.vertices[i2].position,
+              uint32_t(pi),
+              uint32_t(k / 3),
+              !doubleSided};
       bool finite = true;
       for (int c = 0; c < 3; ++c)
         finite = finite && std::isfinite(tri.p0[c]) && std::isfinite(tri.p1[c]) && std::isfinite(tri.p2[c]);

@@ -22,11 +22,11 @@ struct RayQuery {
 };
 
 struct BvhHit {
-  int primitive = -1;  // index into Scene::primitives, -1: no hit
-  int triangle = -1;   // triangle within the primitive: vertices indices[3 * triangle + 0..2]
-  double t = 0.0;      // hit point origin + t * direction
-  double b1 = 0.0;     // barycentric weight of vertex 1 (vertex 0 has 1 - b1 - b2)
-  double b2 = 0.0;     // barycentric weight of vertex 2
+  int primitive = -1;      // index into Scene::primitives, -1: no hit
+  int triangle = -1;       // triangle within the primitive: vertices indices[3 * triangle + 0..2]
+  double t = 0.0;          // hit point origin + t * direction
+  double b1 = 0.0;         // barycentric weight of vertex 1 (vertex 0 has 1 - b1 - b2)
+  double b2 = 0.0;         // barycentric weight of vertex 2
   bool frontFace = false;  // counter-clockwise seen from the ray origin
   bool hit() const { return primitive >= 0; }
 };

@@ -50,8 +50,8 @@ BvhHit bruteForce(const Scene& s, const RayQuery& q) {
     const Primitive& prim = s.primitives[p];
     bool cullable = !(prim.material >= 0 && s.materials[prim.material].doubleSided);
     for (size_t t = 0; t < prim.indices.size() / 3; ++t) {
-      auto h = intersectTriangle(q.origin, q.direction, pos(prim, int(t), 0), pos(prim, int(t), 1), pos(prim, int(t), 2),
-                                 q.tMin, tBest);
+      auto h = intersectTriangle(q.origin, q.direction, pos(prim, int(t), 0), pos(prim, int(t), 1),
+                                 pos(prim, int(t), 2), q.tMin, tBest);
       if (!h || (q.cullSingleSidedBackFaces && cullable && !h->frontFace)) continue;
       tBest = h->t;
       best = BvhHit{int(p), int(t), h->t, h->b1, h->b2, h->frontFace};
@@ -82,7 +82,7 @@ TEST(Bvh, TriangleHitGeometry) {
   glm::dvec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0), o(0.2, 0.2, 1), d(0, 0, -1);
   EXPECT_TRUE(intersectTriangle(o, d, a, b, c, 0, 10)->frontFace);
   EXPECT_FALSE(intersectTriangle(o, d, a, c, b, 0, 10)->frontFace);
-  EXPECT_FALSE(intersectTriangle(o, d, a, b, c, 0, 0.5));         // beyond tMax
+  EXPECT_FALSE(intersectTriangle(o, d, a, b, c, 0, 0.5));                 // beyond tMax
   EXPECT_FALSE(intersectTriangle(o, d, a, b, a * 0.5 + b * 0.5, 0, 10));  // degenerate
 }
 

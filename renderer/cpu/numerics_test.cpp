@@ -9,16 +9,16 @@
 #include <random>
 #include <vector>
 
-#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 
-#include "renderer/cpu/bvh.h"
 #include "renderer/core/camera.h"
-#include "renderer/io/environment.h"
-#include "renderer/io/gltf_loader.h"
-#include "renderer/cpu/reference.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/shading.h"
+#include "renderer/cpu/bvh.h"
+#include "renderer/cpu/reference.h"
+#include "renderer/io/environment.h"
+#include "renderer/io/gltf_loader.h"
 
 namespace diffenv {
 namespace {
@@ -176,9 +176,7 @@ dvec3 envLookupCb(const void* user, dvec3 dir, double lod) {
 }
 dvec3 noPyramid(const void*, dvec3, double) { return dvec3(0.0); }
 
-double relDiff(dvec3 a, dvec3 b) {
-  return glm::length(a - b) / std::max(glm::length(b), 1e-30);
-}
+double relDiff(dvec3 a, dvec3 b) { return glm::length(a - b) / std::max(glm::length(b), 1e-30); }
 
 TEST(Numerics, TinyRoughnessConvergesToTheMirrorContinuously) {
   const Environment& env = testEnv();
@@ -231,8 +229,8 @@ TEST(Numerics, RoughnessOneIsTheHemisphereAroundN) {
     }
   }
   EXPECT_DOUBLE_EQ(sh::coneHalfAngle(1.0), 0.5 * DE_PI);
-  EXPECT_GE(lowest, -1e-15);               // never below the tangent plane
-  EXPECT_GT(widest, 0.5 * DE_PI - 0.05);   // and reaching it
+  EXPECT_GE(lowest, -1e-15);              // never below the tangent plane
+  EXPECT_GT(widest, 0.5 * DE_PI - 0.05);  // and reaching it
   // Just below 1 is continuous with 1: the expectation moves by O(1 - t).
   const Environment& env = testEnv();
   const dvec3 nrm = glm::normalize(dvec3(0.2, 0.7, -0.4));
@@ -318,8 +316,9 @@ TEST(Numerics, PolesAndWrapAreSeamless) {
   // Trilinear lookups across the wrap at fractional levels, and the filtered LOD at the poles: finite,
   // bounded by the sin(polar) floor of 1e-4 (at most 6.6 levels above the equator's).
   for (double lod : {0.0, 0.5, 3.25, 7.9, 100.0})
-    EXPECT_LT(relDiff(sampleEnvironment(env, dvec2(1.0 - 1e-12, 0.3), lod), sampleEnvironment(env, dvec2(1e-12, 0.3), lod)),
-              1e-6);
+    EXPECT_LT(
+        relDiff(sampleEnvironment(env, dvec2(1.0 - 1e-12, 0.3), lod), sampleEnvironment(env, dvec2(1e-12, 0.3), lod)),
+        1e-6);
   const double w = env.levels[0].width, h = env.levels[0].height;
   const double equator = sh::filteredLod(1.0, 64.0, dvec3(1, 0, 0), w, h);
   for (double s : {1.0, -1.0}) {
@@ -354,8 +353,8 @@ TEST(Numerics, HardEnvironmentIsSanitisedAtLoad) {
   L.width = 8;
   L.height = 1;
   const float inf = std::numeric_limits<float>::infinity();
-  L.rgba = {std::nanf(""), 1, 1, 1,   inf, 1, 1, 1,   -inf, 1, 1, 1,   -1e-30f, 1, 1, 1,
-            -0.0f, 1, 1, 1,          1e30f, 1, 1, 1, 6e4f, 1, 1, 1,   1e-40f, 1, 1, 1};
+  L.rgba = {std::nanf(""), 1, 1, 1, inf,   1, 1, 1, -inf, 1, 1, 1, -1e-30f, 1, 1, 1,
+            -0.0f,         1, 1, 1, 1e30f, 1, 1, 1, 6e4f, 1, 1, 1, 1e-40f,  1, 1, 1};
   SanitizeReport rep;
   sanitizeLevel(L, rep);
   const float want[8] = {0.0f, kMaxRadiance, 0.0f, 0.0f, 0.0f, kMaxRadiance, 6e4f, 1e-40f};
@@ -376,7 +375,7 @@ TEST(Numerics, LuminanceClampBoundsEverySample) {
     EXPECT_NEAR(c.x / c.y, kMaxRadiance / 3.0, 1e-6);  // hue kept
   }
   EXPECT_EQ(sh::clampLuminance(dvec3(0.0), 10.0), dvec3(0.0));  // black stays black, no 0/0
-  EXPECT_EQ(sh::clampLuminance(dvec3(5.0), 0.0), dvec3(5.0));    // 0: off
+  EXPECT_EQ(sh::clampLuminance(dvec3(5.0), 0.0), dvec3(5.0));   // 0: off
 }
 
 // ---- camera ----------------------------------------------------------------------------------------------
@@ -418,8 +417,8 @@ TEST(Numerics, CameraMatricesFiniteEverywhere) {
   for (double dist : {1e-9, 1e-3, 1.0, 1e3, 1e6, 1e9, 0.0, -5.0, std::numeric_limits<double>::infinity(), std::nan("")})
     for (double pitch : {-90.0, -89.999, 0.0, 15.0, 89.999, 90.0, 1e9, std::nan("")})
       for (double yaw : {0.0, 30.0, 180.0, -720.0})
-        for (glm::ivec2 size : {glm::ivec2(0, 0), glm::ivec2(0, 100), glm::ivec2(1, 1), glm::ivec2(160, 120),
-                                glm::ivec2(16384, 1)})
+        for (glm::ivec2 size :
+             {glm::ivec2(0, 0), glm::ivec2(0, 100), glm::ivec2(1, 1), glm::ivec2(160, 120), glm::ivec2(16384, 1)})
           for (double radius : {1.0, 1e-30, 1e30}) {
             OrbitCamera cam;
             cam.yawDeg = yaw;
@@ -430,7 +429,8 @@ TEST(Numerics, CameraMatricesFiniteEverywhere) {
             ASSERT_TRUE(finiteMat(m.view) && finiteMat(m.proj) && finiteMat(m.viewProj) && finiteMat(m.invViewProj))
                 << dist << " " << pitch << " " << yaw << " " << size.x << "x" << size.y << " r " << radius;
             ASSERT_TRUE(std::isfinite(m.eye.x) && std::isfinite(m.eye.y) && std::isfinite(m.eye.z));
-            if (!std::isfinite(pitch) || std::abs(pitch) > 90.0 || size.x == 0 || size.y == 0 || radius != 1.0) continue;
+            if (!std::isfinite(pitch) || std::abs(pitch) > 90.0 || size.x == 0 || size.y == 0 || radius != 1.0)
+              continue;
             for (glm::dvec2 p : {glm::dvec2(0.5, 0.5), glm::dvec2(size.x * 0.5, size.y * 0.5),
                                  glm::dvec2(size.x - 0.5, size.y - 0.5)}) {
               const RayError e = backgroundRayError(cam, m, size.x, size.y, p.x, p.y);
@@ -514,8 +514,10 @@ TEST(Numerics, RunningMeanDoesNotDriftOver10000Frames) {
       finalErr[fused] = std::abs(dst - exact) / exact;
       if (!fused) halfErr = std::abs(half - exact) / exact;
     }
-    std::printf("running mean of %-22s float32: final %.1e, worst on the way %.1e (fused %.1e / %.1e); "
-                "half target: %.1e\n", s.name, finalErr[0], worst[0], finalErr[1], worst[1], halfErr);
+    std::printf(
+        "running mean of %-22s float32: final %.1e, worst on the way %.1e (fused %.1e / %.1e); "
+        "half target: %.1e\n",
+        s.name, finalErr[0], worst[0], finalErr[1], worst[1], halfErr);
     EXPECT_LT(finalErr[0], 2e-5) << s.name;  // ~ sqrt(K) float ulps, not K: no drift
     EXPECT_LT(finalErr[1], 2e-5) << s.name;
     EXPECT_LT(worst[0], 3e-5) << s.name;
@@ -534,7 +536,8 @@ TEST(Numerics, BuiltinSphereIsWatertightAtSeamAndPoles) {
   const Scene s = makeSphereScene(segments, rings);
   const Primitive& p = s.primitives[0];
   for (int j = 0; j <= rings; ++j) {
-    const glm::vec3 a = p.vertices[size_t(j) * (segments + 1)].position, b = p.vertices[size_t(j) * (segments + 1) + segments].position;
+    const glm::vec3 a = p.vertices[size_t(j) * (segments + 1)].position,
+                    b = p.vertices[size_t(j) * (segments + 1) + segments].position;
     EXPECT_EQ(a, b) << "seam, ring " << j;  // the duplicated column sits exactly on the first
     if (j == 0 || j == rings) {
       for (int i = 0; i <= segments; ++i) EXPECT_EQ(p.vertices[size_t(j) * (segments + 1) + i].position, a) << "pole";

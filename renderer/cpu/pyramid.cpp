@@ -45,7 +45,8 @@ PyramidLayout planPyramid(int envW, int envH, const PyramidConfig& config) {
   // Shelf packing, widest levels first: rows as wide as the widest level.
   std::vector<uint32_t> order;
   for (uint32_t k = 1; k < n; ++k) order.push_back(k);
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return p.levels[a].width > p.levels[b].width; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t a, uint32_t b) { return p.levels[a].width > p.levels[b].width; });
   p.atlasWidth = p.levels[order.front()].width + 2;
   uint32_t x = 0, y = 0, rowHeight = 0;
   for (uint32_t k : order) {

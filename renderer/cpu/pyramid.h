@@ -14,11 +14,11 @@
 namespace diffenv {
 
 struct PyramidConfig {
-  uint32_t levels = 32;      // including level 0; at most DE_PYRAMID_MAX_LEVELS
+  uint32_t levels = 32;       // including level 0; at most DE_PYRAMID_MAX_LEVELS
   double texelsPerCone = 96;  // level width ~ texelsPerCone / t, capped by the environment's width
   uint32_t minWidth = 32;
-  uint32_t maxRings = 8;     // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
-  double lodBias = -1.0;     // build lookups one mip finer than the node spacing
+  uint32_t maxRings = 8;  // nAlpha of prefilterKernel; rings ~ 2 per level-0 texel of cone half-angle
+  double lodBias = -1.0;  // build lookups one mip finer than the node spacing
 };
 
 struct PyramidLevel {

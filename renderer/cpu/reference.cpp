@@ -15,8 +15,8 @@
 #include <emmintrin.h>
 #endif
 
-#include "renderer/cpu/bvh.h"
 #include "renderer/core/shading.h"
+#include "renderer/cpu/bvh.h"
 
 namespace diffenv {
 
@@ -26,7 +26,7 @@ namespace {
 
 // ---- lat-long coordinates: dirToLatLong of kernel.glsl, two directions at a time (agrees to ~4e-16) ----
 
-typedef double D2 __attribute__((vector_size(16)));   // GCC/Clang vector extensions: SSE2 on x86-64
+typedef double D2 __attribute__((vector_size(16)));     // GCC/Clang vector extensions: SSE2 on x86-64
 typedef long long M2 __attribute__((vector_size(16)));  // lane masks (all ones / zero) of comparisons
 
 inline D2 splat(double x) { return D2{x, x}; }
@@ -41,10 +41,19 @@ inline D2 sqrt2(D2 x) {
 
 // atan(z)/z = sum c_k s^k, s = z^2 <= tan^2(pi/8): Chebyshev interpolation of degree 13 in s, computed in
 // long double (40 nodes) and expanded in monomials; error < 1e-19, below double rounding.
-constexpr double kAtanPoly[14] = {1.0, -0.33333333333333393, 0.20000000000018645, -0.14285714288086482,
-                                  0.1111111126625738, -0.09090915111049401, 0.076924576156322019,
-                                  -0.066691696229370753, 0.059109543782610137, -0.054872834844370125,
-                                  0.059433998593156914, -0.083266137656494321, 0.11557302565540804,
+constexpr double kAtanPoly[14] = {1.0,
+                                  -0.33333333333333393,
+                                  0.20000000000018645,
+                                  -0.14285714288086482,
+                                  0.1111111126625738,
+                                  -0.09090915111049401,
+                                  0.076924576156322019,
+                                  -0.066691696229370753,
+                                  0.059109543782610137,
+                                  -0.054872834844370125,
+                                  0.059433998593156914,
+                                  -0.083266137656494321,
+                                  0.11557302565540804,
                                   -0.089610866622024415};
 constexpr double kTanPi8 = 0.41421356237309504880;
 
@@ -109,7 +118,10 @@ struct Level0 {
     const double ax = x - double(ix), ay = y - double(iy);
     int x0 = int(ix), x1 = int(ix + 1);
     if (x0 < 0 || x1 >= w) {
-      auto wrap = [this](long i) { long m = i % w; return int(m < 0 ? m + w : m); };
+      auto wrap = [this](long i) {
+        long m = i % w;
+        return int(m < 0 ? m + w : m);
+      };
       x0 = wrap(ix);
       x1 = wrap(ix + 1);
     }
@@ -138,19 +150,19 @@ struct Level0 {
 // h = (pi / H0) / samplesPerTexel in both. Near a pole u-texels narrow by sin(polar): there rings get
 // samplesPerTexel nodes per texel they cross, and radial bins more rings (docs/reference.md).
 
-constexpr int kMinRings = 16;      // small cones cover few texels, so few kinks: their errors cancel less
+constexpr int kMinRings = 16;  // small cones cover few texels, so few kinks: their errors cancel less
 constexpr int kMinRingNodes = 32;
-constexpr int kProbeNodes = 16;  // coarse pass over a ring near a pole to measure its length in texels
-constexpr int kMaxBins = 32;     // radial bins near a pole, each with its own ring count
-constexpr int kSpokes = 16;      // coarse radial paths that measure each bin's length in texels
-constexpr double kPoleSin = 0.95;  // adapt where sin(polar angle) < this: u-texels 5% narrower and more
+constexpr int kProbeNodes = 16;            // coarse pass over a ring near a pole to measure its length in texels
+constexpr int kMaxBins = 32;               // radial bins near a pole, each with its own ring count
+constexpr int kSpokes = 16;                // coarse radial paths that measure each bin's length in texels
+constexpr double kPoleSin = 0.95;          // adapt where sin(polar angle) < this: u-texels 5% narrower and more
 constexpr double kMaxRadialRefine = 16.0;  // rings per bin at most this many times the base count
 
 struct Ring {
   double sinA, cosA;
   double weight;  // of the ring's mean in the kernel's expectation (all weights sum to 1)
   int nodes;
-  double phase;   // angle of the first node
+  double phase;  // angle of the first node
 };
 
 // Length in texels (u across the seam) of the polyline through directions d[0..n-1] (n even).
@@ -290,7 +302,10 @@ glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, dou
 double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv) {
   if (tex.width <= 0 || tex.height <= 0 || tex.texels.size() < size_t(tex.width) * tex.height) return 1.0;
   auto wrap = [](long i, long size, Wrap mode) {
-    auto mod = [](long a, long m) { long r = a % m; return r < 0 ? r + m : r; };
+    auto mod = [](long a, long m) {
+      long r = a % m;
+      return r < 0 ? r + m : r;
+    };
     if (mode == Wrap::ClampToEdge) return std::clamp(i, 0l, size - 1);
     if (mode == Wrap::Repeat) return mod(i, size);
     long n = mod(i, 2 * size) - size;  // MIRRORED_REPEAT: (size - 1) - mirror((i mod 2 size) - size)
@@ -393,8 +408,8 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
     report(1.0);
     return image;
   }
-  const PixelTracer tracer{scene, env, shading, options, Bvh(scene), Level0(env),
-                           glm::dmat4(camera.invViewProj), glm::dvec3(camera.eye)};
+  const PixelTracer tracer{
+      scene, env, shading, options, Bvh(scene), Level0(env), glm::dmat4(camera.invViewProj), glm::dvec3(camera.eye)};
 
   // Rows from an atomic counter; each pixel depends on nothing else, so any thread count gives the same image.
   std::atomic<int> nextRow{0};
@@ -422,7 +437,8 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
       }
     }
   };
-  unsigned threads = options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
+  unsigned threads =
+      options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, unsigned(image.height));
   std::vector<std::thread> pool;
   try {

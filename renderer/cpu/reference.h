@@ -3,18 +3,18 @@
 #include <functional>
 
 #include "renderer/core/camera.h"
-#include "renderer/io/environment.h"
-#include "renderer/io/image_io.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/io/environment.h"
+#include "renderer/io/image_io.h"
 
 namespace diffenv {
 
 struct ReferenceOptions {
   int width = 320;
   int height = 180;
-  int threads = 0;            // 0: all hardware threads
-  double samplesPerTexel = 2.0;  // quadrature density: nodes per level-0 texel spacing along each axis
+  int threads = 0;                                // 0: all hardware threads
+  double samplesPerTexel = 2.0;                   // quadrature density: nodes per level-0 texel spacing along each axis
   std::function<void(double fraction)> progress;  // called from the calling thread, now and then
 };
 

@@ -42,7 +42,10 @@ const Environment& highContrastEnv() {
   static const Environment env = [] {
     std::mt19937 rng(42);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
-    struct Rect { double u0, v0, du, dv; dvec3 c; };
+    struct Rect {
+      double u0, v0, du, dv;
+      dvec3 c;
+    };
     std::vector<Rect> rects;
     for (int i = 0; i < 60; ++i) {
       // Drawn in a fixed order (function arguments are unsequenced), the same with every compiler.
@@ -54,7 +57,8 @@ const Environment& highContrastEnv() {
     }
     const dvec3 sun = sh::latLongToDir(glm::dvec2(0.3, 0.22));
     return makeEnv(1024, 512, [=](dvec3 d, glm::dvec2 uv) {
-      dvec3 c = d.y > 0 ? dvec3(0.2, 0.3, 0.6) * (0.3 + d.y) : dvec3(0.12, 0.1, 0.08) * (1.0 + 0.5 * std::sin(40 * uv.x));
+      dvec3 c =
+          d.y > 0 ? dvec3(0.2, 0.3, 0.6) * (0.3 + d.y) : dvec3(0.12, 0.1, 0.08) * (1.0 + 0.5 * std::sin(40 * uv.x));
       for (const Rect& r : rects)
         if (std::fmod(uv.x - r.u0 + 1.0, 1.0) < r.du && uv.y >= r.v0 && uv.y < r.v0 + r.dv) c += r.c;
       if (glm::dot(d, sun) > std::cos(0.6 * DE_PI / 180)) c += dvec3(40000, 36000, 30000);
@@ -97,7 +101,7 @@ dvec3 gaussKernel(const Environment& env, dvec3 axis, double t, double density, 
         for (int m = 0; m < 4; ++m) {
           const double th = (j + 0.5 + 0.5 * x4[m]) * DE_TWO_PI / pt;
           ring += w4[m] * sampleLevel(l0, sh::dirToLatLong(std::sin(a) * (std::cos(th) * t1 + std::sin(th) * t2) +
-                                                             std::cos(a) * axis));
+                                                           std::cos(a) * axis));
         }
       sum += wa * ring / (2.0 * pt);
       wsum += wa;
@@ -108,12 +112,18 @@ double paperWeight(double) { return 1.0; }
 double solidAngleWeight(double a) { return std::sin(a); }  // the wrong kernel: uniform in solid angle
 
 // Named axes: generic, the poles and next to them, across the u = 0/1 seam, into the sun.
-struct NamedAxis { const char* name; dvec3 d; };
+struct NamedAxis {
+  const char* name;
+  dvec3 d;
+};
 const std::vector<NamedAxis>& testAxes() {
   static const std::vector<NamedAxis> axes = {
-      {"generic", glm::normalize(dvec3(0.3, 0.1, -0.9))}, {"north pole", dvec3(0, 1, 0)},
-      {"1 deg from N", sh::latLongToDir(glm::dvec2(0.1, 1.0 / 180))}, {"south 3 deg", sh::latLongToDir(glm::dvec2(0.7, 177.0 / 180))},
-      {"u seam", sh::latLongToDir(glm::dvec2(0.0, 0.45))}, {"sun", sh::latLongToDir(glm::dvec2(0.3, 0.22))},
+      {"generic", glm::normalize(dvec3(0.3, 0.1, -0.9))},
+      {"north pole", dvec3(0, 1, 0)},
+      {"1 deg from N", sh::latLongToDir(glm::dvec2(0.1, 1.0 / 180))},
+      {"south 3 deg", sh::latLongToDir(glm::dvec2(0.7, 177.0 / 180))},
+      {"u seam", sh::latLongToDir(glm::dvec2(0.0, 0.45))},
+      {"sun", sh::latLongToDir(glm::dvec2(0.3, 0.22))},
       {"sun edge", sh::latLongToDir(glm::dvec2(0.3 + 0.6 / 360 / std::sin(0.22 * DE_PI), 0.22))}};
   return axes;
 }
@@ -121,7 +131,8 @@ const std::vector<NamedAxis>& testAxes() {
 TEST(Reference, ConstantEnvironmentIsExact) {
   Environment env = makeEnv(64, 32, [](dvec3, glm::dvec2) { return dvec3(1.5, 2.5, 0.5); });
   for (double t : {0.0, 1e-6, 0.01, 0.3, 0.77, 1.0})
-    for (const NamedAxis& a : testAxes()) EXPECT_LT(relDiff(kernelExpectation(env, a.d, t, 2.0), dvec3(1.5, 2.5, 0.5)), 1e-12);
+    for (const NamedAxis& a : testAxes())
+      EXPECT_LT(relDiff(kernelExpectation(env, a.d, t, 2.0), dvec3(1.5, 2.5, 0.5)), 1e-12);
 }
 
 TEST(Reference, LinearEnvironmentMatchesClosedForm) {
@@ -152,9 +163,7 @@ TEST(Reference, TinyConeIsThePointLookup) {
     // ~1e-16 in u times 1024 texels times neighbour contrasts up to 4e5 (the sun's edge).
     EXPECT_LT(relDiff(kernelExpectation(env, d, 0.0, 2.0), point), 1e-10) << i;
     // (At a pole the lookup depends on the direction of approach, so a cone there averages row 0.)
-    if (i >= 8) {
-      EXPECT_LT(relDiff(kernelExpectation(env, d, 1e-12, 2.0), point), 1e-7) << i;
-    }
+    if (i >= 8) { EXPECT_LT(relDiff(kernelExpectation(env, d, 1e-12, 2.0), point), 1e-7) << i; }
   }
 }
 
@@ -173,7 +182,8 @@ TEST(Reference, AgreesWithIndependentQuadrature) {
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t i; (i = next++) < diff.size();)
-      diff[i] = relDiff(kernelExpectation(env, axes[i / 6].d, ts[i % 6], 2.0), gaussKernel(env, axes[i / 6].d, ts[i % 6], 8.0, paperWeight));
+      diff[i] = relDiff(kernelExpectation(env, axes[i / 6].d, ts[i % 6], 2.0),
+                        gaussKernel(env, axes[i / 6].d, ts[i % 6], 8.0, paperWeight));
   };
   std::vector<std::thread> pool(std::max(1u, std::thread::hardware_concurrency()));
   for (std::thread& th : pool) th = std::thread(work);
@@ -193,21 +203,25 @@ TEST(Reference, AgreesWithIndependentQuadrature) {
 TEST(Reference, AgreesWithMonteCarlo) {
   // 10^7 draws of the GPU's own sampler (sampleKernel on randIndependent): |quadrature - MC| within 5 SE.
   const Environment& env = highContrastEnv();
-  struct Point { int axis; double t; };
+  struct Point {
+    int axis;
+    double t;
+  };
   for (Point p : {Point{0, 0.25}, Point{5, 0.1}, Point{1, 0.5}, Point{4, 1.0}}) {
     const dvec3 axis = testAxes()[p.axis].d;
     sh::Frame f = sh::frameFromAxis(axis);
     const uint32_t n = 10000000;
     dvec3 sum(0.0), sum2(0.0);
     for (uint32_t i = 0; i < n; ++i) {
-      dvec3 c = sampleLevel(env.levels[0], sh::dirToLatLong(sh::sampleKernel(f, p.t, sh::randIndependent(1234u, i >> 16, i))));
+      dvec3 c = sampleLevel(env.levels[0],
+                            sh::dirToLatLong(sh::sampleKernel(f, p.t, sh::randIndependent(1234u, i >> 16, i))));
       sum += c;
       sum2 += c * c;
     }
     dvec3 mean = sum / double(n), se = glm::sqrt(glm::max(sum2 / double(n) - mean * mean, 0.0) / double(n));
     dvec3 q = kernelExpectation(env, axis, p.t, 2.0);
-    printf("MC %-8s t=%.2f: quad %.6g  MC %.6g  SE %.2e (%.1e rel)  |diff|/SE %.2f\n", testAxes()[p.axis].name, p.t, q.x,
-           mean.x, se.x, se.x / mean.x, std::abs(q.x - mean.x) / se.x);
+    printf("MC %-8s t=%.2f: quad %.6g  MC %.6g  SE %.2e (%.1e rel)  |diff|/SE %.2f\n", testAxes()[p.axis].name, p.t,
+           q.x, mean.x, se.x, se.x / mean.x, std::abs(q.x - mean.x) / se.x);
     for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(q[k] - mean[k]), 5.0 * se[k]) << testAxes()[p.axis].name;
   }
 }
@@ -245,7 +259,7 @@ TEST(Reference, RoughnessTextureMirrorsVulkanSampler) {
   EXPECT_NEAR(at(0.125, 0.25), 0.0, 1e-15);  // texel centres
   EXPECT_NEAR(at(0.625, 0.75), 0.0, 1e-15);
   EXPECT_NEAR(at(0.375, 0.25), 0.2, 1e-15);
-  EXPECT_NEAR(at(0.25, 0.25), 0.1, 1e-15);   // halfway between texels 0 and 1
+  EXPECT_NEAR(at(0.25, 0.25), 0.1, 1e-15);  // halfway between texels 0 and 1
   EXPECT_NEAR(at(0.25, 0.5), 0.5 * (0.1 + 0.9), 1e-15);
   EXPECT_NEAR(at(0.0, 0.25), 0.5 * (0.0 + 0.6), 1e-15);  // REPEAT: texel 3 left of 0
   EXPECT_NEAR(at(0.0, 0.0), 0.5 * (0.3 + 0.9), 1e-15);   // ... and row 1 above row 0
@@ -330,7 +344,8 @@ TEST(Reference, ConstantEnvironmentRendersTheConstant) {
 
 TEST(Reference, MirrorIsTheReflectedLookup) {
   Render r;
-  Environment smooth = makeEnv(256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
+  Environment smooth =
+      makeEnv(256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
   r.env = &smooth;
   r.shading.uniformRoughness = 0.0f;
   ImageRGBA im = r.run();

@@ -17,7 +17,7 @@ uint16_t floatToHalf(float f) {
   uint32_t absx = x & 0x7fffffffu;
   if (absx >= 0x7f800000u) return uint16_t(sign | (absx > 0x7f800000u ? 0x7e00u : 0x7bffu));  // NaN, Inf->max
   if (absx >= 0x477ff000u) return uint16_t(sign | 0x7bffu);                                   // overflow
-  if (absx < 0x33000000u) return uint16_t(sign);                                             // underflow to 0
+  if (absx < 0x33000000u) return uint16_t(sign);                                              // underflow to 0
   int exp = int(absx >> 23) - 127 + 15;
   uint32_t mant = absx & 0x7fffffu;
   if (exp <= 0) {  // subnormal half
@@ -66,7 +66,8 @@ GpuEnvironment createGpuEnvironment(const VulkanContext& ctx, const Environment&
   if (uint32_t(top.width) > maxDim || uint32_t(top.height) > maxDim)
     throw InputError{env.name + ": " + std::to_string(top.width) + "x" + std::to_string(top.height) +
                      " is larger than this device's maxImageDimension2D (" + std::to_string(maxDim) + ")"};
-  const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+  const VkFormatFeatureFlags need =
+      VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
   bool full = formatSupports(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, need);
   VkFormat format = full ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R16G16B16A16_SFLOAT;
   g.width = top.width;

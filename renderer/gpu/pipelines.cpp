@@ -6,9 +6,9 @@
 
 #include "background.frag.h"
 #include "background.vert.h"
-#include "renderer/vk/resources.h"
 #include "renderer/core/scene.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/resources.h"
 #include "scene.vert.h"
 #include "shade.frag.h"
 #include "shading_params.h"
@@ -92,8 +92,14 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, b
   VkSpecializationMapEntry entry{0, 0, sizeof(uint32_t)};
   VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &method};
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main",
+  stages[0] = {
+      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
+               nullptr,
+               0,
+               VK_SHADER_STAGE_FRAGMENT_BIT,
+               frag,
+               "main",
                kind == Kind::Shade ? &spec : nullptr};
 
   VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
@@ -167,7 +173,8 @@ ShaderSet embeddedShaders() {
 Layouts createLayouts(const VulkanContext& ctx) {
   Layouts l;
   try {
-    const VkShaderStageFlags all = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
+    const VkShaderStageFlags all =
+        VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
     VkDescriptorSetLayoutBinding frame[4] = {
         {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
         {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},

@@ -35,7 +35,8 @@ void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, 
 
   VkShaderModule module = createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp));
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+  ci.stage = {
+      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
   ci.layout = c.layout;
   VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
   vkDestroyShaderModule(ctx.device, module, nullptr);
@@ -74,11 +75,12 @@ GpuPyramid beginGpuPyramid(const VulkanContext& ctx, const PyramidLayout& layout
   uint32_t maxDim = ctx.properties.limits.maxImageDimension2D;
   if (layout.atlasWidth > maxDim || layout.atlasHeight > maxDim)
     throw VulkanError("roughness pyramid atlas " + std::to_string(layout.atlasWidth) + "x" +
-                      std::to_string(layout.atlasHeight) + " exceeds maxImageDimension2D", VK_ERROR_FORMAT_NOT_SUPPORTED);
+                          std::to_string(layout.atlasHeight) + " exceeds maxImageDimension2D",
+                      VK_ERROR_FORMAT_NOT_SUPPORTED);
   try {
     p.atlas = createImage(ctx, {VK_FORMAT_R16G16B16A16_SFLOAT, layout.atlasWidth, layout.atlasHeight, 1, 1,
-                                VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                    VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+                                VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
     p.bytes = p.atlas.bytes;
     SamplerDesc sd;
     sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;

@@ -2,10 +2,10 @@
 #pragma once
 #include <vulkan/vulkan.h>
 
-#include "renderer/gpu/environment.h"
-#include "renderer/vk/resources.h"
-#include "renderer/gpu/pipelines.h"
 #include "renderer/cpu/pyramid.h"
+#include "renderer/gpu/environment.h"
+#include "renderer/gpu/pipelines.h"
+#include "renderer/vk/resources.h"
 
 namespace diffenv {
 
@@ -23,12 +23,12 @@ struct PyramidBuilder {
 
 struct GpuPyramid {
   PyramidLayout layout;
-  Image atlas;                         // RGBA16F, sampled bilinearly (levels carry their own borders)
+  Image atlas;  // RGBA16F, sampled bilinearly (levels carry their own borders)
   VkSampler sampler = VK_NULL_HANDLE;
-  double buildMs = 0.0;                // GPU time of the build so far (timestamps), or wall time without them
-  VkDeviceSize bytes = 0;              // device memory of the atlas
+  double buildMs = 0.0;    // GPU time of the build so far (timestamps), or wall time without them
+  VkDeviceSize bytes = 0;  // device memory of the atlas
   bool complete = false;
-  PyramidBuilder builder;              // released when complete
+  PyramidBuilder builder;  // released when complete
 };
 
 // Starts a build: allocates the atlas and the compute pipeline. `frameLayout` is set 0 of the frame

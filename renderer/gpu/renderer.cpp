@@ -47,9 +47,11 @@ void destroyTarget(const VulkanContext& ctx, RenderTarget& t) {
   t = RenderTarget{};
 }
 
-Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t layers, const void* texel, size_t texelBytes) {
-  Image img = createImage(ctx, {format, 1, 1, 1, layers, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                                VK_IMAGE_ASPECT_COLOR_BIT, layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D});
+Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t layers, const void* texel,
+                          size_t texelBytes) {
+  Image img =
+      createImage(ctx, {format, 1, 1, 1, layers, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                        VK_IMAGE_ASPECT_COLOR_BIT, layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D});
   std::vector<Buffer> staging;
   try {
     submitNow(ctx, [&](VkCommandBuffer cmd) {
@@ -72,7 +74,8 @@ void writePyramidParams(Renderer& r) {
   if (r.pyramid.complete) {
     p.info = glm::vec4(float(l.levels.size()), float(l.atlasWidth), float(l.atlasHeight), 0.0f);
     for (size_t k = 1; k < l.levels.size(); ++k)
-      p.rect[k] = glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
+      p.rect[k] =
+          glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
   }
   std::memcpy(r.pyramidUbo.mapped, &p, sizeof(p));
 }
@@ -81,8 +84,8 @@ void writeFrameDescriptors(Renderer& r) {
   VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
   VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   bool built = r.pyramid.complete;
-  VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler, built ? r.pyramid.atlas.view : r.noPyramid.view,
-                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler,
+                            built ? r.pyramid.atlas.view : r.noPyramid.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
   VkWriteDescriptorSet w[4]{};
   for (auto& x : w) {
@@ -104,10 +107,8 @@ void writeFrameDescriptors(Renderer& r) {
   w[3].pBufferInfo = &rects;
   // Until an environment is set, its binding stays unwritten (nothing is drawn before that).
   VkWriteDescriptorSet writes[3] = {w[0], w[2], w[3]};
-  if (r.env.image.view)
-    vkUpdateDescriptorSets(r.ctx->device, 4, w, 0, nullptr);
-  else
-    vkUpdateDescriptorSets(r.ctx->device, 3, writes, 0, nullptr);
+  if (r.env.image.view) vkUpdateDescriptorSets(r.ctx->device, 4, w, 0, nullptr);
+  else vkUpdateDescriptorSets(r.ctx->device, 3, writes, 0, nullptr);
   writePyramidParams(r);
 }
 
@@ -119,9 +120,12 @@ Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t heigh
   try {
     r.layouts = createLayouts(ctx);
     r.pipelines = createPipelines(ctx, r.layouts, embeddedShaders());
-    r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-    r.pyramidUbo = createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2}, {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
+    r.frameUbo =
+        createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+    r.pyramidUbo =
+        createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
+                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
     r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
     allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
     uint8_t one = 255;
@@ -264,7 +268,8 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
       VkPipeline p = pipes[d.doubleSided ? 1 : 0];
       if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
       gpu::DrawParams dp{};
-      dp.material = glm::vec4(d.roughnessFactor, d.hasTexture ? 1.0f : 0.0f, d.hasUv ? 1.0f : 0.0f, d.doubleSided ? 1.0f : 0.0f);
+      dp.material =
+          glm::vec4(d.roughnessFactor, d.hasTexture ? 1.0f : 0.0f, d.hasUv ? 1.0f : 0.0f, d.doubleSided ? 1.0f : 0.0f);
       dp.center = glm::vec4(d.center, 0.0f);
       dp.frame = glm::uvec4(k, 0u, 0u, 0u);
       vkCmdPushConstants(cmd, r.layouts.pipeline, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
@@ -356,12 +361,14 @@ ImageRGBA readbackTarget(Renderer& r) {
   Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
   try {
     submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
       VkBufferImageCopy copy{};
       copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       copy.imageExtent = {r.target.width, r.target.height, 1};
       vkCmdCopyImageToBuffer(cmd, r.target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf.buffer, 1, &copy);
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
     });
     out.rgba.resize(size_t(out.width) * out.height * 4);
     std::memcpy(out.rgba.data(), buf.mapped, size_t(bytes));

@@ -8,15 +8,15 @@
 #include <vulkan/vulkan.h>
 
 #include "renderer/core/camera.h"
-#include "renderer/vk/context.h"
-#include "renderer/io/environment.h"
-#include "renderer/gpu/environment.h"
-#include "renderer/gpu/pyramid.h"
-#include "renderer/gpu/scene.h"
-#include "renderer/io/image_io.h"
-#include "renderer/gpu/pipelines.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/gpu/environment.h"
+#include "renderer/gpu/pipelines.h"
+#include "renderer/gpu/pyramid.h"
+#include "renderer/gpu/scene.h"
+#include "renderer/io/environment.h"
+#include "renderer/io/image_io.h"
+#include "renderer/vk/context.h"
 
 namespace diffenv {
 
@@ -41,7 +41,7 @@ struct Renderer {
   Buffer pyramidUbo;  // gpu::PyramidParams, host visible
   GpuEnvironment env;
   PyramidConfig pyramidConfig;
-  GpuPyramid pyramid;  // built on first use of DE_METHOD_PREFILTERED, dropped with its environment
+  GpuPyramid pyramid;             // built on first use of DE_METHOD_PREFILTERED, dropped with its environment
   double pyramidBudgetMs = -1.0;  // per updateFrameParams; < 0: build it whole before the first frame
   GpuScene scene;
   RenderTarget target;

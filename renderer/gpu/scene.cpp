@@ -82,8 +82,10 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
       g.draws.push_back(d);
     }
     if (!vertices.empty()) {
-      g.vertices = uploadBuffer(ctx, vertices.data(), vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-      g.indices = uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+      g.vertices =
+          uploadBuffer(ctx, vertices.data(), vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+      g.indices =
+          uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
       g.bytes += g.vertices.size + g.indices.size;
     }
     for (const RoughnessTexture& t : scene.textures) {

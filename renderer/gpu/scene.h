@@ -2,11 +2,11 @@
 #pragma once
 #include <vector>
 
-#include <glm/glm.hpp>
 #include <vulkan/vulkan.h>
+#include <glm/glm.hpp>
 
-#include "renderer/vk/resources.h"
 #include "renderer/core/scene.h"
+#include "renderer/vk/resources.h"
 
 namespace diffenv {
 
@@ -27,7 +27,7 @@ struct GpuScene {
   Buffer indices;
   std::vector<GpuDraw> draws;
   std::vector<Image> textures;
-  std::vector<VkSampler> samplers;        // one per texture, with its wrap modes
+  std::vector<VkSampler> samplers;  // one per texture, with its wrap modes
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> materialSets;  // one per material, plus the default material last
   VkDeviceSize bytes = 0;

@@ -29,7 +29,8 @@ bool readText(const fs::path& path, std::string& out) {
 // "..." includes: next to the includer first, then each include folder. <...> only the folders.
 class FileIncluder : public glslang::TShader::Includer {
  public:
-  FileIncluder(std::string rootName, std::vector<std::string> dirs) : rootName_(std::move(rootName)), dirs_(std::move(dirs)) {}
+  FileIncluder(std::string rootName, std::vector<std::string> dirs)
+      : rootName_(std::move(rootName)), dirs_(std::move(dirs)) {}
 
   IncludeResult* includeLocal(const char* header, const char* includer, size_t) override {
     std::string from = (includer && *includer) ? includer : rootName_;

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "renderer/gpu/pipelines.h"
 #include "renderer/core/result.h"
+#include "renderer/gpu/pipelines.h"
 
 namespace diffenv {
 

@@ -47,7 +47,10 @@ glm::dvec3 sampleLevel(const EnvLevel& level, glm::dvec2 uv) {
   double ax = x - fx, ay = y - fy;
   // u repeats (seamless across the wrap), v clamps to the edge rows (the poles).
   long ix = long(fx), iy = long(fy);
-  auto wrapX = [w](long i) { long m = i % w; return int(m < 0 ? m + w : m); };
+  auto wrapX = [w](long i) {
+    long m = i % w;
+    return int(m < 0 ? m + w : m);
+  };
   auto clampY = [h](long i) { return int(std::clamp<long>(i, 0, h - 1)); };
   int x0 = wrapX(ix), x1 = wrapX(ix + 1), y0 = clampY(iy), y1 = clampY(iy + 1);
   auto texel = [&](int tx, int ty) {

@@ -56,8 +56,8 @@ constexpr int kMaxChannels = 1024;
 std::string checkTiles(const OIIO::ImageSpec& s, const EnvLimits& limits) {
   if (s.tile_width <= 0 && s.tile_height <= 0) return {};
   const long long tw = s.tile_width, th = s.tile_height, td = std::max(s.tile_depth, 1);
-  const bool plausible = tw > 0 && th > 0 && td == 1 && (tw <= s.width || tw <= 4096) && (th <= s.height || th <= 4096) &&
-                         tw * th <= limits.maxPixels;
+  const bool plausible = tw > 0 && th > 0 && td == 1 && (tw <= s.width || tw <= 4096) &&
+                         (th <= s.height || th <= 4096) && tw * th <= limits.maxPixels;
   if (plausible) return {};
   return "tiles of " + std::to_string(tw) + "x" + std::to_string(th) + " pixels are implausible for a " +
          std::to_string(s.width) + "x" + std::to_string(s.height) + " image";
@@ -73,7 +73,8 @@ std::string checkSpec(const OIIO::ImageSpec& s, const EnvLimits& limits) {
   if (s.depth != 1) return "volume images (depth " + std::to_string(s.depth) + ") are not environments";
   if (s.deep) return "deep images are not environments";
   if (s.nchannels < 1) return "no channels";
-  if (s.nchannels > kMaxChannels) return std::to_string(s.nchannels) + " channels, more than " + std::to_string(kMaxChannels);
+  if (s.nchannels > kMaxChannels)
+    return std::to_string(s.nchannels) + " channels, more than " + std::to_string(kMaxChannels);
   return checkTiles(s, limits);
 }
 
@@ -82,8 +83,8 @@ bool readRows(OIIO::ImageInput& in, int y0, int y1, int channels, float* dst) {
   const OIIO::ImageSpec& s = in.spec();
   const OIIO::stride_t xstride = 4 * sizeof(float);
   if (s.tile_width > 0)
-    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels,
-                         OIIO::TypeDesc::FLOAT, dst, xstride);
+    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels, OIIO::TypeDesc::FLOAT,
+                         dst, xstride);
   return in.read_scanlines(0, 0, s.y + y0, s.y + y1, s.z, 0, channels, OIIO::TypeDesc::FLOAT, dst, xstride);
 }
 
@@ -91,7 +92,7 @@ bool readRows(OIIO::ImageInput& in, int y0, int y1, int channels, float* dst) {
 // buffer grows band by band, so a corrupt file that claims a big image fails before its memory is touched.
 std::string readPixels(OIIO::ImageInput& in, EnvLevel& level) {
   const OIIO::ImageSpec& spec = in.spec();
-  const int channels = spec.nchannels >= 3 ? 3 : 1;  // grey (+ alpha, ignored) or RGB
+  const int channels = spec.nchannels >= 3 ? 3 : 1;               // grey (+ alpha, ignored) or RGB
   const int band = spec.tile_width > 0 ? spec.tile_height : 256;  // 256: a multiple of every EXR chunk height
   const size_t rowFloats = size_t(spec.width) * 4;
   level.width = spec.width;
@@ -120,9 +121,7 @@ struct Rgb {
   double r, g, b;
 };
 
-Rgb mix(Rgb a, Rgb b, double t) {
-  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
-}
+Rgb mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 
 // A bright rectangle in (azimuth, elevation), degrees; azimuth 0 looks down -Z (u = 0.5), +90 is +X.
 struct Panel {
@@ -131,10 +130,10 @@ struct Panel {
 };
 
 constexpr Panel kPanels[] = {
-    {-110.0, -70.0, 12.0, 38.0, {9.0, 8.0, 6.5}},    // big warm softbox, left (u = 0.25)
-    {148.0, 152.0, 3.0, 55.0, {5.0, 8.0, 12.0}},     // narrow cool strip light, behind
-    {5.0, 25.0, 45.0, 57.0, {13.0, 8.0, 11.0}},      // medium pink panel, high and in front
-    {-165.0, -150.0, 2.0, 9.0, {4.0, 10.0, 5.0}},    // small green box low on the horizon
+    {-110.0, -70.0, 12.0, 38.0, {9.0, 8.0, 6.5}},  // big warm softbox, left (u = 0.25)
+    {148.0, 152.0, 3.0, 55.0, {5.0, 8.0, 12.0}},   // narrow cool strip light, behind
+    {5.0, 25.0, 45.0, 57.0, {13.0, 8.0, 11.0}},    // medium pink panel, high and in front
+    {-165.0, -150.0, 2.0, 9.0, {4.0, 10.0, 5.0}},  // small green box low on the horizon
 };
 
 constexpr double kSunElevation = 35.0, kSunAzimuth = 60.0, kSunRadius = 2.5;  // degrees
@@ -144,10 +143,10 @@ constexpr Rgb kSkyHorizon = {0.75, 0.8, 0.92};
 constexpr Rgb kFloorHaze = {0.22, 0.22, 0.23};  // the floor pattern's mean, which it fades to far away
 
 struct Sample {
-  double x, y, z;        // unit direction, as kernel.glsl's latLongToDir
-  double azimuth;        // degrees
-  double elevation;      // degrees
-  const Rgb* sky;        // sky colour of this sample's row
+  double x, y, z;    // unit direction, as kernel.glsl's latLongToDir
+  double azimuth;    // degrees
+  double elevation;  // degrees
+  const Rgb* sky;    // sky colour of this sample's row
 };
 
 // Checker of 1-unit tiles (0.08 / 0.36) with bright grid lines every half unit, on the plane y = -1.
@@ -192,7 +191,7 @@ Rgb radiance(const Sample& s, const SunModel& sun) {
 
 // Per-sub-row and per-sub-column values of the supersampling grid (the direction is separable).
 struct Grid {
-  std::vector<double> sinPhi, cosPhi, azimuth;  // kSuper * width
+  std::vector<double> sinPhi, cosPhi, azimuth;        // kSuper * width
   std::vector<double> sinPolar, cosPolar, elevation;  // kSuper * height
   std::vector<Rgb> sky;
 };
@@ -223,8 +222,12 @@ void renderRows(EnvLevel& level, const Grid& g, const SunModel& sun, int y0, int
       Rgb sum{0, 0, 0};
       for (int j = y * kSuper; j < (y + 1) * kSuper; ++j)
         for (int i = x * kSuper; i < (x + 1) * kSuper; ++i) {
-          Sample s{g.sinPolar[j] * g.sinPhi[i], g.cosPolar[j], -g.sinPolar[j] * g.cosPhi[i],
-                   g.azimuth[i], g.elevation[j], &g.sky[j]};
+          Sample s{g.sinPolar[j] * g.sinPhi[i],
+                   g.cosPolar[j],
+                   -g.sinPolar[j] * g.cosPhi[i],
+                   g.azimuth[i],
+                   g.elevation[j],
+                   &g.sky[j]};
           Rgb c = radiance(s, sun);
           sum = {sum.r + c.r, sum.g + c.g, sum.b + c.b};
         }
@@ -346,13 +349,9 @@ Result<Environment> loadEnvironment(const std::string& path, const EnvLimits& li
     buildMips(env);
     env.name = fs::path(path).filename().string();
     return Result<Environment>::ok(std::move(env));
-  } catch (const std::bad_alloc&) {
-    return failFor(path, "out of memory");
-  } catch (const std::exception& e) {
+  } catch (const std::bad_alloc&) { return failFor(path, "out of memory"); } catch (const std::exception& e) {
     return failFor(path, e.what());
-  } catch (...) {
-    return failFor(path, "unknown error while reading");
-  }
+  } catch (...) { return failFor(path, "unknown error while reading"); }
 }
 
 Environment makeBuiltinEnvironment(int width) {

@@ -26,7 +26,7 @@ struct SanitizeReport {
 };
 
 struct Environment {
-  std::string name;             // the file name, or "builtin"
+  std::string name;              // the file name, or "builtin"
   std::vector<EnvLevel> levels;  // level 0 full size, then 2x2 box-filtered down to 1x1
   SanitizeReport report;
 };

@@ -8,9 +8,9 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -22,9 +22,9 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include "renderer/core/shading.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/image_io.h"
-#include "renderer/core/shading.h"
 
 namespace diffenv {
 namespace {
@@ -81,9 +81,7 @@ std::string readBytes(const std::string& path) {
   return ss.str();
 }
 
-void writeBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void writeBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // Writes a small image straight through OIIO: `channels` channels of a smooth pattern.
 void writeTestImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type,
@@ -113,10 +111,9 @@ void expectClean(const Environment& env) {
   ASSERT_EQ(l0.rgba.size(), size_t(l0.width) * l0.height * 4);
   for (size_t i = 0; i < l0.rgba.size(); ++i) {
     const float v = l0.rgba[i];
-    ASSERT_TRUE(std::isfinite(v) && v >= 0.0f && v <= kMaxRadiance && !std::signbit(v)) << "component " << i << " = " << v;
-    if (i % 4 == 3) {
-      ASSERT_EQ(v, 1.0f);
-    }
+    ASSERT_TRUE(std::isfinite(v) && v >= 0.0f && v <= kMaxRadiance && !std::signbit(v))
+        << "component " << i << " = " << v;
+    if (i % 4 == 3) { ASSERT_EQ(v, 1.0f); }
   }
   EXPECT_EQ(env.levels.back().width, 1);
   EXPECT_EQ(env.levels.back().height, 1);
@@ -128,19 +125,19 @@ double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722
 
 TEST(EnvSanitize, ReplacesAndCountsTexels) {
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-  EnvLevel level{4, 2,
-                 {nan, nan, 1, 0.3f,     inf, 2, -inf, 7,        -1, -2, 3, 1,     7e4f, 5, 6, 1,
-                  1, 2, 3, nan,          -0.0f, 0, 0, 1,         nan, -1, inf, 1,  0.5f, 0.5f, 0.5f, 1}};
+  EnvLevel level{4, 2, {nan, nan, 1, 0.3f, inf,   2, -inf, 7, -1,  -2, 3,   1, 7e4f, 5,    6,    1,
+                        1,   2,   3, nan,  -0.0f, 0, 0,    1, nan, -1, inf, 1, 0.5f, 0.5f, 0.5f, 1}};
   SanitizeReport report;
   report.nanTexels = 99;  // overwritten, not accumulated
   sanitizeLevel(level, report);
-  EXPECT_EQ(report.nanTexels, 2);        // texels 0 and 6: counted once each, though texel 0 has two
-  EXPECT_EQ(report.infTexels, 2);        // texel 1 (+Inf and -Inf) and texel 6
-  EXPECT_EQ(report.negativeTexels, 2);   // texel 2 and texel 6
-  EXPECT_EQ(report.clampedTexels, 1);    // texel 3
+  EXPECT_EQ(report.nanTexels, 2);       // texels 0 and 6: counted once each, though texel 0 has two
+  EXPECT_EQ(report.infTexels, 2);       // texel 1 (+Inf and -Inf) and texel 6
+  EXPECT_EQ(report.negativeTexels, 2);  // texel 2 and texel 6
+  EXPECT_EQ(report.clampedTexels, 1);   // texel 3
   EXPECT_EQ(report.maxValue, kMaxRadiance);
-  const std::vector<float> expected = {0, 0, 1, 1,  kMaxRadiance, 2, 0, 1,  0, 0, 3, 1,  kMaxRadiance, 5, 6, 1,
-                                       1, 2, 3, 1,  0, 0, 0, 1,             0, 0, kMaxRadiance, 1,  0.5f, 0.5f, 0.5f, 1};
+  const std::vector<float> expected = {
+      0, 0, 1, 1, kMaxRadiance, 2, 0,    1,    0,    0, 3, 1, kMaxRadiance, 5, 6, 1, 1, 2, 3, 1, 0, 0,
+      0, 1, 0, 0, kMaxRadiance, 1, 0.5f, 0.5f, 0.5f, 1};
   for (size_t i = 0; i < expected.size(); ++i) {
     EXPECT_EQ(level.rgba[i], expected[i]) << "component " << i;
     EXPECT_FALSE(std::signbit(level.rgba[i])) << "component " << i;
@@ -192,10 +189,11 @@ TEST(EnvLoad, NanInfNegativeAreCountedExactly) {
   EXPECT_EQ(env->report.nanTexels, 1);
   EXPECT_EQ(env->report.infTexels, 1);
   EXPECT_EQ(env->report.negativeTexels, 1);
-  EXPECT_EQ(env->report.clampedTexels, 0);  // the 6e4 sun is below kMaxRadiance
+  EXPECT_EQ(env->report.clampedTexels, 0);        // the 6e4 sun is below kMaxRadiance
   EXPECT_EQ(env->report.maxValue, kMaxRadiance);  // where +Inf was
   int suns = 0;
-  for (size_t i = 0; i < env->levels[0].rgba.size(); i += 4) suns += env->levels[0].rgba[i] > 5.0e4f && env->levels[0].rgba[i] < kMaxRadiance;
+  for (size_t i = 0; i < env->levels[0].rgba.size(); i += 4)
+    suns += env->levels[0].rgba[i] > 5.0e4f && env->levels[0].rgba[i] < kMaxRadiance;
   EXPECT_EQ(suns, 1);
 }
 
@@ -242,7 +240,8 @@ TEST(EnvLoad, LimitsAreCheckedBeforeReading) {
   limits.maxPixels = 64 * 32 - 1;
   auto a = loadEnvironment(path, limits);
   ASSERT_FALSE(a);
-  EXPECT_NE(a.error().find("header claims 64x32 pixels, more than the 2047-pixel limit"), std::string::npos) << a.error();
+  EXPECT_NE(a.error().find("header claims 64x32 pixels, more than the 2047-pixel limit"), std::string::npos)
+      << a.error();
   limits = {};
   limits.maxDimension = 63;
   auto b = loadEnvironment(path, limits);
@@ -340,7 +339,8 @@ TEST(EnvHeader, RadianceResolutionLines) {
 }
 
 // Overwrites `n` bytes at the value (or, with sizeField, the size field) of the named EXR attribute.
-void patchExrAttribute(std::string& bytes, const std::string& nameAndType, const std::string& value, bool sizeField = false) {
+void patchExrAttribute(std::string& bytes, const std::string& nameAndType, const std::string& value,
+                       bool sizeField = false) {
   size_t at = bytes.find(nameAndType);
   ASSERT_NE(at, std::string::npos) << nameAndType;
   at += nameAndType.size() + (sizeField ? 0 : 4);
@@ -377,7 +377,9 @@ TEST(EnvHeader, OpenExrClaims) {
   std::string attr = scan;  // a size field of 1.5 GB: OpenEXR would allocate it inside open()
   patchExrAttribute(attr, window, le32(1500000000), true);
   std::string err = precheckBytes(dir, "attr.exr", attr);
-  EXPECT_NE(err.find("OpenEXR attribute \"dataWindow\" claims 1500000000 bytes, more than the file holds"), std::string::npos) << err;
+  EXPECT_NE(err.find("OpenEXR attribute \"dataWindow\" claims 1500000000 bytes, more than the file holds"),
+            std::string::npos)
+      << err;
 
   std::string deep = scan;
   deep[5] = char(deep[5] | 0x08);  // version flag 0x800
@@ -405,7 +407,8 @@ TEST(EnvHeader, OpenExrTiles) {
   std::string wide = tiled;  // 16M-pixel-wide tiles: OIIO would allocate 3 GB for one tile
   patchExrAttribute(wide, std::string("tiles\0tiledesc\0", 15), le32(16187408));
   std::string err = precheckBytes(dir, "wide.exr", wide);
-  EXPECT_NE(err.find("OpenEXR tiles of 16187408x16 pixels are implausible for a 24x12 image"), std::string::npos) << err;
+  EXPECT_NE(err.find("OpenEXR tiles of 16187408x16 pixels are implausible for a 24x12 image"), std::string::npos)
+      << err;
   auto env = loadEnvironment(dir.file("wide.exr"));
   ASSERT_FALSE(env);
   EXPECT_NE(env.error().find("implausible"), std::string::npos) << env.error();
@@ -517,7 +520,8 @@ TEST(EnvBuiltin, IsDeterministic) {
   Environment again = makeBuiltinEnvironment(1024);
   ASSERT_EQ(again.levels.size(), builtin().levels.size());
   for (size_t l = 0; l < again.levels.size(); ++l)
-    EXPECT_EQ(std::memcmp(again.levels[l].rgba.data(), builtin().levels[l].rgba.data(), again.levels[l].rgba.size() * 4), 0);
+    EXPECT_EQ(
+        std::memcmp(again.levels[l].rgba.data(), builtin().levels[l].rgba.data(), again.levels[l].rgba.size() * 4), 0);
 }
 
 TEST(EnvBuiltin, IsFast) {
@@ -537,7 +541,8 @@ TEST(EnvBuiltin, SunIsTheBrightestTexelAtThirtyFiveDegrees) {
   EXPECT_GT(sun[0], 30.0f);
   EXPECT_GE(sun[0], sun[2]);  // warm white
   EXPECT_EQ(builtin().report.maxValue, sun[0]);
-  shading::vec3 d = shading::latLongToDir(shading::vec2((best % l.width + 0.5) / l.width, (best / l.width + 0.5) / l.height));
+  shading::vec3 d =
+      shading::latLongToDir(shading::vec2((best % l.width + 0.5) / l.width, (best / l.width + 0.5) / l.height));
   EXPECT_NEAR(std::asin(d.y) * 180.0 / M_PI, 35.0, 1.5);
   // The disc has a ~2.5 degree radius: bright 2 degrees away from the centre, sky 3.5 degrees away.
   const double el = std::asin(d.y) * 180.0 / M_PI, az = std::atan2(d.x, -d.z) * 180.0 / M_PI;
@@ -624,8 +629,10 @@ TEST(EnvInstalled, FindsBlenderStudioLightsUnderTheEnvDir) {
   }
   writeBytes((dir.path() / "4.0/datafiles/studiolights/world/readme.txt").string(), "x");
   ScopedEnv env("DIFFENV_HDRI_DIR", dir.path().string());
-  EXPECT_EQ(findInstalledEnvironment("courtyard"), (dir.path() / "4.0/datafiles/studiolights/world/courtyard.exr").string());
-  EXPECT_EQ(findInstalledEnvironment("forest.exr"), (dir.path() / "4.0/datafiles/studiolights/world/forest.exr").string());
+  EXPECT_EQ(findInstalledEnvironment("courtyard"),
+            (dir.path() / "4.0/datafiles/studiolights/world/courtyard.exr").string());
+  EXPECT_EQ(findInstalledEnvironment("forest.exr"),
+            (dir.path() / "4.0/datafiles/studiolights/world/forest.exr").string());
   EXPECT_EQ(findInstalledEnvironment("nonexistent"), "");
   EXPECT_EQ(findInstalledEnvironment(""), "");
   std::vector<std::string> all = listInstalledEnvironments();

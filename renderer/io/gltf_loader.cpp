@@ -11,11 +11,11 @@
 #include <new>
 #include <tuple>
 
+#include <tiny_gltf.h>
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <tiny_gltf.h>
 
 #include "renderer/io/gltf_validate.h"
 #include "renderer/io/texture_decode.h"
@@ -64,14 +64,14 @@ std::string lastLine(const std::string& text) {
   return oneLine(last);
 }
 
-std::string parseModel(const std::string& path, bool binary, const GltfLimits& limits,
-                       std::vector<std::string>* opened, Parsed* out) {
+std::string parseModel(const std::string& path, bool binary, const GltfLimits& limits, std::vector<std::string>* opened,
+                       Parsed* out) {
   std::error_code ec;
   fs::path canon = fs::canonical(path, ec);
   if (ec) return ec == std::errc::no_such_file_or_directory ? "file not found" : "cannot open: " + ec.message();
   std::vector<unsigned char> bytes;
-  std::string problem = gltf::readRegularFile(canon.string(), std::min(limits.maxFileBytes, 0xFFFFFFFFll),
-                                              &bytes, opened);
+  std::string problem =
+      gltf::readRegularFile(canon.string(), std::min(limits.maxFileBytes, 0xFFFFFFFFll), &bytes, opened);
   if (!problem.empty()) return problem;
 
   std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -85,7 +85,8 @@ std::string parseModel(const std::string& path, bool binary, const GltfLimits& l
   box.opened = opened;
   // Images nothing shades with are never opened; their keys are skipped unless a needed file shares them.
   std::set<std::string> needed;
-  for (const std::string& uri : facts.bufferUris) needed.insert(gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(uri)));
+  for (const std::string& uri : facts.bufferUris)
+    needed.insert(gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(uri)));
   for (size_t i = 0; i < facts.imageUris.size(); ++i) {
     std::string key = gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(facts.imageUris[i]));
     if (facts.roughnessImage[i]) needed.insert(key);
@@ -98,14 +99,13 @@ std::string parseModel(const std::string& path, bool binary, const GltfLimits& l
   loader.SetFsCallbacks(gltf::sandboxCallbacks(&box));
   loader.SetImageLoader(&gltf::captureEncodedImage, &capture);
   std::string err, warn;
-  bool ok = binary ? loader.LoadBinaryFromMemory(&out->model, &err, &warn, bytes.data(), unsigned(bytes.size()),
-                                                 box.folder)
-                   : loader.LoadASCIIFromString(&out->model, &err, &warn, json.data(), unsigned(json.size()),
-                                                box.folder);
+  bool ok =
+      binary ? loader.LoadBinaryFromMemory(&out->model, &err, &warn, bytes.data(), unsigned(bytes.size()), box.folder)
+             : loader.LoadASCIIFromString(&out->model, &err, &warn, json.data(), unsigned(json.size()), box.folder);
   if (ok) return "";
   std::string cause = lastLine(err);
-  bool fileProblem = cause.find("File not found") != std::string::npos ||
-                     cause.find("File read error") != std::string::npos;
+  bool fileProblem =
+      cause.find("File not found") != std::string::npos || cause.find("File read error") != std::string::npos;
   if (fileProblem && !box.lastProblem.empty()) return box.lastProblem;
   return cause.empty() ? "tinygltf could not parse the file" : cause;
 }
@@ -215,8 +215,8 @@ void toTriangleList(int mode, std::vector<uint32_t>&& idx, Repairs& rep, std::ve
   }
 }
 
-std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits,
-                        Repairs& rep, LocalPrim* out) {
+std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits, Repairs& rep,
+                        LocalPrim* out) {
   if (p.mode >= TINYGLTF_MODE_POINTS && p.mode < TINYGLTF_MODE_TRIANGLES) {
     rep.nonTriangle++;
     out->skip = true;
@@ -391,8 +391,8 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
       vert.uv = glm::vec2(0.0f);
     }
     if (!generate) {
-      glm::dvec3 nrm = unitOrZero(normalMatrix * glm::dvec3(lp.normals[3 * s], lp.normals[3 * s + 1],
-                                                            lp.normals[3 * s + 2]));
+      glm::dvec3 nrm =
+          unitOrZero(normalMatrix * glm::dvec3(lp.normals[3 * s], lp.normals[3 * s + 1], lp.normals[3 * s + 2]));
       vert.normal = glm::vec3(nrm);
       if (nrm == glm::dvec3(0.0)) needs[i] = 1, rep.badNormals++;
     }
@@ -432,9 +432,9 @@ std::string localMatrix(const tinygltf::Node& node, int index, glm::dmat4* out) 
     *out = glm::make_mat4(node.matrix.data());  // both column-major
     return "";
   }
-  for (auto [values, want, name] : {std::tuple{&node.translation, size_t(3), "translation"},
-                                    std::tuple{&node.rotation, size_t(4), "rotation"},
-                                    std::tuple{&node.scale, size_t(3), "scale"}}) {
+  for (auto [values, want, name] :
+       {std::tuple{&node.translation, size_t(3), "translation"}, std::tuple{&node.rotation, size_t(4), "rotation"},
+        std::tuple{&node.scale, size_t(3), "scale"}}) {
     if (!values->empty() && values->size() != want)
       return who + " " + name + " has " + str(values->size()) + " values (expected " + str(want) + ")";
   }
@@ -529,8 +529,7 @@ std::string walkScene(const tinygltf::Model& m, const GltfLimits& limits, const 
 
 std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* scene, Repairs& rep) {
   const tinygltf::Model& m = parsed.model;
-  for (const std::string& ext : m.extensionsRequired)
-    return "requires the unsupported extension " + quoteText(ext);
+  for (const std::string& ext : m.extensionsRequired) return "requires the unsupported extension " + quoteText(ext);
   std::string problem = gltf::validateStructure(m, limits);
   if (!problem.empty()) return problem;
 
@@ -540,8 +539,8 @@ std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* sc
   auto visit = [&](int nodeIndex, const glm::dmat4& world) -> std::string {
     const tinygltf::Node& node = m.nodes[size_t(nodeIndex)];
     if (node.mesh < -1 || node.mesh >= int(m.meshes.size()))
-      return "node " + std::to_string(nodeIndex) + " refers to mesh " + std::to_string(node.mesh) +
-             " (there are " + str(m.meshes.size()) + ")";
+      return "node " + std::to_string(nodeIndex) + " refers to mesh " + std::to_string(node.mesh) + " (there are " +
+             str(m.meshes.size()) + ")";
     if (node.mesh < 0) return "";
     std::string bad = transformProblem(world);
     if (!bad.empty()) {
@@ -610,9 +609,7 @@ Result<Scene> loadGltf(const std::string& path, const GltfLimits& limits, std::v
     return loadChecked(path, limits, openedFiles);
   } catch (const std::bad_alloc&) {
     return Result<Scene>::fail(path + ": out of memory");
-  } catch (const std::exception& e) {
-    return Result<Scene>::fail(path + ": " + oneLine(e.what()));
-  } catch (...) {
+  } catch (const std::exception& e) { return Result<Scene>::fail(path + ": " + oneLine(e.what())); } catch (...) {
     return Result<Scene>::fail(path + ": unexpected error");
   }
 }

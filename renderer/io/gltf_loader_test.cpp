@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Bytes = std::vector<unsigned char>;
 
-const std::string kGood = DIFFENV_ASSET_DIR "/gltf/";          // the Khronos sample models that ship
-const std::string kBad = DIFFENV_TEST_DATA_DIR "/bad/gltf/";    // crafted broken files (tests/data)
+const std::string kGood = DIFFENV_ASSET_DIR "/gltf/";         // the Khronos sample models that ship
+const std::string kBad = DIFFENV_TEST_DATA_DIR "/bad/gltf/";  // crafted broken files (tests/data)
 
 // ---------------------------------------------------------------- helpers
 
@@ -38,9 +38,8 @@ class TempDir {
   TempDir() {
     static int counter = 0;
     std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("diffenv-gltf-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" +
-             std::to_string(rd()));
+    path_ = fs::temp_directory_path() / ("diffenv-gltf-" + std::to_string(::getpid()) + "-" +
+                                         std::to_string(counter++) + "-" + std::to_string(rd()));
     fs::create_directories(path_);
     path_ = fs::canonical(path_);
   }
@@ -153,11 +152,10 @@ void expectSane(const Scene& s) {
     }
     ASSERT_TRUE(p.material >= -1 && p.material < int(s.materials.size()));
   }
-  for (const Material& m : s.materials) ASSERT_TRUE(m.roughnessTexture >= -1 && m.roughnessTexture < int(s.textures.size()));
+  for (const Material& m : s.materials)
+    ASSERT_TRUE(m.roughnessTexture >= -1 && m.roughnessTexture < int(s.textures.size()));
   for (const RoughnessTexture& t : s.textures) ASSERT_EQ(t.texels.size(), size_t(t.width) * size_t(t.height));
-  if (!s.primitives.empty()) {
-    ASSERT_FALSE(s.bounds.empty());
-  }
+  if (!s.primitives.empty()) { ASSERT_FALSE(s.bounds.empty()); }
 }
 
 // A failure names the file first and fits on one line.
@@ -166,9 +164,7 @@ void expectFailure(const Result<Scene>& r, const std::string& path, const std::s
   EXPECT_EQ(r.error().rfind(path + ": ", 0), 0u) << r.error();
   EXPECT_GT(r.error().size(), path.size() + 2) << r.error();
   EXPECT_EQ(r.error().find('\n'), std::string::npos) << r.error();
-  if (!mentions.empty()) {
-    EXPECT_NE(r.error().find(mentions), std::string::npos) << r.error();
-  }
+  if (!mentions.empty()) { EXPECT_NE(r.error().find(mentions), std::string::npos) << r.error(); }
 }
 
 void expectConfined(const std::vector<std::string>& opened, const std::string& modelPath) {
@@ -199,9 +195,7 @@ struct MeshData {
   int mode = 4;
 };
 
-MeshData quadData() {
-  return {{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {0, 0, 1, 0, 1, 1, 0, 1}, {0, 1, 2, 0, 2, 3}};
-}
+MeshData quadData() { return {{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {0, 0, 1, 0, 1, 1, 0, 1}, {0, 1, 2, 0, 2, 3}}; }
 
 // The glTF of `d`, with its arrays tightly packed in one data: URI buffer (accessor order: POSITION, NORMAL,
 // TEXCOORD_0, indices, as present).
@@ -212,8 +206,10 @@ json meshGltf(const MeshData& d) {
   Bytes bin;
   auto add = [&](const Bytes& data, int componentType, const char* type, size_t count) {
     j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}});
-    j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", componentType},
-                              {"count", count}, {"type", type}});
+    j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1},
+                              {"componentType", componentType},
+                              {"count", count},
+                              {"type", type}});
     bin.insert(bin.end(), data.begin(), data.end());
     return j["accessors"].size() - 1;
   };
@@ -231,7 +227,8 @@ json meshGltf(const MeshData& d) {
     prim["indices"] = add(b, 5125, "SCALAR", d.idx.size());
   }
   j["meshes"] = json::array({{{"primitives", json::array({prim})}}});
-  j["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+  j["buffers"] =
+      json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
   return j;
 }
 
@@ -271,9 +268,12 @@ struct GoodModel {
 
 TEST(GltfLoader, GoodModelsLoadSane) {
   const GoodModel models[] = {
-      {"Box/glTF/Box.gltf", 12},           {"Box/glTF-Binary/Box.glb", 12},
-      {"BoxTextured/glTF-Binary/BoxTextured.glb", 12}, {"Cube/glTF/Cube.gltf", 12},
-      {"Suzanne/glTF/Suzanne.gltf", 500},  {"TwoSidedPlane/glTF/TwoSidedPlane.gltf", 2},
+      {"Box/glTF/Box.gltf", 12},
+      {"Box/glTF-Binary/Box.glb", 12},
+      {"BoxTextured/glTF-Binary/BoxTextured.glb", 12},
+      {"Cube/glTF/Cube.gltf", 12},
+      {"Suzanne/glTF/Suzanne.gltf", 500},
+      {"TwoSidedPlane/glTF/TwoSidedPlane.gltf", 2},
       {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2},
       {"DataUriTriangle/DataUriTriangle.gltf", 1},
   };
@@ -337,10 +337,10 @@ TEST(GltfLoader, RoughnessTexturesAreTheGreenChannel) {
     const char* image;
     int size;
   };
-  for (const Case& c : {Case{"Suzanne/glTF/Suzanne.gltf", "Suzanne/glTF/Suzanne_MetallicRoughness.png", 256},
-                        Case{"Cube/glTF/Cube.gltf", "Cube/glTF/Cube_MetallicRoughness.png", 512},
-                        Case{"TwoSidedPlane/glTF/TwoSidedPlane.gltf",
-                             "TwoSidedPlane/glTF/TwoSidedPlane_MetallicRoughness.png", 256}}) {
+  for (const Case& c :
+       {Case{"Suzanne/glTF/Suzanne.gltf", "Suzanne/glTF/Suzanne_MetallicRoughness.png", 256},
+        Case{"Cube/glTF/Cube.gltf", "Cube/glTF/Cube_MetallicRoughness.png", 512},
+        Case{"TwoSidedPlane/glTF/TwoSidedPlane.gltf", "TwoSidedPlane/glTF/TwoSidedPlane_MetallicRoughness.png", 256}}) {
     SCOPED_TRACE(c.gltf);
     std::vector<std::string> opened;
     Result<Scene> r = loadGltf(kGood + c.gltf, {}, &opened);
@@ -383,11 +383,16 @@ TEST(GltfLoader, SharedBadModelsFailWithOneLine) {
     const char* file;
     const char* mentions;
   };
-  const Expect known[] = {{"absolute-path.gltf", "absolute"}, {"path-traversal.gltf", ".."},
-                          {"remote-uri.gltf", "http:"},       {"directory-uri.gltf", "directory"},
-                          {"node-cycle.gltf", "cycle"},       {"truncated.glb", "truncated"},
-                          {"not-json.gltf", "JSON"},          {"missing-buffer-file.gltf", "does not exist"},
-                          {"accessor-past-buffer.gltf", "accessor 0"}, {"accessor-count-overflow.gltf", "accessor 0"}};
+  const Expect known[] = {{"absolute-path.gltf", "absolute"},
+                          {"path-traversal.gltf", ".."},
+                          {"remote-uri.gltf", "http:"},
+                          {"directory-uri.gltf", "directory"},
+                          {"node-cycle.gltf", "cycle"},
+                          {"truncated.glb", "truncated"},
+                          {"not-json.gltf", "JSON"},
+                          {"missing-buffer-file.gltf", "does not exist"},
+                          {"accessor-past-buffer.gltf", "accessor 0"},
+                          {"accessor-count-overflow.gltf", "accessor 0"}};
   int seen = 0;
   for (const auto& entry : fs::directory_iterator(kBad)) {
     std::string ext = entry.path().extension().string();
@@ -586,8 +591,8 @@ TEST(GltfUris, RelativePathsInsideTheFolderLoad) {
   writeBytes(d / "sub/quad.bin", quadBin());
   writeBytes(d / "quad copy.bin", quadBin());
   fs::create_symlink(d / "sub/quad.bin", d / "inside-link.bin");
-  for (const char* uri : {"sub/quad.bin", "./sub/quad.bin", "sub/./quad.bin", "quad%20copy.bin", "quad+copy.bin",
-                          "inside-link.bin"}) {
+  for (const char* uri :
+       {"sub/quad.bin", "./sub/quad.bin", "sub/./quad.bin", "quad%20copy.bin", "quad+copy.bin", "inside-link.bin"}) {
     SCOPED_TRACE(uri);
     std::vector<std::string> opened;
     std::string path = save(d, quadGltf(uri));
@@ -710,7 +715,9 @@ TEST(GltfBounds, OutOfRangeIndices) {
   expectJsonFails(with([](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 7; }), "mode 7");
   expectJsonFails(with([](json& j) { j["accessors"][0]["bufferView"] = 8; }), "bufferView");
   expectJsonFails(with([](json& j) { j["bufferViews"][0]["buffer"] = 2; }), "buffer");
-  expectJsonFails(with([](json& j) { j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}}; }),
+  expectJsonFails(with([](json& j) {
+                    j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+                  }),
                   "refers to texture 0");
   expectJsonFails(with([](json& j) {
                     j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
@@ -740,9 +747,8 @@ TEST(GltfSparse, SubstitutesAndChecksBounds) {
     j["accessors"][0]["sparse"] = sparse;
     return j;
   };
-  json sparse = {{"count", 1},
-                 {"indices", {{"bufferView", 3}, {"componentType", 5123}}},
-                 {"values", {{"bufferView", 4}}}};
+  json sparse = {
+      {"count", 1}, {"indices", {{"bufferView", 3}, {"componentType", 5123}}}, {"values", {{"bufferView", 4}}}};
   TempDir d;
   Result<Scene> r = loadJson(d, model(sparse));
   ASSERT_TRUE(r) << r.error();
@@ -1007,9 +1013,7 @@ TEST(GltfRepairs, PrimitiveModes) {
     EXPECT_EQ(triangleCount(*r), c.triangles);
     expectSane(*r);
     for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_NEAR(v.normal.z, 1.0f, 1e-5f);  // all front-facing +z
-    if (*c.warning) {
-      EXPECT_TRUE(hasWarning(*r, c.warning));
-    }
+    if (*c.warning) { EXPECT_TRUE(hasWarning(*r, c.warning)); }
   }
   for (int mode : {0, 1, 2, 3}) {
     MeshData points = quadData();
@@ -1059,7 +1063,8 @@ TEST(GltfRepairs, MaterialsAndQuantisedUvs) {
   j = quadGltf();
   j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}};
   j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 92}, {"byteLength", 16}});
-  j["accessors"][1] = {{"bufferView", 3}, {"componentType", 5123}, {"normalized", true}, {"count", 4}, {"type", "VEC2"}};
+  j["accessors"][1] = {
+      {"bufferView", 3}, {"componentType", 5123}, {"normalized", true}, {"count", 4}, {"type", "VEC2"}};
   r = loadJson(d, j);
   ASSERT_TRUE(r) << r.error();
   for (const Vertex& v : r->primitives.at(0).vertices) EXPECT_EQ(v.uv, glm::vec2(v.position.x, v.position.y));
@@ -1193,9 +1198,9 @@ TEST(GltfImages, BadRoughnessImagesFail) {
     const char* mentions;
   };
   for (const Case& c : {Case{{{"uri", "cut.png"}}, "truncated PNG"}, Case{{{"uri", "gif.png"}}, "not a PNG or JPEG"},
-                        Case{{{"uri", "bad-idat.png"}}, "cannot be decoded"},
-                        Case{{{"uri", "../r.png"}}, ".."}, Case{{{"uri", "nope.png"}}, "does not exist"},
-                        Case{{{"uri", "/etc/passwd"}}, "absolute"}, Case{{{"bufferView", 9}}, "bufferView"}}) {
+                        Case{{{"uri", "bad-idat.png"}}, "cannot be decoded"}, Case{{{"uri", "../r.png"}}, ".."},
+                        Case{{{"uri", "nope.png"}}, "does not exist"}, Case{{{"uri", "/etc/passwd"}}, "absolute"},
+                        Case{{{"bufferView", 9}}, "bufferView"}}) {
     SCOPED_TRACE(c.image.dump());
     std::vector<std::string> opened;
     std::string path = save(d, texturedQuad(c.image));
@@ -1285,9 +1290,29 @@ TEST(GltfFuzz, BitFlippedGltfAndBin) {
 
 // Replaces random numbers in the document with extreme values and drops random members.
 void mutate(json& j, std::mt19937& rng) {
-  static const json extremes[] = {-1, 0, 1, 2, 3, 4, 255, 65535, 2147483647, 2147483648ull, 4294967296ull, 4294967297ull,
-                                  9007199254740992ull, 9223372036854775808ull, 18446744073709551615ull, -2147483648ll,
-                                  1e39, -1e39, 1e-39, 0.5, 5120, 5126, 5127};
+  static const json extremes[] = {-1,
+                                  0,
+                                  1,
+                                  2,
+                                  3,
+                                  4,
+                                  255,
+                                  65535,
+                                  2147483647,
+                                  2147483648ull,
+                                  4294967296ull,
+                                  4294967297ull,
+                                  9007199254740992ull,
+                                  9223372036854775808ull,
+                                  18446744073709551615ull,
+                                  -2147483648ll,
+                                  1e39,
+                                  -1e39,
+                                  1e-39,
+                                  0.5,
+                                  5120,
+                                  5126,
+                                  5127};
   std::vector<json*> numbers, objects;
   std::function<void(json&)> walk = [&](json& v) {
     if (v.is_number()) numbers.push_back(&v);
@@ -1315,8 +1340,8 @@ TEST(GltfFuzz, MutatedJsonValues) {
   json box = json::parse(readBytes(kGood + "Box/glTF/Box.gltf"));
   MeshData sparseish = quadData();
   sparseish.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
-  std::vector<json> seeds = {quadGltf(), texturedQuad({{"uri", "r.png"}}, {{"wrapS", 33071}}), box,
-                             meshGltf(sparseish), chain(5)};
+  std::vector<json> seeds = {quadGltf(), texturedQuad({{"uri", "r.png"}}, {{"wrapS", 33071}}), box, meshGltf(sparseish),
+                             chain(5)};
   for (int i = 0; i < 600; ++i) {
     json j = seeds[size_t(i) % seeds.size()];
     mutate(j, rng);

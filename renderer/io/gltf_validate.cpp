@@ -294,8 +294,8 @@ std::string checkAccessor(const tinygltf::Model& m, size_t i) {
   if (!componentSize(a.componentType)) return name + " has componentType " + std::to_string(a.componentType);
   if (!componentsOf(a.type)) return name + " has an unknown type";
   if (a.bufferView < -1 || a.bufferView >= int(m.bufferViews.size()))
-    return name + " refers to bufferView " + std::to_string(a.bufferView) + " (there are " +
-           str(m.bufferViews.size()) + ")";
+    return name + " refers to bufferView " + std::to_string(a.bufferView) + " (there are " + str(m.bufferViews.size()) +
+           ")";
   if (a.bufferView >= 0 && a.count > 0) {
     const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
     u64 es = elementSize(a), stride = strideOf(m, a), span = 0, end = 0;
@@ -430,9 +430,7 @@ std::string prescanJson(std::string_view text, const GltfLimits& limits, JsonFac
       if (++tokens > kMaxJsonTokens) throw JsonLimitHit{"JSON has more than " + str(kMaxJsonTokens) + " tokens"};
       return true;
     });
-  } catch (const JsonLimitHit& e) {
-    return e.what;
-  } catch (const json::exception& e) {
+  } catch (const JsonLimitHit& e) { return e.what; } catch (const json::exception& e) {
     std::string what = e.what();
     size_t bracket = what.find("] ");
     return "not valid JSON (" + quoteText(bracket == std::string::npos ? what : what.substr(bracket + 2), 160) + ")";

@@ -43,12 +43,12 @@ std::string urlDecodeLikeTinygltf(const std::string& uri);
 // ---- URI confinement: tinygltf::FsCallbacks that open only regular files inside one folder.
 
 struct Sandbox {
-  std::string folder;                          // canonical model folder
+  std::string folder;  // canonical model folder
   long long maxFileBytes = 0;
-  std::set<std::string> skipped;               // sandboxKey()s of images nothing shades with: never opened
-  std::vector<std::string>* opened = nullptr;  // canonical paths actually opened
-  std::string lastProblem;                     // why the last external file was refused (one line)
-  std::map<std::string, std::string> problems; // the same, per URI (decoded, relative to the folder)
+  std::set<std::string> skipped;                // sandboxKey()s of images nothing shades with: never opened
+  std::vector<std::string>* opened = nullptr;   // canonical paths actually opened
+  std::string lastProblem;                      // why the last external file was refused (one line)
+  std::map<std::string, std::string> problems;  // the same, per URI (decoded, relative to the folder)
 };
 
 tinygltf::FsCallbacks sandboxCallbacks(Sandbox* box);

@@ -20,9 +20,9 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include "renderer/core/shading.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/oiio_input.h"
-#include "renderer/core/shading.h"
 
 namespace diffenv {
 namespace {
@@ -59,9 +59,7 @@ unsigned char quantize(double c) {
   return static_cast<unsigned char>(std::lround(c * 255.0));
 }
 
-double srgbToLinear(double c) {
-  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-}
+double srgbToLinear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 
 // ---- writing --------------------------------------------------------------------------------------------
 
@@ -180,8 +178,8 @@ bool readRows(OIIO::ImageInput& in, int y0, int y1, int channels, float* dst) {
   const OIIO::ImageSpec& s = in.spec();
   const OIIO::stride_t xstride = 4 * sizeof(float);
   if (s.tile_width > 0)
-    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels,
-                         OIIO::TypeDesc::FLOAT, dst, xstride);
+    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels, OIIO::TypeDesc::FLOAT,
+                         dst, xstride);
   return in.read_scanlines(0, 0, s.y + y0, s.y + y1, s.z, 0, channels, OIIO::TypeDesc::FLOAT, dst, xstride);
 }
 
@@ -286,9 +284,7 @@ Result<bool> writeImage(const std::string& path, const ImageRGBA& image, const W
   try {
     err = writeEncoded(temp, encode(format, image, opts));
     if (err.empty()) err = commitTemp(temp, dest, opts.overwrite);
-  } catch (const std::exception& e) {
-    err = e.what();
-  }
+  } catch (const std::exception& e) { err = e.what(); }
   if (!err.empty()) {
     std::error_code ec;
     fs::remove(temp, ec);
@@ -315,15 +311,14 @@ Result<LoadedImage> readImage(const std::string& path) {
     LoadedImage out;
     out.image.width = spec.width;
     out.image.height = spec.height;
-    if (std::string bad = readBands(*in, channels, out.image.rgba); !bad.empty()) return failFor<LoadedImage>(path, bad);
+    if (std::string bad = readBands(*in, channels, out.image.rgba); !bad.empty())
+      return failFor<LoadedImage>(path, bad);
     expandToRgba(out.image.rgba, channels);
     out.isDisplay = !spec.format.is_floating_point();
     return Result<LoadedImage>::ok(std::move(out));
   } catch (const std::bad_alloc&) {
     return failFor<LoadedImage>(path, "out of memory");
-  } catch (const std::exception& e) {
-    return failFor<LoadedImage>(path, e.what());
-  }
+  } catch (const std::exception& e) { return failFor<LoadedImage>(path, e.what()); }
 }
 
 Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, const DisplaySettings& display) {

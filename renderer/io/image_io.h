@@ -18,9 +18,9 @@ struct ImageRGBA {
 enum class ExrPixel { Half, Float };
 
 struct WriteOptions {
-  DisplaySettings display;         // for PNG (and any 8-bit format): exposure and tone curve
+  DisplaySettings display;  // for PNG (and any 8-bit format): exposure and tone curve
   ExrPixel exrPixel = ExrPixel::Half;
-  bool overwrite = true;           // false: refuse to replace an existing file
+  bool overwrite = true;  // false: refuse to replace an existing file
 };
 
 // Writes by extension: .png (8-bit sRGB through kernel.glsl's displayColor), .exr (linear half or

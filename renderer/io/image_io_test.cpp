@@ -52,9 +52,7 @@ std::string readBytes(const std::string& path) {
   return ss.str();
 }
 
-void writeBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void writeBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 std::vector<std::string> listDir(const fs::path& dir) {
   std::vector<std::string> names;
@@ -94,7 +92,7 @@ TEST(ImageIoDisplay, ToDisplay8MatchesDisplayColor) {
   ImageRGBA img = randomImage(17, 9, 1, 6.0f);
   img.rgba[0] = std::numeric_limits<float>::quiet_NaN();
   img.rgba[4] = -3.0f;
-  img.rgba[7] = 1.7f;   // alpha above 1
+  img.rgba[7] = 1.7f;    // alpha above 1
   img.rgba[11] = -0.2f;  // alpha below 0
   for (uint32_t op : {DE_TONEMAP_ACES, DE_TONEMAP_REINHARD, DE_TONEMAP_CLAMP})
     for (float ev : {-2.0f, 0.0f, 1.5f}) {
@@ -111,7 +109,7 @@ TEST(ImageIoDisplay, ToDisplay8MatchesDisplayColor) {
 }
 
 TEST(ImageIoDisplay, KnownValues) {
-  ImageRGBA img{4, 1, {0, 0, 0, 0,  1, 1, 1, 1,  100, 100, 100, 0.5f,  0.5f, 0.5f, 0.5f, 1}};
+  ImageRGBA img{4, 1, {0, 0, 0, 0, 1, 1, 1, 1, 100, 100, 100, 0.5f, 0.5f, 0.5f, 0.5f, 1}};
   std::vector<unsigned char> b = toDisplay8(img, DisplaySettings{0.0f, DE_TONEMAP_CLAMP});
   EXPECT_EQ(b[0], 0);
   EXPECT_EQ(b[3], 0);
@@ -292,7 +290,8 @@ TEST(ImageIoRead, RefusesBadFilesWithOneLine) {
   TempDir dir;
   writeBytes(dir.file("text.png"), "this is not an image\n");
   writeBytes(dir.file("empty.exr"), "");
-  for (const std::string& path : {dir.file("missing.png"), dir.file("text.png"), dir.file("empty.exr"), dir.path().string()}) {
+  for (const std::string& path :
+       {dir.file("missing.png"), dir.file("text.png"), dir.file("empty.exr"), dir.path().string()}) {
     auto r = readImage(path);
     ASSERT_FALSE(r) << path;
     expectOneLineNaming(r.error(), path);

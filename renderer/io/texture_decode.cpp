@@ -27,8 +27,10 @@ const char* formatOf(const unsigned char* data, size_t size) {
 std::string pngChunksProblem(const unsigned char* data, size_t size) {
   for (size_t at = 8;;) {
     if (size - at < 12) return "is a truncated PNG (no IEND chunk)";
-    uint32_t length = uint32_t(data[at]) << 24 | uint32_t(data[at + 1]) << 16 | uint32_t(data[at + 2]) << 8 | data[at + 3];
-    if (length > size - at - 12) return "is a truncated PNG (chunk at byte " + std::to_string(at) + " runs past the end)";
+    uint32_t length =
+        uint32_t(data[at]) << 24 | uint32_t(data[at + 1]) << 16 | uint32_t(data[at + 2]) << 8 | data[at + 3];
+    if (length > size - at - 12)
+      return "is a truncated PNG (chunk at byte " + std::to_string(at) + " runs past the end)";
     if (std::memcmp(data + at + 4, "IEND", 4) == 0) return "";
     at += 12 + size_t(length);
   }
@@ -55,8 +57,8 @@ bool captureEncodedImage(tinygltf::Image* image, int index, std::string*, std::s
   return true;
 }
 
-std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLimits& limits, int* width,
-                            int* height, std::vector<unsigned char>* texels) {
+std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLimits& limits, int* width, int* height,
+                            std::vector<unsigned char>* texels) {
   const char* format = formatOf(data, size);
   if (!format) return "is not a PNG or JPEG image";
   if (std::strcmp(format, "png") == 0) {
@@ -75,8 +77,7 @@ std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLi
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels < 1 || spec.nchannels > 4)
     return "has an unusable header (" + std::to_string(spec.width) + " x " + std::to_string(spec.height) + ", " +
            std::to_string(spec.nchannels) + " channels)";
-  if (spec.width > limits.maxImageDimension || spec.height > limits.maxImageDimension ||
-      pixels > limits.maxImagePixels)
+  if (spec.width > limits.maxImageDimension || spec.height > limits.maxImageDimension || pixels > limits.maxImagePixels)
     return "is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels (limit " +
            std::to_string(limits.maxImageDimension) + " per side, " + std::to_string(limits.maxImagePixels) +
            " in all)";
@@ -91,15 +92,19 @@ std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLi
 }
 
 MaterialConverter::MaterialConverter(const tinygltf::Model& model,
-                                     const std::map<std::string, std::string>& uriProblems,
-                                     const GltfLimits& limits, Scene& scene, std::vector<std::string>& notes)
-    : m_(model), uriProblems_(uriProblems), limits_(limits), scene_(scene), notes_(notes),
+                                     const std::map<std::string, std::string>& uriProblems, const GltfLimits& limits,
+                                     Scene& scene, std::vector<std::string>& notes)
+    : m_(model),
+      uriProblems_(uriProblems),
+      limits_(limits),
+      scene_(scene),
+      notes_(notes),
       index_(model.materials.size(), -2) {}
 
 std::string MaterialConverter::check(int material) const {
   if (material >= -1 && material < int(m_.materials.size())) return "";
-  return "material " + std::to_string(material) + " does not exist (there are " +
-         std::to_string(m_.materials.size()) + ")";
+  return "material " + std::to_string(material) + " does not exist (there are " + std::to_string(m_.materials.size()) +
+         ")";
 }
 
 std::string MaterialConverter::convert(int material, int* out) {

@@ -27,8 +27,8 @@ bool captureEncodedImage(tinygltf::Image* image, int index, std::string* err, st
 // Decodes an encoded PNG or JPEG from memory with OpenImageIO and keeps one channel as 8 bits: G, or the grey
 // channel of a 1- or 2-channel image; 16-bit images are quantised. Width, height and channels are checked
 // against `limits` from the header before any pixel is decoded. Returns "" or the cause.
-std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLimits& limits, int* width,
-                            int* height, std::vector<unsigned char>* texels);
+std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLimits& limits, int* width, int* height,
+                            std::vector<unsigned char>* texels);
 
 // Converts the glTF materials that primitives use, on first use, into Scene::materials and ::textures.
 class MaterialConverter {
@@ -37,8 +37,8 @@ class MaterialConverter {
   MaterialConverter(const tinygltf::Model& model, const std::map<std::string, std::string>& uriProblems,
                     const GltfLimits& limits, Scene& scene, std::vector<std::string>& notes);
 
-  std::string check(int material) const;           // "" when -1 or an existing material
-  std::string convert(int material, int* index);   // *index: into Scene::materials, -1 for the default
+  std::string check(int material) const;          // "" when -1 or an existing material
+  std::string convert(int material, int* index);  // *index: into Scene::materials, -1 for the default
 
  private:
   std::string texture(int material, const tinygltf::TextureInfo& info, int* out);
@@ -50,9 +50,9 @@ class MaterialConverter {
   const GltfLimits& limits_;
   Scene& scene_;
   std::vector<std::string>& notes_;
-  std::vector<int> index_;                              // per glTF material: Scene index, -2 before conversion
+  std::vector<int> index_;                             // per glTF material: Scene index, -2 before conversion
   std::map<std::tuple<int, int, int>, int> textures_;  // (image, wrapS, wrapT) -> Scene::textures index
-  std::map<int, int> firstTexture_;                     // image -> the first texture decoded from it
+  std::map<int, int> firstTexture_;                    // image -> the first texture decoded from it
 };
 
 }  // namespace diffenv::gltf

@@ -8,8 +8,7 @@ namespace diffenv {
 const char* vkResultName(VkResult r) {
   switch (r) {
 #define DE_CASE(x) \
-  case x:          \
-    return #x;
+  case x: return #x;
     DE_CASE(VK_SUCCESS)
     DE_CASE(VK_NOT_READY)
     DE_CASE(VK_TIMEOUT)
@@ -40,8 +39,7 @@ const char* vkResultName(VkResult r) {
     DE_CASE(VK_ERROR_INCOMPATIBLE_DISPLAY_KHR)
     DE_CASE(VK_ERROR_VALIDATION_FAILED_EXT)
 #undef DE_CASE
-    default:
-      return "VK_RESULT_UNKNOWN";
+    default: return "VK_RESULT_UNKNOWN";
   }
 }
 
@@ -49,8 +47,10 @@ void throwVulkanError(const char* call, const char* file, int line, VkResult r) 
   const char* base = std::strrchr(file, '/');
   std::string where = base ? base + 1 : file;
   // Device loss ends every later call too: say what it means (and that nothing the user gave caused it).
-  const char* hint = r == VK_ERROR_DEVICE_LOST ? " (the Vulkan device was lost: the driver crashed or the GPU was reset)" : "";
-  throw VulkanError(std::string(call) + " failed at " + where + ":" + std::to_string(line) + ": " + vkResultName(r) + hint, r);
+  const char* hint =
+      r == VK_ERROR_DEVICE_LOST ? " (the Vulkan device was lost: the driver crashed or the GPU was reset)" : "";
+  throw VulkanError(
+      std::string(call) + " failed at " + where + ":" + std::to_string(line) + ": " + vkResultName(r) + hint, r);
 }
 
 }  // namespace diffenv

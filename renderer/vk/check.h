@@ -18,9 +18,8 @@ const char* vkResultName(VkResult r);
 
 }  // namespace diffenv
 
-#define VK_CHECK(call)                                                          \
-  do {                                                                          \
-    VkResult vk_check_result_ = (call);                                         \
-    if (vk_check_result_ < 0)                                                   \
-      ::diffenv::throwVulkanError(#call, __FILE__, __LINE__, vk_check_result_); \
+#define VK_CHECK(call)                                                                                  \
+  do {                                                                                                  \
+    VkResult vk_check_result_ = (call);                                                                 \
+    if (vk_check_result_ < 0) ::diffenv::throwVulkanError(#call, __FILE__, __LINE__, vk_check_result_); \
   } while (0)

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include "renderer/vk/driver_quirks.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/driver_quirks.h"
 
 namespace diffenv {
 
@@ -58,8 +58,10 @@ VkInstance makeInstance(bool validation, std::vector<const char*> extensions) {
   std::vector<const char*> layers;
   if (validation) {
     if (!hasLayer(kValidationLayer))
-      throw VulkanError("validation requested but VK_LAYER_KHRONOS_validation is not installed "
-                        "(Debian: vulkan-validationlayers)", VK_ERROR_LAYER_NOT_PRESENT);
+      throw VulkanError(
+          "validation requested but VK_LAYER_KHRONOS_validation is not installed "
+          "(Debian: vulkan-validationlayers)",
+          VK_ERROR_LAYER_NOT_PRESENT);
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
@@ -74,8 +76,8 @@ VkInstance makeInstance(bool validation, std::vector<const char*> extensions) {
   VkInstance instance = VK_NULL_HANDLE;
   VkResult r = vkCreateInstance(&ci, nullptr, &instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
-    throw VulkanError(std::string("no Vulkan driver found (") + vkResultName(r) +
-                      "); install mesa-vulkan-drivers for lavapipe", r);
+    throw VulkanError(
+        std::string("no Vulkan driver found (") + vkResultName(r) + "); install mesa-vulkan-drivers for lavapipe", r);
   VK_CHECK(r);
   return instance;
 }
@@ -161,18 +163,21 @@ VulkanContext createContext(const ContextOptions& options) {
   ctx.instance = makeInstance(options.validation, options.instanceExtensions);
   try {
     if (options.validation) {
-      auto create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT");
+      auto create =
+          (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT");
       VkDebugUtilsMessengerCreateInfoEXT mi = messengerInfo(false);
       if (create) VK_CHECK(create(ctx.instance, &mi, nullptr, &ctx.messenger));
     }
     auto devices = physicalDevices(ctx.instance);
     if (devices.empty())
-      throw VulkanError("no Vulkan device found; install mesa-vulkan-drivers for lavapipe", VK_ERROR_INITIALIZATION_FAILED);
+      throw VulkanError("no Vulkan device found; install mesa-vulkan-drivers for lavapipe",
+                        VK_ERROR_INITIALIZATION_FAILED);
     int chosen = -1;
     if (options.deviceIndex >= 0) {
       if (options.deviceIndex >= int(devices.size()))
-        throw VulkanError("--device " + std::to_string(options.deviceIndex) + ": only " + std::to_string(devices.size()) +
-                          " Vulkan device(s); see `diffenv devices`", VK_ERROR_INITIALIZATION_FAILED);
+        throw VulkanError("--device " + std::to_string(options.deviceIndex) + ": only " +
+                              std::to_string(devices.size()) + " Vulkan device(s); see `diffenv devices`",
+                          VK_ERROR_INITIALIZATION_FAILED);
       chosen = options.deviceIndex;
     } else {
       int best = 1 << 30;
@@ -189,12 +194,14 @@ VulkanContext createContext(const ContextOptions& options) {
     vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
     if (ctx.properties.apiVersion < VK_API_VERSION_1_2)
       throw VulkanError(std::string(ctx.properties.deviceName) + " supports only Vulkan " +
-                        std::to_string(VK_API_VERSION_MAJOR(ctx.properties.apiVersion)) + "." +
-                        std::to_string(VK_API_VERSION_MINOR(ctx.properties.apiVersion)) + "; diffenv needs 1.2",
+                            std::to_string(VK_API_VERSION_MAJOR(ctx.properties.apiVersion)) + "." +
+                            std::to_string(VK_API_VERSION_MINOR(ctx.properties.apiVersion)) + "; diffenv needs 1.2",
                         VK_ERROR_INCOMPATIBLE_DRIVER);
     ctx.driverName = driverOf(ctx.physicalDevice, ctx.properties.apiVersion);
     int family = graphicsQueueFamily(ctx.physicalDevice);
-    if (family < 0) throw VulkanError(std::string(ctx.properties.deviceName) + " has no graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
+    if (family < 0)
+      throw VulkanError(std::string(ctx.properties.deviceName) + " has no graphics+compute queue",
+                        VK_ERROR_INITIALIZATION_FAILED);
     ctx.queueFamily = uint32_t(family);
 
     float priority = 1.0f;
@@ -229,7 +236,8 @@ void destroyContext(VulkanContext& ctx) {
     vkDestroyDevice(ctx.device, nullptr);
   }
   if (ctx.messenger) {
-    auto destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkDestroyDebugUtilsMessengerEXT");
+    auto destroy =
+        (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkDestroyDebugUtilsMessengerEXT");
     if (destroy) destroy(ctx.instance, ctx.messenger, nullptr);
   }
   if (ctx.instance) vkDestroyInstance(ctx.instance, nullptr);

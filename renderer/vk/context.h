@@ -10,7 +10,7 @@
 namespace diffenv {
 
 struct ContextOptions {
-  int deviceIndex = -1;  // -1: a discrete or integrated GPU if present, else the first (e.g. lavapipe)
+  int deviceIndex = -1;     // -1: a discrete or integrated GPU if present, else the first (e.g. lavapipe)
   bool validation = false;  // VK_LAYER_KHRONOS_validation with a messenger that counts messages
   std::vector<const char*> instanceExtensions;  // e.g. the surface extensions GLFW asks for
   bool swapchain = false;                       // enable VK_KHR_swapchain on the device

@@ -112,7 +112,8 @@ Buffer stageUpload(const VulkanContext& ctx, VkCommandBuffer cmd, const Image& i
   return staging;
 }
 
-void transitionImage(VkCommandBuffer cmd, const Image& img, VkImageLayout from, VkImageLayout to, VkImageAspectFlags aspect) {
+void transitionImage(VkCommandBuffer cmd, const Image& img, VkImageLayout from, VkImageLayout to,
+                     VkImageAspectFlags aspect) {
   VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
   b.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;

@@ -18,7 +18,10 @@ inline const std::string& privateDir() {
     const char* t = std::getenv("TMPDIR");
     auto* tmpl = new std::string(std::string(t && *t ? t : "/tmp") + "/diffenv-fuzz-XXXXXX");
     if (!mkdtemp(tmpl->data())) std::abort();
-    std::atexit([] { std::error_code ec; std::filesystem::remove_all(privateDir(), ec); });
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(privateDir(), ec);
+    });
     return tmpl;
   }();
   return *dir;

@@ -34,7 +34,8 @@ std::vector<unsigned char> quadBinary() {
   const uint16_t idx[] = {0, 1, 2, 0, 2, 3, 2, 3};  // 6 indices, then 2 sparse indices
   b.insert(b.end(), reinterpret_cast<const unsigned char*>(idx), reinterpret_cast<const unsigned char*>(idx) + 16);
   const float sparse[] = {1, 1, 0.25f, -1, 1, 0.25f};
-  b.insert(b.end(), reinterpret_cast<const unsigned char*>(sparse), reinterpret_cast<const unsigned char*>(sparse) + 24);
+  b.insert(b.end(), reinterpret_cast<const unsigned char*>(sparse),
+           reinterpret_cast<const unsigned char*>(sparse) + 24);
   return b;
 }
 
@@ -56,22 +57,27 @@ bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y
 void checkScene(const Scene& s, const GltfLimits& limits) {
   size_t triangles = 0;
   for (const Primitive& p : s.primitives) {
-    if (p.indices.empty() || p.indices.size() % 3) fuzz::broken("primitive", "index count " + std::to_string(p.indices.size()));
+    if (p.indices.empty() || p.indices.size() % 3)
+      fuzz::broken("primitive", "index count " + std::to_string(p.indices.size()));
     for (uint32_t i : p.indices)
-      if (i >= p.vertices.size()) fuzz::broken("primitive", "index " + std::to_string(i) + " >= " + std::to_string(p.vertices.size()));
+      if (i >= p.vertices.size())
+        fuzz::broken("primitive", "index " + std::to_string(i) + " >= " + std::to_string(p.vertices.size()));
     for (const Vertex& v : p.vertices) {
       if (!finite(v.position) || !finite(v.normal) || !std::isfinite(v.uv.x) || !std::isfinite(v.uv.y))
         fuzz::broken("vertex", "not finite");
       float len = glm::length(v.normal);
       if (!(std::abs(len - 1.0f) < 1e-3f)) fuzz::broken("vertex", "normal length " + std::to_string(len));
     }
-    if (p.material < -1 || p.material >= int(s.materials.size())) fuzz::broken("primitive", "material " + std::to_string(p.material));
+    if (p.material < -1 || p.material >= int(s.materials.size()))
+      fuzz::broken("primitive", "material " + std::to_string(p.material));
     triangles += p.indices.size() / 3;
   }
   if (triangles > size_t(limits.maxTriangles)) fuzz::broken("scene", std::to_string(triangles) + " triangles");
   for (const Material& m : s.materials) {
-    if (!(m.roughnessFactor >= 0.0f && m.roughnessFactor <= 1.0f)) fuzz::broken("material", "roughness " + std::to_string(m.roughnessFactor));
-    if (m.roughnessTexture < -1 || m.roughnessTexture >= int(s.textures.size())) fuzz::broken("material", "texture index");
+    if (!(m.roughnessFactor >= 0.0f && m.roughnessFactor <= 1.0f))
+      fuzz::broken("material", "roughness " + std::to_string(m.roughnessFactor));
+    if (m.roughnessTexture < -1 || m.roughnessTexture >= int(s.textures.size()))
+      fuzz::broken("material", "texture index");
   }
   for (const RoughnessTexture& t : s.textures) {
     if (t.width < 1 || t.height < 1 || t.width > limits.maxImageDimension || t.height > limits.maxImageDimension ||
@@ -80,7 +86,8 @@ void checkScene(const Scene& s, const GltfLimits& limits) {
   }
   float extent = 0.0f;  // the radius is finite whenever the vertices span less than FLT_MAX
   for (const Primitive& p : s.primitives)
-    for (const Vertex& v : p.vertices) extent = std::max({extent, std::abs(v.position.x), std::abs(v.position.y), std::abs(v.position.z)});
+    for (const Vertex& v : p.vertices)
+      extent = std::max({extent, std::abs(v.position.x), std::abs(v.position.y), std::abs(v.position.z)});
   if (!(s.radius >= 0.0f) || (extent < 1.7e38f && !std::isfinite(s.radius)))
     fuzz::broken("scene", "radius " + std::to_string(s.radius) + " for vertices within " + std::to_string(extent));
 }

@@ -27,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (levels.empty()) fuzz::broken("environment", "no levels");
     if (levels[0].width > limits.maxDimension || levels[0].height > limits.maxDimension ||
         (long long)levels[0].width * levels[0].height > limits.maxPixels)
-      fuzz::broken("environment", "over the limits: " + std::to_string(levels[0].width) + "x" + std::to_string(levels[0].height));
+      fuzz::broken("environment",
+                   "over the limits: " + std::to_string(levels[0].width) + "x" + std::to_string(levels[0].height));
     for (size_t i = 0; i < levels.size(); ++i) {
       const EnvLevel& l = levels[i];
       if (l.width < 1 || l.height < 1 || l.rgba.size() != size_t(l.width) * size_t(l.height) * 4)
@@ -35,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       for (float v : l.rgba)
         if (!(v >= 0.0f && v <= kMaxRadiance)) fuzz::broken("environment", "texel " + std::to_string(v));
     }
-    if (levels.back().width != 1 || levels.back().height != 1) fuzz::broken("environment", "mip chain does not end at 1x1");
+    if (levels.back().width != 1 || levels.back().height != 1)
+      fuzz::broken("environment", "mip chain does not end at 1x1");
   } else {
     fuzz::checkError(env.error(), path);
   }

@@ -49,7 +49,7 @@ VKAPI_ATTR VkResult VKAPI_CALL vkWaitForFences(VkDevice device, uint32_t count, 
 }
 
 VKAPI_ATTR VkResult VKAPI_CALL vkDeviceWaitIdle(VkDevice device) {
-  VkResult r = NEXT(vkDeviceWaitIdle)(device);  /* still wait: what was really submitted must finish */
+  VkResult r = NEXT(vkDeviceWaitIdle)(device); /* still wait: what was really submitted must finish */
   return atomic_load(&lost) ? VK_ERROR_DEVICE_LOST : r;
 }
 

@@ -21,14 +21,14 @@
 
 #include <gtest/gtest.h>
 
-#include "renderer/cpu/bvh.h"
 #include "renderer/core/camera.h"
-#include "renderer/vk/context.h"
-#include "renderer/vk/driver_quirks.h"
-#include "renderer/io/environment.h"
+#include "renderer/core/shading.h"
+#include "renderer/cpu/bvh.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
-#include "renderer/core/shading.h"
+#include "renderer/io/environment.h"
+#include "renderer/vk/context.h"
+#include "renderer/vk/driver_quirks.h"
 
 namespace diffenv {
 namespace {
@@ -63,9 +63,7 @@ Gpu& gpu() {
       x.ok = true;
       std::printf("device: %s (%s); %s\n", x.ctx.properties.deviceName, x.ctx.driverName.c_str(),
                   driverQuirksSummary().c_str());
-    } catch (const std::exception& e) {
-      x.why = e.what();
-    }
+    } catch (const std::exception& e) { x.why = e.what(); }
     return x;
   }();
   return g;
@@ -102,7 +100,7 @@ sh::vec3 noPyramid(const void*, sh::vec3, double) { return sh::vec3(0.0); }
 // What shade.frag gets at one pixel centre.
 struct GPixel {
   bool hit = false;
-  bool ambiguous = false;  // a silhouette or checker edge within rounding of the centre: not compared
+  bool ambiguous = false;    // a silhouette or checker edge within rounding of the centre: not compared
   bool eitherFrame = false;  // |b.z| < 1e-4: float and double may take either side of Duff's sign switch
   glm::dvec3 n{0.0}, v{0.0}, dir{0.0};
   double t = 0.0;
@@ -182,8 +180,8 @@ glm::dvec3 shadeWithSign(const GPixel& p, uint32_t method, uint32_t pixel, uint3
 // estimateFiltered as it would run if every sample took the LOD of the same sample of its 2x2 quad's first
 // pixel (x & ~1, y & ~1): a model of a per-quad LOD. A leader without a cone (t = 0: kernelPdf 0) gives
 // the coarsest level; a leader off the model (a helper invocation) is modelled by the pixel's own LOD.
-glm::dvec3 filteredWithQuadLod(const GPixel& p, const GPixel& leader, uint32_t pixel, uint32_t leaderSeed, uint32_t frame,
-                               uint32_t nRequested, double maxLum, double w, double h) {
+glm::dvec3 filteredWithQuadLod(const GPixel& p, const GPixel& leader, uint32_t pixel, uint32_t leaderSeed,
+                               uint32_t frame, uint32_t nRequested, double maxLum, double w, double h) {
   glm::dvec3 ns = sh::faceViewer(p.n, p.v), r = sh::reflectRay(p.v, ns);
   if (p.t <= 0.0) return sh::clampLuminance(sh::envLookup(r, 0.0), maxLum);
   const sh::Frame f = sh::frameFromAxis(sh::coneAxis(ns, r, p.t));
@@ -255,7 +253,8 @@ Mirror renderMirror(const Case& c, bool quadLod = false) {
       glm::dvec3 sum(0.0), alt(0.0);
       for (uint32_t k = 0; k < c.frames; ++k) {
         if (quadLod && s.method == DE_METHOD_FILTERED) {
-          sum += filteredWithQuadLod(px, g[size_t(ly) * c.w + lx], pixel, leaderSeed, k, n, s.luminanceClamp, envW, envH);
+          sum +=
+              filteredWithQuadLod(px, g[size_t(ly) * c.w + lx], pixel, leaderSeed, k, n, s.luminanceClamp, envW, envH);
         } else {
           sum += shadeWithSign(px, s.method, pixel, k, n, s.luminanceClamp, envW, envH, 0.0);
           if (px.eitherFrame) {
@@ -464,7 +463,10 @@ class GpuMirror : public ::testing::Test {
 };
 
 const char* methodName(uint32_t m) {
-  return m == DE_METHOD_PAPER ? "paper" : m == DE_METHOD_STRATIFIED ? "stratified" : m == DE_METHOD_FILTERED ? "filtered" : "?";
+  return m == DE_METHOD_PAPER        ? "paper"
+         : m == DE_METHOD_STRATIFIED ? "stratified"
+         : m == DE_METHOD_FILTERED   ? "filtered"
+                                     : "?";
 }
 
 // ---- the cases (docs/numerics.md has one section for each) ---------------------------------------------
@@ -493,7 +495,7 @@ TEST_F(GpuMirror, TinyRoughnessConvergesToTheMirror) {
       char name[64];
       std::snprintf(name, sizeof name, "gpu t=%g vs gpu t=0, %s", t, methodName(method));
       print(name, d);
-      EXPECT_LE(d.rmsRel, previous) << name;  // shrinks with t ...
+      EXPECT_LE(d.rmsRel, previous) << name;         // shrinks with t ...
       EXPECT_LE(d.rmsRel, 50.0 * t + 1e-5) << name;  // ... in proportion (measured 15 t .. 42 t): continuous
       previous = d.rmsRel;
     }
@@ -556,9 +558,12 @@ TEST_F(GpuMirror, AxesPolesAndSeam) {
     double yaw, pitch;
     const char* name;
   };
-  const View views[] = {{{0, 1, 0}, 0, 90, "+Y (north pole)"}, {{0, -1, 0}, 0, -90, "-Y (south pole)"},
-                        {{0, 0, 1}, 0, 0, "+Z (u seam)"},      {{0, 0, -1}, 180, 0, "-Z"},
-                        {{1, 0, 0}, 90, 0, "+X"},              {{-1, 0, 0}, -90, 0, "-X"}};
+  const View views[] = {{{0, 1, 0}, 0, 90, "+Y (north pole)"},
+                        {{0, -1, 0}, 0, -90, "-Y (south pole)"},
+                        {{0, 0, 1}, 0, 0, "+Z (u seam)"},
+                        {{0, 0, -1}, 180, 0, "-Z"},
+                        {{1, 0, 0}, 90, 0, "+X"},
+                        {{-1, 0, 0}, -90, 0, "-X"}};
   for (const View& vw : views) {
     // The eye sits at Ry(yaw) Rx(-pitch) (0, 0, dist) about the target: on the side the plane faces.
     const Scene plane = quad(vw.n, vw.n, false);
@@ -613,9 +618,7 @@ TEST_F(GpuMirror, HardEnvironments) {
           // hard.exr: neighbouring texels differ 1e5-fold (a 6e4 texel in 0.5 grey, 0.1 rad texels), so a
           // float rounding of 1e-7 rad in a direction is up to 1e-1 of a pixel: a looser RMS there.
           const Diff d = check(name, c, env == &*hard ? 1e-3 : kRms);
-          if (clamp == 0.0) {
-            EXPECT_LE(d.maxValue, kMaxRadiance) << name;
-          }
+          if (clamp == 0.0) { EXPECT_LE(d.maxValue, kMaxRadiance) << name; }
         }
   // The clamp bounds the model's pixels (the background is drawn unclamped, so leave it out).
   Case c = uniform(base(sphere(), *city), 0.05, DE_METHOD_PAPER);
@@ -652,9 +655,9 @@ TEST_F(GpuMirror, AccumulationDoesNotDrift) {
 TEST_F(GpuMirror, DegenerateGeometry) {
   Scene s = quad({0, 0, 1}, {0, 0, 1}, false);
   Primitive& p = s.primitives[0];
-  p.vertices[6].normal = glm::vec3(0.0f);        // zero length
-  p.vertices[12].normal = glm::vec3(NAN, 0, 1);  // NaN
-  p.vertices[18].normal = glm::vec3(1e-30f, 0, 0);  // length^2 underflows float
+  p.vertices[6].normal = glm::vec3(0.0f);                       // zero length
+  p.vertices[12].normal = glm::vec3(NAN, 0, 1);                 // NaN
+  p.vertices[18].normal = glm::vec3(1e-30f, 0, 0);              // length^2 underflows float
   p.indices.insert(p.indices.end(), {0u, 1u, 2u, 5u, 5u, 5u});  // a zero-area sliver and a point
   for (double t : {0.0, 0.5}) {
     Case c = uniform(base(s), t, DE_METHOD_STRATIFIED);
