@@ -67,9 +67,12 @@ function(diffenv_layer name)
   target_link_libraries(diffenv_${name} PUBLIC ${ARGN})
 endfunction()
 diffenv_layer(core glm::glm)
-target_compile_definitions(diffenv_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
-  DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" DIFFENV_SHADER_DIR="${SHADER_DIR}")
+target_compile_definitions(diffenv_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
 diffenv_layer(io diffenv_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OIIO)
+# The data folders (renderer/io/data_dirs.cpp): the source tree is the last resort, and never for an
+# installed binary; the build folder tells a developer's binary to prefer it.
+set_source_files_properties(renderer/io/data_dirs.cpp PROPERTIES COMPILE_DEFINITIONS
+  "DIFFENV_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";DIFFENV_BUILD_DIR=\"${CMAKE_BINARY_DIR}\"")
 diffenv_layer(cpu diffenv_core diffenv_io Threads::Threads)
 diffenv_layer(vk Vulkan::Vulkan)
 diffenv_layer(gpu diffenv_vk diffenv_cpu diffenv_io diffenv_core Vulkan::Vulkan
@@ -85,6 +88,30 @@ target_link_libraries(diffenv_app PUBLIC diffenv_gpu CLI11::CLI11 glfw PkgConfig
 add_executable(diffenv app/cli/main.cpp)
 target_link_libraries(diffenv PRIVATE diffenv_app)
 
+# ---- install: the executable and what it reads at run time, found relative to it (PREFIX/share/diffenv).
+include(GNUInstallDirs)
+install(TARGETS diffenv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(DIFFENV_DATA ${CMAKE_INSTALL_DATADIR}/diffenv)
+install(DIRECTORY assets/hdri assets/demo DESTINATION ${DIFFENV_DATA})
+install(DIRECTORY assets/gltf DESTINATION ${DIFFENV_DATA})  # the Khronos sample models, to try the viewer on
+install(DIRECTORY shaders/ DESTINATION ${DIFFENV_DATA}/shaders)  # the sources for hot reload (SPIR-V is embedded)
+install(PROGRAMS app/bench/plot.py DESTINATION ${DIFFENV_DATA}/bench)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# ---- package: `cpack -G DEB` in the build folder. Library dependencies come from dpkg-shlibdeps; the
+# Vulkan driver and the tools diffenv starts (python3-matplotlib for bench plots, ffmpeg for videos) by name.
+set(CPACK_PACKAGE_NAME diffenv)
+set(CPACK_PACKAGE_VENDOR "diffenv developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Real-time Diffused Environment Mapping viewer (Vulkan)")
+set(CPACK_PACKAGE_CONTACT "diffenv developers <diffenv@localhost>")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "mesa-vulkan-drivers | vulkan-icd")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "ffmpeg, vulkan-validationlayers")
+include(CPack)
+
 # ---- tests: one gtest binary from every *_test.cpp beside the code, plus integration tests.
 enable_testing()
 # The core, io and cpu tests link without Vulkan (diffenv_cpu_tests): a Vulkan call there fails the link.
@@ -95,7 +122,8 @@ target_link_libraries(diffenv_cpu_tests PRIVATE diffenv_cpu GTest::gtest GTest::
 add_executable(diffenv_tests ${UNIT_TEST_SOURCES})
 target_link_libraries(diffenv_tests PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
 foreach(t diffenv_cpu_tests diffenv_tests)
-  target_compile_definitions(${t} PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+  target_compile_definitions(${t} PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
+    DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" DIFFENV_SHADER_DIR="${SHADER_DIR}")
 endforeach()
 include(GoogleTest)
 gtest_discover_tests(diffenv_cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "LP_NUM_THREADS=2")

@@ -41,3 +41,10 @@ include(${CMAKE_SOURCE_DIR}/tests/stability/stability.cmake)
 # The layering rule (README, "Layout"): every include in renderer/ and app/ against it, after a self-test.
 add_test(NAME layering COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/layering/layering_test.py ${CMAKE_SOURCE_DIR} --self-test)
 set_tests_properties(layering PROPERTIES LABELS "unit")
+
+# The install: into a temporary prefix, moved, run from elsewhere without reading the source or build tree;
+# the .deb (tests/install/install_test.sh).
+add_test(NAME install
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/install_test.sh $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
+                 ${DIFFENV_TEST_OUT}/install ${CMAKE_BINARY_DIR})
+set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=2")

@@ -1,6 +1,8 @@
 // system.cpp — machine name, CPU model, thread count, load average, UTC time and starting the plotter.
 #include "app/bench/system.h"
 
+#include "renderer/io/data_dirs.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -67,21 +69,7 @@ std::string findPython() {
   return "python3";
 }
 
-std::string findPlotScript() {
-  std::vector<std::filesystem::path> candidates;
-  std::error_code ec;
-  std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    candidates.push_back(exe.parent_path() / "bench_plot.py");
-    candidates.push_back(exe.parent_path().parent_path() / "share" / "diffenv" / "bench_plot.py");
-  }
-#ifdef DIFFENV_SHADER_DIR
-  candidates.push_back(std::filesystem::path(DIFFENV_SHADER_DIR).parent_path() / "app" / "bench" / "plot.py");
-#endif
-  for (const auto& c : candidates)
-    if (std::filesystem::is_regular_file(c, ec)) return c.string();
-  return {};
-}
+std::string findPlotScript() { return benchPlotScript(); }
 
 int runProcess(const std::vector<std::string>& argv, bool quiet) {
   if (argv.empty()) return 127;

@@ -63,10 +63,12 @@ std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
-// The output folder: new, or empty; with --force the frame_*.png already there are removed (nothing else).
+// The output folder: new (created, with any missing parents), or empty; with --force the frame_*.png
+// already there are removed (nothing else).
 void prepareFrameDir(const std::string& dir, bool force) {
   std::error_code ec;
-  fs::path p(dir);
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "frames/" is the folder "frames"
   if (fs::exists(p, ec)) {
     if (!fs::is_directory(p, ec)) throw InputError{"-o: " + dir + " exists and is not a folder"};
     size_t entries = 0, frames = 0;
@@ -83,10 +85,7 @@ void prepareFrameDir(const std::string& dir, bool force) {
       if (isFrameFile(it->path().filename().string()) && !fs::is_directory(it->path())) fs::remove(it->path(), ec);
     return;
   }
-  fs::path parent = p.parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError{"-o: " + dir + ": folder " + parent.string() + " does not exist"};
-  if (!fs::create_directory(p, ec) && ec)
+  if (!fs::create_directories(p, ec) && ec)
     throw InputError{"-o: " + dir + ": cannot create the folder (" + ec.message() + ")"};
 }
 

@@ -12,6 +12,7 @@
 
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/io/data_dirs.h"
 #include "renderer/io/environment.h"
 #include "shading_params.h"
 
@@ -127,11 +128,8 @@ double DemoTimeline::orbitPerLoop() const {
 }
 
 std::string defaultTimelinePath() {
-#ifdef DIFFENV_ASSET_DIR
-  return (fs::path(DIFFENV_ASSET_DIR) / "demo" / "timeline.json").string();
-#else
-  return "assets/demo/timeline.json";
-#endif
+  std::string p = findData("demo/timeline.json");
+  return p.empty() ? "demo/timeline.json" : p;  // not installed: loading it names the missing file
 }
 
 DemoTimeline loadTimeline(const std::string& path) {

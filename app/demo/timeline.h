@@ -50,7 +50,7 @@ struct DemoTimeline {
   double orbitPerLoop() const;  // degrees of yaw one loop adds
 };
 
-// Default timeline shipped with the product: DIFFENV_ASSET_DIR/demo/timeline.json.
+// Default timeline shipped with the product: demo/timeline.json in the data folders (renderer/io/data_dirs.h).
 std::string defaultTimelinePath();
 // Throws InputError "FILE: FIELD: cause" (one line) for an unreadable file, bad JSON, or a bad field.
 DemoTimeline loadTimeline(const std::string& path);

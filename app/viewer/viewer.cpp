@@ -13,6 +13,7 @@
 #include "app/cli/figures.h"
 #include "app/viewer/session.h"
 #include "renderer/gpu/shader_compiler.h"
+#include "renderer/io/data_dirs.h"
 #include "renderer/vk/check.h"
 
 namespace diffenv {
@@ -42,7 +43,7 @@ std::string shaderDirFor(const ViewerOptions& o) {
     if (!fs::is_directory(o.shaderDir, ec)) throw InputError{"--shader-dir: " + o.shaderDir + " is not a folder"};
     return o.shaderDir;
   }
-  return fs::is_directory(DIFFENV_SHADER_DIR, ec) ? DIFFENV_SHADER_DIR : "";
+  return shaderSourceDir();
 }
 
 void setup(ViewerSession& s, const Scene& scene, const Environment& env) {

@@ -14,6 +14,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "renderer/io/data_dirs.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/oiio_input.h"
 
@@ -294,9 +295,7 @@ std::vector<fs::path> searchRoots() {
       start = end + 1;
     }
   }
-#ifdef DIFFENV_ASSET_DIR
-  roots.emplace_back(fs::path(DIFFENV_ASSET_DIR) / "hdri");  // the HDRIs the product ships (courtyard)
-#endif
+  for (const std::string& root : dataRoots()) roots.emplace_back(fs::path(root) / "hdri");  // what ships
   for (const char* dir : {"/usr/share/blender", "/usr/local/share/blender", "/usr/lib/blender", "/opt/blender"})
     roots.emplace_back(dir);
   return roots;

@@ -19,7 +19,7 @@ set(DIFFENV_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzzer runs in ctest -L f
 
 add_library(diffenv_fuzz_loaders STATIC
   renderer/io/gltf_loader.cpp renderer/io/gltf_validate.cpp renderer/io/texture_decode.cpp renderer/core/scene.cpp
-  renderer/io/environment.cpp renderer/io/env_sampling.cpp renderer/io/hdr_header.cpp renderer/io/image_io.cpp renderer/io/oiio_input.cpp
+  renderer/io/environment.cpp renderer/io/env_sampling.cpp renderer/io/data_dirs.cpp renderer/io/hdr_header.cpp renderer/io/image_io.cpp renderer/io/oiio_input.cpp
   tests/fuzz/tinygltf_impl.cpp)
 find_path(DIFFENV_STB_INCLUDE stb_image.h PATH_SUFFIXES stb REQUIRED)  # Debian: libstb-dev (with libtinygltf-dev)
 set_source_files_properties(tests/fuzz/tinygltf_impl.cpp PROPERTIES INCLUDE_DIRECTORIES ${DIFFENV_STB_INCLUDE})

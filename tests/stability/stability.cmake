@@ -13,7 +13,8 @@ set(DIFFENV_STABILITY_ENV "DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
 # The same-sample GPU test: its own gtest binary, so that the unit label stays free of GPU work.
 add_executable(diffenv_stability_gpu ${DIFFENV_STABILITY_DIR}/gpu_mirror_test.cpp)
 target_link_libraries(diffenv_stability_gpu PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
-target_compile_definitions(diffenv_stability_gpu PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+target_compile_definitions(diffenv_stability_gpu PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
+                           DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
 
 add_test(NAME stability_numerics COMMAND diffenv_cpu_tests --gtest_filter=Numerics.*)
 add_test(NAME stability_gpu_mirror COMMAND diffenv_stability_gpu)
