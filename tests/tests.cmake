@@ -17,6 +17,7 @@ endfunction()
 
 diffenv_cli_test(cli_usage usage_test.sh "cli")
 diffenv_cli_test(cli_render render_test.sh "cli;gpu")
+diffenv_cli_test(cli_compare compare_test.sh "cli;gpu")
 diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")

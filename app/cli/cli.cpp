@@ -1,6 +1,7 @@
 // cli.cpp — the diffenv command line: flags with CLI11, dispatch, and the mapping of failures to exit codes.
 #include "app/cli/cli.h"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <new>
@@ -74,6 +75,21 @@ int runCli(int argc, char** argv) {
   cmpCmd->add_option("b", cmp.b, "second image")->required();
   cmpCmd->add_option("--exposure", cmp.display.exposure, "exposure in EV for the tone mapping (default 0)");
   cmpCmd->add_option("--tonemap", cmp.display.tonemap, "aces (default), reinhard or clamp");
+  cmpCmd->add_option("--min-psnr", cmp.minPsnr, "fail (exit 1, a FAIL: line) when the PSNR in dB is below P")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmpCmd->add_option("--max-rmse", cmp.maxRmse, "fail (exit 1, a FAIL: line) when the linear RMSE is above R")
+      ->check(CLI::Range(0.0, 1.0e6));
+  cmpCmd->add_option("--diff", cmp.diff, "write a false-colour map of the per-pixel error, with its scale (.png)");
+  cmpCmd
+      ->add_option("--diff-scale", cmp.diffScale,
+                   "the error at the top of the --diff colour bar (default: the largest)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double d = 0.0;
+            return CLI::detail::lexical_cast(v, d) && d > 0.0 && std::isfinite(d) ? std::string()
+                                                                                  : "must be a number > 0, got " + v;
+          },
+          "POSITIVE"));
 
   CLI::App* devCmd = app.add_subcommand("devices", "list Vulkan devices and their drivers");
 

@@ -1,6 +1,8 @@
 // commands.cpp — render, reference, compare and devices.
 #include "app/cli/commands.h"
 
+#include "app/cli/compare.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -148,15 +150,32 @@ int runReference(const ReferenceCommandOptions& o) {
 }
 
 int runCompare(const CompareOptions& o) {
+  if (!o.diff.empty()) checkOutputPath(o.diff);
   DisplaySettings display = displayFrom(o.display);
   Result<LoadedImage> a = readImage(o.a);
   if (!a) throw InputError{a.error()};
   Result<LoadedImage> b = readImage(o.b);
   if (!b) throw InputError{b.error()};
   Result<CompareResult> c = compareImages(*a, *b, display);
-  if (!c) throw InputError{c.error()};
-  std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
-  return 0;
+  if (!c) throw InputError{o.a + " vs " + o.b + ": " + c.error()};
+  if (!o.diff.empty()) {
+    Result<std::vector<float>> err = displayErrorMap(*a, *b, display);
+    if (!err) throw InputError{o.a + " vs " + o.b + ": " + err.error()};
+    double scale = 0.0;
+    ImageRGBA map = errorHeatMap(*err, c->width, c->height, o.diffScale, &scale);
+    WriteOptions w;
+    w.display = heatMapDisplay();
+    w.overwrite = true;
+    if (Result<bool> wr = writeImage(o.diff, map, w); !wr) throw InputError{wr.error()};
+    std::fprintf(stderr, "diffenv: error map written to %s (colour bar 0 .. %.3g)\n", o.diff.c_str(), scale);
+  }
+  if (!o.minPsnr && !o.maxRmse) {
+    std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
+    return 0;
+  }
+  CompareVerdict v = judgeComparison(*c, CompareThresholds{o.minPsnr, o.maxRmse}, o.a, o.b);
+  std::printf("%s\n", v.line.c_str());
+  return v.pass ? 0 : 1;
 }
 
 int runDevices() {

@@ -1,5 +1,6 @@
 // commands.h — one function per subcommand; each returns the process exit code or throws InputError/VulkanError.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "app/cli/scene_options.h"
@@ -26,6 +27,9 @@ struct ReferenceCommandOptions {
 struct CompareOptions {
   std::string a, b;
   SceneOptions display;  // only exposure and tonemap are used
+  std::optional<double> minPsnr, maxRmse;  // golden-image thresholds: exit 1 with a FAIL: line when missed
+  std::string diff;                        // a false-colour PNG of the per-pixel error, with its scale
+  double diffScale = 0.0;                  // the colour bar's top; 0: the largest error
 };
 
 int runRender(const RenderOptions& o);

@@ -341,4 +341,24 @@ Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, 
   return Result<CompareResult>::ok(r);
 }
 
+Result<std::vector<float>> displayErrorMap(const LoadedImage& a, const LoadedImage& b, const DisplaySettings& display) {
+  const ImageRGBA &ia = a.image, &ib = b.image;
+  if (ia.width != ib.width || ia.height != ib.height)
+    return Result<std::vector<float>>::fail("size mismatch " + std::to_string(ia.width) + "x" +
+                                            std::to_string(ia.height) + " vs " + std::to_string(ib.width) + "x" +
+                                            std::to_string(ib.height));
+  if (!validBuffer(ia) || !validBuffer(ib)) return Result<std::vector<float>>::fail("invalid image buffer");
+  Planes pa = planesOf(a, display), pb = planesOf(b, display);
+  std::vector<float> err(size_t(ia.width) * ia.height);
+  for (size_t i = 0; i < err.size(); ++i) {
+    double s = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      double d = double(pa.display[i * 3 + c]) - pb.display[i * 3 + c];
+      s += d * d;
+    }
+    err[i] = float(std::sqrt(s / 3.0));
+  }
+  return Result<std::vector<float>>::ok(std::move(err));
+}
+
 }  // namespace diffenv

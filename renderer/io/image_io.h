@@ -51,4 +51,9 @@ struct CompareResult {
 // decoded with the sRGB curve for RMSE. Sizes must match.
 Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, const DisplaySettings& display = {});
 
+// The per-pixel error behind psnrDisplay: the RMS over R, G, B of the difference of the two display images
+// (values in [0, 1]), width x height, row 0 at the top. Sizes must match.
+Result<std::vector<float>> displayErrorMap(const LoadedImage& a, const LoadedImage& b,
+                                           const DisplaySettings& display = {});
+
 }  // namespace diffenv
