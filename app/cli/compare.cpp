@@ -85,9 +85,9 @@ ImageRGBA errorHeatMap(const std::vector<float>& error, int width, int height, d
   if (scale <= 0.0) scale = maxErr > 0.0 ? maxErr : 1.0;
   if (usedScale) *usedScale = scale;
 
-  // The image, then a strip below it: caption, colour bar, labels. At least 260 px wide so labels fit.
-  const int bar = 14, pad = 6, line = textHeight(1);
-  const int outW = std::max(width, 260), strip = pad + line + pad + bar + pad + line + pad;
+  // The image, then a strip below it: caption, colour bar, labels. At least 300 px wide so labels fit.
+  const int bar = 14, pad = 6, line = textHeight(13);
+  const int outW = std::max(width, 300), strip = pad + line + pad + bar + pad + line + pad;
   ImageRGBA out;
   out.width = outW;
   out.height = height + strip;
@@ -101,6 +101,7 @@ ImageRGBA errorHeatMap(const std::vector<float>& error, int width, int height, d
     }
   const DisplaySettings display = heatMapDisplay();
   TextStyle style;
+  style.pixelSize = 13;
   style.outline = 0.0f;
   int y = height + pad;
   drawText(out, display, "display error per pixel, max " + number(maxErr), pad, y, TextAlign::Left, style);

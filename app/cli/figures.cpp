@@ -112,11 +112,11 @@ bool projectToPixel(const CameraMatrices& m, glm::vec3 world, int width, int hei
 void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image,
                       const DisplaySettings& display) {
   TextStyle style;
-  style.scale = std::max(1, int(std::lround(image.height / 130.0)));
+  style.pixelSize = std::max(13, int(std::lround(image.height / 10.0)));  // 13 px: the smallest readable
   for (const FigureLabel& l : figureLabels(o)) {
     glm::dvec2 px;
     if (!projectToPixel(camera, l.anchor, image.width, image.height, px)) continue;
-    int y = std::min(int(std::lround(px.y)), image.height - textHeight(style.scale) - 2);
+    int y = std::min(int(std::lround(px.y)), image.height - textHeight(style.pixelSize) - 2);
     drawText(image, display, l.text, int(std::lround(px.x)), y, TextAlign::Center, style);
   }
 }

@@ -1,37 +1,50 @@
-// text_overlay.cpp — ImGui's built-in font rasterised on the CPU, enlarged by whole factors, blended in display space.
+// text_overlay.cpp — DejaVu Sans rasterised on the CPU at the asked pixel size, blended in display space.
 #include "app/cli/text_overlay.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+
 #include <imgui.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/io/data_dirs.h"
 
 namespace diffenv {
 
 namespace {
 
-// ProggyClean at its native 13 px: every glyph is whole texels of the atlas. Built once, no ImGui context needed.
-struct BuiltinFont {
+// DejaVu Sans at one pixel size, rasterised once (1x oversampling, glyphs snapped to whole pixels so
+// every run gives the same coverage). No ImGui context needed.
+struct SizedFont {
   ImFontAtlas atlas;
   ImFont* font = nullptr;
   unsigned char* pixels = nullptr;
   int width = 0, height = 0;
-  BuiltinFont() {
+  explicit SizedFont(int pixelSize) {
     ImFontConfig cfg;
-    cfg.SizePixels = float(kTextLineHeight);
     cfg.OversampleH = cfg.OversampleV = 1;
     cfg.PixelSnapH = true;
-    font = atlas.AddFontDefault(&cfg);
+    static const ImWchar ranges[] = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x2010, 0x205E, 0x2190, 0x22FF, 0xFFFD, 0xFFFD, 0};
+    font = atlas.AddFontFromFileTTF(textFontPath().c_str(), float(pixelSize), &cfg, ranges);
+    if (!font || !atlas.Build()) throw std::runtime_error("cannot rasterise the font " + textFontPath());
     atlas.GetTexDataAsAlpha8(&pixels, &width, &height);
   }
 };
 
-const BuiltinFont& builtinFont() {
-  static const BuiltinFont f;
-  return f;
+const SizedFont& fontAt(int pixelSize) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<SizedFont>> fonts;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<SizedFont>& f = fonts[textHeight(pixelSize)];
+  if (!f) f = std::make_unique<SizedFont>(textHeight(pixelSize));
+  return *f;
 }
 
 // Decodes UTF-8; malformed bytes come out as U+FFFD (drawn as the font's fallback glyph).
@@ -58,9 +71,8 @@ std::vector<unsigned> codepoints(const std::string& s) {
   return out;
 }
 
-const ImFontGlyph* glyphFor(unsigned cp) {
-  const BuiltinFont& f = builtinFont();
-  if (cp > 0xFFFF) cp = '?';
+const ImFontGlyph* glyphFor(const SizedFont& f, unsigned cp) {
+  if (cp > 0xFFFF) cp = 0xFFFD;
   return f.font->FindGlyph(ImWchar(cp));  // the fallback glyph for code points the font lacks
 }
 
@@ -76,44 +88,55 @@ unsigned char quantizeLevel(double c) {
 
 }  // namespace
 
-int textWidth(const std::string& text, int scale) {
-  scale = std::max(scale, 1);
-  int w = 0;
-  for (unsigned cp : codepoints(text))
-    if (const ImFontGlyph* g = glyphFor(cp)) w += int(std::lround(g->AdvanceX));
-  return w * scale;
+std::string textFontPath() {
+  static const std::string path = [] {
+    std::string p = findData("fonts/DejaVuSans.ttf");
+    if (!p.empty()) return p;
+    std::error_code ec;
+    const char* debian = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";  // fonts-dejavu-core
+    return std::filesystem::is_regular_file(debian, ec) ? std::string(debian) : std::string();
+  }();
+  if (path.empty())
+    throw std::runtime_error(
+        "no font for text in images: fonts/DejaVuSans.ttf is in no data folder and "
+        "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf is missing (Debian: apt install fonts-dejavu-core)");
+  return path;
 }
 
-TextMask rasterizeText(const std::string& text, int scale) {
-  scale = std::max(scale, 1);
-  const BuiltinFont& f = builtinFont();
+int textWidth(const std::string& text, int pixelSize) {
+  const SizedFont& f = fontAt(pixelSize);
+  double w = 0.0;  // advances are fractional; the pen rounds once per glyph as rasterizeText does
+  int pen = 0;
+  for (unsigned cp : codepoints(text))
+    if (const ImFontGlyph* g = glyphFor(f, cp)) w += g->AdvanceX, pen = int(std::lround(w));
+  return pen;
+}
+
+TextMask rasterizeText(const std::string& text, int pixelSize) {
+  const SizedFont& f = fontAt(pixelSize);
   TextMask m;
-  m.width = textWidth(text, scale);
-  m.height = textHeight(scale);
+  m.width = textWidth(text, pixelSize);
+  m.height = textHeight(pixelSize);
   m.alpha.assign(size_t(m.width) * m.height, 0);
-  int pen = 0;  // font pixels
+  double pen = 0.0;
   for (unsigned cp : codepoints(text)) {
-    const ImFontGlyph* g = glyphFor(cp);
+    const ImFontGlyph* g = glyphFor(f, cp);
     if (!g) continue;
     if (g->Visible) {
       const int u0 = int(std::lround(g->U0 * f.width)), v0 = int(std::lround(g->V0 * f.height));
       const int gw = int(std::lround(g->U1 * f.width)) - u0, gh = int(std::lround(g->V1 * f.height)) - v0;
-      const int ox = pen + int(std::lround(g->X0)), oy = int(std::lround(g->Y0));
+      const int ox = int(std::lround(pen + g->X0)), oy = int(std::lround(g->Y0));
       for (int gy = 0; gy < gh; ++gy)
         for (int gx = 0; gx < gw; ++gx) {
           const uint8_t a = f.pixels[size_t(v0 + gy) * f.width + (u0 + gx)];
-          if (!a) continue;
-          for (int sy = 0; sy < scale; ++sy)
-            for (int sx = 0; sx < scale; ++sx) {
-              int x = (ox + gx) * scale + sx, y = (oy + gy) * scale + sy;
-              if (x >= 0 && y >= 0 && x < m.width && y < m.height) {
-                uint8_t& d = m.alpha[size_t(y) * m.width + x];
-                d = std::max(d, a);
-              }
-            }
+          const int x = ox + gx, y = oy + gy;
+          if (a && x >= 0 && y >= 0 && x < m.width && y < m.height) {
+            uint8_t& d = m.alpha[size_t(y) * m.width + x];
+            d = std::max(d, a);
+          }
         }
     }
-    pen += int(std::lround(g->AdvanceX));
+    pen += g->AdvanceX;
   }
   return m;
 }
@@ -141,11 +164,11 @@ float linearForDisplayLevel(int level, const DisplaySettings& display) {
 void drawText(ImageRGBA& image, const DisplaySettings& display, const std::string& text, int x, int y, TextAlign align,
               const TextStyle& style) {
   if (image.width <= 0 || image.height <= 0 || text.empty()) return;
-  const int scale = std::max(style.scale, 1);
-  const TextMask mask = rasterizeText(text, scale);
+  const int px = textHeight(style.pixelSize);
+  const TextMask mask = rasterizeText(text, px);
   if (align == TextAlign::Center) x -= mask.width / 2;
   else if (align == TextAlign::Right) x -= mask.width;
-  const int ring = style.outline > 0.0f ? scale : 0;  // outline: one font pixel around the glyphs
+  const int ring = style.outline > 0.0f ? std::max(1, int(std::lround(px / 13.0))) : 0;  // ~1/13 em
   const int pad = std::max(ring, style.box > 0.0f ? std::max(style.boxPadding, 0) : 0);
   const int w = mask.width + 2 * pad, h = mask.height + 2 * pad;
   const int x0 = x - pad, y0 = y - pad;

@@ -1,4 +1,5 @@
-// text_overlay_test.cpp — the CPU text: glyph metrics, determinism, display-space blending, the inverse display curve.
+// text_overlay_test.cpp — the CPU text: a real TrueType font at its pixel size, determinism, display-space
+// blending, clipping, the inverse display curve.
 #include "app/cli/text_overlay.h"
 
 #include <gtest/gtest.h>
@@ -32,27 +33,40 @@ TEST(TextOverlay, InverseDisplayHitsEveryLevel) {
     }
 }
 
-TEST(TextOverlay, MetricsFollowTheScale) {
-  EXPECT_EQ(textHeight(1), 13);
-  EXPECT_EQ(textHeight(3), 39);
-  const int w1 = textWidth("t = 0.4", 1);
-  EXPECT_GT(w1, 0);
-  EXPECT_EQ(textWidth("t = 0.4", 3), 3 * w1);
-  EXPECT_EQ(textWidth("", 2), 0);
-  TextMask m = rasterizeText("Ag", 2);
-  EXPECT_EQ(m.width, textWidth("Ag", 2));
-  EXPECT_EQ(m.height, 26);
-  int lit = 0;
-  for (uint8_t a : m.alpha) lit += a > 0;
-  EXPECT_GT(lit, 20);
-  // Malformed UTF-8 draws the fallback glyph rather than failing.
-  EXPECT_GT(textWidth(std::string("a\xff\xc3"), 1), 0);
+TEST(TextOverlay, TrueTypeAtItsPixelSize) {
+  EXPECT_NE(textFontPath().find("DejaVuSans.ttf"), std::string::npos);
+  EXPECT_EQ(textHeight(13), 13);
+  EXPECT_EQ(textHeight(40), 40);
+  EXPECT_EQ(textHeight(2), kMinTextPixels);
+  // A proportional font: "W" is wider than "i", and the width grows with the size (close to linearly,
+  // not by whole factors: 17 px is not 13 px enlarged).
+  EXPECT_GT(textWidth("WWWW", 20), 2 * textWidth("iiii", 20));
+  const int w13 = textWidth("Diffused environment", 13), w17 = textWidth("Diffused environment", 17),
+            w40 = textWidth("Diffused environment", 40);
+  EXPECT_GT(w17, w13);
+  EXPECT_NEAR(double(w40) / w13, 40.0 / 13.0, 0.25);
+  EXPECT_EQ(textWidth("", 20), 0);
+  TextMask m = rasterizeText("Ag", 40);
+  EXPECT_EQ(m.width, textWidth("Ag", 40));
+  EXPECT_EQ(m.height, 40);
+  // Antialiased coverage (a rasterised outline, not a scaled bitmap font): many partial values.
+  int partial = 0, full = 0;
+  for (uint8_t a : m.alpha) partial += a > 0 && a < 255, full += a == 255;
+  EXPECT_GT(partial, 40);
+  EXPECT_GT(full, 100);
+  // The descender of "g" reaches below the baseline row of "A"'s foot: ink in the bottom fifth.
+  int low = 0;
+  for (int y = m.height * 4 / 5; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x) low += m.alpha[size_t(y) * m.width + x] > 128;
+  EXPECT_GT(low, 5);
+  // Malformed UTF-8 draws the replacement glyph rather than failing.
+  EXPECT_GT(textWidth(std::string("a\xff\xc3"), 13), textWidth("a", 13));
 }
 
 TEST(TextOverlay, SameTextSamePixels) {
   ImageRGBA a = grey(120, 40, 0.2f), b = a;
   TextStyle st;
-  st.scale = 2;
+  st.pixelSize = 26;
   st.box = 0.5f;
   drawText(a, {}, "Mirror, t = 0", 60, 8, TextAlign::Center, st);
   drawText(b, {}, "Mirror, t = 0", 60, 8, TextAlign::Center, st);
@@ -60,18 +74,19 @@ TEST(TextOverlay, SameTextSamePixels) {
 }
 
 TEST(TextOverlay, WhiteTextOnlyInsideItsBox) {
-  ImageRGBA img = grey(100, 30, 0.05f);
+  ImageRGBA img = grey(100, 40, 0.05f);
   const ImageRGBA before = img;
   TextStyle st;
+  st.pixelSize = 26;  // stems over two pixels wide: some fully covered (white) pixels
   st.outline = 0.0f;
   drawText(img, {}, "HI", 10, 5, TextAlign::Left, st);
   std::vector<unsigned char> d = toDisplay8(img, {});
-  const int w = textWidth("HI", 1);
+  const int w = textWidth("HI", st.pixelSize);
   int white = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
       size_t i = (size_t(y) * img.width + x) * 4;
-      bool inside = x >= 10 && x < 10 + w && y >= 5 && y < 5 + 13;
+      bool inside = x >= 10 && x < 10 + w && y >= 5 && y < 5 + textHeight(st.pixelSize);
       if (!inside) { ASSERT_EQ(img.rgba[i], before.rgba[i]) << x << "," << y; }
       white += d[i] == 255 && d[i + 1] == 255 && d[i + 2] == 255;
     }
@@ -79,13 +94,23 @@ TEST(TextOverlay, WhiteTextOnlyInsideItsBox) {
 }
 
 TEST(TextOverlay, ClipsAtTheEdges) {
+  // Text, outline and box partly or wholly outside the image: only pixels inside change, no write outside
+  // the buffer (ASan in the asan stage), and the visible part is drawn.
   ImageRGBA img = grey(16, 8, 0.3f);
+  const ImageRGBA before = img;
   TextStyle st;
-  st.scale = 4;
+  st.pixelSize = 52;
   st.box = 0.6f;
   drawText(img, {}, "clipped text", -20, -10, TextAlign::Left, st);
   drawText(img, {}, "clipped text", 15, 7, TextAlign::Right, st);
-  SUCCEED();
+  ASSERT_EQ(img.rgba.size(), before.rgba.size());
+  int changed = 0;
+  for (size_t i = 0; i < img.rgba.size(); i += 4) changed += img.rgba[i] != before.rgba[i];
+  EXPECT_GT(changed, 16 * 8 / 2);  // the box darkens most of the small image
+  ImageRGBA away = grey(16, 8, 0.3f);
+  drawText(away, {}, "far away", 500, 500, TextAlign::Left, st);
+  drawText(away, {}, "far away", -500, 3, TextAlign::Right, st);
+  EXPECT_EQ(away.rgba, before.rgba);
 }
 
 }  // namespace

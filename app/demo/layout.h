@@ -8,12 +8,12 @@
 
 namespace diffenv {
 
-// One line of caption text in a dark box: the text's top-left corner, its whole-number font scale
-// (13 px per unit) and the box's padding around it, in pixels of the image or framebuffer.
+// One line of caption text in a dark box: the text's top-left corner, its size in pixels and the box's
+// padding around it, in pixels of the image or framebuffer.
 struct CaptionLine {
   std::string text;
   int x = 0, y = 0;
-  int scale = 1;
+  int pixelSize = 14;
   int padding = 0;
   int width = 0, height = 0;  // of the text
 };
@@ -25,7 +25,7 @@ struct DemoLayout {
 
 inline constexpr float kCaptionBoxOpacity = 0.55f;
 
-// Title: 13 * max(1, height / 200) px (39 px at 720p), made smaller until it fits the width; stats one step smaller.
+// Title: height / 18 px (40 px at 720p, at least 12), made smaller until it fits the width; stats 2/3 of it.
 DemoLayout demoLayout(int width, int height, const DemoCaption& c);
 
 // Draws the layout into a linear image (blended in display space, app/cli/text_overlay.h).

@@ -108,16 +108,16 @@ void resume(ViewerSession& s, DemoPlayer& d) {
   if (s.options->verbose) std::fprintf(stderr, "diffenv: demo resumed at %.1f s\n", d.clock);
 }
 
-void drawLine(ImDrawList* dl, const CaptionLine& l, float toWindow) {
+void drawLine(ImDrawList* dl, ImFont* font, const CaptionLine& l, float toWindow) {
   if (l.text.empty()) return;
   const float x = float(l.x) * toWindow, y = float(l.y) * toWindow, pad = float(l.padding) * toWindow;
   const float w = float(l.width) * toWindow, h = float(l.height) * toWindow;
   dl->AddRectFilled(ImVec2(x - pad, y - pad), ImVec2(x + w + pad, y + h + pad),
                     IM_COL32(0, 0, 0, int(kCaptionBoxOpacity * 255.0f + 0.5f)));
-  dl->AddText(ImGui::GetFont(), float(textHeight(l.scale)) * toWindow, ImVec2(x, y), IM_COL32_WHITE, l.text.c_str());
+  dl->AddText(font, float(textHeight(l.pixelSize)) * toWindow, ImVec2(x, y), IM_COL32_WHITE, l.text.c_str());
 }
 
-void drawLabels(ViewerSession& s, ImDrawList* dl, float fbW, float fbH, float toWindow) {
+void drawLabels(ViewerSession& s, ImDrawList* dl, ImFont* font, float fbW, float fbH, float toWindow) {
   if (s.settings.shading.roughnessMode != RoughnessMode::Material || !isNamedScene(s.settings.model)) return;
   SceneOptions o;
   o.scene = s.settings.model;
@@ -125,19 +125,19 @@ void drawLabels(ViewerSession& s, ImDrawList* dl, float fbW, float fbH, float to
   if (labels.empty()) return;
   const uint32_t tw = std::max(1u, s.renderer.target.width), th = std::max(1u, s.renderer.target.height);
   const CameraMatrices m = cameraMatrices(s.camera, int(tw), int(th));
-  const int scale = std::max(1, int(std::lround(fbH / 260.0)));
+  const int size = std::max(kMinTextPixels, int(std::lround(fbH / 20.0)));
   for (const FigureLabel& l : labels) {
     glm::dvec2 px;
     if (!projectToPixel(m, l.anchor, int(fbW), int(fbH), px)) continue;
-    const float w = float(textWidth(l.text, scale)), h = float(textHeight(scale));
+    const float w = float(textWidth(l.text, size)), h = float(textHeight(size));
     const float x = float(px.x) - w / 2, y = float(px.y);
-    const float o1 = float(scale);
+    const float o1 = std::max(1.0f, float(size) / 13.0f);
     for (int dy = -1; dy <= 1; ++dy)  // a dark outline, as in the PNG labels
       for (int dx = -1; dx <= 1; ++dx)
         if (dx || dy)
-          dl->AddText(ImGui::GetFont(), h * toWindow, ImVec2((x + dx * o1) * toWindow, (y + dy * o1) * toWindow),
+          dl->AddText(font, h * toWindow, ImVec2((x + dx * o1) * toWindow, (y + dy * o1) * toWindow),
                       IM_COL32(0, 0, 0, 217), l.text.c_str());
-    dl->AddText(ImGui::GetFont(), h * toWindow, ImVec2(x * toWindow, y * toWindow), IM_COL32_WHITE, l.text.c_str());
+    dl->AddText(font, h * toWindow, ImVec2(x * toWindow, y * toWindow), IM_COL32_WHITE, l.text.c_str());
   }
 }
 
@@ -184,7 +184,8 @@ void drawViewerOverlays(ViewerSession& s) {
   const float toWindow = io.DisplayFramebufferScale.x > 0.0f ? 1.0f / io.DisplayFramebufferScale.x : 1.0f;
   const float fbW = io.DisplaySize.x / toWindow, fbH = io.DisplaySize.y / toWindow;
   ImDrawList* dl = ImGui::GetForegroundDrawList();
-  drawLabels(s, dl, fbW, fbH, toWindow);
+  ImFont* font = s.imgui.captionFont ? s.imgui.captionFont : ImGui::GetFont();
+  drawLabels(s, dl, font, fbW, fbH, toWindow);
   if (!s.demo) return;
   DemoPlayer& d = *s.demo;
   const double fps = measuredFps(s.status);
@@ -194,8 +195,8 @@ void drawViewerOverlays(ViewerSession& s) {
   DemoCaption c = demoCaption(shown, fps, 1);
   if (d.paused) c.title = "Paused - Space resumes the demo";
   const DemoLayout layout = demoLayout(int(fbW), int(fbH), c);
-  drawLine(dl, layout.stats, toWindow);
-  drawLine(dl, layout.title, toWindow);
+  drawLine(dl, font, layout.stats, toWindow);
+  drawLine(dl, font, layout.title, toWindow);
 }
 
 }  // namespace diffenv

@@ -1,12 +1,15 @@
 // imgui_backend.cpp — ImGui backend setup: descriptor pool, font upload, HiDPI scale, no imgui.ini.
 #include "app/viewer/imgui_backend.h"
 
+#include <stdexcept>
+
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
 #include <imgui.h>
 
+#include "app/cli/text_overlay.h"
 #include "renderer/vk/check.h"
 
 namespace diffenv {
@@ -26,7 +29,12 @@ ImguiLayer createImgui(const VulkanContext& ctx, GLFWwindow* window, const Prese
     ImGui::CreateContext();
     layer.context = true;
     ImGuiIO& io = ImGui::GetIO();
-    io.IniFilename = nullptr;  // panel state lives in viewer.json, not an imgui.ini in the working directory
+    io.IniFilename = nullptr;    // panel state lives in viewer.json, not an imgui.ini in the working directory
+    io.Fonts->AddFontDefault();  // the panel keeps ImGui's own font (Fonts[0])
+    ImFontConfig captions;       // the captions' TrueType font, the same file the headless frames use
+    captions.OversampleH = 2;
+    layer.captionFont = io.Fonts->AddFontFromFileTTF(textFontPath().c_str(), kCaptionAtlasPixels, &captions);
+    if (!layer.captionFont) throw std::runtime_error("cannot load the caption font " + textFontPath());
     ImGui::StyleColorsDark();
     // HiDPI: where the framebuffer is larger than the window (macOS, Wayland) ImGui already renders at
     // the framebuffer's density; where it is not (X11 with Xft.dpi, Windows) the text is scaled up.

@@ -8,11 +8,16 @@
 #include "renderer/vk/context.h"
 
 struct GLFWwindow;
+struct ImFont;
 
 namespace diffenv {
 
+// The caption font's size in the atlas: captions are drawn at their own pixel size from it (downscaled).
+inline constexpr float kCaptionAtlasPixels = 64.0f;
+
 struct ImguiLayer {
   VkDescriptorPool pool = VK_NULL_HANDLE;
+  ImFont* captionFont = nullptr;  // DejaVu Sans for the demo captions and figure labels (the panel: ImGui's own)
   bool context = false, glfw = false, vulkan = false;
   uint32_t minImageCount = 0;
 };
