@@ -40,11 +40,12 @@ else
   fail "fig6: energy not strictly falling left to right, or t = 0 not 3x t = 0.8 ($e)"
 fi
 # The labels: white text below the spheres, only when the spheres show their own t; none in EXR output.
-w=$("${PNG[@]}" white "$OUT/fig6.png" 0 80 400 24 | sed 's/white=//')
+# Antialiased 13 px glyphs: count near-white pixels (each channel >= 175; the spheres end above the band).
+w=$("${PNG[@]}" white "$OUT/fig6.png" 0 80 400 24 80 | sed 's/white=//')
 gt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 > b + 0) }'; }
 gt "$w" 100 && pass "fig6: t labels under the spheres ($w white pixels)" || fail "fig6: no labels ($w white pixels)"
 expect_ok fig6_uniform "$DIFFENV" render --scene figure6 --size 400x104 --samples 2 --seed 1 --roughness 0.3 --no-background -o "$OUT/fig6-uniform.png"
-w=$("${PNG[@]}" white "$OUT/fig6-uniform.png" 0 80 400 24 | sed 's/white=//')
+w=$("${PNG[@]}" white "$OUT/fig6-uniform.png" 0 80 400 24 80 | sed 's/white=//')
 [ "$w" -eq 0 ] && pass "fig6 --roughness 0.3: no t labels" || fail "fig6 --roughness 0.3: $w label pixels"
 expect_ok fig6_exr "$DIFFENV" render --scene figure6 --size 400x104 --samples 2 --no-background -o "$OUT/fig6-2.exr"
 expect_ok fig6_png "$DIFFENV" render --scene figure6 --size 400x104 --samples 2 --no-background -o "$OUT/fig6-2.png"

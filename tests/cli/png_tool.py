@@ -2,7 +2,7 @@
 # png_tool.py — checks on diffenv's 8-bit PNGs with the standard library only (zlib, struct).
 #
 #   png_tool.py size IMG.png                 WxH
-#   png_tool.py white IMG.png X Y W H         pixels within 8 of white (255, 255, 255) in the region
+#   png_tool.py white IMG.png X Y W H [TOL]   pixels within TOL (default 8) of white (255, 255, 255) in the region
 #   png_tool.py blur IMG.png                  fig 6: the spheres (alpha > 0 runs along the row of centres,
 #                                             so render with --no-background) and, per sphere from left to
 #                                             right, its high-frequency energy: the mean absolute Laplacian
@@ -96,11 +96,12 @@ def main():
         print("%dx%d" % (w, h))
     elif cmd == "white":
         x0, y0, rw, rh = (int(v) for v in sys.argv[3:7])
+        low = 255 - (int(sys.argv[7]) if len(sys.argv) > 7 else 8)
         w, h, ch, rows = read_png(path)
         n = 0
         for y in range(max(0, y0), min(h, y0 + rh)):
             for x in range(max(0, x0), min(w, x0 + rw)):
-                if all(rows[y][x * ch + c] >= 247 for c in range(3)):
+                if all(rows[y][x * ch + c] >= low for c in range(3)):
                     n += 1
         print("white=%d" % n)
     elif cmd == "blur":
