@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -21,62 +22,58 @@ void checkVk(VkResult r) {
 
 ImguiLayer createImgui(const VulkanContext& ctx, GLFWwindow* window, const Presenter& presenter) {
   ImguiLayer layer;
-  try {
-    IMGUI_CHECKVERSION();
-    ImGui::CreateContext();
-    layer.context = true;
-    ImGuiIO& io = ImGui::GetIO();
-    io.IniFilename = nullptr;  // panel state lives in viewer.json, not an imgui.ini in the working directory
-    ImGui::StyleColorsDark();
-    // HiDPI: where the framebuffer is larger than the window (macOS, Wayland) ImGui already renders at
-    // the framebuffer's density; where it is not (X11 with Xft.dpi, Windows) the text is scaled up.
-    float sx = 1.0f, sy = 1.0f;
-    glfwGetWindowContentScale(window, &sx, &sy);
-    int ww = 0, wh = 0, fw = 0, fh = 0;
-    glfwGetWindowSize(window, &ww, &wh);
-    glfwGetFramebufferSize(window, &fw, &fh);
-    float framebufferScale = (wh > 0 && fh > 0) ? float(fh) / float(wh) : 1.0f;
-    float uiScale = sy / framebufferScale;
-    if (uiScale > 1.25f) {
-      io.FontGlobalScale = uiScale;
-      ImGui::GetStyle().ScaleAllSizes(uiScale);
-    }
-    if (!ImGui_ImplGlfw_InitForVulkan(window, false))
-      throw VulkanError("ImGui GLFW backend init failed", VK_ERROR_INITIALIZATION_FAILED);
-    layer.glfw = true;
-
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
-    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-    pi.maxSets = 4;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &size;
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &layer.pool));
-
-    ImGui_ImplVulkan_InitInfo info{};
-    info.Instance = ctx.instance;
-    info.PhysicalDevice = ctx.physicalDevice;
-    info.Device = ctx.device;
-    info.QueueFamily = ctx.queueFamily;
-    info.Queue = ctx.queue;
-    info.DescriptorPool = layer.pool;
-    info.Subpass = 0;
-    info.MinImageCount = presenter.swapchain.minImageCount;
-    info.ImageCount = uint32_t(presenter.swapchain.images.size());
-    info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
-    info.CheckVkResultFn = checkVk;
-    if (!ImGui_ImplVulkan_Init(&info, presenter.pass))
-      throw VulkanError("ImGui Vulkan backend init failed", VK_ERROR_INITIALIZATION_FAILED);
-    layer.vulkan = true;
-    layer.minImageCount = info.MinImageCount;
-    bool fonts = false;
-    submitNow(ctx, [&](VkCommandBuffer cmd) { fonts = ImGui_ImplVulkan_CreateFontsTexture(cmd); });
-    if (!fonts) throw VulkanError("ImGui font upload failed", VK_ERROR_INITIALIZATION_FAILED);
-    ImGui_ImplVulkan_DestroyFontUploadObjects();
-  } catch (...) {
-    destroyImgui(ctx, layer);
-    throw;
+  OnFailure undo{[&] { destroyImgui(ctx, layer); }};
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  layer.context = true;
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // panel state lives in viewer.json, not an imgui.ini in the working directory
+  ImGui::StyleColorsDark();
+  // HiDPI: where the framebuffer is larger than the window (macOS, Wayland) ImGui already renders at
+  // the framebuffer's density; where it is not (X11 with Xft.dpi, Windows) the text is scaled up.
+  float sx = 1.0f, sy = 1.0f;
+  glfwGetWindowContentScale(window, &sx, &sy);
+  int ww = 0, wh = 0, fw = 0, fh = 0;
+  glfwGetWindowSize(window, &ww, &wh);
+  glfwGetFramebufferSize(window, &fw, &fh);
+  float framebufferScale = (wh > 0 && fh > 0) ? float(fh) / float(wh) : 1.0f;
+  float uiScale = sy / framebufferScale;
+  if (uiScale > 1.25f) {
+    io.FontGlobalScale = uiScale;
+    ImGui::GetStyle().ScaleAllSizes(uiScale);
   }
+  if (!ImGui_ImplGlfw_InitForVulkan(window, false))
+    throw VulkanError("ImGui GLFW backend init failed", VK_ERROR_INITIALIZATION_FAILED);
+  layer.glfw = true;
+
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
+  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  pi.maxSets = 4;
+  pi.poolSizeCount = 1;
+  pi.pPoolSizes = &size;
+  VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &layer.pool));
+
+  ImGui_ImplVulkan_InitInfo info{};
+  info.Instance = ctx.instance;
+  info.PhysicalDevice = ctx.physicalDevice;
+  info.Device = ctx.device;
+  info.QueueFamily = ctx.queueFamily;
+  info.Queue = ctx.queue;
+  info.DescriptorPool = layer.pool;
+  info.Subpass = 0;
+  info.MinImageCount = presenter.swapchain.minImageCount;
+  info.ImageCount = uint32_t(presenter.swapchain.images.size());
+  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  info.CheckVkResultFn = checkVk;
+  if (!ImGui_ImplVulkan_Init(&info, presenter.pass))
+    throw VulkanError("ImGui Vulkan backend init failed", VK_ERROR_INITIALIZATION_FAILED);
+  layer.vulkan = true;
+  layer.minImageCount = info.MinImageCount;
+  bool fonts = false;
+  submitNow(ctx, [&](VkCommandBuffer cmd) { fonts = ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+  if (!fonts) throw VulkanError("ImGui font upload failed", VK_ERROR_INITIALIZATION_FAILED);
+  ImGui_ImplVulkan_DestroyFontUploadObjects();
   return layer;
 }
 

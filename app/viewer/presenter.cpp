@@ -8,6 +8,8 @@
 #include "present.vert.h"
 #include "renderer/gpu/pipelines.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
+#include "renderer/vk/pipeline.h"
 
 namespace diffenv {
 
@@ -53,62 +55,14 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   return pass;
 }
 
-VkShaderModule makeModule(const VulkanContext& ctx, const std::vector<uint32_t>& code) {
-  return createShaderModule(ctx, code.data(), code.size() * 4);
-}
-
 VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders) {
-  VkShaderModule vert = makeModule(ctx, shaders.vert);
-  VkShaderModule frag = VK_NULL_HANDLE;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VkResult result = VK_SUCCESS;
-  try {
-    frag = makeModule(ctx, shaders.frag);
-    VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main"}};
-    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    vp.viewportCount = 1;
-    vp.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE;
-    rs.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineColorBlendAttachmentState blend{};
-    blend.colorWriteMask = 0xF;
-    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    cb.attachmentCount = 1;
-    cb.pAttachments = &blend;
-    VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dy.dynamicStateCount = 2;
-    dy.pDynamicStates = dyn;
-    VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-    ci.stageCount = 2;
-    ci.pStages = stages;
-    ci.pVertexInputState = &vi;
-    ci.pInputAssemblyState = &ia;
-    ci.pViewportState = &vp;
-    ci.pRasterizationState = &rs;
-    ci.pMultisampleState = &ms;
-    ci.pColorBlendState = &cb;
-    ci.pDynamicState = &dy;
-    ci.layout = p.layout;
-    ci.renderPass = p.pass;
-    result = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
-  } catch (...) {
-    vkDestroyShaderModule(ctx.device, vert, nullptr);
-    throw;
-  }
-  vkDestroyShaderModule(ctx.device, vert, nullptr);
-  vkDestroyShaderModule(ctx.device, frag, nullptr);
-  VK_CHECK(result);
-  return pipeline;
+  const ShaderModule vert = shaderModule(ctx, shaders.vert), frag = shaderModule(ctx, shaders.frag);
+  GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
+  d.layout = p.layout;
+  d.renderPass = p.pass;
+  d.vertex = *vert;
+  d.fragment = *frag;
+  return createGraphicsPipeline(ctx, d);
 }
 
 void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
@@ -153,19 +107,6 @@ void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
   p.sampler = createSampler(ctx, sd);
 }
 
-void makeSync(const VulkanContext& ctx, Presenter& p) {
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx.commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &p.cmd));
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-  VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &p.frameDone));
-  VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-  VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
-}
-
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
                   VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
                   VkAccessFlags dstAccess) {
@@ -190,25 +131,23 @@ PresentShaders embeddedPresentShaders() {
 Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, PresentPreference pref,
                           VkExtent2D framebuffer) {
   Presenter p;
+  OnFailure undo{[&] { destroyPresenter(ctx, p); }};
   p.surface = surface;
   p.preference = pref;
-  try {
-    VkBool32 supported = VK_FALSE;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx.physicalDevice, ctx.queueFamily, surface, &supported));
-    if (!supported)
-      throw VulkanError(std::string(ctx.properties.deviceName) + " cannot present to this window (try --device)",
-                        VK_ERROR_INCOMPATIBLE_DISPLAY_KHR);
-    VkSurfaceFormatKHR format = chooseSurfaceFormat(ctx, surface);
-    p.swapchain = createSwapchain(ctx, surface, format, pref, framebuffer, VK_NULL_HANDLE);
-    p.pass = makePass(ctx, format.format);
-    makeFramebuffers(ctx, p);
-    makeDescriptors(ctx, p);
-    p.pipeline = makePipeline(ctx, p, embeddedPresentShaders());
-    makeSync(ctx, p);
-  } catch (...) {
-    destroyPresenter(ctx, p);
-    throw;
-  }
+  VkBool32 supported = VK_FALSE;
+  VK_CHECK(vkGetPhysicalDeviceSurfaceSupportKHR(ctx.physicalDevice, ctx.queueFamily, surface, &supported));
+  if (!supported)
+    throw VulkanError(std::string(ctx.properties.deviceName) + " cannot present to this window (try --device)",
+                      VK_ERROR_INCOMPATIBLE_DISPLAY_KHR);
+  VkSurfaceFormatKHR format = chooseSurfaceFormat(ctx, surface);
+  p.swapchain = createSwapchain(ctx, surface, format, pref, framebuffer, VK_NULL_HANDLE);
+  p.pass = makePass(ctx, format.format);
+  makeFramebuffers(ctx, p);
+  makeDescriptors(ctx, p);
+  p.pipeline = makePipeline(ctx, p, embeddedPresentShaders());
+  p.frame = createCommandSlot(ctx, true);  // signalled: the first waitFrame returns at once
+  VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
   return p;
 }
 
@@ -216,8 +155,7 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p) {
   if (!ctx.device) return;
   vkDeviceWaitIdle(ctx.device);
   if (p.imageReady) vkDestroySemaphore(ctx.device, p.imageReady, nullptr);
-  if (p.frameDone) vkDestroyFence(ctx.device, p.frameDone, nullptr);
-  if (p.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &p.cmd);
+  destroyCommandSlot(ctx, p.frame);
   if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
@@ -250,7 +188,7 @@ void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const Present
 }
 
 void waitFrame(const VulkanContext& ctx, Presenter& p) {
-  VK_CHECK(vkWaitForFences(ctx.device, 1, &p.frameDone, VK_TRUE, UINT64_MAX));
+  VK_CHECK(vkWaitForFences(ctx.device, 1, &p.frame.fence, VK_TRUE, UINT64_MAX));
 }
 
 bool acquireImage(const VulkanContext& ctx, Presenter& p, uint32_t& image) {
@@ -265,17 +203,13 @@ bool acquireImage(const VulkanContext& ctx, Presenter& p, uint32_t& image) {
 }
 
 VkCommandBuffer beginFrameCommands(const VulkanContext& ctx, Presenter& p) {
-  VK_CHECK(vkResetFences(ctx.device, 1, &p.frameDone));
-  VK_CHECK(vkResetCommandBuffer(p.cmd, 0));
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  VK_CHECK(vkBeginCommandBuffer(p.cmd, &bi));
-  return p.cmd;
+  VK_CHECK(vkResetFences(ctx.device, 1, &p.frame.fence));
+  return beginCommands(p.frame);
 }
 
 void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
                        const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay) {
-  VkCommandBuffer cmd = p.cmd;
+  VkCommandBuffer cmd = p.frame.cmd;
   // Written every frame (the previous one is done: waitFrame): a resized target may even reuse the
   // old view's handle value, so comparing handles would not be enough.
   VkDescriptorImageInfo info{p.sampler, target.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
@@ -316,17 +250,17 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
 }
 
 void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image) {
-  VK_CHECK(vkEndCommandBuffer(p.cmd));
+  VK_CHECK(vkEndCommandBuffer(p.frame.cmd));
   VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.waitSemaphoreCount = 1;
   si.pWaitSemaphores = &p.imageReady;
   si.pWaitDstStageMask = &waitStage;
   si.commandBufferCount = 1;
-  si.pCommandBuffers = &p.cmd;
+  si.pCommandBuffers = &p.frame.cmd;
   si.signalSemaphoreCount = 1;
   si.pSignalSemaphores = &p.swapchain.renderDone[image];
-  VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, p.frameDone));
+  VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, p.frame.fence));
   VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
   pi.waitSemaphoreCount = 1;
   pi.pWaitSemaphores = &p.swapchain.renderDone[image];

@@ -33,8 +33,7 @@ struct Presenter {
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VkFence frameDone = VK_NULL_HANDLE;  // signalled when the last submitted frame finished
+  CommandSlot frame;  // its fence is signalled when the last submitted frame finished
   VkSemaphore imageReady = VK_NULL_HANDLE;
   bool stale = false;  // OUT_OF_DATE / SUBOPTIMAL seen: recreate before the next frame
 };
@@ -53,13 +52,13 @@ void waitFrame(const VulkanContext& ctx, Presenter& p);
 // After waitFrame: acquires the next image. False (and p.stale) when the swapchain is out of date;
 // then nothing was acquired and the frame is skipped.
 bool acquireImage(const VulkanContext& ctx, Presenter& p, uint32_t& image);
-// After a successful acquire: resets the fence and begins p.cmd.
+// After a successful acquire: resets the fence and begins p.frame.cmd.
 VkCommandBuffer beginFrameCommands(const VulkanContext& ctx, Presenter& p);
 // Records: target -> shader read, tone-map pass into `image` with `overlay` drawn on top, target back
 // to COLOR_ATTACHMENT_OPTIMAL (where the renderer expects it).
 void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
                        const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay);
-// Ends p.cmd, submits (waiting for the acquire, signalling the fence) and presents. OUT_OF_DATE and
+// Ends p.frame.cmd, submits (waiting for the acquire, signalling the fence) and presents. OUT_OF_DATE and
 // SUBOPTIMAL mark the swapchain stale; other errors throw.
 void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image);
 

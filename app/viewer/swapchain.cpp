@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -99,29 +100,25 @@ Swapchain createSwapchain(const VulkanContext& ctx, VkSurfaceKHR surface, VkSurf
   ci.presentMode = s.presentMode;
   ci.clipped = VK_TRUE;
   ci.oldSwapchain = old;
+  OnFailure undo{[&] { destroySwapchain(ctx, s); }};
   VK_CHECK(vkCreateSwapchainKHR(ctx.device, &ci, nullptr, &s.handle));
-  try {
-    uint32_t n = 0;
-    VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, s.handle, &n, nullptr));
-    s.images.resize(n);
-    VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, s.handle, &n, s.images.data()));
-    for (VkImage img : s.images) {
-      VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-      vi.image = img;
-      vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
-      vi.format = format.format;
-      vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      VkImageView view;
-      VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &view));
-      s.views.push_back(view);
-      VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-      VkSemaphore sem;
-      VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &sem));
-      s.renderDone.push_back(sem);
-    }
-  } catch (...) {
-    destroySwapchain(ctx, s);
-    throw;
+  uint32_t n = 0;
+  VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, s.handle, &n, nullptr));
+  s.images.resize(n);
+  VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, s.handle, &n, s.images.data()));
+  for (VkImage img : s.images) {
+    VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    vi.image = img;
+    vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vi.format = format.format;
+    vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    VkImageView view;
+    VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &view));
+    s.views.push_back(view);
+    VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    VkSemaphore sem;
+    VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &sem));
+    s.renderDone.push_back(sem);
   }
   return s;
 }

@@ -73,30 +73,24 @@ GpuEnvironment createGpuEnvironment(const VulkanContext& ctx, const Environment&
   g.width = top.width;
   g.height = top.height;
   g.levels = int(env.levels.size());
+  OnFailure undo{[&] { destroyGpuEnvironment(ctx, g); }};
   g.image = createImage(ctx, {format, uint32_t(top.width), uint32_t(top.height), uint32_t(env.levels.size()), 1,
                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
-  std::vector<Buffer> staging;
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, g.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-      for (uint32_t l = 0; l < env.levels.size(); ++l) {
-        const std::vector<float>& src = env.levels[l].rgba;
-        if (full) {
-          staging.push_back(stageUpload(ctx, cmd, g.image, l, 0, src.data(), src.size() * sizeof(float)));
-        } else {
-          std::vector<uint16_t> half(src.size());
-          for (size_t i = 0; i < src.size(); ++i) half[i] = floatToHalf(src[i]);
-          staging.push_back(stageUpload(ctx, cmd, g.image, l, 0, half.data(), half.size() * 2));
-        }
+  StagingBuffers staging{ctx};
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, g.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    for (uint32_t l = 0; l < env.levels.size(); ++l) {
+      const std::vector<float>& src = env.levels[l].rgba;
+      if (full) {
+        staging.upload(cmd, g.image, l, 0, src.data(), src.size() * sizeof(float));
+      } else {
+        std::vector<uint16_t> half(src.size());
+        for (size_t i = 0; i < src.size(); ++i) half[i] = floatToHalf(src[i]);
+        staging.upload(cmd, g.image, l, 0, half.data(), half.size() * 2);
       }
-      transitionImage(cmd, g.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    });
-  } catch (...) {
-    for (Buffer& b : staging) destroyBuffer(ctx, b);
-    destroyGpuEnvironment(ctx, g);
-    throw;
-  }
-  for (Buffer& b : staging) destroyBuffer(ctx, b);
+    }
+    transitionImage(cmd, g.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+  });
   g.sampler = createSampler(ctx, SamplerDesc{});
   return g;
 }

@@ -1,13 +1,14 @@
 // pipelines.cpp — the depth prepass, shading and background pipelines, blending into the running mean.
 #include "renderer/gpu/pipelines.h"
 
-#include <array>
 #include <iterator>
 
 #include "background.frag.h"
 #include "background.vert.h"
 #include "renderer/core/scene.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
+#include "renderer/vk/pipeline.h"
 #include "renderer/vk/resources.h"
 #include "scene.vert.h"
 #include "shade.frag.h"
@@ -20,10 +21,6 @@ namespace {
 template <size_t N>
 std::vector<uint32_t> words(const uint32_t (&a)[N]) {
   return std::vector<uint32_t>(std::begin(a), std::end(a));
-}
-
-VkShaderModule makeModule(const VulkanContext& ctx, const std::vector<uint32_t>& code) {
-  return createShaderModule(ctx, code.data(), code.size() * 4);
 }
 
 VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
@@ -88,80 +85,37 @@ enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
                         VkShaderModule frag, uint32_t method = 0) {
-  // shade.frag's constant_id 0: the estimator (background.frag has no such constant; unused there).
+  GraphicsPipelineDesc d;
+  d.layout = l.pipeline;
+  d.renderPass = l.loadPass;  // compatible with clearPass
+  d.vertex = vert;
+  d.fragment = kind == Kind::Depth ? VK_NULL_HANDLE : frag;  // the prepass writes depth only
+  // shade.frag's constant_id 0: the estimator.
   VkSpecializationMapEntry entry{0, 0, sizeof(uint32_t)};
   VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &method};
-  std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
-  stages[0] = {
-      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
-               nullptr,
-               0,
-               VK_SHADER_STAGE_FRAGMENT_BIT,
-               frag,
-               "main",
-               kind == Kind::Shade ? &spec : nullptr};
-
-  VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription attrs[3] = {
-      {0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
-      {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
-      {2, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
-  };
-  VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  if (kind == Kind::Shade) d.fragmentConstants = &spec;
   if (kind != Kind::Background) {
-    vi.vertexBindingDescriptionCount = 1;
-    vi.pVertexBindingDescriptions = &binding;
-    vi.vertexAttributeDescriptionCount = 3;
-    vi.pVertexAttributeDescriptions = attrs;
+    d.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX}};
+    d.vertexAttributes = {
+        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
+        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
+        {2, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
+    };
   }
-  VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-  ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-  vp.viewportCount = 1;
-  vp.scissorCount = 1;
-  VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-  rs.polygonMode = VK_POLYGON_MODE_FILL;
-  rs.cullMode = (kind == Kind::Background || doubleSided) ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
-  rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-  rs.lineWidth = 1.0f;
-  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-  VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-  ds.depthTestEnable = VK_TRUE;
-  ds.depthWriteEnable = kind == Kind::Depth ? VK_TRUE : VK_FALSE;
-  ds.depthCompareOp = kind == Kind::Depth ? VK_COMPARE_OP_LESS : VK_COMPARE_OP_EQUAL;
+  d.cullMode = (kind == Kind::Background || doubleSided) ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+  d.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  d.depthTest = true;
+  d.depthWrite = kind == Kind::Depth;
+  d.depthCompare = kind == Kind::Depth ? VK_COMPARE_OP_LESS : VK_COMPARE_OP_EQUAL;
   // Running mean: dst = src * w + dst * (1 - w) with w = 1 / (k + 1) in the blend constants.
-  VkPipelineColorBlendAttachmentState blend{};
+  VkPipelineColorBlendAttachmentState& blend = d.blend;
   blend.blendEnable = kind == Kind::Depth ? VK_FALSE : VK_TRUE;
   blend.srcColorBlendFactor = blend.srcAlphaBlendFactor = VK_BLEND_FACTOR_CONSTANT_ALPHA;
   blend.dstColorBlendFactor = blend.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_CONSTANT_ALPHA;
   blend.colorBlendOp = blend.alphaBlendOp = VK_BLEND_OP_ADD;
   blend.colorWriteMask = kind == Kind::Depth ? 0u : 0xFu;
-  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-  cb.attachmentCount = 1;
-  cb.pAttachments = &blend;
-  VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_BLEND_CONSTANTS};
-  VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-  dy.dynamicStateCount = 3;
-  dy.pDynamicStates = dyn;
-
-  VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
-  ci.stageCount = kind == Kind::Depth ? 1 : 2;
-  ci.pStages = stages.data();
-  ci.pVertexInputState = &vi;
-  ci.pInputAssemblyState = &ia;
-  ci.pViewportState = &vp;
-  ci.pRasterizationState = &rs;
-  ci.pMultisampleState = &ms;
-  ci.pDepthStencilState = &ds;
-  ci.pColorBlendState = &cb;
-  ci.pDynamicState = &dy;
-  ci.layout = l.pipeline;
-  ci.renderPass = l.loadPass;  // compatible with clearPass
-  VkPipeline p;
-  VK_CHECK(vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
-  return p;
+  d.dynamicBlendConstants = true;
+  return createGraphicsPipeline(ctx, d);
 }
 
 }  // namespace
@@ -172,34 +126,30 @@ ShaderSet embeddedShaders() {
 
 Layouts createLayouts(const VulkanContext& ctx) {
   Layouts l;
-  try {
-    const VkShaderStageFlags all =
-        VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
-    VkDescriptorSetLayoutBinding frame[4] = {
-        {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
-        {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
-        {DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
-        {DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
-    };
-    VkDescriptorSetLayoutCreateInfo fi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    fi.bindingCount = 4;
-    fi.pBindings = frame;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &fi, nullptr, &l.frame));
-    VkDescriptorSetLayoutBinding mat{DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
-                                     VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo mi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    mi.bindingCount = 1;
-    mi.pBindings = &mat;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &mi, nullptr, &l.material));
-    VkDescriptorSetLayout sets[2] = {l.frame, l.material};
-    VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
-    l.pipeline = createPipelineLayout(ctx, sets, 2, push);
-    l.clearPass = makeRenderPass(ctx, true);
-    l.loadPass = makeRenderPass(ctx, false);
-  } catch (...) {
-    destroyLayouts(ctx, l);
-    throw;
-  }
+  OnFailure undo{[&] { destroyLayouts(ctx, l); }};
+  const VkShaderStageFlags all =
+      VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
+  VkDescriptorSetLayoutBinding frame[4] = {
+      {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
+      {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
+      {DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
+      {DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
+  };
+  VkDescriptorSetLayoutCreateInfo fi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  fi.bindingCount = 4;
+  fi.pBindings = frame;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &fi, nullptr, &l.frame));
+  VkDescriptorSetLayoutBinding mat{DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                                   VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  VkDescriptorSetLayoutCreateInfo mi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  mi.bindingCount = 1;
+  mi.pBindings = &mat;
+  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &mi, nullptr, &l.material));
+  VkDescriptorSetLayout sets[2] = {l.frame, l.material};
+  VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
+  l.pipeline = createPipelineLayout(ctx, sets, 2, push);
+  l.clearPass = makeRenderPass(ctx, true);
+  l.loadPass = makeRenderPass(ctx, false);
   return l;
 }
 
@@ -214,25 +164,16 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l) {
 
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders) {
   Pipelines p;
-  VkShaderModule modules[4] = {};
-  try {
-    modules[0] = makeModule(ctx, shaders.sceneVert);
-    modules[1] = makeModule(ctx, shaders.shadeFrag);
-    modules[2] = makeModule(ctx, shaders.backgroundVert);
-    modules[3] = makeModule(ctx, shaders.backgroundFrag);
-    for (int s = 0; s < 2; ++s) {
-      p.depth[s] = makePipeline(ctx, layouts, Kind::Depth, s == 1, modules[0], modules[1]);
-      for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
-        p.shade[m][s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, modules[0], modules[1], m);
-    }
-    p.background = makePipeline(ctx, layouts, Kind::Background, false, modules[2], modules[3]);
-  } catch (...) {
-    for (VkShaderModule m : modules)
-      if (m) vkDestroyShaderModule(ctx.device, m, nullptr);
-    destroyPipelines(ctx, p);
-    throw;
+  OnFailure undo{[&] { destroyPipelines(ctx, p); }};
+  const ShaderModule sceneVert = shaderModule(ctx, shaders.sceneVert), shadeFrag = shaderModule(ctx, shaders.shadeFrag),
+                     backgroundVert = shaderModule(ctx, shaders.backgroundVert),
+                     backgroundFrag = shaderModule(ctx, shaders.backgroundFrag);
+  for (int s = 0; s < 2; ++s) {
+    p.depth[s] = makePipeline(ctx, layouts, Kind::Depth, s == 1, *sceneVert, *shadeFrag);
+    for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
+      p.shade[m][s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, *sceneVert, *shadeFrag, m);
   }
-  for (VkShaderModule m : modules) vkDestroyShaderModule(ctx.device, m, nullptr);
+  p.background = makePipeline(ctx, layouts, Kind::Background, false, *backgroundVert, *backgroundFrag);
   return p;
 }
 

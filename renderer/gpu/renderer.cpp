@@ -7,38 +7,12 @@
 #include <cstring>
 
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
 namespace diffenv {
 
 namespace {
-
-RenderTarget createTarget(const VulkanContext& ctx, const Layouts& l, uint32_t w, uint32_t h) {
-  RenderTarget t;
-  t.width = std::max(1u, w);
-  t.height = std::max(1u, h);
-  try {
-    t.color = createImage(ctx, {kColorFormat, t.width, t.height, 1, 1,
-                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
-    t.depth = createImage(ctx, {kDepthFormat, t.width, t.height, 1, 1, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                                VK_IMAGE_ASPECT_DEPTH_BIT});
-    VkImageView views[2] = {t.color.view, t.depth.view};
-    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fi.renderPass = l.loadPass;
-    fi.attachmentCount = 2;
-    fi.pAttachments = views;
-    fi.width = t.width;
-    fi.height = t.height;
-    fi.layers = 1;
-    VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &t.framebuffer));
-  } catch (...) {
-    destroyImage(ctx, t.color);
-    destroyImage(ctx, t.depth);
-    throw;
-  }
-  return t;
-}
 
 void destroyTarget(const VulkanContext& ctx, RenderTarget& t) {
   if (t.framebuffer) vkDestroyFramebuffer(ctx.device, t.framebuffer, nullptr);
@@ -47,24 +21,40 @@ void destroyTarget(const VulkanContext& ctx, RenderTarget& t) {
   t = RenderTarget{};
 }
 
+RenderTarget createTarget(const VulkanContext& ctx, const Layouts& l, uint32_t w, uint32_t h) {
+  RenderTarget t;
+  t.width = std::max(1u, w);
+  t.height = std::max(1u, h);
+  OnFailure undo{[&] { destroyTarget(ctx, t); }};
+  t.color = createImage(ctx, {kColorFormat, t.width, t.height, 1, 1,
+                              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+  t.depth = createImage(ctx, {kDepthFormat, t.width, t.height, 1, 1, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                              VK_IMAGE_ASPECT_DEPTH_BIT});
+  VkImageView views[2] = {t.color.view, t.depth.view};
+  VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fi.renderPass = l.loadPass;
+  fi.attachmentCount = 2;
+  fi.pAttachments = views;
+  fi.width = t.width;
+  fi.height = t.height;
+  fi.layers = 1;
+  VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &t.framebuffer));
+  return t;
+}
+
 Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t layers, const void* texel,
                           size_t texelBytes) {
   Image img =
       createImage(ctx, {format, 1, 1, 1, layers, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                         VK_IMAGE_ASPECT_COLOR_BIT, layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D});
-  std::vector<Buffer> staging;
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-      for (uint32_t l = 0; l < layers; ++l) staging.push_back(stageUpload(ctx, cmd, img, 0, l, texel, texelBytes));
-      transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    });
-  } catch (...) {
-    for (Buffer& b : staging) destroyBuffer(ctx, b);
-    destroyImage(ctx, img);
-    throw;
-  }
-  for (Buffer& b : staging) destroyBuffer(ctx, b);
+  OnFailure undo{[&] { destroyImage(ctx, img); }};
+  StagingBuffers staging{ctx};
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    for (uint32_t l = 0; l < layers; ++l) staging.upload(cmd, img, 0, l, texel, texelBytes);
+    transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+  });
   return img;
 }
 
@@ -117,39 +107,34 @@ void writeFrameDescriptors(Renderer& r) {
 Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height) {
   Renderer r;
   r.ctx = &ctx;
-  try {
-    r.layouts = createLayouts(ctx);
-    r.pipelines = createPipelines(ctx, r.layouts, embeddedShaders());
-    r.frameUbo =
-        createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-    r.pyramidUbo =
-        createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
-                                     {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
-    r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
-    allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
-    uint8_t one = 255;
-    r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);
-    float black[4] = {0, 0, 0, 1};
-    r.noPyramid = createConstantImage(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, 1, black, sizeof(black));
-    SamplerDesc nearest;
-    nearest.filter = VK_FILTER_NEAREST;
-    nearest.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    r.whiteSampler = createSampler(ctx, nearest);
-    r.pyramidSampler = createSampler(ctx, SamplerDesc{});
-    r.target = createTarget(ctx, r.layouts, width, height);
-    if (ctx.properties.limits.timestampComputeAndGraphics) {
-      r.timestampCapacity = 64;
-      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qi.queryCount = 2 * r.timestampCapacity;
-      VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &r.timestamps));
-    }
-    writeFrameDescriptors(r);
-  } catch (...) {
-    destroyRenderer(r);
-    throw;
+  OnFailure undo{[&] { destroyRenderer(r); }};
+  r.layouts = createLayouts(ctx);
+  r.pipelines = createPipelines(ctx, r.layouts, embeddedShaders());
+  r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+  r.pyramidUbo =
+      createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
+  r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
+  allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
+  uint8_t one = 255;
+  r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);
+  float black[4] = {0, 0, 0, 1};
+  r.noPyramid = createConstantImage(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, 1, black, sizeof(black));
+  SamplerDesc nearest;
+  nearest.filter = VK_FILTER_NEAREST;
+  nearest.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  r.whiteSampler = createSampler(ctx, nearest);
+  r.pyramidSampler = createSampler(ctx, SamplerDesc{});
+  r.target = createTarget(ctx, r.layouts, width, height);
+  if (ctx.properties.limits.timestampComputeAndGraphics) {
+    r.timestampCapacity = 64;
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = 2 * r.timestampCapacity;
+    VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &r.timestamps));
   }
+  writeFrameDescriptors(r);
   return r;
 }
 
@@ -293,62 +278,36 @@ std::vector<double> renderFrames(Renderer& r, const FrameInputs& in, uint32_t fr
   const VulkanContext& ctx = *r.ctx;
   updateFrameParams(r, in);
   std::vector<double> times;
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx.commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
-  VkFence fence;
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkResult fr = vkCreateFence(ctx.device, &fi, nullptr, &fence);
-  if (fr != VK_SUCCESS) {
-    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
-    VK_CHECK(fr);
-  }
+  Owned slot{createCommandSlot(ctx), [&ctx](CommandSlot& s) {
+               vkDeviceWaitIdle(ctx.device);  // a failed batch may still be on the queue
+               destroyCommandSlot(ctx, s);
+             }};
   const double period = ctx.properties.limits.timestampPeriod * 1e-6;  // ns -> ms
   bool restart = true;
-  try {
-    for (uint32_t done = 0; done < frames;) {
-      // Timestamps bracket each frame; without them a batch is one frame, timed on the CPU.
-      uint32_t batch = r.timestamps ? std::min(frames - done, r.timestampCapacity) : 1u;
-      VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-      VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-      if (r.timestamps) vkCmdResetQueryPool(cmd, r.timestamps, 0, 2 * batch);
-      for (uint32_t i = 0; i < batch; ++i) {
-        if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r.timestamps, 2 * i);
-        recordFrame(r, cmd, restart);
-        restart = false;
-        if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, r.timestamps, 2 * i + 1);
-      }
-      VK_CHECK(vkEndCommandBuffer(cmd));
-      VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-      si.commandBufferCount = 1;
-      si.pCommandBuffers = &cmd;
-      auto t0 = std::chrono::steady_clock::now();
-      VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, fence));
-      VK_CHECK(vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX));
-      auto t1 = std::chrono::steady_clock::now();
-      VK_CHECK(vkResetFences(ctx.device, 1, &fence));
-      if (r.timestamps) {
-        std::vector<uint64_t> ts(2 * batch);
-        VK_CHECK(vkGetQueryPoolResults(ctx.device, r.timestamps, 0, 2 * batch, ts.size() * 8, ts.data(), 8,
-                                       VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-        for (uint32_t i = 0; i < batch; ++i) times.push_back(double(ts[2 * i + 1] - ts[2 * i]) * period);
-      } else {
-        times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      }
-      done += batch;
+  for (uint32_t done = 0; done < frames;) {
+    // Timestamps bracket each frame; without them a batch is one frame, timed on the CPU.
+    uint32_t batch = r.timestamps ? std::min(frames - done, r.timestampCapacity) : 1u;
+    VkCommandBuffer cmd = beginCommands(*slot);
+    if (r.timestamps) vkCmdResetQueryPool(cmd, r.timestamps, 0, 2 * batch);
+    for (uint32_t i = 0; i < batch; ++i) {
+      if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r.timestamps, 2 * i);
+      recordFrame(r, cmd, restart);
+      restart = false;
+      if (r.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, r.timestamps, 2 * i + 1);
     }
-  } catch (...) {
-    vkDeviceWaitIdle(ctx.device);
-    vkDestroyFence(ctx.device, fence, nullptr);
-    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
-    throw;
+    auto t0 = std::chrono::steady_clock::now();
+    submitAndWait(ctx, *slot);
+    auto t1 = std::chrono::steady_clock::now();
+    if (r.timestamps) {
+      std::vector<uint64_t> ts(2 * batch);
+      VK_CHECK(vkGetQueryPoolResults(ctx.device, r.timestamps, 0, 2 * batch, ts.size() * 8, ts.data(), 8,
+                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+      for (uint32_t i = 0; i < batch; ++i) times.push_back(double(ts[2 * i + 1] - ts[2 * i]) * period);
+    } else {
+      times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    done += batch;
   }
-  vkDestroyFence(ctx.device, fence, nullptr);
-  vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
   return times;
 }
 
@@ -358,25 +317,20 @@ ImageRGBA readbackTarget(Renderer& r) {
   out.width = int(r.target.width);
   out.height = int(r.target.height);
   VkDeviceSize bytes = VkDeviceSize(out.width) * out.height * 16;
-  Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-      VkBufferImageCopy copy{};
-      copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-      copy.imageExtent = {r.target.width, r.target.height, 1};
-      vkCmdCopyImageToBuffer(cmd, r.target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf.buffer, 1, &copy);
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
-    });
-    out.rgba.resize(size_t(out.width) * out.height * 4);
-    std::memcpy(out.rgba.data(), buf.mapped, size_t(bytes));
-  } catch (...) {
-    destroyBuffer(ctx, buf);
-    throw;
-  }
-  destroyBuffer(ctx, buf);
+  Owned buf{createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible),
+            [&ctx](Buffer& b) { destroyBuffer(ctx, b); }};
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                    VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {r.target.width, r.target.height, 1};
+    vkCmdCopyImageToBuffer(cmd, r.target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf->buffer, 1, &copy);
+    transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                    VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+  });
+  out.rgba.resize(size_t(out.width) * out.height * 4);
+  std::memcpy(out.rgba.data(), buf->mapped, size_t(bytes));
   return out;
 }
 

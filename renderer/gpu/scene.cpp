@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -20,38 +21,26 @@ VkSamplerAddressMode addressMode(Wrap w) {
 
 Buffer uploadBuffer(const VulkanContext& ctx, const void* data, VkDeviceSize size, VkBufferUsageFlags usage) {
   Buffer b = createBuffer(ctx, size, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal);
-  Buffer staging = createBuffer(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible);
-  std::memcpy(staging.mapped, data, size_t(size));
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      VkBufferCopy copy{0, 0, size};
-      vkCmdCopyBuffer(cmd, staging.buffer, b.buffer, 1, &copy);
-    });
-  } catch (...) {
-    destroyBuffer(ctx, staging);
-    destroyBuffer(ctx, b);
-    throw;
-  }
-  destroyBuffer(ctx, staging);
+  OnFailure undo{[&] { destroyBuffer(ctx, b); }};
+  StagingBuffers staging{ctx};
+  const Buffer& src = staging.add(data, size);
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    VkBufferCopy copy{0, 0, size};
+    vkCmdCopyBuffer(cmd, src.buffer, b.buffer, 1, &copy);
+  });
   return b;
 }
 
 Image uploadRoughness(const VulkanContext& ctx, const RoughnessTexture& tex) {
   Image img = createImage(ctx, {VK_FORMAT_R8_UNORM, uint32_t(tex.width), uint32_t(tex.height), 1, 1,
                                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
-  Buffer staging;
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-      staging = stageUpload(ctx, cmd, img, 0, 0, tex.texels.data(), tex.texels.size());
-      transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    });
-  } catch (...) {
-    destroyBuffer(ctx, staging);
-    destroyImage(ctx, img);
-    throw;
-  }
-  destroyBuffer(ctx, staging);
+  OnFailure undo{[&] { destroyImage(ctx, img); }};
+  StagingBuffers staging{ctx};
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    staging.upload(cmd, img, 0, 0, tex.texels.data(), tex.texels.size());
+    transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+  });
   return img;
 }
 
@@ -60,7 +49,8 @@ Image uploadRoughness(const VulkanContext& ctx, const RoughnessTexture& tex) {
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,
                         const Image& fallback, VkSampler fallbackSampler) {
   GpuScene g;
-  try {
+  OnFailure undo{[&] { destroyGpuScene(ctx, g); }};
+  {  // the parts, all undone by destroyGpuScene should one fail
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     for (const Primitive& p : scene.primitives) {
@@ -117,9 +107,6 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
       w.pImageInfo = &ii;
       vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
     }
-  } catch (...) {
-    destroyGpuScene(ctx, g);
-    throw;
   }
   return g;
 }

@@ -1,4 +1,4 @@
-// context.cpp — instance/device creation, device listing and the validation-layer messenger.
+// context.cpp — instance/device creation, device listing, the validation-layer messenger, command slots.
 #include "renderer/vk/context.h"
 
 #include <cstdio>
@@ -139,20 +139,14 @@ int rank(VkPhysicalDeviceType t) {
 int validationMessageCount() { return g_validationMessages.load(); }
 
 std::vector<DeviceInfo> listDevices() {
-  VkInstance instance = makeInstance(false, {});
+  Owned instance{makeInstance(false, {}), [](VkInstance& i) { vkDestroyInstance(i, nullptr); }};
   std::vector<DeviceInfo> out;
-  try {
-    auto devices = physicalDevices(instance);
-    for (size_t i = 0; i < devices.size(); ++i) {
-      VkPhysicalDeviceProperties p;
-      vkGetPhysicalDeviceProperties(devices[i], &p);
-      out.push_back({int(i), p.deviceName, typeName(p.deviceType), driverOf(devices[i], p.apiVersion), p.apiVersion});
-    }
-  } catch (...) {
-    vkDestroyInstance(instance, nullptr);
-    throw;
+  auto devices = physicalDevices(*instance);
+  for (size_t i = 0; i < devices.size(); ++i) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(devices[i], &p);
+    out.push_back({int(i), p.deviceName, typeName(p.deviceType), driverOf(devices[i], p.apiVersion), p.apiVersion});
   }
-  vkDestroyInstance(instance, nullptr);
   return out;
 }
 
@@ -161,71 +155,67 @@ VulkanContext createContext(const ContextOptions& options) {
   ctx.validation = options.validation;
   ctx.validationMessages = &g_validationMessages;
   ctx.instance = makeInstance(options.validation, options.instanceExtensions);
-  try {
-    if (options.validation) {
-      auto create =
-          (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT");
-      VkDebugUtilsMessengerCreateInfoEXT mi = messengerInfo(false);
-      if (create) VK_CHECK(create(ctx.instance, &mi, nullptr, &ctx.messenger));
-    }
-    auto devices = physicalDevices(ctx.instance);
-    if (devices.empty())
-      throw VulkanError("no Vulkan device found; install mesa-vulkan-drivers for lavapipe",
-                        VK_ERROR_INITIALIZATION_FAILED);
-    int chosen = -1;
-    if (options.deviceIndex >= 0) {
-      if (options.deviceIndex >= int(devices.size()))
-        throw VulkanError("--device " + std::to_string(options.deviceIndex) + ": only " +
-                              std::to_string(devices.size()) + " Vulkan device(s); see `diffenv devices`",
-                          VK_ERROR_INITIALIZATION_FAILED);
-      chosen = options.deviceIndex;
-    } else {
-      int best = 1 << 30;
-      for (size_t i = 0; i < devices.size(); ++i) {
-        VkPhysicalDeviceProperties p;
-        vkGetPhysicalDeviceProperties(devices[i], &p);
-        if (p.apiVersion < VK_API_VERSION_1_2 || graphicsQueueFamily(devices[i]) < 0) continue;
-        if (rank(p.deviceType) < best) best = rank(p.deviceType), chosen = int(i);
-      }
-      if (chosen < 0) throw VulkanError("no Vulkan 1.2 device with a graphics queue", VK_ERROR_INITIALIZATION_FAILED);
-    }
-    ctx.physicalDevice = devices[chosen];
-    vkGetPhysicalDeviceProperties(ctx.physicalDevice, &ctx.properties);
-    vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
-    if (ctx.properties.apiVersion < VK_API_VERSION_1_2)
-      throw VulkanError(std::string(ctx.properties.deviceName) + " supports only Vulkan " +
-                            std::to_string(VK_API_VERSION_MAJOR(ctx.properties.apiVersion)) + "." +
-                            std::to_string(VK_API_VERSION_MINOR(ctx.properties.apiVersion)) + "; diffenv needs 1.2",
-                        VK_ERROR_INCOMPATIBLE_DRIVER);
-    ctx.driverName = driverOf(ctx.physicalDevice, ctx.properties.apiVersion);
-    int family = graphicsQueueFamily(ctx.physicalDevice);
-    if (family < 0)
-      throw VulkanError(std::string(ctx.properties.deviceName) + " has no graphics+compute queue",
-                        VK_ERROR_INITIALIZATION_FAILED);
-    ctx.queueFamily = uint32_t(family);
-
-    float priority = 1.0f;
-    VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    qi.queueFamilyIndex = ctx.queueFamily;
-    qi.queueCount = 1;
-    qi.pQueuePriorities = &priority;
-    std::vector<const char*> extensions;
-    if (options.swapchain) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-    VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    di.queueCreateInfoCount = 1;
-    di.pQueueCreateInfos = &qi;
-    di.enabledExtensionCount = uint32_t(extensions.size());
-    di.ppEnabledExtensionNames = extensions.data();
-    VK_CHECK(vkCreateDevice(ctx.physicalDevice, &di, nullptr, &ctx.device));
-    vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
-    VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pi.queueFamilyIndex = ctx.queueFamily;
-    VK_CHECK(vkCreateCommandPool(ctx.device, &pi, nullptr, &ctx.commandPool));
-  } catch (...) {
-    destroyContext(ctx);
-    throw;
+  OnFailure undo{[&] { destroyContext(ctx); }};
+  if (options.validation) {
+    auto create =
+        (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT");
+    VkDebugUtilsMessengerCreateInfoEXT mi = messengerInfo(false);
+    if (create) VK_CHECK(create(ctx.instance, &mi, nullptr, &ctx.messenger));
   }
+  auto devices = physicalDevices(ctx.instance);
+  if (devices.empty())
+    throw VulkanError("no Vulkan device found; install mesa-vulkan-drivers for lavapipe",
+                      VK_ERROR_INITIALIZATION_FAILED);
+  int chosen = -1;
+  if (options.deviceIndex >= 0) {
+    if (options.deviceIndex >= int(devices.size()))
+      throw VulkanError("--device " + std::to_string(options.deviceIndex) + ": only " + std::to_string(devices.size()) +
+                            " Vulkan device(s); see `diffenv devices`",
+                        VK_ERROR_INITIALIZATION_FAILED);
+    chosen = options.deviceIndex;
+  } else {
+    int best = 1 << 30;
+    for (size_t i = 0; i < devices.size(); ++i) {
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(devices[i], &p);
+      if (p.apiVersion < VK_API_VERSION_1_2 || graphicsQueueFamily(devices[i]) < 0) continue;
+      if (rank(p.deviceType) < best) best = rank(p.deviceType), chosen = int(i);
+    }
+    if (chosen < 0) throw VulkanError("no Vulkan 1.2 device with a graphics queue", VK_ERROR_INITIALIZATION_FAILED);
+  }
+  ctx.physicalDevice = devices[chosen];
+  vkGetPhysicalDeviceProperties(ctx.physicalDevice, &ctx.properties);
+  vkGetPhysicalDeviceMemoryProperties(ctx.physicalDevice, &ctx.memory);
+  if (ctx.properties.apiVersion < VK_API_VERSION_1_2)
+    throw VulkanError(std::string(ctx.properties.deviceName) + " supports only Vulkan " +
+                          std::to_string(VK_API_VERSION_MAJOR(ctx.properties.apiVersion)) + "." +
+                          std::to_string(VK_API_VERSION_MINOR(ctx.properties.apiVersion)) + "; diffenv needs 1.2",
+                      VK_ERROR_INCOMPATIBLE_DRIVER);
+  ctx.driverName = driverOf(ctx.physicalDevice, ctx.properties.apiVersion);
+  int family = graphicsQueueFamily(ctx.physicalDevice);
+  if (family < 0)
+    throw VulkanError(std::string(ctx.properties.deviceName) + " has no graphics+compute queue",
+                      VK_ERROR_INITIALIZATION_FAILED);
+  ctx.queueFamily = uint32_t(family);
+
+  float priority = 1.0f;
+  VkDeviceQueueCreateInfo qi{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qi.queueFamilyIndex = ctx.queueFamily;
+  qi.queueCount = 1;
+  qi.pQueuePriorities = &priority;
+  std::vector<const char*> extensions;
+  if (options.swapchain) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  di.queueCreateInfoCount = 1;
+  di.pQueueCreateInfos = &qi;
+  di.enabledExtensionCount = uint32_t(extensions.size());
+  di.ppEnabledExtensionNames = extensions.data();
+  VK_CHECK(vkCreateDevice(ctx.physicalDevice, &di, nullptr, &ctx.device));
+  vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
+  VkCommandPoolCreateInfo pi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pi.queueFamilyIndex = ctx.queueFamily;
+  VK_CHECK(vkCreateCommandPool(ctx.device, &pi, nullptr, &ctx.commandPool));
   return ctx;
 }
 
@@ -244,32 +234,45 @@ void destroyContext(VulkanContext& ctx) {
   ctx = VulkanContext{};
 }
 
-VkCommandBuffer beginOneShot(const VulkanContext& ctx) {
+CommandSlot createCommandSlot(const VulkanContext& ctx, bool signalled) {
+  CommandSlot slot;
+  OnFailure undo{[&] { destroyCommandSlot(ctx, slot); }};
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = ctx.commandPool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
-  VkCommandBuffer cmd;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
-  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-  return cmd;
+  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &slot.cmd));
+  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  if (signalled) fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+  VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &slot.fence));
+  return slot;
 }
 
-void endOneShot(const VulkanContext& ctx, VkCommandBuffer cmd) {
-  VK_CHECK(vkEndCommandBuffer(cmd));
-  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence fence;
-  VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &fence));
+void destroyCommandSlot(const VulkanContext& ctx, CommandSlot& slot) {
+  if (slot.fence) vkDestroyFence(ctx.device, slot.fence, nullptr);
+  if (slot.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &slot.cmd);
+  slot = CommandSlot{};
+}
+
+VkCommandBuffer beginCommands(CommandSlot& slot) {
+  VK_CHECK(vkResetCommandBuffer(slot.cmd, 0));
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(slot.cmd, &bi));
+  return slot.cmd;
+}
+
+void submitAndWait(const VulkanContext& ctx, CommandSlot& slot, std::source_location where) {
+  auto check = [&](const char* call, VkResult r) {
+    if (r < 0) throwVulkanError(call, where.file_name(), int(where.line()), r);
+  };
+  check("vkEndCommandBuffer", vkEndCommandBuffer(slot.cmd));
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd;
-  VkResult r = vkQueueSubmit(ctx.queue, 1, &si, fence);
-  if (r == VK_SUCCESS) r = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX);
-  vkDestroyFence(ctx.device, fence, nullptr);
-  vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
-  if (r < 0) throwVulkanError("vkQueueSubmit/vkWaitForFences (one-time commands)", __FILE__, __LINE__, r);
+  si.pCommandBuffers = &slot.cmd;
+  check("vkQueueSubmit", vkQueueSubmit(ctx.queue, 1, &si, slot.fence));
+  check("vkWaitForFences", vkWaitForFences(ctx.device, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+  check("vkResetFences", vkResetFences(ctx.device, 1, &slot.fence));
 }
 
 }  // namespace diffenv

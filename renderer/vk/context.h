@@ -1,11 +1,14 @@
-// context.h — the Vulkan instance, physical device choice, device, queue and command pool.
+// context.h — the Vulkan instance, physical device choice, device, queue and command pool; submitting work.
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <source_location>
 #include <string>
 #include <vector>
 
 #include <vulkan/vulkan.h>
+
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -49,17 +52,29 @@ std::vector<DeviceInfo> listDevices();
 // Validation messages seen so far by all contexts of this process.
 int validationMessageCount();
 
-// Records a one-time command buffer, submits it and waits.
-template <class F>
-void submitNow(const VulkanContext& ctx, F&& record);
-VkCommandBuffer beginOneShot(const VulkanContext& ctx);
-void endOneShot(const VulkanContext& ctx, VkCommandBuffer cmd);
+// One-shot and repeated submissions share this: a primary command buffer from the context's pool and
+// a fence. Record with beginCommands, then submitAndWait; the slot can be begun again afterwards.
+struct CommandSlot {
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+};
+// `signalled`: the fence starts signalled (a frame loop that waits before its first submission).
+CommandSlot createCommandSlot(const VulkanContext& ctx, bool signalled = false);
+void destroyCommandSlot(const VulkanContext& ctx, CommandSlot& slot);
+// Resets the command buffer and begins it for one submission (ONE_TIME_SUBMIT).
+VkCommandBuffer beginCommands(CommandSlot& slot);
+// Ends the command buffer, submits it, waits for the fence and resets it. Throws VulkanError naming
+// the failed call and `where` (the caller's file:line: a lost device says which submission it hit).
+void submitAndWait(const VulkanContext& ctx, CommandSlot& slot,
+                   std::source_location where = std::source_location::current());
 
+// Records `record(cmd)` into a command buffer of its own, submits it and waits; the command buffer and
+// fence are freed on every exit path.
 template <class F>
-void submitNow(const VulkanContext& ctx, F&& record) {
-  VkCommandBuffer cmd = beginOneShot(ctx);
-  record(cmd);
-  endOneShot(ctx, cmd);
+void submitNow(const VulkanContext& ctx, F&& record, std::source_location where = std::source_location::current()) {
+  Owned slot{createCommandSlot(ctx), [&ctx](CommandSlot& s) { destroyCommandSlot(ctx, s); }};
+  record(beginCommands(*slot));
+  submitAndWait(ctx, *slot, where);
 }
 
 }  // namespace diffenv

@@ -1,12 +1,13 @@
 // resources.cpp — memory-type choice, buffer/image/sampler creation and staging uploads.
 #include "renderer/vk/resources.h"
 
-#include <vector>
-
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -22,6 +23,7 @@ uint32_t findMemoryType(const VulkanContext& ctx, uint32_t typeBits, VkMemoryPro
 
 Buffer createBuffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind) {
   Buffer b;
+  OnFailure undo{[&] { destroyBuffer(ctx, b); }};
   b.size = size;
   VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bi.size = size;
@@ -35,15 +37,10 @@ Buffer createBuffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFl
                                    : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ai.allocationSize = req.size;
-  try {
-    ai.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, want);
-    VK_CHECK(vkAllocateMemory(ctx.device, &ai, nullptr, &b.memory));
-    VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
-    if (kind == MemoryKind::HostVisible) VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
-  } catch (...) {
-    destroyBuffer(ctx, b);
-    throw;
-  }
+  ai.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, want);
+  VK_CHECK(vkAllocateMemory(ctx.device, &ai, nullptr, &b.memory));
+  VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+  if (kind == MemoryKind::HostVisible) VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
   return b;
 }
 
@@ -71,26 +68,22 @@ Image createImage(const VulkanContext& ctx, const ImageDesc& desc) {
   ii.usage = desc.usage;
   ii.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  OnFailure undo{[&] { destroyImage(ctx, img); }};
   VK_CHECK(vkCreateImage(ctx.device, &ii, nullptr, &img.image));
-  try {
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(ctx.device, img.image, &req);
-    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VK_CHECK(vkAllocateMemory(ctx.device, &ai, nullptr, &img.memory));
-    VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
-    img.bytes = req.size;
-    VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    vi.image = img.image;
-    vi.viewType = desc.viewType;
-    vi.format = desc.format;
-    vi.subresourceRange = {desc.aspect, 0, desc.mipLevels, 0, desc.layers};
-    VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &img.view));
-  } catch (...) {
-    destroyImage(ctx, img);
-    throw;
-  }
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(ctx.device, img.image, &req);
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = findMemoryType(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  VK_CHECK(vkAllocateMemory(ctx.device, &ai, nullptr, &img.memory));
+  VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
+  img.bytes = req.size;
+  VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  vi.image = img.image;
+  vi.viewType = desc.viewType;
+  vi.format = desc.format;
+  vi.subresourceRange = {desc.aspect, 0, desc.mipLevels, 0, desc.layers};
+  VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &img.view));
   return img;
 }
 
@@ -101,15 +94,25 @@ void destroyImage(const VulkanContext& ctx, Image& img) {
   img = Image{};
 }
 
-Buffer stageUpload(const VulkanContext& ctx, VkCommandBuffer cmd, const Image& img, uint32_t level, uint32_t layer,
-                   const void* bytes, VkDeviceSize size) {
-  Buffer staging = createBuffer(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible);
-  std::memcpy(staging.mapped, bytes, size_t(size));
+StagingBuffers::~StagingBuffers() {
+  for (Buffer& b : buffers_) destroyBuffer(ctx_, b);
+}
+
+const Buffer& StagingBuffers::add(const void* bytes, VkDeviceSize size) {
+  buffers_.reserve(buffers_.size() + 1);  // so that the push below cannot throw and lose the buffer
+  Buffer b = createBuffer(ctx_, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible);
+  std::memcpy(b.mapped, bytes, size_t(size));
+  buffers_.push_back(b);
+  return buffers_.back();
+}
+
+void StagingBuffers::upload(VkCommandBuffer cmd, const Image& img, uint32_t level, uint32_t layer, const void* bytes,
+                            VkDeviceSize size) {
+  const Buffer& staging = add(bytes, size);
   VkBufferImageCopy copy{};
   copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, layer, 1};
   copy.imageExtent = {std::max(1u, img.width >> level), std::max(1u, img.height >> level), 1};
   vkCmdCopyBufferToImage(cmd, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
-  return staging;
 }
 
 void transitionImage(VkCommandBuffer cmd, const Image& img, VkImageLayout from, VkImageLayout to,

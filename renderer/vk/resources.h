@@ -1,6 +1,7 @@
-// resources.h — buffers, images and samplers with their memory: plain structs, create/destroy pairs.
+// resources.h — buffers, images and samplers with their memory (plain structs, create/destroy pairs), staging uploads.
 #pragma once
 #include <cstdint>
+#include <vector>
 
 #include <vulkan/vulkan.h>
 
@@ -41,10 +42,26 @@ struct ImageDesc {
 Image createImage(const VulkanContext& ctx, const ImageDesc& desc);
 void destroyImage(const VulkanContext& ctx, Image& img);
 
-// A host-visible buffer holding `bytes`, copied into mip `level` / array `layer` of `img`, which must
-// be in TRANSFER_DST_OPTIMAL; the staging buffer is returned so it outlives the recorded copy.
-Buffer stageUpload(const VulkanContext& ctx, VkCommandBuffer cmd, const Image& img, uint32_t level, uint32_t layer,
-                   const void* bytes, VkDeviceSize size);
+// The host-visible buffers an upload copies from: they must outlive the submission that records the
+// copies, and all go when this object does (on success and on an exception alike).
+class StagingBuffers {
+ public:
+  explicit StagingBuffers(const VulkanContext& ctx) : ctx_(ctx) {}
+  ~StagingBuffers();
+  StagingBuffers(const StagingBuffers&) = delete;
+  StagingBuffers& operator=(const StagingBuffers&) = delete;
+
+  // A new staging buffer holding `bytes`; returns it for a copy the caller records.
+  const Buffer& add(const void* bytes, VkDeviceSize size);
+  // Records the copy of `bytes` into mip `level` / array `layer` of `img`, which must be in
+  // TRANSFER_DST_OPTIMAL.
+  void upload(VkCommandBuffer cmd, const Image& img, uint32_t level, uint32_t layer, const void* bytes,
+              VkDeviceSize size);
+
+ private:
+  const VulkanContext& ctx_;
+  std::vector<Buffer> buffers_;
+};
 
 // Full-subresource layout transition with a conservative barrier.
 void transitionImage(VkCommandBuffer cmd, const Image& img, VkImageLayout from, VkImageLayout to,

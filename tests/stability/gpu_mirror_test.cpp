@@ -29,6 +29,7 @@
 #include "renderer/io/environment.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/driver_quirks.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 namespace {
@@ -70,22 +71,15 @@ Gpu& gpu() {
 }
 
 ImageRGBA renderGpu(const Case& c, double* ms = nullptr) {
-  const VulkanContext& ctx = gpu().ctx;
-  Renderer r = createRenderer(ctx, uint32_t(c.w), uint32_t(c.h));
-  ImageRGBA img;
-  try {
-    setEnvironment(r, *c.env);
-    setScene(r, *c.scene);
-    FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
-    const auto t0 = std::chrono::steady_clock::now();
-    renderFrames(r, in, c.frames);
-    img = readbackTarget(r);
-    if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  } catch (...) {
-    destroyRenderer(r);
-    throw;
-  }
-  destroyRenderer(r);
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  setEnvironment(r, *c.env);
+  setScene(r, *c.scene);
+  FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
+  const auto t0 = std::chrono::steady_clock::now();
+  renderFrames(r, in, c.frames);
+  ImageRGBA img = readbackTarget(r);
+  if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return img;
 }
 
