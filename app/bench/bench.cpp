@@ -17,9 +17,11 @@
 #include "app/cli/commands.h"
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/core/settings.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/vk/context.h"
+#include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -56,9 +58,8 @@ Plan makePlan(const BenchOptions& o) {
   }
   p.methods = o.methods.empty() ? std::vector<uint32_t>{DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED,
                                                         DE_METHOD_PREFILTERED}
-                                : parseMethodList("--methods", o.methods);
-  if (!o.spp.empty()) p.spp = parseSppList("--spp", o.spp);
-  if (o.frames > 10000) throw InputError{"--frames: must be in 1 .. 10000"};
+                                : methodIds(o.methods);
+  if (!o.spp.empty()) p.spp = sortedUnique(o.spp);
   if (o.frames > 0) {
     p.minFrames = o.frames;
     p.maxFrames = std::max(p.maxFrames, o.frames);
@@ -73,8 +74,7 @@ Plan makePlan(const BenchOptions& o) {
     if (!(o.refDensity >= 0.25 && o.refDensity <= 64.0)) throw InputError{"--ref-density: must be in 0.25 .. 64"};
     p.refDensity = o.refDensity;
   }
-  std::vector<std::string> known = {"sphere-checker", "fig6", "textured"};
-  p.scenes = o.scenes.empty() ? known : parseNameList("--scenes", o.scenes, known);
+  p.scenes = o.scenes.empty() ? kBenchScenes : firstOccurrences(o.scenes);
   if (o.model.empty()) {
     bool asked = !o.scenes.empty() && std::find(p.scenes.begin(), p.scenes.end(), "textured") != p.scenes.end();
     if (asked) throw InputError{"--scenes: 'textured' needs --model FILE (a glTF with a roughness texture)"};
@@ -209,52 +209,62 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
   }
 }
 
-}  // namespace
+// Everything the run needs, checked before any work: a bad flag or file fails here.
+struct BenchSetup {
+  Plan plan;
+  std::string csvPath, pngPath, mdPath, refsDir;
+  std::vector<BenchScene> scenes;
+  std::vector<BenchEnv> envs;
+  std::string python, script;  // the plotter
+};
 
-int runBench(const BenchOptions& o) {
-  auto wallStart = std::chrono::steady_clock::now();
+BenchSetup prepareBench(const BenchOptions& o) {
   if (o.outDir.empty()) throw InputError{"-o: the output folder is required"};
-  Plan plan = makePlan(o);
+  BenchSetup b;
+  b.plan = makePlan(o);
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
     throw InputError{"-o: " + o.outDir + " is not a folder"};
-  const std::string csvPath = o.outDir + "/results.csv", pngPath = o.outDir + "/pareto.png",
-                    mdPath = o.outDir + "/report.md", refsDir = o.outDir + "/refs";
-  if (fs::exists(csvPath, ec) && !o.force)
-    throw InputError{csvPath + " exists (use --force to replace it, or another -o folder)"};
-
-  // Everything that can fail on the inputs fails here, before any work.
-  std::vector<BenchScene> scenes;
-  for (const std::string& s : plan.scenes) {
-    if (s == "sphere-checker") scenes.push_back(makeCheckerSphereScene());
-    else if (s == "fig6") scenes.push_back(makeFig6Scene());
-    else scenes.push_back(makeTexturedScene(o.model));
+  b.csvPath = o.outDir + "/results.csv";
+  b.pngPath = o.outDir + "/pareto.png";
+  b.mdPath = o.outDir + "/report.md";
+  b.refsDir = o.outDir + "/refs";
+  if (fs::exists(b.csvPath, ec) && !o.force)
+    throw InputError{b.csvPath + " exists (use --force to replace it, or another -o folder)"};
+  for (const std::string& s : b.plan.scenes) {
+    if (s == "sphere-checker") b.scenes.push_back(makeCheckerSphereScene());
+    else if (s == "fig6") b.scenes.push_back(makeFig6Scene());
+    else b.scenes.push_back(makeTexturedScene(o.model));
   }
   std::vector<std::string> envPaths = {"builtin"};
   for (const std::string& e : o.envs) envPaths.push_back(e);
   std::vector<std::string> envNames;
   for (const std::string& e : envPaths) envNames.push_back(envShortName(e));
   envNames = uniqueNames(envNames);
-  std::vector<BenchEnv> envs;
   for (size_t i = 0; i < envPaths.size(); ++i) {
     BenchEnv e;
     e.name = envNames[i];
     e.source = envPaths[i];
     e.env = loadEnvironmentOption(envPaths[i] == "builtin" ? std::string() : envPaths[i]);
     e.key = envKeyFor(envPaths[i], e.env);
-    envs.push_back(std::move(e));
+    b.envs.push_back(std::move(e));
   }
-  const std::string python = findPython(), script = findPlotScript();
-  if (script.empty())
+  b.python = findPython();
+  b.script = findPlotScript();
+  if (b.script.empty())
     throw std::runtime_error(
         "bench: the plotting script (app/bench/plot.py) not found (beside the executable, in ../share/diffenv or the source tree)");
-  if (runProcess({python, script, "--check"}, true) != 0)
-    throw std::runtime_error("bench: plotting needs " + python +
+  if (runProcess({b.python, b.script, "--check"}, true) != 0)
+    throw std::runtime_error("bench: plotting needs " + b.python +
                              " with matplotlib (Debian: apt install python3-matplotlib)");
   fs::create_directories(o.outDir, ec);
   if (ec) throw InputError{"-o: cannot create " + o.outDir + ": " + ec.message()};
+  return b;
+}
 
+// What every row and the report share, and the notes that explain the numbers.
+BenchInfo describeRun(const BenchOptions& o, const BenchSetup& b) {
   BenchInfo info;
   info.machine = hostName() + " / " + cpuModel();
   info.version = kVersion;
@@ -263,12 +273,13 @@ int runBench(const BenchOptions& o) {
   info.threads = benchThreads();
   info.started = isoTimeUtc();
   info.loadStart = loadAverage();
-  info.frameCap = plan.frameCap;
-  for (const BenchScene& s : scenes) info.scenes.push_back({s.name, s.description});
-  for (const BenchEnv& e : envs)
+  info.frameCap = b.plan.frameCap;
+  for (const BenchScene& s : b.scenes) info.scenes.push_back({s.name, s.description});
+  for (const BenchEnv& e : b.envs)
     info.envs.push_back({e.name, e.source == "builtin" ? "built-in, generated in code" : e.source,
                          e.env.levels[0].width, e.env.levels[0].height});
-  if (std::find(plan.methods.begin(), plan.methods.end(), DE_METHOD_PREFILTERED) != plan.methods.end())
+  const std::vector<uint32_t>& methods = b.plan.methods;
+  if (std::find(methods.begin(), methods.end(), DE_METHOD_PREFILTERED) != methods.end())
     info.notes.push_back(
         "prefiltered ignores the samples per pixel (one pyramid lookup per pixel): it runs once, as spp 1.");
   info.notes.push_back(
@@ -280,156 +291,215 @@ int runBench(const BenchOptions& o) {
   info.notes.push_back(
       "Frame times include the background pass; the pyramid build is not in any frame time. build_ms is "
       "the wall time of the build (ensurePyramid: plan, allocate, dispatch, wait).");
+  return info;
+}
 
-  const uint32_t sizes[2][2] = {{info.primaryW, info.primaryH}, {info.secondaryW, info.secondaryH}};
-  size_t totalRuns = 0;
-  for (uint32_t m : plan.methods) totalRuns += m == DE_METHOD_PREFILTERED ? 1 : plan.spp.size();
-  totalRuns *= scenes.size() * envs.size();
+// Builds the environment's pyramid (prefiltered) and records it; returns the wall time in ms.
+double buildPyramid(Renderer& r, const BenchEnv& e, BenchInfo& info) {
+  auto b0 = std::chrono::steady_clock::now();
+  ensurePyramid(r);
+  double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count();
+  // The wall time of ensurePyramid is what a user waits for (and lavapipe's timestamps do not
+  // bracket compute dispatches); the renderer's own GPU figure goes into the report beside it.
+  const PyramidLayout& l = r.pyramid.layout;
+  info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height, l.levels.size(), l.atlasWidth,
+                           l.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs, wall, l.lookupCount()});
+  std::fprintf(stderr,
+               "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
+               e.name.c_str(), l.levels.size(), l.atlasWidth, l.atlasHeight, r.pyramid.bytes / 1048576.0, wall,
+               r.pyramid.buildMs);
+  return wall;
+}
 
-  ContextOptions co;
-  co.deviceIndex = o.device;
-  co.validation = validationRequested();
-  VulkanContext ctx = createContext(co);
-  info.device = ctx.properties.deviceName;
-  info.driver = ctx.driverName;
-  std::fprintf(stderr, "bench (%s): %zu runs on %s, %d threads; %zu scenes x %zu environments; reference %ux%u\n",
-               info.mode.c_str(), totalRuns, info.device.c_str(), info.threads, scenes.size(), envs.size(), plan.refW,
-               plan.refH);
+// One configuration's reference image and the fraction of its pixels on the model.
+struct Reference {
+  ImageRGBA image;
+  double coverage = 0;
+};
 
-  std::vector<BenchRow> rows;
-  size_t done = 0;
-  auto runStart = std::chrono::steady_clock::now();
-  try {
-    Renderer r = createRenderer(ctx, info.primaryW, info.primaryH);
-    try {
-      for (BenchEnv& e : envs) {
-        setEnvironment(r, e.env);
-        double buildMs = 0;
-        for (BenchScene& s : scenes) {
-          setScene(r, s.scene);
-          ShadingSettings refShading = s.shading;
-          refShading.background = false;
-          ImageRGBA ref = cachedReference(s, e.env, e.name, e.key, refShading, int(plan.refW), int(plan.refH),
-                                          plan.refDensity, refsDir, kVersion);
-          LoadedImage refImg{ref, false};
-          const double coverage = fractionCovered(ref);
-          for (uint32_t method : plan.methods) {
-            std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{1} : plan.spp;
-            if (method == DE_METHOD_PREFILTERED && !r.pyramid.atlas.view) {
-              auto b0 = std::chrono::steady_clock::now();
-              ensurePyramid(r);
-              double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count();
-              // The wall time of ensurePyramid is what a user waits for (and lavapipe's timestamps do not
-              // bracket compute dispatches); the renderer's own GPU figure goes into the report beside it.
-              buildMs = wall;
-              info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height,
-                                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
-                                       r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs,
-                                       wall, r.pyramid.layout.lookupCount()});
-              std::fprintf(
-                  stderr,
-                  "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
-                  e.name.c_str(), r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
-                  r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, wall, r.pyramid.buildMs);
-            }
-            for (uint32_t spp : spps) {
-              ShadingSettings sh = s.shading;
-              sh.method = method;
-              sh.samples = spp;
-              BenchRow base;
-              base.scene = s.name;
-              base.env = e.name;
-              base.method = methodName(method);
-              base.spp = spp;
-              base.refWidth = plan.refW;
-              base.refHeight = plan.refH;
-              base.refDensity = plan.refDensity;
-              base.coverage = coverage;
-              base.buildMs = method == DE_METHOD_PREFILTERED ? buildMs : 0.0;
-              BenchRow res[2] = {base, base};
-              for (int k = 0; k < 2; ++k) {
-                ensureTargetSize(r, sizes[k][0], sizes[k][1]);
-                FrameInputs in{cameraMatrices(s.camera, int(sizes[k][0]), int(sizes[k][1])), sh};
-                FrameTiming t = timeFrames(r, in, plan.warmup, plan.minFrames, plan.maxFrames, plan.budgetMs);
-                res[k].width = sizes[k][0];
-                res[k].height = sizes[k][1];
-                res[k].framesTimed = uint32_t(t.ms.size());
-                res[k].medianMs = medianOf(t.ms);
-                res[k].p10Ms = percentileOf(t.ms, 10);
-                res[k].p90Ms = percentileOf(t.ms, 90);
-                res[k].wallMs = t.wallMsPerFrame;
-                res[k].cpuMs = t.cpuMsPerFrame;
-                res[k].memoryMb = frameMemoryBytes(r, method) / 1048576.0;
-                res[k].frames[0] = 1;
-                for (int c = 1; c < kCheckpoints; ++c)
-                  res[k].frames[c] = framesWithin(kCheckpointMs[c], res[k].medianMs, plan.frameCap);
-              }
-              // Error: one running mean at the reference size, read back at every checkpoint of both rows.
-              std::vector<uint32_t> checkpoints;
-              for (const BenchRow& row : res)
-                for (int c = 0; c < kCheckpoints; ++c) checkpoints.push_back(row.frames[c]);
-              std::sort(checkpoints.begin(), checkpoints.end());
-              checkpoints.erase(std::unique(checkpoints.begin(), checkpoints.end()), checkpoints.end());
-              ensureTargetSize(r, plan.refW, plan.refH);
-              ShadingSettings errShading = sh;
-              errShading.background = false;
-              FrameInputs errIn{cameraMatrices(s.camera, int(plan.refW), int(plan.refH)), errShading};
-              std::vector<ImageRGBA> images = accumulateCheckpoints(r, errIn, checkpoints);
-              std::map<uint32_t, CompareResult> errors;
-              for (size_t i = 0; i < checkpoints.size(); ++i) {
-                Result<CompareResult> c =
-                    compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref), false}, refImg);
-                if (!c) throw std::runtime_error("bench: " + c.error());
-                errors[checkpoints[i]] = *c;
-              }
-              std::string stamp = isoTimeUtc();
-              for (BenchRow& row : res) {
-                row.timestamp = stamp;
-                row.rmse = rmseOverCoverage(errors[1].rmseLinear, coverage);
-                for (int c = 0; c < kCheckpoints; ++c)
-                  row.psnr[c] = psnrOverCoverage(errors[row.frames[c]].psnrDisplay, coverage);
-                rows.push_back(row);
-              }
-              ++done;
-              double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - runStart).count();
-              double eta = elapsed / double(done) * double(totalRuns - done);
-              std::fprintf(
-                  stderr,
-                  "[%zu/%zu] %s %s %s %u spp: %.2f ms (%.1f fps) at %ux%u, %.2f ms at %ux%u; %.2f dB, 2 s: %.2f dB  (eta %s)\n",
-                  done, totalRuns, s.name.c_str(), e.name.c_str(), methodName(method), spp, res[0].medianMs,
-                  res[0].fps(), res[0].width, res[0].height, res[1].medianMs, res[1].width, res[1].height,
-                  res[0].psnr[0], res[0].psnr[2], duration(eta).c_str());
-            }
-          }
-          writeCsv(csvPath, rows, info);  // after every scene: a partial run leaves its rows
-        }
-        if (!scenes.empty() && scenes[0].name == "sphere-checker") {
-          ShadingSettings refShading = scenes[0].shading;
-          refShading.background = false;
-          ImageRGBA ref = cachedReference(scenes[0], e.env, e.name, e.key, refShading, int(plan.refW), int(plan.refH),
-                                          plan.refDensity, refsDir, kVersion);
-          clampStudy(r, scenes[0], e, ref, plan, o.quick ? std::vector<double>{64} : std::vector<double>{8, 64, 512},
-                     o.quick ? 4 : 16, refsDir, info);
-        }
-      }
-    } catch (...) {
-      destroyRenderer(r);
-      throw;
-    }
-    destroyRenderer(r);
-  } catch (...) {
-    destroyContext(ctx);
-    throw;
+// Frame times at `width` x `height` into `row`, and the checkpoints (frames in 1, 2, 4, 8 s at that rate).
+void timeRow(Renderer& r, const BenchScene& s, const ShadingSettings& sh, const Plan& plan, uint32_t width,
+             uint32_t height, BenchRow& row) {
+  ensureTargetSize(r, width, height);
+  FrameInputs in{cameraMatrices(s.camera, int(width), int(height)), sh};
+  FrameTiming t = timeFrames(r, in, plan.warmup, plan.minFrames, plan.maxFrames, plan.budgetMs);
+  row.width = width;
+  row.height = height;
+  row.framesTimed = uint32_t(t.ms.size());
+  row.medianMs = medianOf(t.ms);
+  row.p10Ms = percentileOf(t.ms, 10);
+  row.p90Ms = percentileOf(t.ms, 90);
+  row.wallMs = t.wallMsPerFrame;
+  row.cpuMs = t.cpuMsPerFrame;
+  row.memoryMb = frameMemoryBytes(r, sh.method) / 1048576.0;
+  row.frames[0] = 1;
+  for (int c = 1; c < kCheckpoints; ++c) row.frames[c] = framesWithin(kCheckpointMs[c], row.medianMs, plan.frameCap);
+}
+
+// The error of both rows: one running mean at the reference size, read back at every checkpoint of either.
+void measureError(Renderer& r, const BenchScene& s, const ShadingSettings& sh, const Plan& plan, const Reference& ref,
+                  BenchRow (&rows)[2]) {
+  std::vector<uint32_t> checkpoints;
+  for (const BenchRow& row : rows)
+    for (int c = 0; c < kCheckpoints; ++c) checkpoints.push_back(row.frames[c]);
+  std::sort(checkpoints.begin(), checkpoints.end());
+  checkpoints.erase(std::unique(checkpoints.begin(), checkpoints.end()), checkpoints.end());
+  ensureTargetSize(r, plan.refW, plan.refH);
+  ShadingSettings errShading = sh;
+  errShading.background = false;
+  FrameInputs errIn{cameraMatrices(s.camera, int(plan.refW), int(plan.refH)), errShading};
+  std::vector<ImageRGBA> images = accumulateCheckpoints(r, errIn, checkpoints);
+  const LoadedImage refImg{ref.image, false};
+  std::map<uint32_t, CompareResult> errors;
+  for (size_t i = 0; i < checkpoints.size(); ++i) {
+    Result<CompareResult> c =
+        compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref.image), false}, refImg);
+    if (!c) throw std::runtime_error("bench: " + c.error());
+    errors[checkpoints[i]] = *c;
   }
-  destroyContext(ctx);
+  const std::string stamp = isoTimeUtc();
+  for (BenchRow& row : rows) {
+    row.timestamp = stamp;
+    row.rmse = rmseOverCoverage(errors[1].rmseLinear, ref.coverage);
+    for (int c = 0; c < kCheckpoints; ++c)
+      row.psnr[c] = psnrOverCoverage(errors[row.frames[c]].psnrDisplay, ref.coverage);
+  }
+}
 
+// The matrix, and its progress lines: every method x spp of every scene in every environment.
+class MatrixRun {
+ public:
+  MatrixRun(const BenchSetup& b, BenchInfo& info, std::vector<BenchRow>& rows) : b_(b), info_(info), rows_(rows) {
+    for (uint32_t m : b.plan.methods) total_ += m == DE_METHOD_PREFILTERED ? 1 : b.plan.spp.size();
+    total_ *= b.scenes.size() * b.envs.size();
+  }
+  size_t total() const { return total_; }
+
+  void run(Renderer& r, const BenchOptions& o) {
+    for (const BenchEnv& e : b_.envs) {
+      setEnvironment(r, e.env);
+      double buildMs = 0;
+      for (const BenchScene& s : b_.scenes) {
+        setScene(r, s.scene);
+        const Reference ref = reference(s, e);
+        for (uint32_t method : b_.plan.methods) {
+          if (method == DE_METHOD_PREFILTERED && !r.pyramid.atlas.view) buildMs = buildPyramid(r, e, info_);
+          std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{1} : b_.plan.spp;
+          for (uint32_t spp : spps) runOne(r, s, e, ref, method, spp, method == DE_METHOD_PREFILTERED ? buildMs : 0.0);
+        }
+        writeCsv(b_.csvPath, rows_, info_);  // after every scene: a partial run leaves its rows
+      }
+      if (!b_.scenes.empty() && b_.scenes[0].name == "sphere-checker")
+        clampStudy(r, b_.scenes[0], e, reference(b_.scenes[0], e).image, b_.plan,
+                   o.quick ? std::vector<double>{64} : std::vector<double>{8, 64, 512}, o.quick ? 4 : 16, b_.refsDir,
+                   info_);
+    }
+  }
+
+ private:
+  Reference reference(const BenchScene& s, const BenchEnv& e) const {
+    ShadingSettings refShading = s.shading;
+    refShading.background = false;
+    Reference ref;
+    ref.image = cachedReference(s, e.env, e.name, e.key, refShading, int(b_.plan.refW), int(b_.plan.refH),
+                                b_.plan.refDensity, b_.refsDir, kVersion);
+    ref.coverage = fractionCovered(ref.image);
+    return ref;
+  }
+
+  void runOne(Renderer& r, const BenchScene& s, const BenchEnv& e, const Reference& ref, uint32_t method, uint32_t spp,
+              double buildMs) {
+    const Plan& plan = b_.plan;
+    ShadingSettings sh = s.shading;
+    sh.method = method;
+    sh.samples = spp;
+    BenchRow base;
+    base.scene = s.name;
+    base.env = e.name;
+    base.method = methodName(method);
+    base.spp = spp;
+    base.refWidth = plan.refW;
+    base.refHeight = plan.refH;
+    base.refDensity = plan.refDensity;
+    base.coverage = ref.coverage;
+    base.buildMs = buildMs;
+    BenchRow res[2] = {base, base};
+    timeRow(r, s, sh, plan, info_.primaryW, info_.primaryH, res[0]);
+    timeRow(r, s, sh, plan, info_.secondaryW, info_.secondaryH, res[1]);
+    measureError(r, s, sh, plan, ref, res);
+    for (const BenchRow& row : res) rows_.push_back(row);
+    ++done_;
+    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    double eta = elapsed / double(done_) * double(total_ - done_);
+    std::fprintf(
+        stderr,
+        "[%zu/%zu] %s %s %s %u spp: %.2f ms (%.1f fps) at %ux%u, %.2f ms at %ux%u; %.2f dB, 2 s: %.2f dB  (eta %s)\n",
+        done_, total_, s.name.c_str(), e.name.c_str(), methodName(method), spp, res[0].medianMs, res[0].fps(),
+        res[0].width, res[0].height, res[1].medianMs, res[1].width, res[1].height, res[0].psnr[0], res[0].psnr[2],
+        duration(eta).c_str());
+  }
+
+  const BenchSetup& b_;
+  BenchInfo& info_;
+  std::vector<BenchRow>& rows_;
+  size_t total_ = 0, done_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
+  CLI::App* cmd = app.add_subcommand("bench",
+                                     "benchmark every method x samples per pixel x scene x environment: "
+                                     "frame time, memory, error against the CPU ground truth");
+  cmd->add_option("-o,--output", o.outDir, "output folder: results.csv, report.md, pareto.png, refs/")->required();
+  cmd->add_option("--env", o.envs, "an HDR environment file, repeatable (the built-in one is always included)");
+  cmd->add_option("--model", o.model, "a .gltf/.glb with a metallicRoughness texture (the 'textured' scene)");
+  cmd->add_flag("--quick", o.quick, "CI smoke run: spp 1,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
+  cmd->add_option("--methods", o.methods, "comma-separated subset of " + joinNames(kMethodNames))
+      ->delimiter(',')
+      ->transform(CLI::IsMember(kMethodNames, CLI::ignore_case));
+  cmd->add_option("--spp", o.spp, "comma-separated samples per pixel (default 1,2,4,...,256)")
+      ->delimiter(',')
+      ->check(CLI::Range(1u, 65536u));
+  cmd->add_option("--frames", o.frames, "timed frames per run, at least (default 5; quick 3)")
+      ->check(CLI::Range(0u, 10000u));
+  cmd->add_option("--scenes", o.scenes, "comma-separated subset of sphere-checker,fig6,textured")
+      ->delimiter(',')
+      ->check(CLI::IsMember(kBenchScenes));
+  cmd->add_option("--ref-size", o.refSize, "reference size WxH (default 320x180; quick 160x90)");
+  cmd->add_option("--ref-density", o.refDensity, "reference quadrature density (default 1; quick 0.5)");
+  cmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
+  cmd->add_flag("--force", o.force, "replace an existing results.csv in the output folder");
+  return cmd;
+}
+
+int runBench(const BenchOptions& o) {
+  auto wallStart = std::chrono::steady_clock::now();
+  const BenchSetup b = prepareBench(o);
+  BenchInfo info = describeRun(o, b);
+  std::vector<BenchRow> rows;
+  {
+    ContextOptions co;
+    co.deviceIndex = o.device;
+    co.validation = validationRequested();
+    Owned ctx{createContext(co), destroyContext};
+    info.device = ctx->properties.deviceName;
+    info.driver = ctx->driverName;
+    MatrixRun matrix(b, info, rows);
+    std::fprintf(stderr, "bench (%s): %zu runs on %s, %d threads; %zu scenes x %zu environments; reference %ux%u\n",
+                 info.mode.c_str(), matrix.total(), info.device.c_str(), info.threads, b.scenes.size(), b.envs.size(),
+                 b.plan.refW, b.plan.refH);
+    Owned renderer{createRenderer(*ctx, info.primaryW, info.primaryH), destroyRenderer};
+    matrix.run(*renderer, o);
+  }  // the renderer and the context go before the report is written
   info.durationS = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   info.loadEnd = loadAverage();
-  writeCsv(csvPath, rows, info);
-  writeTextFile(mdPath, reportMarkdown(rows, info));
-  plot(python, script, csvPath, pngPath);
+  writeCsv(b.csvPath, rows, info);
+  writeTextFile(b.mdPath, reportMarkdown(rows, info));
+  plot(b.python, b.script, b.csvPath, b.pngPath);
   std::printf("%s", summaryText(rows, info).c_str());
-  std::printf("wrote %s, %s, %s\n", csvPath.c_str(), mdPath.c_str(), pngPath.c_str());
+  std::printf("wrote %s, %s, %s\n", b.csvPath.c_str(), b.mdPath.c_str(), b.pngPath.c_str());
   return 0;
 }
 

@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "renderer/core/camera.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
@@ -12,20 +14,27 @@
 namespace diffenv {
 
 struct BenchOptions {
-  std::string outDir;             // -o: results.csv, pareto.png, report.md, refs/ (the reference cache)
-  std::vector<std::string> envs;  // --env, repeatable; "builtin" is always first
-  std::string model;              // --model: a glTF with a roughness texture (empty: that scene is skipped)
-  bool quick = false;             // --quick: CI smoke run (< 5 min on 2 cores)
-  std::string methods;            // --methods a,b (default: all)
-  std::string spp;                // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,16)
-  uint32_t frames = 0;            // --frames: timed frames per run, at least (0: the mode's default)
-  std::string refSize;            // --ref-size WxH (default 320x180; quick 160x90)
-  double refDensity = 0.0;        // --ref-density: reference quadrature density (0: 1, quick 0.5)
-  std::string scenes;             // --scenes a,b: subset of sphere-checker, fig6, textured
-  int device = -1;                // --device
-  bool force = false;             // --force: replace an existing DIR/results.csv
-  std::string commandLine;        // for the report
+  std::string outDir;                // -o: results.csv, pareto.png, report.md, refs/ (the reference cache)
+  std::vector<std::string> envs;     // --env, repeatable; "builtin" is always first
+  std::string model;                 // --model: a glTF with a roughness texture (empty: that scene is skipped)
+  bool quick = false;                // --quick: CI smoke run (< 5 min on 2 cores)
+  std::vector<std::string> methods;  // --methods a,b: names from kMethodNames (default: all)
+  std::vector<uint32_t> spp;         // --spp 1,2,4 (default: 1..256 in powers of two; quick 1,16)
+  uint32_t frames = 0;               // --frames: timed frames per run, at least (0: the mode's default)
+  std::string refSize;               // --ref-size WxH (default 320x180; quick 160x90)
+  double refDensity = 0.0;           // --ref-density: reference quadrature density (0: 1, quick 0.5)
+  std::vector<std::string> scenes;   // --scenes a,b: from kBenchScenes
+  int device = -1;                   // --device
+  bool force = false;                // --force: replace an existing DIR/results.csv
+  std::string commandLine;           // for the report
 };
+
+// The scenes of the matrix, in the order they run.
+inline const std::vector<std::string> kBenchScenes = {"sphere-checker", "fig6", "textured"};
+
+// Adds `bench` with its flags to `app`; the lists (--methods, --spp, --scenes) are split and checked by
+// CLI11 as they are parsed.
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o);
 
 int runBench(const BenchOptions& o);
 
@@ -58,13 +67,13 @@ double medianOf(std::vector<double> v);
 double percentileOf(std::vector<double> v, double p);
 // Indices of the points (time, error) not dominated by another (less or equal time and error, one strictly less).
 std::vector<size_t> paretoFront(const std::vector<std::pair<double, double>>& timeError);
-// "1,2,4" -> {1, 2, 4}: sorted, unique, each in 1 .. 65536. Throws InputError naming `flag`.
-std::vector<uint32_t> parseSppList(const std::string& flag, const std::string& s);
-// "paper,filtered" -> method ids in the order DE_METHOD_*; throws InputError naming `flag`.
-std::vector<uint32_t> parseMethodList(const std::string& flag, const std::string& s);
-// "sphere-checker,fig6" -> names, validated against `known`; throws InputError naming `flag`.
-std::vector<std::string> parseNameList(const std::string& flag, const std::string& s,
-                                       const std::vector<std::string>& known);
+// Method names (kMethodNames, any case) -> their ids in the order DE_METHOD_*, once each; unknown names
+// are skipped (the parser has refused them already).
+std::vector<uint32_t> methodIds(const std::vector<std::string>& names);
+// Sorted, each value once.
+std::vector<uint32_t> sortedUnique(std::vector<uint32_t> v);
+// In first-seen order, each value once.
+std::vector<std::string> firstOccurrences(const std::vector<std::string>& v);
 // Short name for an environment file: its lowercase stem, characters outside [a-z0-9_-] as '-'.
 std::string envShortName(const std::string& path);
 // Makes names unique by appending -2, -3, ...

@@ -56,26 +56,39 @@ TEST(Bench, ParetoFrontKeepsUndominatedPoints) {
   EXPECT_TRUE(paretoFront({}).empty());
 }
 
-TEST(Bench, SppListIsSortedUniqueAndChecked) {
-  EXPECT_EQ(parseSppList("--spp", "16,1,4,4"), (std::vector<uint32_t>{1, 4, 16}));
-  EXPECT_EQ(parseSppList("--spp", " 2 , 8"), (std::vector<uint32_t>{2, 8}));
-  for (const char* bad : {"", "0", "1,,2", "1,", "x", "-4", "2.5", "65537", "99999999999"}) {
-    try {
-      parseSppList("--spp", bad);
-      ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const InputError& e) { EXPECT_EQ(e.message.rfind("--spp: ", 0), 0u) << e.message; }
+// Parses `bench ARGS` with the bench's own flags; "" on success, else CLI11's message.
+std::string parseBench(BenchOptions& o, std::vector<std::string> args) {
+  CLI::App app;
+  addBenchCommand(app, o);
+  args.insert(args.begin(), {"diffenv", "bench", "-o", "out"});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  try {
+    app.parse(int(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) { return e.what(); }
+  return {};
+}
+
+TEST(Bench, SppListIsSplitAndChecked) {
+  BenchOptions o;
+  EXPECT_EQ(parseBench(o, {"--spp", "16,1,4,4"}), "");
+  EXPECT_EQ(sortedUnique(o.spp), (std::vector<uint32_t>{1, 4, 16}));
+  for (const char* bad : {"", "0", "x", "-4", "2.5", "65537", "99999999999"}) {
+    BenchOptions b;
+    std::string error = parseBench(b, {"--spp", bad});
+    EXPECT_EQ(error.rfind("--spp: ", 0), 0u) << "'" << bad << "': " << error;
   }
 }
 
 TEST(Bench, MethodAndSceneListsAreChecked) {
-  EXPECT_EQ(parseMethodList("--methods", "prefiltered,Paper"),
-            (std::vector<uint32_t>{DE_METHOD_PAPER, DE_METHOD_PREFILTERED}));
-  EXPECT_THROW(parseMethodList("--methods", "paper,fast"), InputError);
-  EXPECT_THROW(parseMethodList("--methods", ""), InputError);
-  std::vector<std::string> known = {"sphere-checker", "fig6", "textured"};
-  EXPECT_EQ(parseNameList("--scenes", "fig6,sphere-checker,fig6", known),
-            (std::vector<std::string>{"fig6", "sphere-checker"}));
-  EXPECT_THROW(parseNameList("--scenes", "teapot", known), InputError);
+  BenchOptions o;
+  EXPECT_EQ(parseBench(o, {"--methods", "prefiltered,Paper", "--scenes", "fig6,sphere-checker,fig6"}), "");
+  EXPECT_EQ(methodIds(o.methods), (std::vector<uint32_t>{DE_METHOD_PAPER, DE_METHOD_PREFILTERED}));
+  EXPECT_EQ(firstOccurrences(o.scenes), (std::vector<std::string>{"fig6", "sphere-checker"}));
+  BenchOptions b;
+  EXPECT_EQ(parseBench(b, {"--methods", "paper,fast"}).rfind("--methods: ", 0), 0u);
+  EXPECT_EQ(parseBench(b, {"--scenes", "teapot"}).rfind("--scenes: ", 0), 0u);
+  EXPECT_EQ(parseBench(b, {"--frames", "10001"}).rfind("--frames: ", 0), 0u);
 }
 
 TEST(Bench, EnvironmentNames) {

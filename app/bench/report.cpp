@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "app/bench/bench.h"
+#include "renderer/core/settings.h"
 
 namespace diffenv {
 
@@ -42,8 +43,6 @@ const BenchRow* findRow(const std::vector<BenchRow>& rows, const std::string& sc
       return &r;
   return nullptr;
 }
-
-const char* kMethods[] = {"paper", "stratified", "filtered", "prefiltered"};
 
 }  // namespace
 
@@ -181,7 +180,7 @@ TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo&
     EqualErrorLevel e;
     e.psnr = p;
     e.paperMs = e.bestMs = std::numeric_limits<double>::infinity();
-    for (const char* m : kMethods) {
+    for (const char* m : kMethodNames) {
       if (!present.count(m)) continue;
       double tm = timeToReachPsnr(rows, t.scene, t.env, m, W, H, p);
       e.timeMs.push_back({m, tm});

@@ -6,6 +6,7 @@
 #include "app/bench/bench.h"
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/core/strings.h"
 #include "renderer/io/gltf_loader.h"
 
 namespace diffenv {
@@ -56,8 +57,7 @@ BenchScene makeTexturedScene(const std::string& path) {
   b.name = "textured";
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError{"--model: " + path + ": no such file"};
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower((unsigned char)c));
+  const std::string ext = lowerExtension(path);
   if (ext != ".gltf" && ext != ".glb") throw InputError{"--model: " + path + ": not a .gltf or .glb file"};
   Result<Scene> r = loadGltf(path);
   if (!r) throw InputError{"--model: " + r.error()};

@@ -1,4 +1,4 @@
-// stats.cpp — the bench's pure helpers: CSV fields, order statistics, Pareto front, list flags, curves.
+// stats.cpp — the bench's pure helpers: CSV fields, order statistics, Pareto front, lists, names, curves.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,6 +8,7 @@
 #include "app/bench/bench.h"
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/core/settings.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -79,62 +80,23 @@ std::vector<size_t> paretoFront(const std::vector<std::pair<double, double>>& pt
   return front;
 }
 
-namespace {
-
-std::vector<std::string> splitCommas(const std::string& flag, const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t a = item.find_first_not_of(' '), b = item.find_last_not_of(' ');
-    if (a == std::string::npos) throw InputError{flag + ": empty item in '" + s + "'"};
-    out.push_back(item.substr(a, b - a + 1));
-  }
-  if (out.empty() || (!s.empty() && s.back() == ','))
-    throw InputError{flag + ": '" + s + "' is not a comma-separated list"};
-  return out;
-}
-
-}  // namespace
-
-std::vector<uint32_t> parseSppList(const std::string& flag, const std::string& s) {
-  std::set<uint32_t> values;
-  for (const std::string& item : splitCommas(flag, s)) {
-    if (item.find_first_not_of("0123456789") != std::string::npos || item.size() > 6)
-      throw InputError{flag + ": '" + item + "' is not a whole number of samples"};
-    unsigned long v = std::stoul(item);
-    if (v < 1 || v > 65536) throw InputError{flag + ": " + item + " is outside 1 .. 65536"};
-    values.insert(uint32_t(v));
-  }
-  return {values.begin(), values.end()};
-}
-
-std::vector<uint32_t> parseMethodList(const std::string& flag, const std::string& s) {
+std::vector<uint32_t> methodIds(const std::vector<std::string>& names) {
   std::set<uint32_t> ids;
-  for (std::string item : splitCommas(flag, s)) {
-    for (char& c : item) c = char(std::tolower((unsigned char)c));
-    bool found = false;
-    for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
-      if (item == methodName(m)) {
-        ids.insert(m);
-        found = true;
-      }
-    if (!found) throw InputError{flag + ": '" + item + "' is not one of paper, stratified, filtered, prefiltered"};
-  }
+  for (const std::string& n : names)
+    if (std::optional<uint32_t> m = methodFromName(n)) ids.insert(*m);
   return {ids.begin(), ids.end()};
 }
 
-std::vector<std::string> parseNameList(const std::string& flag, const std::string& s,
-                                       const std::vector<std::string>& known) {
+std::vector<uint32_t> sortedUnique(std::vector<uint32_t> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
+std::vector<std::string> firstOccurrences(const std::vector<std::string>& v) {
   std::vector<std::string> out;
-  for (const std::string& item : splitCommas(flag, s)) {
-    if (std::find(known.begin(), known.end(), item) == known.end()) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError{flag + ": '" + item + "' is not one of " + list};
-    }
-    if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
-  }
+  for (const std::string& s : v)
+    if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
   return out;
 }
 

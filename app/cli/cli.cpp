@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <new>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +19,8 @@
 namespace diffenv {
 
 namespace {
+
+constexpr const char* kVersion = "diffenv 0.1.0";
 
 // Exit codes: 0 success, 2 bad usage or bad input, 1 anything else.
 int guarded(const std::function<int()>& run) {
@@ -43,80 +46,111 @@ int guarded(const std::function<int()>& run) {
   }
 }
 
+// Every command's options, filled by the parse.
+struct Commands {
+  RenderOptions render;
+  ReferenceCommandOptions ref;
+  CompareOptions cmp;
+  BenchOptions bench;
+  ViewerOptions viewer;  // no subcommand: the viewer, or the demo (headless or in the viewer)
+  CLI::App *renderCmd = nullptr, *refCmd = nullptr, *cmpCmd = nullptr, *devCmd = nullptr, *benchCmd = nullptr;
+};
+
+void addRender(CLI::App& app, Commands& c) {
+  RenderOptions& o = c.render;
+  c.renderCmd = app.add_subcommand("render", "render a scene headless to a PNG (tone-mapped) or EXR (linear)");
+  addSceneOptions(*c.renderCmd, o.scene);
+  c.renderCmd->add_option("-o,--output", o.output, "output .png or .exr")->required();
+  c.renderCmd->add_option("--frames", o.frames, "frames accumulated into a running mean (default 1)")
+      ->check(CLI::Range(1u, 10000000u));
+  c.renderCmd->add_flag("--time", o.time, "print the median GPU frame time in ms");
+  c.renderCmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
+  c.renderCmd->add_flag("--exr-float", o.exrFloat, "write 32-bit float EXR instead of half");
+}
+
+void addReference(CLI::App& app, Commands& c) {
+  ReferenceCommandOptions& o = c.ref;
+  c.refCmd =
+      app.add_subcommand("reference", "compute the exact expectation of the paper's kernel per pixel on the CPU");
+  addSceneOptions(*c.refCmd, o.scene);
+  c.refCmd->add_option("-o,--output", o.output, "output .exr (or .png)")->required();
+  c.refCmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  c.refCmd->add_option("--density", o.density, "quadrature nodes per texel spacing (default 2)");
+  c.refCmd->add_flag("--exr-float", o.exrFloat, "write 32-bit float EXR instead of half");
+}
+
+void addCompare(CLI::App& app, Commands& c) {
+  CompareOptions& o = c.cmp;
+  c.cmpCmd = app.add_subcommand("compare", "print RMSE (linear) and PSNR (tone-mapped) between two images");
+  c.cmpCmd->add_option("a", o.a, "first image")->required();
+  c.cmpCmd->add_option("b", o.b, "second image")->required();
+  c.cmpCmd->add_option("--exposure", o.display.exposure, "exposure in EV for the tone mapping (default 0)");
+  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "aces (default), reinhard or clamp")->transform(tonemapNames());
+}
+
+// No subcommand: the interactive viewer, with the same scene flags (they override the settings file).
+void addViewer(CLI::App& app, Commands& c) {
+  ViewerOptions& o = c.viewer;
+  addSceneOptions(app, o.scene);
+  app.add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
+  app.add_option("--frames", o.frames, "viewer: stop accumulating after K frames (default 4096)")
+      ->check(CLI::Range(0u, 10000000u));
+  app.add_option("--screenshot", o.screenshot,
+                 "viewer: write the image (.exr linear, .png tone-mapped) once --frames are accumulated");
+  app.add_flag("--quit-after-screenshot", o.quitAfterScreenshot, "viewer: exit after --screenshot is written");
+  app.add_option("--settings", o.settingsPath, "viewer: settings file (default $XDG_CONFIG_HOME/diffenv/viewer.json)");
+  app.add_flag("--no-settings", o.noSettings, "viewer: neither read nor write the settings file");
+  app.add_flag("--print-settings", o.printSettings, "viewer: print the effective settings as JSON and exit");
+  app.add_option("--shader-dir", o.shaderDir,
+                 "viewer: hot-reload shaders from this folder (default: the source tree's)");
+  app.add_flag("--no-hot-reload", o.noHotReload, "viewer: do not watch the shader folder");
+  app.add_flag("--vsync", o.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
+  app.add_flag("--hide-panel", o.hidePanel, "viewer: start with the panel hidden (H toggles it)");
+  app.add_flag("-v,--verbose", o.verbose, "viewer: status lines on stderr");
+  addDemoOptions(app, o.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
+}
+
+// The command line as the bench's report quotes it.
+std::string quotedCommandLine(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    bool quote = a.empty() || a.find_first_of(" \t'\"$") != std::string::npos;
+    line += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+  return line;
+}
+
+// After a successful parse: the one command it names.
+int dispatch(const CLI::App& app, Commands& c, int argc, char** argv) {
+  if (c.renderCmd->parsed()) return guarded([&] { return runRender(c.render); });
+  if (c.refCmd->parsed()) return guarded([&] { return runReference(c.ref); });
+  if (c.cmpCmd->parsed()) return guarded([&] { return runCompare(c.cmp); });
+  if (c.devCmd->parsed()) return guarded([&] { return runDevices(); });
+  if (c.benchCmd->parsed()) {
+    c.bench.commandLine = quotedCommandLine(argc, argv);
+    return guarded([&] { return runBench(c.bench); });
+  }
+  ViewerOptions& v = c.viewer;
+  v.given = givenSceneFlags(app);
+  if (v.demo.enabled && v.demo.headless)  // no window: the demo's own path
+    return guarded([&] { return runDemoHeadless({v.scene, v.given, v.frames, v.device, v.demo}); });
+  return guarded([&] { return runViewer(v); });
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
   CLI::App app{"diffenv — real-time Diffused Environment Mapping (Hirokawa & Ikedo) on Vulkan"};
-  app.set_version_flag("--version", "diffenv 0.1.0");
+  app.set_version_flag("--version", kVersion);
   app.require_subcommand(0, 1);
-
-  RenderOptions render;
-  CLI::App* renderCmd = app.add_subcommand("render", "render a scene headless to a PNG (tone-mapped) or EXR (linear)");
-  addSceneOptions(*renderCmd, render.scene);
-  renderCmd->add_option("-o,--output", render.output, "output .png or .exr")->required();
-  renderCmd->add_option("--frames", render.frames, "frames accumulated into a running mean (default 1)");
-  renderCmd->add_flag("--time", render.time, "print the median GPU frame time in ms");
-  renderCmd->add_option("--device", render.device, "Vulkan device index (see `diffenv devices`)");
-  renderCmd->add_flag("--exr-float", render.exrFloat, "write 32-bit float EXR instead of half");
-
-  ReferenceCommandOptions ref;
-  CLI::App* refCmd =
-      app.add_subcommand("reference", "compute the exact expectation of the paper's kernel per pixel on the CPU");
-  addSceneOptions(*refCmd, ref.scene);
-  refCmd->add_option("-o,--output", ref.output, "output .exr (or .png)")->required();
-  refCmd->add_option("--threads", ref.threads, "worker threads (default: all cores)");
-  refCmd->add_option("--density", ref.density, "quadrature nodes per texel spacing (default 2)");
-  refCmd->add_flag("--exr-float", ref.exrFloat, "write 32-bit float EXR instead of half");
-
-  CompareOptions cmp;
-  CLI::App* cmpCmd = app.add_subcommand("compare", "print RMSE (linear) and PSNR (tone-mapped) between two images");
-  cmpCmd->add_option("a", cmp.a, "first image")->required();
-  cmpCmd->add_option("b", cmp.b, "second image")->required();
-  cmpCmd->add_option("--exposure", cmp.display.exposure, "exposure in EV for the tone mapping (default 0)");
-  cmpCmd->add_option("--tonemap", cmp.display.tonemap, "aces (default), reinhard or clamp");
-
-  CLI::App* devCmd = app.add_subcommand("devices", "list Vulkan devices and their drivers");
-
-  BenchOptions bench;
-  CLI::App* benchCmd = app.add_subcommand("bench",
-                                          "benchmark every method x samples per pixel x scene x environment: "
-                                          "frame time, memory, error against the CPU ground truth");
-  benchCmd->add_option("-o,--output", bench.outDir, "output folder: results.csv, report.md, pareto.png, refs/")
-      ->required();
-  benchCmd->add_option("--env", bench.envs,
-                       "an HDR environment file, repeatable (the built-in one is always included)");
-  benchCmd->add_option("--model", bench.model, "a .gltf/.glb with a metallicRoughness texture (the 'textured' scene)");
-  benchCmd->add_flag("--quick", bench.quick, "CI smoke run: spp 1,16, 3 frames, 160x90 reference (< 5 min on 2 cores)");
-  benchCmd->add_option("--methods", bench.methods, "comma-separated subset of paper,stratified,filtered,prefiltered");
-  benchCmd->add_option("--spp", bench.spp, "comma-separated samples per pixel (default 1,2,4,...,256)");
-  benchCmd->add_option("--frames", bench.frames, "timed frames per run, at least (default 5; quick 3)");
-  benchCmd->add_option("--scenes", bench.scenes, "comma-separated subset of sphere-checker,fig6,textured");
-  benchCmd->add_option("--ref-size", bench.refSize, "reference size WxH (default 320x180; quick 160x90)");
-  benchCmd->add_option("--ref-density", bench.refDensity, "reference quadrature density (default 1; quick 0.5)");
-  benchCmd->add_option("--device", bench.device, "Vulkan device index (see `diffenv devices`)");
-  benchCmd->add_flag("--force", bench.force, "replace an existing results.csv in the output folder");
-
-  // No subcommand: the interactive viewer, with the same scene flags (they override the settings file).
-  ViewerOptions viewer;
-  addSceneOptions(app, viewer.scene);
-  app.add_option("--device", viewer.device, "Vulkan device index (see `diffenv devices`)");
-  app.add_option("--frames", viewer.frames, "viewer: stop accumulating after K frames (default 4096)");
-  app.add_option("--screenshot", viewer.screenshot,
-                 "viewer: write the image (.exr linear, .png tone-mapped) once --frames are accumulated");
-  app.add_flag("--quit-after-screenshot", viewer.quitAfterScreenshot, "viewer: exit after --screenshot is written");
-  app.add_option("--settings", viewer.settingsPath,
-                 "viewer: settings file (default $XDG_CONFIG_HOME/diffenv/viewer.json)");
-  app.add_flag("--no-settings", viewer.noSettings, "viewer: neither read nor write the settings file");
-  app.add_flag("--print-settings", viewer.printSettings, "viewer: print the effective settings as JSON and exit");
-  app.add_option("--shader-dir", viewer.shaderDir,
-                 "viewer: hot-reload shaders from this folder (default: the source tree's)");
-  app.add_flag("--no-hot-reload", viewer.noHotReload, "viewer: do not watch the shader folder");
-  app.add_flag("--vsync", viewer.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
-  app.add_flag("--hide-panel", viewer.hidePanel, "viewer: start with the panel hidden (H toggles it)");
-  app.add_flag("-v,--verbose", viewer.verbose, "viewer: status lines on stderr");
-  addDemoOptions(app,
-                 viewer.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
-
+  Commands c;
+  addRender(app, c);
+  addReference(app, c);
+  addCompare(app, c);
+  c.devCmd = app.add_subcommand("devices", "list Vulkan devices and their drivers");
+  c.benchCmd = addBenchCommand(app, c.bench);
+  addViewer(app, c);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -126,30 +160,13 @@ int runCli(int argc, char** argv) {
     std::printf("%s", app.help("", CLI::AppFormatMode::All).c_str());
     return 0;
   } catch (const CLI::CallForVersion&) {
-    std::printf("diffenv 0.1.0\n");
+    std::printf("%s\n", kVersion);
     return 0;
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "diffenv: error: %s (see diffenv --help)\n", e.what());
     return 2;
   }
-
-  if (renderCmd->parsed()) return guarded([&] { return runRender(render); });
-  if (refCmd->parsed()) return guarded([&] { return runReference(ref); });
-  if (cmpCmd->parsed()) return guarded([&] { return runCompare(cmp); });
-  if (devCmd->parsed()) return guarded([&] { return runDevices(); });
-  if (benchCmd->parsed()) {
-    for (int i = 0; i < argc; ++i) {
-      std::string a = argv[i];
-      bool quote = a.empty() || a.find_first_of(" \t'\"$") != std::string::npos;
-      bench.commandLine += (i ? " " : "") + (quote ? "'" + a + "'" : a);
-    }
-    return guarded([&] { return runBench(bench); });
-  }
-  for (const char* name :
-       {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera", "--exposure",
-        "--tonemap", "--method", "--samples", "--seed", "--no-background", "--luminance-clamp"})
-    if (CLI::Option* opt = app.get_option_no_throw(name); opt && opt->count() > 0) viewer.given.insert(name);
-  return guarded([&] { return runViewer(viewer); });
+  return dispatch(app, c, argc, argv);
 }
 
 }  // namespace diffenv

@@ -12,21 +12,17 @@
 
 #include "app/cli/figures.h"
 #include "renderer/core/result.h"
+#include "renderer/core/strings.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/io/image_io.h"
 #include "renderer/vk/context.h"
+#include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
 namespace diffenv {
 
 namespace {
-
-std::string extensionOf(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower((unsigned char)c));
-  return e;
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -51,7 +47,7 @@ bool validationRequested() {
 }
 
 void checkOutputPath(const std::string& path, bool allowPng) {
-  std::string ext = extensionOf(path);
+  std::string ext = lowerExtension(path);
   if (ext != ".exr" && !(allowPng && ext == ".png"))
     throw InputError{path + ": unsupported output type '" + ext + "' (use .png or .exr)"};
   std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -66,47 +62,34 @@ int runRender(const RenderOptions& o) {
   Size size = parseSize(o.scene.size);
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
-  if (o.frames < 1 || o.frames > 10000000) throw InputError{"--frames: must be in 1 .. 10000000"};
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene);
+  OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
   PyramidConfig pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
   co.deviceIndex = o.device;
   co.validation = validationRequested();
-  VulkanContext ctx = createContext(co);
-  int code = 0;
-  try {
-    Renderer r = createRenderer(ctx, size.width, size.height);
-    try {
-      r.pyramidConfig = pyramid;
-      setEnvironment(r, env);
-      setScene(r, scene);
-      FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
-      if (shading.method == DE_METHOD_PREFILTERED) {
-        ensurePyramid(r);
-        if (o.time)
-          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
-                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
-                       r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
-      }
-      std::vector<double> times = renderFrames(r, in, o.frames);
-      ImageRGBA img = readbackTarget(r);
-      if (extensionOf(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
-      save(o.output, img, display, o.exrFloat);
-      if (o.time) std::printf("%.3f ms\n", median(times));
-    } catch (...) {
-      destroyRenderer(r);
-      throw;
-    }
-    destroyRenderer(r);
-  } catch (...) {
-    destroyContext(ctx);
-    throw;
+  Owned ctx{createContext(co), destroyContext};
+  Owned renderer{createRenderer(*ctx, size.width, size.height), destroyRenderer};
+  Renderer& r = *renderer;
+  r.pyramidConfig = pyramid;
+  setEnvironment(r, env);
+  setScene(r, scene);
+  FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
+  if (shading.method == DE_METHOD_PREFILTERED) {
+    ensurePyramid(r);
+    if (o.time)
+      std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
+                   r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
+                   r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
   }
-  destroyContext(ctx);
-  return code;
+  std::vector<double> times = renderFrames(r, in, o.frames);
+  ImageRGBA img = readbackTarget(r);
+  if (lowerExtension(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
+  save(o.output, img, display, o.exrFloat);
+  if (o.time) std::printf("%.3f ms\n", median(times));
+  return 0;
 }
 
 int runReference(const ReferenceCommandOptions& o) {
@@ -115,10 +98,9 @@ int runReference(const ReferenceCommandOptions& o) {
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
   if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
-  if (o.threads < 0 || o.threads > 1024) throw InputError{"--threads: must be in 0 .. 1024"};
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene);
+  OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
 
   ReferenceOptions ro;
   ro.width = int(size.width);

@@ -67,7 +67,7 @@ TEST(Figures, Figure6LabelsAndFraming) {
 
   // Every label lands inside the default image, below its sphere's centre, left to right.
   Scene scene = makeNamedScene("figure6");
-  OrbitCamera cam = cameraFrom(o, scene);
+  OrbitCamera cam = cameraFrom(o, scene, 1000.0 / 260.0);
   CameraMatrices m = cameraMatrices(cam, 1000, 260);
   double lastX = -1.0;
   for (size_t i = 0; i < labels.size(); ++i) {

@@ -10,6 +10,7 @@
 
 #include "app/cli/figures.h"
 #include "renderer/core/result.h"
+#include "renderer/core/strings.h"
 #include "renderer/io/gltf_loader.h"
 #include "shading_params.h"
 
@@ -40,36 +41,35 @@ void checkUnit(const std::string& flag, double v) {
   if (!(v >= 0.0 && v <= 1.0)) throw InputError{flag + ": roughness " + std::to_string(v) + " is outside [0, 1]"};
 }
 
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower((unsigned char)c));
-  return s;
-}
-
 }  // namespace
 
 void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
-  if (positionalScene) app.add_option("scene", o.scene, "a .gltf/.glb model, or 'sphere' (default)");
-  app.add_option("--env", o.env,
-                 "environment: Radiance .hdr or OpenEXR lat-long file, or an installed name "
-                 "(e.g. courtyard); default: the built-in one");
-  app.add_option("--size", o.size, "image size WxH (default 800x600)");
-  app.add_option("--roughness", o.roughness, "uniform roughness t in [0, 1] everywhere");
-  app.add_option("--checker", o.checker, "checker of two roughness values A,B over the UVs (the paper's fig 5)");
-  app.add_option("--checker-scale", o.checkerScale, "checker squares per UV unit (default 8)");
-  app.add_option("--camera", o.camera,
-                 "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)");
-  app.add_option("--exposure", o.exposure, "exposure in EV for tone-mapped output (default 0)");
-  app.add_option("--tonemap", o.tonemap, "aces (default), reinhard or clamp");
-  app.add_option("--method", o.method, "estimator: paper (default), stratified, filtered, prefiltered");
-  app.add_option("--samples", o.samples, "cone samples per pixel per frame (default 16)");
-  app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
-  app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
-  app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
-  app.add_option("--pyramid", o.pyramid,
-                 "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
-  app.add_option("--scene", o.sceneFlag,
-                 "figure5 or figure6 (the paper's figures, with their own defaults that flags "
-                 "override), or what SCENE takes");
+  // Every scene flag is in the group "Scene": its own part of --help, and how givenSceneFlags finds them.
+  auto scene = [](CLI::Option* opt) { return opt->group(kSceneFlagGroup); };
+  if (positionalScene) scene(app.add_option("scene", o.scene, "a .gltf/.glb model, or 'sphere' (default)"));
+  scene(app.add_option("--env", o.env,
+                       "environment: Radiance .hdr or OpenEXR lat-long file, or an installed name "
+                       "(e.g. courtyard); default: the built-in one"));
+  scene(app.add_option("--size", o.size, "image size WxH (default 800x600)"));
+  scene(app.add_option("--roughness", o.roughness, "uniform roughness t in [0, 1] everywhere"));
+  scene(app.add_option("--checker", o.checker, "checker of two roughness values A,B over the UVs (the paper's fig 5)"));
+  scene(app.add_option("--checker-scale", o.checkerScale, "checker squares per UV unit (default 8)"));
+  scene(app.add_option("--camera", o.camera,
+                       "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)"));
+  scene(app.add_option("--exposure", o.exposure, "exposure in EV for tone-mapped output (default 0)"));
+  scene(app.add_option("--tonemap", o.tonemap, "aces (default), reinhard or clamp"))->transform(tonemapNames());
+  scene(app.add_option("--method", o.method, "estimator: paper (default), stratified, filtered, prefiltered"))
+      ->transform(CLI::IsMember(kMethodNames, CLI::ignore_case));
+  scene(app.add_option("--samples", o.samples, "cone samples per pixel per frame (default 16)"))
+      ->check(CLI::Range(1u, 65536u));
+  scene(app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)"));
+  scene(app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment"));
+  scene(app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)"));
+  scene(app.add_option("--pyramid", o.pyramid,
+                       "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)"));
+  scene(app.add_option("--scene", o.sceneFlag,
+                       "figure5 or figure6 (the paper's figures, with their own defaults that flags "
+                       "override), or what SCENE takes"));
   // After parsing (the option values are stored by then): --scene vs SCENE, then a named scene's defaults.
   CLI::App* self = &app;
   app.final_callback([self, &o, positionalScene] {
@@ -87,6 +87,19 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   });
 }
 
+CLI::IsMember tonemapNames() {
+  std::vector<std::string> names(kTonemapNames.begin(), kTonemapNames.end());
+  names.push_back("none");  // = clamp
+  return CLI::IsMember(names, CLI::ignore_case);
+}
+
+std::set<std::string> givenSceneFlags(const CLI::App& app) {
+  std::set<std::string> given;
+  for (const CLI::Option* opt : app.get_options())
+    if (opt->get_group() == kSceneFlagGroup && opt->count() > 0) given.insert(opt->get_name());
+  return given;
+}
+
 Size parseSize(const std::string& s) {
   unsigned w = 0, h = 0;
   char x = 0, extra = 0;
@@ -99,7 +112,7 @@ Size parseSize(const std::string& s) {
 Scene loadSceneOption(const std::string& scene) {
   if (scene == "sphere") return makeSphereScene();
   if (isNamedScene(scene)) return makeNamedScene(scene);
-  std::string ext = lower(std::filesystem::path(scene).extension().string());
+  std::string ext = lowerExtension(scene);
   if (ext != ".gltf" && ext != ".glb")
     throw InputError{scene + ": not a scene (expected a .gltf or .glb file, 'sphere', 'figure5' or 'figure6')"};
   Result<Scene> r = loadGltf(scene);
@@ -130,21 +143,6 @@ Environment loadEnvironmentOption(const std::string& env) {
   return r.take();
 }
 
-uint32_t methodFromName(const std::string& name) {
-  for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
-    if (lower(name) == methodName(m)) return m;
-  throw InputError{"--method: '" + name + "' is not one of paper, stratified, filtered, prefiltered"};
-}
-
-const char* methodName(uint32_t method) {
-  switch (method) {
-    case DE_METHOD_STRATIFIED: return "stratified";
-    case DE_METHOD_FILTERED: return "filtered";
-    case DE_METHOD_PREFILTERED: return "prefiltered";
-    default: return "paper";
-  }
-}
-
 ShadingSettings shadingFrom(const SceneOptions& o) {
   ShadingSettings s;
   if (o.roughness && !o.checker.empty()) throw InputError{"--roughness and --checker exclude each other"};
@@ -164,8 +162,9 @@ ShadingSettings shadingFrom(const SceneOptions& o) {
   if (!(std::isfinite(o.checkerScale) && o.checkerScale > 0.0f && o.checkerScale <= 1e6f))
     throw InputError{"--checker-scale: must be a positive number of squares per UV unit"};
   s.checkerScale = o.checkerScale;
-  s.method = methodFromName(o.method);
-  if (o.samples < 1 || o.samples > 65536) throw InputError{"--samples: must be in 1 .. 65536"};
+  std::optional<uint32_t> method = methodFromName(o.method);
+  if (!method) throw InputError{"--method: '" + o.method + "' is not one of " + joinNames(kMethodNames)};
+  s.method = *method;
   s.samples = o.samples;
   s.seed = o.seed;
   s.background = !o.noBackground;
@@ -180,11 +179,9 @@ DisplaySettings displayFrom(const SceneOptions& o) {
   if (!(std::isfinite(o.exposure) && std::fabs(o.exposure) <= 40.0f))
     throw InputError{"--exposure: must be in -40 .. 40 EV"};
   d.exposureEv = o.exposure;
-  std::string t = lower(o.tonemap);
-  if (t == "aces") d.tonemap = DE_TONEMAP_ACES;
-  else if (t == "reinhard") d.tonemap = DE_TONEMAP_REINHARD;
-  else if (t == "clamp" || t == "none") d.tonemap = DE_TONEMAP_CLAMP;
-  else throw InputError{"--tonemap: '" + o.tonemap + "' is not one of aces, reinhard, clamp"};
+  std::optional<uint32_t> tonemap = tonemapFromName(o.tonemap);
+  if (!tonemap) throw InputError{"--tonemap: '" + o.tonemap + "' is not one of " + joinNames(kTonemapNames)};
+  d.tonemap = *tonemap;
   return d;
 }
 
@@ -207,7 +204,7 @@ PyramidConfig pyramidFrom(const SceneOptions& o) {
   return c;
 }
 
-OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
+OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene, double aspect) {
   OrbitCamera cam = defaultCamera(scene);
   if (o.fovYDeg > 0.0) cam.fovYDeg = o.fovYDeg;  // a named scene's lens and aim (app/cli/figures.h)
   cam.target.y += o.targetOffsetY;
@@ -220,14 +217,7 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
     cam.pitchDeg = v[1];
     cam.distance = v[2];
   }
-  if (cam.distance <= 0.0 && (o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) {
-    double aspect = 1.0;
-    try {
-      Size z = parseSize(o.size);
-      aspect = double(z.width) / double(z.height);
-    } catch (const InputError&) {}
-    cam.distance = fitDistance(o, cam, aspect);
-  }
+  if (cam.distance <= 0.0 && (o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) cam.distance = fitDistance(o, cam, aspect);
   return cam;
 }
 

@@ -40,10 +40,20 @@ struct SceneOptions {
   glm::dvec2 fitExtent{0.0};                     // half width, half height about the target that "frame the model" fits
 };
 
-// Adds the flags to `app`. `positionalScene`: SCENE is the first positional argument.
+inline constexpr const char* kSceneFlagGroup = "Scene";
+
+// Adds the flags to `app`, in the help group kSceneFlagGroup. `positionalScene`: SCENE is the first
+// positional argument. --method, --tonemap and --samples are checked by CLI11 as they are parsed.
 // Also installs `app`'s final callback, which resolves --scene against SCENE and applies a named
 // scene's defaults (app/cli/figures.h) to the flags that were not given.
 void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene = true);
+
+// The scene flags given on `app`'s command line, by name ("scene" for SCENE, "--env", ...): the ones
+// that override the viewer's settings file. Call after parsing.
+std::set<std::string> givenSceneFlags(const CLI::App& app);
+
+// The tone curves --tonemap (and compare's) accepts: the kTonemapNames and "none" (= clamp), any case.
+CLI::IsMember tonemapNames();
 
 // Each throws InputError with a one-line message on bad values or bad files.
 struct Size {
@@ -54,9 +64,9 @@ Scene loadSceneOption(const std::string& scene);  // prints the loader's warning
 Environment loadEnvironmentOption(const std::string& env);
 ShadingSettings shadingFrom(const SceneOptions& o);
 DisplaySettings displayFrom(const SceneOptions& o);
-OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
+// `aspect`: width / height of the image the camera is for (a named scene that frames itself, figure6's
+// row, fits its distance to it).
+OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene, double aspect);
 PyramidConfig pyramidFrom(const SceneOptions& o);
-uint32_t methodFromName(const std::string& name);
-const char* methodName(uint32_t method);
 
 }  // namespace diffenv

@@ -1,4 +1,4 @@
-// demo.cpp — the demo's flags, caption layout, and the headless run: timeline -> frames -> PNGs / ffmpeg.
+// demo.cpp — the demo's flags, and the headless run: timeline -> frames -> PNGs / ffmpeg.
 #include "app/demo/demo.h"
 
 #include <unistd.h>
@@ -17,11 +17,11 @@
 #include "app/cli/text_overlay.h"
 #include "app/demo/layout.h"
 #include "app/demo/timeline.h"
-#include "app/viewer/viewer.h"
 #include "renderer/core/result.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/io/image_io.h"
 #include "renderer/vk/context.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -191,110 +191,146 @@ void checkDemoOptions(const DemoOptions& o) {
 
 std::string demoTimelinePath(const DemoOptions& o) { return o.timeline.empty() ? defaultTimelinePath() : o.timeline; }
 
-int runDemoHeadless(const ViewerOptions& o) {
+namespace {
+
+// What a headless run needs, all of it checked before the first frame.
+struct HeadlessPlan {
+  DemoTimeline timeline;
+  SceneOptions scene;  // with the headless default size
+  double fps = kDefaultDemoFps;
+  uint32_t accumulate = 1;
+  uint32_t frames = 0;
+  Size size{};
+  ShadingSettings base;
+  DisplaySettings display;
+  std::string ffmpeg;  // "" without --video
+  Scene model;
+  OrbitCamera home;
+  std::vector<KnownEnv> envs;
+};
+
+// The environments the timeline shows, loaded on first use and kept (by spec).
+struct EnvCache {
+  std::map<std::string, Environment> loaded;
+  const Environment& get(const KnownEnv& k) {
+    auto it = loaded.find(k.spec);
+    if (it == loaded.end()) it = loaded.emplace(k.spec, loadEnvironmentOption(k.spec)).first;
+    return it->second;
+  }
+};
+
+// --video: ffmpeg on PATH and a folder the file can go in.
+std::string checkVideoOutput(const std::string& video) {
+  std::string ffmpeg = findOnPath("ffmpeg");
+  if (ffmpeg.empty())
+    throw InputError{
+        "--video: ffmpeg is not on PATH (install it, e.g. apt-get install ffmpeg, or write PNG frames with -o DIR)"};
+  fs::path parent = fs::path(video).parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError{"--video: " + video + ": folder " + parent.string() + " does not exist"};
+  if (fs::is_directory(video, ec)) throw InputError{"--video: " + video + " is a folder"};
+  return ffmpeg;
+}
+
+HeadlessPlan planHeadlessDemo(const HeadlessDemoOptions& o, EnvCache& envs) {
   const DemoOptions& d = o.demo;
   checkDemoOptions(d);
   if (d.outDir.empty() && d.video.empty())
     throw InputError{"--demo --headless needs -o DIR (PNG frames) and/or --video FILE"};
-  const DemoTimeline tl = loadTimeline(demoTimelinePath(d));
-  const double fps = d.fps > 0.0 ? d.fps : kDefaultDemoFps;
-  const uint32_t accumulate = std::max(1u, d.accumulate);
+  HeadlessPlan p;
+  p.timeline = loadTimeline(demoTimelinePath(d));
+  p.fps = d.fps > 0.0 ? d.fps : kDefaultDemoFps;
+  p.accumulate = std::max(1u, d.accumulate);
   if (o.frames > kMaxDemoFrames) throw InputError{"--frames: must be at most " + std::to_string(kMaxDemoFrames)};
-  const uint32_t frames = o.frames ? o.frames : uint32_t(std::max(1.0, std::ceil(tl.duration() * fps - 1e-9)));
-
+  p.frames = o.frames ? o.frames : uint32_t(std::max(1.0, std::ceil(p.timeline.duration() * p.fps - 1e-9)));
   // The size: --size, a named scene's own, else 1280x720.
-  SceneOptions so = o.scene;
-  if (!o.given.count("--size") && so.size == SceneOptions{}.size) so.size = kDemoHeadlessSize;
-  const Size size = parseSize(so.size);
-  const ShadingSettings base = shadingFrom(so);
-  const DisplaySettings display = displayFrom(so);
-  std::string ffmpeg;
-  if (!d.video.empty()) {
-    ffmpeg = findOnPath("ffmpeg");
-    if (ffmpeg.empty())
-      throw InputError{
-          "--video: ffmpeg is not on PATH (install it, e.g. apt-get install ffmpeg, or write PNG frames with -o DIR)"};
-    fs::path parent = fs::path(d.video).parent_path();
-    std::error_code ec;
-    if (!parent.empty() && !fs::is_directory(parent, ec))
-      throw InputError{"--video: " + d.video + ": folder " + parent.string() + " does not exist"};
-    if (fs::is_directory(d.video, ec)) throw InputError{"--video: " + d.video + " is a folder"};
-  }
-  const Scene scene = loadSceneOption(so.scene);
-  const OrbitCamera home = cameraFrom(so, scene);
-  const std::vector<KnownEnv> envs = knownEnvironments(so.env);
-  std::map<std::string, Environment> cache;  // by spec, loaded on first use
-  auto environment = [&](const KnownEnv& k) -> const Environment& {
-    auto it = cache.find(k.spec);
-    if (it == cache.end()) it = cache.emplace(k.spec, loadEnvironmentOption(k.spec)).first;
-    return it->second;
-  };
-  if (!so.env.empty()) {  // a bad --env fails now, not minutes in (knownEnvironments lists it by its stem)
-    KnownEnv user{so.env, so.env};
-    const std::string stem = so.env == "builtin" ? "builtin" : fs::path(so.env).stem().string();
-    for (const KnownEnv& k : envs)
+  p.scene = o.scene;
+  if (!o.given.count("--size") && p.scene.size == SceneOptions{}.size) p.scene.size = kDemoHeadlessSize;
+  p.size = parseSize(p.scene.size);
+  p.base = shadingFrom(p.scene);
+  p.display = displayFrom(p.scene);
+  if (!d.video.empty()) p.ffmpeg = checkVideoOutput(d.video);
+  p.model = loadSceneOption(p.scene.scene);
+  p.home = cameraFrom(p.scene, p.model, double(p.size.width) / double(p.size.height));
+  p.envs = knownEnvironments(p.scene.env);
+  const std::string& userEnv = p.scene.env;
+  if (!userEnv.empty()) {  // a bad --env fails now, not minutes in (knownEnvironments lists it by its stem)
+    KnownEnv user{userEnv, userEnv};
+    const std::string stem = userEnv == "builtin" ? "builtin" : fs::path(userEnv).stem().string();
+    for (const KnownEnv& k : p.envs)
       if (k.name == stem) user = k;
-    environment(user);
+    envs.get(user);
   }
   if (!d.outDir.empty()) prepareFrameDir(d.outDir, d.force);
+  return p;
+}
 
+// Progress on stderr: a rewritten line on a terminal, every tenth otherwise (logs stay short).
+struct Progress {
+  uint32_t frames;
+  bool tty = isatty(fileno(stderr));
+  int lastTenth = -1;
+  void frameDone(uint32_t i) {
+    int tenth = int((i + 1) * 10ull / frames);
+    if (tty) std::fprintf(stderr, "\rdemo: frame %u/%u", i + 1, frames);
+    else if (tenth != lastTenth) std::fprintf(stderr, "demo: %d%% (%u/%u frames)\n", tenth * 10, i + 1, frames);
+    lastTenth = tenth;
+  }
+  void finished() const {
+    if (tty) std::fprintf(stderr, "\n");
+  }
+};
+
+// Frame i: the timeline at i / fps, `accumulate` renderer frames, captions, then PNG and/or video.
+void renderHeadlessDemo(const HeadlessDemoOptions& o, const HeadlessPlan& p, EnvCache& envs) {
+  const DemoOptions& d = o.demo;
   ContextOptions co;
   co.deviceIndex = o.device;
   co.validation = validationRequested();
-  VulkanContext ctx = createContext(co);
-  VideoPipe video;
-  try {
-    Renderer r = createRenderer(ctx, size.width, size.height);
-    try {
-      r.pyramidConfig = pyramidFrom(so);
-      setScene(r, scene);
-      std::string shownEnv;
-      const bool tty = isatty(fileno(stderr));
-      int lastTenth = -1;
-      if (!ffmpeg.empty()) video = openVideo(ffmpeg, d.video, size.width, size.height, fps);
-      for (uint32_t i = 0; i < frames; ++i) {
-        const DemoFrame f = evaluateTimeline(tl, envs, so.env, double(i) / fps);
-        if (f.env.spec != shownEnv) {
-          setEnvironment(r, environment(f.env));
-          shownEnv = f.env.spec;
-        }
-        ShadingSettings sh = applyDemoShading(base, f.shading);
-        OrbitCamera cam = home;
-        cam.yawDeg = home.yawDeg + f.yawDeg;
-        FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), sh};
-        renderFrames(r, in, accumulate);
-        ImageRGBA img = readbackTarget(r);
-        drawDemoCaptions(img, display, demoCaption(f, fps, accumulate));
-        if (!d.outDir.empty()) {
-          WriteOptions wo;
-          wo.display = display;
-          Result<bool> w = writeImage(framePath(d.outDir, i), img, wo);
-          if (!w) throw InputError{w.error()};
-        }
-        if (video.pipe) writeVideoFrame(video, img, display);
-        int tenth = int((i + 1) * 10ull / frames);
-        if (tty) {
-          std::fprintf(stderr, "\rdemo: frame %u/%u", i + 1, frames);
-        } else if (tenth != lastTenth) {
-          std::fprintf(stderr, "demo: %d%% (%u/%u frames)\n", tenth * 10, i + 1, frames);
-        }
-        lastTenth = tenth;
-      }
-      if (tty) std::fprintf(stderr, "\n");
-      closeVideo(video, true);
-    } catch (...) {
-      destroyRenderer(r);
-      throw;
+  Owned ctx{createContext(co), destroyContext};
+  Owned renderer{createRenderer(*ctx, p.size.width, p.size.height), destroyRenderer};
+  Renderer& r = *renderer;
+  r.pyramidConfig = pyramidFrom(p.scene);
+  setScene(r, p.model);
+  // Closed with ok = false on every early exit: a half-written video is removed, not left behind.
+  Owned video{VideoPipe{}, [](VideoPipe& v) { closeVideo(v, false); }};
+  if (!p.ffmpeg.empty()) *video = openVideo(p.ffmpeg, d.video, p.size.width, p.size.height, p.fps);
+  std::string shownEnv;
+  Progress progress{p.frames};
+  for (uint32_t i = 0; i < p.frames; ++i) {
+    const DemoFrame f = evaluateTimeline(p.timeline, p.envs, p.scene.env, double(i) / p.fps);
+    if (f.env.spec != shownEnv) {
+      setEnvironment(r, envs.get(f.env));
+      shownEnv = f.env.spec;
     }
-    destroyRenderer(r);
-  } catch (...) {
-    closeVideo(video, false);
-    destroyContext(ctx);
-    throw;
+    OrbitCamera cam = p.home;
+    cam.yawDeg = p.home.yawDeg + f.yawDeg;
+    FrameInputs in{cameraMatrices(cam, int(p.size.width), int(p.size.height)), applyDemoShading(p.base, f.shading)};
+    renderFrames(r, in, p.accumulate);
+    ImageRGBA img = readbackTarget(r);
+    drawDemoCaptions(img, p.display, demoCaption(f, p.fps, p.accumulate));
+    if (!d.outDir.empty()) {
+      WriteOptions wo;
+      wo.display = p.display;
+      Result<bool> w = writeImage(framePath(d.outDir, i), img, wo);
+      if (!w) throw InputError{w.error()};
+    }
+    if (video->pipe) writeVideoFrame(*video, img, p.display);
+    progress.frameDone(i);
   }
-  destroyContext(ctx);
-  if (!d.outDir.empty()) std::printf("%u frames in %s\n", frames, d.outDir.c_str());
-  if (!d.video.empty()) std::printf("video: %s\n", d.video.c_str());
+  progress.finished();
+  closeVideo(*video, true);
+}
+
+}  // namespace
+
+int runDemoHeadless(const HeadlessDemoOptions& o) {
+  EnvCache envs;
+  const HeadlessPlan plan = planHeadlessDemo(o, envs);
+  renderHeadlessDemo(o, plan, envs);
+  if (!o.demo.outDir.empty()) std::printf("%u frames in %s\n", plan.frames, o.demo.outDir.c_str());
+  if (!o.demo.video.empty()) std::printf("video: %s\n", o.demo.video.c_str());
   return 0;
 }
 

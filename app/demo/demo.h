@@ -5,13 +5,14 @@
 // the same bytes on every run.
 #pragma once
 #include <cstdint>
+#include <set>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-namespace diffenv {
+#include "app/cli/scene_options.h"
 
-struct ViewerOptions;
+namespace diffenv {
 
 struct DemoOptions {
   bool enabled = false;     // --demo
@@ -36,8 +37,16 @@ void checkDemoOptions(const DemoOptions& o);
 // The timeline file the demo plays.
 std::string demoTimelinePath(const DemoOptions& o);
 
-// `diffenv --demo --headless ...`: `o.frames` is the number of output frames (0: one loop of the timeline).
+// What `diffenv --demo --headless ...` takes from the command line (the viewer's, without a window).
+struct HeadlessDemoOptions {
+  SceneOptions scene;
+  std::set<std::string> given;  // scene flags given on the command line (--size: else the demo's 1280x720)
+  uint32_t frames = 0;          // output frames (0: one loop of the timeline)
+  int device = -1;
+  DemoOptions demo;
+};
+
 // Returns the exit code; throws InputError (exit 2) for bad flags, files, or a missing ffmpeg.
-int runDemoHeadless(const ViewerOptions& o);
+int runDemoHeadless(const HeadlessDemoOptions& o);
 
 }  // namespace diffenv

@@ -161,13 +161,13 @@ void updateDemo(ViewerSession& s, const WindowInput& in, double now) {
     else if (k.key != GLFW_KEY_ESCAPE && k.key != GLFW_KEY_F11) other = true;
   }
   bool moved = in.orbitDx || in.orbitDy || in.panDx || in.panDy || in.scroll || in.dragging || !in.drops.empty();
-  double x = 0.0, y = 0.0;
-  glfwGetCursorPos(s.window.handle, &x, &y);
-  const bool hovered = glfwGetWindowAttrib(s.window.handle, GLFW_HOVERED) != 0;
-  if (d.haveCursor && hovered && std::fabs(x - d.cursorX) + std::fabs(y - d.cursorY) > kCursorSlack) moved = true;
+  // A pointer that moves over the window counts too, beyond a little slack (WindowInput's cursor).
+  if (d.haveCursor && in.hovered &&
+      std::fabs(in.cursorX - d.cursorX) + std::fabs(in.cursorY - d.cursorY) > kCursorSlack)
+    moved = true;
   d.haveCursor = true;
-  d.cursorX = x;
-  d.cursorY = y;
+  d.cursorX = in.cursorX;
+  d.cursorY = in.cursorY;
 
   if (!d.paused && (toggle || other || moved)) pause(s, d);
   else if (d.paused && toggle) resume(s, d);

@@ -12,6 +12,8 @@
 
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/core/settings.h"
+#include "renderer/core/strings.h"
 #include "renderer/io/environment.h"
 #include "shading_params.h"
 
@@ -27,11 +29,6 @@ constexpr size_t kMaxSegments = 1000;
 
 [[noreturn]] void bad(const std::string& source, const std::string& field, const std::string& cause) {
   throw InputError{source + ": " + field + ": " + cause};
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower((unsigned char)c));
-  return s;
 }
 
 double number(const std::string& src, const std::string& field, const json& v, double lo, double hi,
@@ -200,13 +197,11 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     }
     s.nextRepeats = !o.contains("env") && s.env == "next";  // stays on the environment the last "next" chose
     if (o.contains("method")) {
-      if (!o["method"].is_string()) bad(src, at + ".method", "must be one of paper, stratified, filtered, prefiltered");
-      try {
-        s.method = methodFromName(o["method"].get<std::string>());
-      } catch (const InputError&) {
-        bad(src, at + ".method",
-            "'" + o["method"].get<std::string>() + "' is not one of paper, stratified, filtered, prefiltered");
-      }
+      if (!o["method"].is_string()) bad(src, at + ".method", "must be one of " + joinNames(kMethodNames));
+      std::optional<uint32_t> method = methodFromName(o["method"].get<std::string>());
+      if (!method)
+        bad(src, at + ".method", "'" + o["method"].get<std::string>() + "' is not one of " + joinNames(kMethodNames));
+      s.method = *method;
     }
     if (o.contains("samples")) {
       const json& v = o["samples"];
@@ -229,7 +224,7 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     if (o.contains("orbit_deg_per_s"))
       s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
     if (o.contains("ease")) {
-      std::string e = o["ease"].is_string() ? lower(o["ease"].get<std::string>()) : "";
+      std::string e = o["ease"].is_string() ? asciiLower(o["ease"].get<std::string>()) : "";
       if (e != "smooth" && e != "linear") bad(src, at + ".ease", "must be \"smooth\" or \"linear\"");
       s.smooth = e == "smooth";
     }

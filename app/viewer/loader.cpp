@@ -6,6 +6,7 @@
 
 #include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
+#include "renderer/core/strings.h"
 
 namespace diffenv {
 
@@ -54,8 +55,7 @@ std::optional<Loaded<Environment>> takeEnvironment(Loaders& l) { return take(l.e
 bool busy(const Loaders& l, bool model) { return model ? l.model.running.valid() : l.env.running.valid(); }
 
 std::string kindOfPath(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower((unsigned char)c));
+  const std::string e = lowerExtension(path);
   // Everything else goes to the environment loader, which reads any image OIIO reads and says why not.
   return e == ".gltf" || e == ".glb" ? "model" : "env";
 }

@@ -20,15 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool sameShading(const ShadingSettings& a, const ShadingSettings& b) {
-  return a.roughnessMode == b.roughnessMode && a.uniformRoughness == b.uniformRoughness && a.checkerA == b.checkerA &&
-         a.checkerB == b.checkerB && a.checkerScale == b.checkerScale && a.method == b.method &&
-         a.samples == b.samples && a.seed == b.seed && a.background == b.background &&
-         a.luminanceClamp == b.luminanceClamp;
-}
-
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
-  return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && sameShading(a.shading, b.shading);
+  return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && a.shading == b.shading;
 }
 
 uint32_t frameLimit(const ViewerSession& s) {
@@ -193,14 +186,100 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool rende
   return render;
 }
 
-}  // namespace
-
-void runFrameLoop(ViewerSession& s) {
-  VkExtent2D requested = s.presenter.swapchain.extent;  // the framebuffer size the swapchain was made for
-  std::optional<FrameInputs> key;                       // camera + shading at full size: what "changed" means
+// What the loop carries from one iteration to the next.
+struct FrameLoop {
+  VkExtent2D requested{};          // the framebuffer size the swapchain was made for
+  std::optional<FrameInputs> key;  // camera + shading at full size: what "changed" means
   bool idle = false, lastRendered = false;
   bool owedRestart = false;  // a change whose frame was not drawn (out-of-date swapchain)
   double nextReport = 5.0;   // --verbose: frame statistics every 5 s
+};
+
+// Recreates the swapchain when it is stale or the framebuffer changed size; false when the surface has
+// no size right now (nothing to draw this iteration).
+bool keepSwapchainCurrent(ViewerSession& s, FrameLoop& loop, VkExtent2D fb) {
+  if (!s.presenter.stale && fb.width == loop.requested.width && fb.height == loop.requested.height) return true;
+  if (!recreateSwapchain(s.ctx, s.presenter, fb)) return false;
+  loop.requested = fb;
+  imguiSwapchainChanged(s.imgui, s.presenter);
+  if (s.options->verbose)
+    std::fprintf(stderr, "diffenv: viewer: swapchain %ux%u\n", s.presenter.swapchain.extent.width,
+                 s.presenter.swapchain.extent.height);
+  return true;
+}
+
+// The panel, drawn from last frame's numbers, and the overlays; its edits count for this frame. Returns
+// whether a widget is being dragged or edited (a gesture, like a camera drag).
+bool drawUi(ViewerSession& s) {
+  s.status.accumulated = s.renderer.accumulated;
+  s.status.frameLimit = frameLimit(s);
+  imguiNewFrame();
+  UiRequests req;
+  if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
+  for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
+  drawViewerOverlays(s);  // demo captions, figure labels
+  const bool uiActive = ImGui::IsAnyItemActive();
+  ImGui::Render();
+  applyRequests(s, req);
+  return uiActive;
+}
+
+// The target's size: the window's, or the preview scale of it while a gesture keeps changing the view.
+VkExtent2D targetSize(ViewerSession& s, VkExtent2D full, bool gesture, double now) {
+  const bool preview = gesture && now - s.lastChange < 0.3 && s.settings.previewScale < 0.999f;
+  s.status.preview = preview;
+  if (!preview) return full;
+  return {std::max(1u, uint32_t(full.width * s.settings.previewScale + 0.5f)),
+          std::max(1u, uint32_t(full.height * s.settings.previewScale + 0.5f))};
+}
+
+// --verbose: the median frame time every 5 s.
+void reportFrameTimes(ViewerSession& s, FrameLoop& loop, VkExtent2D target, double now) {
+  if (!s.options->verbose || now < loop.nextReport || s.status.frameMs.empty()) return;
+  loop.nextReport = now + 5.0;
+  std::vector<float> v = s.status.frameMs;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  std::fprintf(stderr, "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated\n",
+               target.width, target.height, s.status.preview ? " (preview)" : "", v[v.size() / 2], v.size(),
+               s.status.gpuMs, s.renderer.accumulated);
+}
+
+// Restarts the running mean on any change of camera or shading, accumulates otherwise (up to the frame
+// limit), draws and presents; then decides whether the next iteration may sleep.
+void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input, double now, bool uiActive) {
+  const VkExtent2D full = s.presenter.swapchain.extent;
+  FrameInputs k{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
+  const bool changed = !loop.key || !sameInputs(k, *loop.key);
+  loop.key = k;
+  if (changed) s.lastChange = now;
+  const bool gesture = input.dragging || now - s.lastScroll < 0.3 || uiActive;
+  const VkExtent2D t = targetSize(s, full, gesture, now);
+  if (t.width != s.renderer.target.width || t.height != s.renderer.target.height)
+    resizeTarget(s.renderer, t.width, t.height);
+  s.status.targetWidth = t.width;
+  s.status.targetHeight = t.height;
+
+  FrameInputs in{cameraMatrices(s.camera, int(t.width), int(t.height)), s.settings.shading};
+  const bool restart = changed || loop.owedRestart || s.renderer.accumulated == 0 || !s.shown;
+  // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
+  const bool building = s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete;
+  const bool render = restart || building || s.renderer.accumulated < frameLimit(s);
+  const bool rendered = drawFrame(s, in, restart, render);
+  loop.owedRestart = restart && !rendered;
+  if (rendered && loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
+  if (rendered) s.lastFrameTime = now;
+  loop.lastRendered = rendered;
+  if (rendered) reportFrameTimes(s, loop, t, now);
+  const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
+  loop.idle =
+      !render && !pendingShot && !busy(s.loaders, true) && !busy(s.loaders, false) && now - s.window.lastEvent > 0.5;
+}
+
+}  // namespace
+
+void runFrameLoop(ViewerSession& s) {
+  FrameLoop loop;
+  loop.requested = s.presenter.swapchain.extent;
   while (!shouldClose(s.window)) {
     waitFrame(s.ctx, s.presenter);
     double gpu = gpuTimerRead(s.ctx, s.timer);
@@ -208,7 +287,7 @@ void runFrameLoop(ViewerSession& s) {
     screenshots(s);
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);
-    if (idle) glfwWaitEventsTimeout(0.25);
+    if (loop.idle) glfwWaitEventsTimeout(0.25);
     else glfwPollEvents();
     const double now = timeNow();
 
@@ -224,68 +303,12 @@ void runFrameLoop(ViewerSession& s) {
     if (s.demo) updateDemo(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
     finishLoads(s);
     hotReload(s, now);
-
-    VkExtent2D fb{uint32_t(fw), uint32_t(fh)};
-    if (s.presenter.stale || fb.width != requested.width || fb.height != requested.height) {
-      if (!recreateSwapchain(s.ctx, s.presenter, fb)) {  // the surface is 0x0 right now: wait for it
-        glfwWaitEventsTimeout(0.1);
-        continue;
-      }
-      requested = fb;
-      imguiSwapchainChanged(s.imgui, s.presenter);
-      if (s.options->verbose)
-        std::fprintf(stderr, "diffenv: viewer: swapchain %ux%u\n", s.presenter.swapchain.extent.width,
-                     s.presenter.swapchain.extent.height);
+    if (!keepSwapchainCurrent(s, loop, VkExtent2D{uint32_t(fw), uint32_t(fh)})) {
+      glfwWaitEventsTimeout(0.1);  // the surface is 0x0 right now: wait for it
+      continue;
     }
-    const VkExtent2D full = s.presenter.swapchain.extent;
-
-    // The panel, drawn from last frame's numbers; its edits count for this frame.
-    s.status.accumulated = s.renderer.accumulated;
-    s.status.frameLimit = frameLimit(s);
-    imguiNewFrame();
-    UiRequests req;
-    if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
-    for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
-    drawViewerOverlays(s);  // demo captions, figure labels
-    const bool uiActive = ImGui::IsAnyItemActive();
-    ImGui::Render();
-    applyRequests(s, req);
-
-    // Restart on any change of camera or shading; preview scale while a gesture keeps changing them.
-    FrameInputs k{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
-    bool changed = !key || !sameInputs(k, *key);
-    key = k;
-    if (changed) s.lastChange = now;
-    bool gesture = input.dragging || now - s.lastScroll < 0.3 || uiActive;
-    bool preview = gesture && now - s.lastChange < 0.3 && s.settings.previewScale < 0.999f;
-    uint32_t tw = preview ? std::max(1u, uint32_t(full.width * s.settings.previewScale + 0.5f)) : full.width;
-    uint32_t th = preview ? std::max(1u, uint32_t(full.height * s.settings.previewScale + 0.5f)) : full.height;
-    if (tw != s.renderer.target.width || th != s.renderer.target.height) resizeTarget(s.renderer, tw, th);
-    s.status.preview = preview;
-    s.status.targetWidth = tw;
-    s.status.targetHeight = th;
-
-    FrameInputs in{cameraMatrices(s.camera, int(tw), int(th)), s.settings.shading};
-    bool restart = changed || owedRestart || s.renderer.accumulated == 0 || !s.shown;
-    // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
-    const bool building = s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete;
-    bool render = restart || building || s.renderer.accumulated < frameLimit(s);
-    bool rendered = drawFrame(s, in, restart, render);
-    owedRestart = restart && !rendered;
-    if (rendered && lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
-    if (rendered) s.lastFrameTime = now;
-    lastRendered = rendered;
-    if (s.options->verbose && rendered && now >= nextReport && !s.status.frameMs.empty()) {
-      nextReport = now + 5.0;
-      std::vector<float> v = s.status.frameMs;
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      std::fprintf(stderr,
-                   "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated\n", tw,
-                   th, preview ? " (preview)" : "", v[v.size() / 2], v.size(), s.status.gpuMs, s.renderer.accumulated);
-    }
-    bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
-    idle =
-        !render && !pendingShot && !busy(s.loaders, true) && !busy(s.loaders, false) && now - s.window.lastEvent > 0.5;
+    const bool uiActive = drawUi(s);
+    drawAndPresent(s, loop, input, now, uiActive);
   }
 }
 

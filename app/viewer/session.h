@@ -18,7 +18,13 @@
 
 namespace diffenv {
 
+// Owns its parts: the destructor destroys whatever was created, in reverse order, on every exit path.
 struct ViewerSession {
+  ViewerSession() = default;
+  ViewerSession(const ViewerSession&) = delete;
+  ViewerSession& operator=(const ViewerSession&) = delete;
+  ~ViewerSession();
+
   const ViewerOptions* options = nullptr;
   ViewerSettings settings;
   std::string settingsPath;  // "" = not persisted

@@ -22,22 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-const char* roughnessName(RoughnessMode m) {
-  switch (m) {
-    case RoughnessMode::Uniform: return "uniform";
-    case RoughnessMode::Checker: return "checker";
-    default: return "material";
-  }
-}
-
-const char* tonemapName(uint32_t t) {
-  switch (t) {
-    case DE_TONEMAP_REINHARD: return "reinhard";
-    case DE_TONEMAP_CLAMP: return "clamp";
-    default: return "aces";
-  }
-}
-
 // Reads j[key] into `out` if present, of the right type and accepted by `ok`; else notes the problem.
 template <class T, class Ok>
 void field(const json& j, const char* key, T& out, std::string* problems, Ok ok) {
@@ -51,6 +35,14 @@ void field(const json& j, const char* key, T& out, std::string* problems, Ok ok)
     }
   } catch (const json::exception&) {}
   if (problems) *problems += (problems->empty() ? "" : ", ") + std::string(key);
+}
+
+// The tone curve and roughness source as written by settingsToJson (lower case); the method in any case.
+template <size_t N>
+bool isName(const std::array<const char*, N>& names, const std::string& v) {
+  for (const char* n : names)
+    if (v == n) return true;
+  return false;
 }
 
 bool unit(float v) { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; }
@@ -80,7 +72,7 @@ json settingsToJson(const ViewerSettings& s) {
   return json{{"version", 1},
               {"model", s.model},
               {"environment", s.env},
-              {"roughnessSource", roughnessName(sh.roughnessMode)},
+              {"roughnessSource", roughnessSourceName(sh.roughnessMode)},
               {"roughness", tidy(sh.uniformRoughness)},
               {"checkerA", tidy(sh.checkerA)},
               {"checkerB", tidy(sh.checkerB)},
@@ -105,25 +97,17 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   auto any = [](const auto&) { return true; };
   field(j, "model", s.model, problems, [](const std::string& v) { return !v.empty(); });
   field(j, "environment", s.env, problems, any);
-  std::string rough = roughnessName(sh.roughnessMode);
-  field(j, "roughnessSource", rough, problems,
-        [](const std::string& v) { return v == "material" || v == "uniform" || v == "checker"; });
-  sh.roughnessMode = rough == "uniform"   ? RoughnessMode::Uniform
-                     : rough == "checker" ? RoughnessMode::Checker
-                                          : RoughnessMode::Material;
+  std::string rough = roughnessSourceName(sh.roughnessMode);
+  field(j, "roughnessSource", rough, problems, [](const std::string& v) { return isName(kRoughnessSourceNames, v); });
+  sh.roughnessMode = *roughnessSourceFromName(rough);
   field(j, "roughness", sh.uniformRoughness, problems, unit);
   field(j, "checkerA", sh.checkerA, problems, unit);
   field(j, "checkerB", sh.checkerB, problems, unit);
   field(j, "checkerScale", sh.checkerScale, problems,
         [](float v) { return std::isfinite(v) && v > 0.0f && v <= 1e6f; });
   std::string method = methodName(sh.method);
-  field(j, "method", method, problems, [](const std::string& v) {
-    try {
-      methodFromName(v);
-      return true;
-    } catch (const InputError&) { return false; }
-  });
-  sh.method = methodFromName(method);
+  field(j, "method", method, problems, [](const std::string& v) { return methodFromName(v).has_value(); });
+  sh.method = *methodFromName(method);
   field(j, "samples", sh.samples, problems, [](uint32_t v) { return v >= 1 && v <= 65536; });
   field(j, "seed", sh.seed, problems, any);
   field(j, "background", sh.background, problems, any);
@@ -134,11 +118,8 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "exposure", s.display.exposureEv, problems,
         [](float v) { return std::isfinite(v) && std::fabs(v) <= 40.0f; });
   std::string tonemap = tonemapName(s.display.tonemap);
-  field(j, "tonemap", tonemap, problems,
-        [](const std::string& v) { return v == "aces" || v == "reinhard" || v == "clamp"; });
-  s.display.tonemap = tonemap == "reinhard" ? DE_TONEMAP_REINHARD
-                      : tonemap == "clamp"  ? DE_TONEMAP_CLAMP
-                                            : DE_TONEMAP_ACES;
+  field(j, "tonemap", tonemap, problems, [](const std::string& v) { return isName(kTonemapNames, v); });
+  s.display.tonemap = *tonemapFromName(tonemap);
   field(j, "showPanel", s.showPanel, problems, any);
   field(j, "windowWidth", s.windowWidth, problems, [](int v) { return v >= 64 && v <= 16384; });
   field(j, "windowHeight", s.windowHeight, problems, [](int v) { return v >= 64 && v <= 16384; });

@@ -8,6 +8,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include "renderer/core/settings.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -38,8 +39,8 @@ void fileRow(const char* label, const std::string& shown, bool loading, const st
 void shadingSection(ViewerSettings& s) {
   ShadingSettings& sh = s.shading;
   int source = int(sh.roughnessMode);
-  const char* sources[] = {"material", "uniform", "checker"};
-  if (ImGui::Combo("roughness source", &source, sources, 3)) sh.roughnessMode = RoughnessMode(source);
+  if (ImGui::Combo("roughness source", &source, kRoughnessSourceNames.data(), int(kRoughnessSourceNames.size())))
+    sh.roughnessMode = RoughnessMode(source);
   if (ImGui::SliderFloat("roughness", &sh.uniformRoughness, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp))
     sh.roughnessMode = RoughnessMode::Uniform;
   if (sh.roughnessMode == RoughnessMode::Checker) {
@@ -49,8 +50,7 @@ void shadingSection(ViewerSettings& s) {
                        ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
   }
   int method = int(sh.method);
-  const char* methods[] = {"paper", "stratified", "filtered", "prefiltered"};
-  if (ImGui::Combo("estimator", &method, methods, int(DE_METHOD_COUNT))) sh.method = uint32_t(method);
+  if (ImGui::Combo("estimator", &method, kMethodNames.data(), int(kMethodNames.size()))) sh.method = uint32_t(method);
   int spp = int(sh.samples);
   if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d",
                        ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
@@ -71,8 +71,8 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
 void displaySection(ViewerSettings& s) {
   ImGui::SliderFloat("exposure (EV)", &s.display.exposureEv, -10.0f, 10.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
   int tm = int(s.display.tonemap);
-  const char* tonemaps[] = {"aces", "reinhard", "clamp"};
-  if (ImGui::Combo("tone mapper", &tm, tonemaps, 3)) s.display.tonemap = uint32_t(tm);
+  if (ImGui::Combo("tone mapper", &tm, kTonemapNames.data(), int(kTonemapNames.size())))
+    s.display.tonemap = uint32_t(tm);
   ImGui::Checkbox("background", &s.shading.background);
 }
 

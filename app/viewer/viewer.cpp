@@ -105,44 +105,37 @@ void rememberWindowSize(ViewerSession& s) {
   }
 }
 
-// Destroys whatever exists, in reverse order of creation; safe on a partly built session.
-void teardown(ViewerSession& s) {
-  waitLoaders(s.loaders);
-  if (s.ctx.device) vkDeviceWaitIdle(s.ctx.device);
-  destroyGpuTimer(s.ctx, s.timer);
-  destroyImgui(s.ctx, s.imgui);
-  destroyPresenter(s.ctx, s.presenter);
-  destroyRenderer(s.renderer);
-  if (s.surface) vkDestroySurfaceKHR(s.ctx.instance, s.surface, nullptr);
-  s.surface = VK_NULL_HANDLE;
-  destroyContext(s.ctx);
-  destroyWindow(s.window);
-}
-
-// A named scene that frames itself (figure6's row) when --camera's distance is 0 or there is no --camera.
-bool fitsItself(const SceneOptions& o) {
-  if (!(o.fitExtent.x > 0.0 || o.fitExtent.y > 0.0)) return false;
-  if (o.camera.empty()) return true;
-  size_t comma = o.camera.rfind(',');
-  try {
-    return comma != std::string::npos && std::stod(o.camera.substr(comma + 1)) == 0.0;
-  } catch (const std::exception&) { return false; }
-}
+// glfwTerminate on every exit path, after the session (and its window) is gone.
+struct GlfwScope {
+  GlfwScope() = default;
+  GlfwScope(const GlfwScope&) = delete;
+  GlfwScope& operator=(const GlfwScope&) = delete;
+  ~GlfwScope() { terminateGlfw(); }
+};
 
 }  // namespace
 
+// Destroys whatever exists, in reverse order of creation; safe on a partly built session.
+ViewerSession::~ViewerSession() {
+  waitLoaders(loaders);
+  if (ctx.device) vkDeviceWaitIdle(ctx.device);
+  destroyGpuTimer(ctx, timer);
+  destroyImgui(ctx, imgui);
+  destroyPresenter(ctx, presenter);
+  destroyRenderer(renderer);
+  if (surface) vkDestroySurfaceKHR(ctx.instance, surface, nullptr);
+  surface = VK_NULL_HANDLE;
+  destroyContext(ctx);
+  destroyWindow(window);
+}
+
 OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name) {
-  const SceneOptions o = sceneOptionsFor(s.options->scene, name);
-  OrbitCamera cam = cameraFrom(o, scene);
-  const VkExtent2D e = s.presenter.swapchain.extent;
-  if (fitsItself(o) && e.width > 0 && e.height > 0)
-    cam.distance = fitDistance(o, cam, double(e.width) / double(e.height));
-  return cam;
+  const VkExtent2D e = s.presenter.swapchain.extent;  // never 0x0: createSwapchain refuses that
+  return cameraFrom(sceneOptionsFor(s.options->scene, name), scene, double(e.width) / double(std::max(e.height, 1u)));
 }
 
 int runViewer(const ViewerOptions& o) {
   checkDemoOptions(o.demo);
-  if (o.demo.enabled && o.demo.headless) return runDemoHeadless(o);
   // The demo neither reads nor writes the settings file: it starts from the defaults and leaves no trace.
   std::string path =
       o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
@@ -158,7 +151,6 @@ int runViewer(const ViewerOptions& o) {
   if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
     settings.shading.roughnessMode = *o.scene.roughnessSource;
   if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
-  if (o.frames > 10000000) throw InputError{"--frames: must be at most 10000000 (0: the default limit, 4096)"};
   if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
   if (o.quitAfterScreenshot && o.screenshot.empty())
     throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
@@ -182,33 +174,25 @@ int runViewer(const ViewerOptions& o) {
           display ? display : "", display ? ": " : "", why.c_str());
     return 1;
   }
+  GlfwScope glfw;
   ViewerSession s;
   s.options = &o;
   s.settings = settings;
   s.settingsPath = path;
   s.demo = demo;
-  try {
-    Scene scene = loadInitial<Scene>(
-        settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
-        s.status.modelError);
-    Environment env = loadInitial<Environment>(
-        settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
-        s.status.envError);
-    if (!s.status.modelError.empty()) s.settings.model = "sphere";
-    if (!s.status.envError.empty()) s.settings.env = "";
-    s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
-    s.status.envName = env.name.empty() ? "builtin" : env.name;
-    setup(s, scene, env);
-    runFrameLoop(s);
-    rememberWindowSize(s);
-    persistSettings(s);
-  } catch (...) {
-    teardown(s);
-    terminateGlfw();
-    throw;
-  }
-  teardown(s);
-  terminateGlfw();
+  Scene scene = loadInitial<Scene>(
+      settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); }, s.status.modelError);
+  Environment env = loadInitial<Environment>(
+      settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
+      s.status.envError);
+  if (!s.status.modelError.empty()) s.settings.model = "sphere";
+  if (!s.status.envError.empty()) s.settings.env = "";
+  s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
+  s.status.envName = env.name.empty() ? "builtin" : env.name;
+  setup(s, scene, env);
+  runFrameLoop(s);
+  rememberWindowSize(s);
+  persistSettings(s);
   return 0;
 }
 

@@ -159,6 +159,8 @@ WindowInput takeInput(Window& w) {
   WindowInput in = std::move(w.input);
   w.input = WindowInput{};
   in.dragging = w.dragButton >= 0;
+  in.hovered = glfwGetWindowAttrib(w.handle, GLFW_HOVERED) != 0;
+  glfwGetCursorPos(w.handle, &in.cursorX, &in.cursorY);
   return in;
 }
 

@@ -1,4 +1,4 @@
-// window.h — the GLFW window and the input gathered between frames (drags, wheel, keys, drops).
+// window.h — the GLFW window and the input gathered between frames (drags, wheel, keys, drops, the pointer).
 #pragma once
 #include <set>
 #include <string>
@@ -19,8 +19,10 @@ struct WindowInput {
   double panDx = 0, panDy = 0;      // framebuffer pixels, right or middle drag
   double scroll = 0;                // wheel steps, > 0 away from the user
   std::vector<KeyPress> keys;
-  std::vector<std::string> drops;  // dropped file paths
-  bool dragging = false;           // a camera button is held now
+  std::vector<std::string> drops;   // dropped file paths
+  bool dragging = false;            // a camera button is held now
+  bool hovered = false;             // the pointer is over the window now
+  double cursorX = 0, cursorY = 0;  // where, in window pixels (meaningful when hovered)
   bool any() const { return orbitDx || orbitDy || panDx || panDy || scroll || !keys.empty() || !drops.empty(); }
 };
 

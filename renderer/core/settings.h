@@ -1,6 +1,9 @@
 // settings.h — what the user chose for shading and display, shared by the GPU renderer and the CPU reference.
 #pragma once
+#include <array>
 #include <cstdint>
+#include <optional>
+#include <string>
 
 #include "shading_params.h"
 
@@ -23,11 +26,39 @@ struct ShadingSettings {
   uint32_t seed = 1;
   bool background = true;
   float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
+
+  bool operator==(const ShadingSettings&) const = default;  // every member: a change restarts accumulation
 };
 
 struct DisplaySettings {
   float exposureEv = 0.0f;
   uint32_t tonemap = DE_TONEMAP_ACES;
+
+  bool operator==(const DisplaySettings&) const = default;
 };
+
+// The names the command line, the settings file, the panel, the demo and the bench use, in the order
+// of the DE_* constants (so a name's index is its value).
+inline constexpr std::array<const char*, DE_METHOD_COUNT> kMethodNames = {"paper", "stratified", "filtered",
+                                                                          "prefiltered"};
+inline constexpr std::array<const char*, DE_TONEMAP_COUNT> kTonemapNames = {"aces", "reinhard", "clamp"};
+inline constexpr std::array<const char*, 3> kRoughnessSourceNames = {"material", "uniform", "checker"};
+
+// "paper, stratified, filtered, prefiltered": for messages.
+template <size_t N>
+std::string joinNames(const std::array<const char*, N>& names) {
+  std::string out;
+  for (const char* n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+// kMethodNames[method]; "paper" for a value out of range.
+const char* methodName(uint32_t method);
+const char* tonemapName(uint32_t tonemap);  // "aces" for a value out of range
+const char* roughnessSourceName(RoughnessMode mode);
+// The value a name stands for, ignoring case; nullopt for an unknown name. "none" is clamp too.
+std::optional<uint32_t> methodFromName(const std::string& name);
+std::optional<uint32_t> tonemapFromName(const std::string& name);
+std::optional<RoughnessMode> roughnessSourceFromName(const std::string& name);
 
 }  // namespace diffenv

@@ -1,63 +1,22 @@
 // environment.cpp — uploads every mip level of the environment and creates its sampler.
 #include "renderer/gpu/environment.h"
 
-#include <cmath>
-#include <cstring>
+#include <algorithm>
 #include <vector>
+
+#include <glm/gtc/packing.hpp>
 
 #include "renderer/core/result.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
-uint16_t floatToHalf(float f) {
-  uint32_t x;
-  std::memcpy(&x, &f, 4);
-  uint32_t sign = (x >> 16) & 0x8000u;
-  uint32_t absx = x & 0x7fffffffu;
-  if (absx >= 0x7f800000u) return uint16_t(sign | (absx > 0x7f800000u ? 0x7e00u : 0x7bffu));  // NaN, Inf->max
-  if (absx >= 0x477ff000u) return uint16_t(sign | 0x7bffu);                                   // overflow
-  if (absx < 0x33000000u) return uint16_t(sign);                                              // underflow to 0
-  int exp = int(absx >> 23) - 127 + 15;
-  uint32_t mant = absx & 0x7fffffu;
-  if (exp <= 0) {  // subnormal half
-    mant |= 0x800000u;
-    int shift = 14 - exp;
-    uint32_t half = mant >> shift;
-    uint32_t rem = mant & ((1u << shift) - 1), mid = 1u << (shift - 1);
-    if (rem > mid || (rem == mid && (half & 1u))) ++half;
-    return uint16_t(sign | half);
-  }
-  uint32_t half = (uint32_t(exp) << 10) | (mant >> 13);
-  uint32_t rem = mant & 0x1fffu;
-  if (rem > 0x1000u || (rem == 0x1000u && (half & 1u))) ++half;
-  return uint16_t(sign | half);
-}
+// glm's conversion, clamped to the largest finite half first: a texel brighter than 65504 saturates
+// instead of becoming an infinity that bilinear filtering would spread.
+uint16_t floatToHalf(float f) { return glm::packHalf1x16(std::clamp(f, -65504.0f, 65504.0f)); }
 
-float halfToFloat(uint16_t h) {
-  uint32_t sign = uint32_t(h & 0x8000u) << 16;
-  uint32_t exp = (h >> 10) & 0x1fu, mant = h & 0x3ffu;
-  uint32_t bits;
-  if (exp == 0) {
-    if (mant == 0) {
-      bits = sign;
-    } else {  // subnormal: renormalise
-      int e = -1;
-      do {
-        mant <<= 1;
-        ++e;
-      } while (!(mant & 0x400u));
-      bits = sign | (uint32_t(127 - 15 - e) << 23) | ((mant & 0x3ffu) << 13);
-    }
-  } else if (exp == 31) {
-    bits = sign | 0x7f800000u | (mant << 13);
-  } else {
-    bits = sign | ((exp + 127 - 15) << 23) | (mant << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
+float halfToFloat(uint16_t h) { return glm::unpackHalf1x16(h); }
 
 GpuEnvironment createGpuEnvironment(const VulkanContext& ctx, const Environment& env) {
   GpuEnvironment g;

@@ -18,7 +18,8 @@ struct GpuEnvironment {
 GpuEnvironment createGpuEnvironment(const VulkanContext& ctx, const Environment& env);
 void destroyGpuEnvironment(const VulkanContext& ctx, GpuEnvironment& e);
 
-// Converts a float to IEEE half (round to nearest even, overflow to the largest finite half).
+// IEEE half <-> float (glm::packHalf1x16 / unpackHalf1x16); beyond the half range a float saturates at
+// the largest finite half, +-65504.
 uint16_t floatToHalf(float f);
 float halfToFloat(uint16_t h);
 

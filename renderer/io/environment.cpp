@@ -14,6 +14,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "renderer/core/strings.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/oiio_input.h"
 
@@ -78,34 +79,15 @@ std::string checkSpec(const OIIO::ImageSpec& s, const EnvLimits& limits) {
   return checkTiles(s, limits);
 }
 
-// Reads rows [y0, y1) (relative to the data window) into `dst`, RGBA-strided; tiled files by whole tile rows.
-bool readRows(OIIO::ImageInput& in, int y0, int y1, int channels, float* dst) {
-  const OIIO::ImageSpec& s = in.spec();
-  const OIIO::stride_t xstride = 4 * sizeof(float);
-  if (s.tile_width > 0)
-    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels, OIIO::TypeDesc::FLOAT,
-                         dst, xstride);
-  return in.read_scanlines(0, 0, s.y + y0, s.y + y1, s.z, 0, channels, OIIO::TypeDesc::FLOAT, dst, xstride);
-}
-
 // Reads the pixels of an opened, checked file into RGBA (grey copied to G and B); "" on success. The
 // buffer grows band by band, so a corrupt file that claims a big image fails before its memory is touched.
 std::string readPixels(OIIO::ImageInput& in, EnvLevel& level) {
   const OIIO::ImageSpec& spec = in.spec();
-  const int channels = spec.nchannels >= 3 ? 3 : 1;               // grey (+ alpha, ignored) or RGB
-  const int band = spec.tile_width > 0 ? spec.tile_height : 256;  // 256: a multiple of every EXR chunk height
-  const size_t rowFloats = size_t(spec.width) * 4;
+  const int channels = spec.nchannels >= 3 ? 3 : 1;  // grey (+ alpha, ignored) or RGB
   level.width = spec.width;
   level.height = spec.height;
-  level.rgba.clear();
-  level.rgba.reserve(rowFloats * spec.height);
-  for (int y0 = 0; y0 < spec.height; y0 += band) {
-    const int y1 = std::min(spec.height, y0 + band);
-    level.rgba.resize(rowFloats * y1);
-    bool ok = readRows(in, y0, y1, channels, &level.rgba[rowFloats * y0]);
-    std::string error = in.geterror();
-    if (!ok || !error.empty()) return "corrupt or truncated pixel data: " + (error.empty() ? "read failed" : error);
-  }
+  std::string error = readImageBands(in, channels, level.rgba);
+  if (!error.empty()) return error;
   if (channels == 1)
     for (size_t i = 0; i < level.rgba.size(); i += 4) level.rgba[i + 1] = level.rgba[i + 2] = level.rgba[i];
   return {};

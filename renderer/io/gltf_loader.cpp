@@ -17,6 +17,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "renderer/core/strings.h"
 #include "renderer/io/gltf_validate.h"
 #include "renderer/io/texture_decode.h"
 
@@ -585,8 +586,7 @@ std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* sc
 
 Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std::vector<std::string>* opened) {
   auto fail = [&](const std::string& cause) { return Result<Scene>::fail(path + ": " + oneLine(cause)); };
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   if (ext != ".gltf" && ext != ".glb")
     return fail("unsupported file extension " + quoteText(ext) + " (expected .gltf or .glb)");
   auto parsed = std::make_unique<Parsed>();

@@ -21,6 +21,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/core/strings.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/oiio_input.h"
 
@@ -173,34 +174,6 @@ std::string checkSpec(const OIIO::ImageSpec& s) {
   return {};
 }
 
-// Reads rows [y0, y1) of the data window into `dst`, RGBA-strided; tiled files by whole tile rows.
-bool readRows(OIIO::ImageInput& in, int y0, int y1, int channels, float* dst) {
-  const OIIO::ImageSpec& s = in.spec();
-  const OIIO::stride_t xstride = 4 * sizeof(float);
-  if (s.tile_width > 0)
-    return in.read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z, s.z + 1, 0, channels, OIIO::TypeDesc::FLOAT,
-                         dst, xstride);
-  return in.read_scanlines(0, 0, s.y + y0, s.y + y1, s.z, 0, channels, OIIO::TypeDesc::FLOAT, dst, xstride);
-}
-
-// Reads the whole image band by band into RGBA floats: the buffer grows only as data arrives, so a
-// corrupt file claiming a big image fails before its memory is touched. "" on success.
-std::string readBands(OIIO::ImageInput& in, int channels, std::vector<float>& rgba) {
-  const OIIO::ImageSpec& spec = in.spec();
-  const int band = spec.tile_width > 0 ? spec.tile_height : 256;  // 256: a multiple of every EXR chunk height
-  const size_t rowFloats = size_t(spec.width) * 4;
-  rgba.clear();
-  rgba.reserve(rowFloats * spec.height);
-  for (int y0 = 0; y0 < spec.height; y0 += band) {
-    const int y1 = std::min(spec.height, y0 + band);
-    rgba.resize(rowFloats * y1);
-    bool ok = readRows(in, y0, y1, channels, &rgba[rowFloats * y0]);
-    std::string error = in.geterror();
-    if (!ok || !error.empty()) return "corrupt or truncated pixel data: " + (error.empty() ? "read failed" : error);
-  }
-  return {};
-}
-
 // Expands what was read into channels [0, n) of each RGBA texel: grey to RGB, missing alpha to 1.
 void expandToRgba(std::vector<float>& rgba, int channels) {
   for (size_t i = 0; i < rgba.size(); i += 4) {
@@ -311,7 +284,7 @@ Result<LoadedImage> readImage(const std::string& path) {
     LoadedImage out;
     out.image.width = spec.width;
     out.image.height = spec.height;
-    if (std::string bad = readBands(*in, channels, out.image.rgba); !bad.empty())
+    if (std::string bad = readImageBands(*in, channels, out.image.rgba); !bad.empty())
       return failFor<LoadedImage>(path, bad);
     expandToRgba(out.image.rgba, channels);
     out.isDisplay = !spec.format.is_floating_point();

@@ -35,6 +35,7 @@ using mat4 = glm::mat4;
 #define DE_TONEMAP_ACES 0u
 #define DE_TONEMAP_REINHARD 1u
 #define DE_TONEMAP_CLAMP 2u
+#define DE_TONEMAP_COUNT 3u
 
 // Descriptor bindings (set 0: per frame; set 1: per material).
 #define DE_BINDING_FRAME 0

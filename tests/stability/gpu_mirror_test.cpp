@@ -456,13 +456,6 @@ class GpuMirror : public ::testing::Test {
   }
 };
 
-const char* methodName(uint32_t m) {
-  return m == DE_METHOD_PAPER        ? "paper"
-         : m == DE_METHOD_STRATIFIED ? "stratified"
-         : m == DE_METHOD_FILTERED   ? "filtered"
-                                     : "?";
-}
-
 // ---- the cases (docs/numerics.md has one section for each) ---------------------------------------------
 
 // t = 0, the float-denormal edge, tiny, mid, just below 1 and 1: every estimator stays on its mirror.

@@ -1,0 +1,45 @@
+// settings.cpp — the names of estimators, tone curves and roughness sources, both ways.
+#include "renderer/core/settings.h"
+
+#include "renderer/core/strings.h"
+
+namespace diffenv {
+
+namespace {
+
+template <size_t N>
+std::optional<uint32_t> indexOf(const std::array<const char*, N>& names, const std::string& name) {
+  const std::string want = asciiLower(name);
+  for (size_t i = 0; i < N; ++i)
+    if (want == names[i]) return uint32_t(i);
+  return std::nullopt;
+}
+
+}  // namespace
+
+const char* methodName(uint32_t method) {
+  return method < kMethodNames.size() ? kMethodNames[method] : kMethodNames[0];
+}
+
+const char* tonemapName(uint32_t tonemap) {
+  return tonemap < kTonemapNames.size() ? kTonemapNames[tonemap] : kTonemapNames[0];
+}
+
+const char* roughnessSourceName(RoughnessMode mode) {
+  const uint32_t m = uint32_t(mode);
+  return m < kRoughnessSourceNames.size() ? kRoughnessSourceNames[m] : kRoughnessSourceNames[0];
+}
+
+std::optional<uint32_t> methodFromName(const std::string& name) { return indexOf(kMethodNames, name); }
+
+std::optional<uint32_t> tonemapFromName(const std::string& name) {
+  if (asciiLower(name) == "none") return DE_TONEMAP_CLAMP;
+  return indexOf(kTonemapNames, name);
+}
+
+std::optional<RoughnessMode> roughnessSourceFromName(const std::string& name) {
+  if (std::optional<uint32_t> i = indexOf(kRoughnessSourceNames, name)) return RoughnessMode(*i);
+  return std::nullopt;
+}
+
+}  // namespace diffenv
