@@ -78,14 +78,35 @@ TEST(TextOverlay, WhiteTextOnlyInsideItsBox) {
   EXPECT_GT(white, 10);
 }
 
+// Text running off the image is cut, not wrapped or shifted: the small image holds exactly the pixels of
+// the same draw on a canvas large enough for all of it, at the matching place.
 TEST(TextOverlay, ClipsAtTheEdges) {
-  ImageRGBA img = grey(16, 8, 0.3f);
   TextStyle st;
   st.scale = 4;
   st.box = 0.6f;
-  drawText(img, {}, "clipped text", -20, -10, TextAlign::Left, st);
-  drawText(img, {}, "clipped text", 15, 7, TextAlign::Right, st);
-  SUCCEED();
+  const int w = 16, h = 8;
+  const int ox = 400, oy = 120, bigW = 900, bigH = 300;  // where the small image lies in the big one
+  struct Case {
+    int x, y;
+    TextAlign align;
+  } cases[] = {{-20, -10, TextAlign::Left}, {15, 7, TextAlign::Right}, {8, -30, TextAlign::Center}};
+  for (const Case& c : cases) {
+    ImageRGBA small = grey(w, h, 0.3f), big = grey(bigW, bigH, 0.3f);
+    const ImageRGBA before = small;
+    drawText(small, {}, "clipped text", c.x, c.y, c.align, st);
+    drawText(big, {}, "clipped text", c.x + ox, c.y + oy, c.align, st);
+    ASSERT_EQ(small.rgba.size(), size_t(w) * h * 4);  // nothing written past the image
+    int drawn = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < 4; ++k) {
+          const size_t i = (size_t(y) * w + x) * 4 + k;
+          ASSERT_EQ(small.rgba[i], big.rgba[(size_t(y + oy) * bigW + (x + ox)) * 4 + k])
+              << "case " << c.x << "," << c.y << " pixel " << x << "," << y;
+          drawn += small.rgba[i] != before.rgba[i];
+        }
+    EXPECT_GT(drawn, 0) << "case " << c.x << "," << c.y << ": the visible part was not drawn";
+  }
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# bench_test.sh — `bench --quick` finishes, fills every CSV column of every row, plots a real PNG and writes the report.
+# bench_test.sh — `bench --quick` finishes, fills every CSV column of every row, plots a real PNG and writes the report;
+# and its numbers obey what holds on any machine: every error finite, frame times positive and ordered, and
+# for the unbiased estimators (paper, stratified) more samples per pixel give less error on the same scene.
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=600
 HDRI="$DATA/hdri"  # small real-world .hdr copies
@@ -48,6 +50,48 @@ if scenes != {"sphere-checker", "fig6", "textured"}: sys.exit("scenes %s" % scen
 if envs != {"builtin", "courtyard", "studio"}: sys.exit("envs %s" % envs)
 if methods != {"paper", "stratified", "filtered", "prefiltered"}: sys.exit("methods %s" % methods)
 if ("1280", "720") not in sizes or len(sizes) < 2: sys.exit("sizes %s" % sizes)
+PY
+
+/usr/bin/python3 - "$CSV" <<'PY' && pass "results.csv: errors finite, frame times positive, more spp less error (paper, stratified)" || fail "results.csv numbers"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+if not rows: sys.exit("no rows")
+def num(r, c):
+    try: return float(r[c])
+    except ValueError: sys.exit("%s %s %s %s: %s = %r is not a number" % (r["scene"], r["env"], r["method"], r["spp"], c, r[c]))
+errors, checked = [], 0
+for r in rows:
+    what = "%s/%s/%s/%s spp at %sx%s" % (r["scene"], r["env"], r["method"], r["spp"], r["width"], r["height"])
+    for c in ["rmse", "psnr", "psnr_1s", "psnr_2s", "psnr_4s", "psnr_8s"]:
+        if not math.isfinite(num(r, c)): errors.append("%s: %s = %s" % (what, c, r[c]))
+    for c in ["median_ms", "p10_ms", "p90_ms", "wall_ms"]:
+        if not num(r, c) > 0: errors.append("%s: %s = %s (not positive)" % (what, c, r[c]))
+    if not num(r, "cpu_ms") >= 0: errors.append("%s: cpu_ms = %s" % (what, r["cpu_ms"]))
+    if not num(r, "p10_ms") <= num(r, "median_ms") <= num(r, "p90_ms"): errors.append("%s: p10 <= median <= p90 broken" % what)
+    frames = [num(r, "frames_%ds" % s) for s in (1, 2, 4, 8)]
+    if frames != sorted(frames): errors.append("%s: frames at 1, 2, 4, 8 s not increasing: %s" % (what, frames))
+# Unbiased estimators: the error of one frame falls with the samples per pixel. Tone-mapped PSNR, not the
+# linear RMSE: under a sun the linear error is heavy-tailed, and one frame's RMSE can grow with the samples
+# (more pixels catch the sun) while its expectation falls. 16 vs 1 spp is 12 dB in theory, 6-16 dB measured (docs/bench); asked: 3 dB.
+by = {}
+for r in rows:
+    if r["method"] in ("paper", "stratified"):
+        by.setdefault((r["scene"], r["env"], r["method"], r["width"], r["height"]), {})[int(r["spp"])] = r
+        if num(r, "psnr_8s") < num(r, "psnr") - 0.01:
+            errors.append("%s/%s/%s/%s spp: 8 s of frames (%s dB) worse than one (%s dB)" %
+                          (r["scene"], r["env"], r["method"], r["spp"], r["psnr_8s"], r["psnr"]))
+for key, runs in sorted(by.items()):
+    spps = sorted(runs)
+    for lo, hi in zip(spps, spps[1:]):
+        a, b = runs[lo], runs[hi]
+        checked += 1
+        need = 2.5 * math.log10(hi / lo)  # a quarter of the 10 log10(hi/lo) dB that 1/n noise variance gives
+        if not num(b, "psnr") > num(a, "psnr") + need:
+            errors.append("%s: %d spp (%s dB) not clearly better than %d spp (%s dB)" %
+                          ("/".join(key), hi, b["psnr"], lo, a["psnr"]))
+if checked == 0: errors.append("no paper/stratified rows with two spp values to compare")
+if errors: sys.exit("\n".join(errors[:10]))
+print("%d rows; %d spp pairs of unbiased estimators compared" % (len(rows), checked))
 PY
 
 PNG="$OUT/bench/pareto.png"

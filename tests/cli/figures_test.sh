@@ -51,7 +51,7 @@ expect_ok fig6_png "$DIFFENV" render --scene figure6 --size 400x104 --samples 2 
 expect_ok fig6_uniform_exr "$DIFFENV" render --scene figure6 --size 400x104 --samples 2 --roughness 0.3 --no-background -o "$OUT/fig6-uniform.exr"
 labelled=$(psnr "$OUT/fig6-2.exr" "$OUT/fig6-2.png")
 plain=$(psnr "$OUT/fig6-uniform.exr" "$OUT/fig6-uniform.png")
-at_least "$plain" 50 && ! at_least "$labelled" 35 && pass "labels in the PNG only: EXR vs PNG $labelled dB (without labels: $plain dB)" ||
+at_least "$plain" 50 && below "$labelled" 35 && pass "labels in the PNG only: EXR vs PNG $labelled dB (without labels: $plain dB)" ||
   fail "EXR vs PNG: $labelled dB with labels, $plain dB without (want < 35 and >= 50)"
 # The CPU reference takes the named scene too.
 expect_ok fig6_reference "$DIFFENV" reference --scene figure6 --size 40x10 --density 0.5 -o "$OUT/fig6-ref.exr"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # gpu_vs_reference_test.sh — the GPU estimate converges to the CPU ground truth; t = 0 is the mirror lookup.
+# Every command must succeed and every PSNR must be a number (lib.sh: at_least / below are false otherwise).
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=600
 S=256x256
@@ -10,9 +11,9 @@ expect_ok gpu_default "$DIFFENV" render --size $S --samples 256 --frames 64 -o "
 p=$(psnr "$OUT/gpu.exr" "$OUT/ref.exr")
 at_least "$p" 40 && pass "default scene, 16384 samples/pixel: PSNR $p dB >= 40" || fail "default scene PSNR $p dB < 40"
 # One frame of 16 samples is much worse: the comparison can tell estimates apart.
-"$DIFFENV" render --size $S --samples 16 -o "$OUT/gpu16.exr" 2>/dev/null
+expect_ok gpu16 "$DIFFENV" render --size $S --samples 16 -o "$OUT/gpu16.exr"
 p16=$(psnr "$OUT/gpu16.exr" "$OUT/ref.exr")
-at_least "$p16" "$p" && fail "16 samples ($p16 dB) as good as 16384 ($p dB)" || pass "16 samples/pixel: $p16 dB < $p dB"
+below "$p16" "$p" && pass "16 samples/pixel: $p16 dB < $p dB" || fail "16 samples ($p16 dB) not worse than 16384 ($p dB)"
 
 # t = 0: one lookup along r, on GPU and CPU alike.
 expect_ok ref_mirror "$DIFFENV" reference --size $S --roughness 0 -o "$OUT/ref0.exr"

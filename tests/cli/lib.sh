@@ -37,9 +37,13 @@ expect_input_error() {
   else pass "$name: $(cat "$OUT/$name.err")"; fi
 }
 
-# psnr A B: prints the PSNR diffenv compare reports.
+# psnr A B / rmse A B: prints the number diffenv compare reports, or nothing when compare fails (its
+# message then goes to stderr). A missing number is no number: at_least and below are false for it.
 psnr() { "$DIFFENV" compare "$1" "$2" | sed -n 's/.*psnr=\([^ ]*\).*/\1/p'; }
 rmse() { "$DIFFENV" compare "$1" "$2" | sed -n 's/.*rmse=\([^ ]*\).*/\1/p'; }
 
-# at_least X Y: X >= Y (floats; "inf" counts as large).
-at_least() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "inf") exit 0; exit !(a + 0 >= b + 0) }'; }
+# is_number X: a decimal number (sign, exponent allowed) or "inf"; not empty, not nan.
+is_number() { [[ $1 =~ ^-?[0-9]+(\.[0-9]*)?([eE][-+]?[0-9]+)?$ || $1 == inf ]]; }
+# at_least X Y: X >= Y (floats; "inf" counts as large). below X Y: X < Y. Both false unless X and Y are numbers.
+at_least() { is_number "$1" && is_number "$2" && awk -v a="$1" -v b="$2" 'BEGIN { if (a == "inf") exit 0; if (b == "inf") exit 1; exit !(a + 0 >= b + 0) }'; }
+below() { is_number "$1" && is_number "$2" && ! at_least "$1" "$2"; }

@@ -23,12 +23,17 @@ expect_ok time "$DIFFENV" render --size 128x128 --frames 5 --time -o "$OUT/t.png
 grep -Eq '^[0-9]+\.[0-9]+ ms$' "$OUT/time.out" || fail "--time output: $(cat "$OUT/time.out")"
 
 # Deterministic: the same command twice gives the same bytes.
-"$DIFFENV" render --size 160x120 --samples 8 --frames 3 --seed 3 -o "$OUT/d1.png" 2>/dev/null
-"$DIFFENV" render --size 160x120 --samples 8 --frames 3 --seed 3 -o "$OUT/d2.png" 2>/dev/null
-cmp -s "$OUT/d1.png" "$OUT/d2.png" && pass "deterministic" || fail "two identical renders differ"
-# ... and a different seed gives a different image.
-"$DIFFENV" render --size 160x120 --samples 8 --frames 3 --seed 4 -o "$OUT/d3.png" 2>/dev/null
-cmp -s "$OUT/d1.png" "$OUT/d3.png" && fail "seed does not change the samples" || pass "seed changes the noise"
+for i in 1 2; do expect_ok "d$i" "$DIFFENV" render --size 160x120 --samples 8 --frames 3 --seed 3 -o "$OUT/d$i.png"; done
+cmp -s "$OUT/d1.png" "$OUT/d2.png" && pass "deterministic" || fail "two identical renders differ (or one is missing)"
+# ... and a different seed gives a different image: both must exist, and cmp must say "differ" (exit 1),
+# not "cannot read" (exit 2).
+expect_ok d3 "$DIFFENV" render --size 160x120 --samples 8 --frames 3 --seed 4 -o "$OUT/d3.png"
+cmp -s "$OUT/d1.png" "$OUT/d3.png"
+case $? in
+  1) pass "seed changes the noise" ;;
+  0) fail "seed does not change the samples" ;;
+  *) fail "seed: cannot compare $OUT/d1.png and $OUT/d3.png" ;;
+esac
 
 # Background toggle: alpha 0 and colour 0 off the model.
 python3 - "$OUT/nobg.exr" <<'PY' || fail "no-background corners are not transparent black"

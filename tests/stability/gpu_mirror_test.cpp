@@ -9,7 +9,7 @@
 // environment at level 0 along the ray, as background.frag.
 //
 // Built and registered by tests/stability/stability.cmake (label stability), not in the unit label: it
-// needs a Vulkan device (GTEST_SKIP without one). The printed lines are the numbers docs/numerics.md quotes.
+// needs a Vulkan device (and fails without one: lavapipe is always there in the test command). The printed lines are the numbers docs/numerics.md quotes.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -428,7 +428,8 @@ Scene bumpySphere(double maxDeg, bool invert) {
 class GpuMirror : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!gpu().ok) GTEST_SKIP() << "no Vulkan device: " << gpu().why;
+    // Not a skip: the test command installs lavapipe (mesa-vulkan-drivers), so no device is a failure.
+    ASSERT_TRUE(gpu().ok) << "no Vulkan device: " << gpu().why;
   }
   static const Scene& sphere() {
     static const Scene s = makeSphereScene();
