@@ -82,6 +82,31 @@ std::string trimmed(std::string s) {
   return s;
 }
 
+const EShMessages kMessages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
+
+// Parses `source` into `shader` and links it alone into `program` (which keeps a pointer to `shader`);
+// "" on success, else the log naming the file.
+std::string parseAndLink(glslang::TShader& shader, glslang::TProgram& program, const std::string& source,
+                         const std::string& name, const std::vector<std::string>& includeDirs) {
+  initOnce();
+  const EShLanguage lang = shader.getStage();
+  const char* text = source.c_str();
+  const int length = int(source.size());
+  const char* names = name.c_str();
+  shader.setStringsWithLengthsAndNames(&text, &length, &names, 1);
+  shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
+  shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_2);
+  shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
+  FileIncluder includer(name, includeDirs);
+  if (!shader.parse(GetDefaultResources(), 100, false, kMessages, includer)) {
+    std::string log = trimmed(shader.getInfoLog());  // "ERROR: name:line: ..." lines name the file already
+    return log.find(name) != std::string::npos ? log : name + ": " + log;
+  }
+  program.addShader(&shader);
+  if (!program.link(kMessages)) return name + ": link: " + trimmed(program.getInfoLog());
+  return {};
+}
+
 }  // namespace
 
 Result<ShaderStage> stageOfPath(const std::string& path) {
@@ -95,25 +120,11 @@ Result<ShaderStage> stageOfPath(const std::string& path) {
 Result<std::vector<uint32_t>> compileGlsl(const std::string& source, ShaderStage stage, const std::string& name,
                                           const std::vector<std::string>& includeDirs) {
   using R = Result<std::vector<uint32_t>>;
-  initOnce();
   const EShLanguage lang = toGlslang(stage);
   glslang::TShader shader(lang);
-  const char* text = source.c_str();
-  const int length = int(source.size());
-  const char* names = name.c_str();
-  shader.setStringsWithLengthsAndNames(&text, &length, &names, 1);
-  shader.setEnvInput(glslang::EShSourceGlsl, lang, glslang::EShClientVulkan, 100);
-  shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_2);
-  shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
-  const EShMessages messages = EShMessages(EShMsgSpvRules | EShMsgVulkanRules);
-  FileIncluder includer(name, includeDirs);
-  if (!shader.parse(GetDefaultResources(), 100, false, messages, includer)) {
-    std::string log = trimmed(shader.getInfoLog());  // "ERROR: name:line: ..." lines name the file already
-    return R::fail(log.find(name) != std::string::npos ? log : name + ": " + log);
-  }
   glslang::TProgram program;
-  program.addShader(&shader);
-  if (!program.link(messages)) return R::fail(name + ": link: " + trimmed(program.getInfoLog()));
+  if (std::string error = parseAndLink(shader, program, source, name, includeDirs); !error.empty())
+    return R::fail(error);
   std::vector<uint32_t> spirv;
   spv::SpvBuildLogger logger;
   glslang::SpvOptions options;
@@ -130,6 +141,30 @@ Result<std::vector<uint32_t>> compileShaderFile(const std::string& path, const s
   std::string source;
   if (!readText(path, source)) return R::fail(path + ": cannot read the file");
   return compileGlsl(source, *stage, path, includeDirs);
+}
+
+Result<std::vector<ReflectedBlock>> reflectShaderBlocks(const std::string& path,
+                                                        const std::vector<std::string>& includeDirs) {
+  using R = Result<std::vector<ReflectedBlock>>;
+  Result<ShaderStage> stage = stageOfPath(path);
+  if (!stage) return R::fail(stage.error());
+  std::string source;
+  if (!readText(path, source)) return R::fail(path + ": cannot read the file");
+  glslang::TShader shader(toGlslang(*stage));
+  glslang::TProgram program;
+  if (std::string error = parseAndLink(shader, program, source, path, includeDirs); !error.empty())
+    return R::fail(error);
+  if (!program.buildReflection(EShReflectionAllBlockVariables)) return R::fail(path + ": reflection failed");
+  std::vector<ReflectedBlock> blocks;
+  for (int i = 0; i < program.getNumUniformBlocks(); ++i) {
+    const glslang::TObjectReflection& b = program.getUniformBlock(i);
+    blocks.push_back({b.name, b.size, {}});
+  }
+  for (int i = 0; i < program.getNumUniformVariables(); ++i) {
+    const glslang::TObjectReflection& u = program.getUniform(i);
+    if (u.index >= 0 && u.index < int(blocks.size())) blocks[u.index].members.push_back({u.name, u.offset});
+  }
+  return R::ok(std::move(blocks));
 }
 
 Result<ShaderSet> compileShaderSet(const std::string& shaderDir) {

@@ -1,4 +1,5 @@
-// shader_compiler.h — GLSL source to SPIR-V at run time with the glslang library (shader hot reload).
+// shader_compiler.h — GLSL source to SPIR-V at run time with the glslang library (shader hot reload), and
+// glslang's reflection of the parameter blocks (the layout test).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -23,6 +24,21 @@ Result<std::vector<uint32_t>> compileGlsl(const std::string& source, ShaderStage
 
 // Reads and compiles one file; includes from its folder, then `includeDirs`.
 Result<std::vector<uint32_t>> compileShaderFile(const std::string& path, const std::vector<std::string>& includeDirs);
+
+// A uniform or push-constant block as glslang's reflection lays it out: its members' byte offsets under
+// std140 (uniform buffers) or std430 (push constants), which the C++ structs must match.
+struct ReflectedBlock {
+  std::string name;  // the block's name, e.g. "FrameBlock"
+  int size = 0;      // bytes
+  struct Member {
+    std::string name;  // its path in the block, e.g. "frame.viewProj"
+    int offset = 0;    // bytes from the block's start
+  };
+  std::vector<Member> members;  // every member, used by the shader or not
+};
+// Compiles `path` as compileShaderFile does and reflects its blocks (renderer/gpu/params_test.cpp).
+Result<std::vector<ReflectedBlock>> reflectShaderBlocks(const std::string& path,
+                                                        const std::vector<std::string>& includeDirs);
 
 // The renderer's stages compiled from `shaderDir` (scene.vert, shade.frag, background.vert/.frag,
 // includes from shaderDir/shared). The error names the first file that failed.

@@ -1,8 +1,8 @@
 // shading_params.h — parameter blocks and constants shared by GLSL and C++ (one definition, no hand-written offsets).
 //
 // Every member is 16 bytes (vec4, uvec4) or 64 bytes (mat4), so the std140/std430 layout in GLSL is the
-// plain C++ layout; DE_CHECK_MEMBER asserts that for each member, and params_test.cpp compares the
-// offsets glslang reflects from the real shaders with offsetof().
+// plain C++ layout; DE_CHECK_MEMBER asserts that for each member, and renderer/gpu/params_test.cpp
+// compares the offsets glslang reflects from the real shaders with offsetof().
 #ifndef DE_SHADING_PARAMS_H
 #define DE_SHADING_PARAMS_H
 
