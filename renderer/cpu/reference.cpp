@@ -440,9 +440,20 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
   unsigned threads =
       options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, unsigned(image.height));
-  std::vector<std::thread> pool;
-  try {
-    for (unsigned i = 0; i < threads; ++i) pool.emplace_back(worker);
+  {
+    // The workers are joined on every way out of this block; should a thread fail to start or the
+    // progress callback throw, the rest of the rows are given up first.
+    struct Workers {
+      std::vector<std::thread> pool;
+      std::atomic<int>& nextRow;
+      int rows;
+      int exceptions = std::uncaught_exceptions();  // in flight before this block
+      ~Workers() {
+        if (std::uncaught_exceptions() > exceptions) nextRow = rows;
+        for (std::thread& th : pool) th.join();
+      }
+    } workers{{}, nextRow, image.height};
+    for (unsigned i = 0; i < threads; ++i) workers.pool.emplace_back(worker);
     report(0.0);
     std::unique_lock<std::mutex> lock(mutex);
     auto finished = [&] { return doneRows.load() >= image.height || error != nullptr; };
@@ -451,12 +462,7 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
       report(double(doneRows.load()) / image.height);
       lock.lock();
     }
-  } catch (...) {  // no thread could start, or the progress callback threw: stop the workers, pass it on
-    nextRow = image.height;
-    for (std::thread& th : pool) th.join();
-    throw;
   }
-  for (std::thread& th : pool) th.join();
   if (error) std::rethrow_exception(error);
   report(1.0);
   return image;
