@@ -9,7 +9,7 @@
 // environment at level 0 along the ray, as background.frag.
 //
 // Built and registered by tests/stability/stability.cmake (label stability), not in the unit label: it
-// needs a Vulkan device (GTEST_SKIP without one). The printed lines are the numbers docs/numerics.md quotes.
+// needs a Vulkan device (and fails without one: lavapipe is always there in the test command). The printed lines are the numbers docs/numerics.md quotes.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,6 +29,7 @@
 #include "renderer/io/environment.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/driver_quirks.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 namespace {
@@ -70,22 +71,15 @@ Gpu& gpu() {
 }
 
 ImageRGBA renderGpu(const Case& c, double* ms = nullptr) {
-  const VulkanContext& ctx = gpu().ctx;
-  Renderer r = createRenderer(ctx, uint32_t(c.w), uint32_t(c.h));
-  ImageRGBA img;
-  try {
-    setEnvironment(r, *c.env);
-    setScene(r, *c.scene);
-    FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
-    const auto t0 = std::chrono::steady_clock::now();
-    renderFrames(r, in, c.frames);
-    img = readbackTarget(r);
-    if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  } catch (...) {
-    destroyRenderer(r);
-    throw;
-  }
-  destroyRenderer(r);
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  setEnvironment(r, *c.env);
+  setScene(r, *c.scene);
+  FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
+  const auto t0 = std::chrono::steady_clock::now();
+  renderFrames(r, in, c.frames);
+  ImageRGBA img = readbackTarget(r);
+  if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return img;
 }
 
@@ -434,7 +428,8 @@ Scene bumpySphere(double maxDeg, bool invert) {
 class GpuMirror : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!gpu().ok) GTEST_SKIP() << "no Vulkan device: " << gpu().why;
+    // Not a skip: the test command installs lavapipe (mesa-vulkan-drivers), so no device is a failure.
+    ASSERT_TRUE(gpu().ok) << "no Vulkan device: " << gpu().why;
   }
   static const Scene& sphere() {
     static const Scene s = makeSphereScene();
@@ -461,13 +456,6 @@ class GpuMirror : public ::testing::Test {
     return c;
   }
 };
-
-const char* methodName(uint32_t m) {
-  return m == DE_METHOD_PAPER        ? "paper"
-         : m == DE_METHOD_STRATIFIED ? "stratified"
-         : m == DE_METHOD_FILTERED   ? "filtered"
-                                     : "?";
-}
 
 // ---- the cases (docs/numerics.md has one section for each) ---------------------------------------------
 
