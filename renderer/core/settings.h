@@ -1,4 +1,4 @@
-// settings.h — what the user chose for shading and display, shared by the GPU renderer and the CPU reference.
+// settings.h — what the user chose for shading and display, and the names they go by (renderer and reference).
 #pragma once
 #include <array>
 #include <cstdint>
