@@ -15,6 +15,7 @@ layout(location = 0) out vec4 outColor;
 void main() {
   vec4 nearP = inNear, farP = inFar;
   vec3 dir = safeDirection(farP.xyz / farP.w - nearP.xyz / nearP.w, vec3(0.0, 0.0, -1.0));  // docs/numerics.md
-  vec3 c = (frame.flags.x & DE_FLAG_BACKGROUND) != 0u ? envLookup(dir, 0.0) : vec3(0.0);
+  vec3 c = (frame.flags.x & DE_FLAG_BACKGROUND) != 0u ? envLookup(envFromWorld(dir, frame.envRotation.xy), 0.0)
+                                                      : vec3(0.0);
   outColor = vec4(c, (frame.flags.x & DE_FLAG_BACKGROUND) != 0u ? 1.0 : 0.0);  // alpha: opaque unless no background
 }

@@ -9,10 +9,14 @@ vec3 envLookup(vec3 dir, real lod) { return vec3(0.0); }
 vec3 pyramidLookup(vec3 axis, real t) { return vec3(0.0); }
 #include "kernel.glsl"
 
+// The tone curve, DE_TONEMAP_*, fixed per pipeline (app/viewer/presenter.cpp) as shade.frag's estimator is:
+// lavapipe runs every side of a branch, so a uniform choice would cost all five curves per pixel.
+layout(constant_id = 0) const uint kTonemap = DE_TONEMAP_ACES;
+
 layout(set = 0, binding = 0) uniform sampler2D hdrTarget;
 layout(push_constant) uniform PresentBlock {
   vec4 display;  // x: exposure scale (2^EV)
-  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
+  uvec4 mode;    // x: DE_TONEMAP_* (kTonemap is the one drawn), y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
 } pc;
 
 layout(location = 0) in vec2 inUv;
@@ -24,6 +28,6 @@ void main() {
   ivec2 size = textureSize(hdrTarget, 0);
   vec3 c = size == ivec2(pc.mode.zw) ? texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb
                                      : textureLod(hdrTarget, inUv, 0.0).rgb;
-  vec3 d = pc.mode.y != 0u ? displayColor(c, pc.display.x, pc.mode.x) : tonemap(c * pc.display.x, pc.mode.x);
+  vec3 d = pc.mode.y != 0u ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
   outColor = vec4(d, 1.0);
 }

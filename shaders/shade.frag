@@ -27,6 +27,6 @@ void main() {
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
   vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
-                         frame.env.x, frame.env.y);
+                         frame.env.x, frame.env.y, frame.envRotation.xy);
   outColor = vec4(c, 1.0);
 }

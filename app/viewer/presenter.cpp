@@ -1,6 +1,7 @@
 // presenter.cpp — present render pass, tone-map pipeline, per-frame sync and the acquire/submit/present cycle.
 #include "app/viewer/presenter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 
@@ -55,14 +56,29 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   return pass;
 }
 
-VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders) {
+void destroyPipelines(const VulkanContext& ctx, VkPipeline (&pipes)[DE_TONEMAP_COUNT]) {
+  for (VkPipeline& pipe : pipes) {
+    if (pipe) vkDestroyPipeline(ctx.device, pipe, nullptr);
+    pipe = VK_NULL_HANDLE;
+  }
+}
+
+// One pipeline per tone curve (present.frag's constant_id 0), so each pixel runs only its own curve.
+void makePipelines(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders,
+                   VkPipeline (&out)[DE_TONEMAP_COUNT]) {
   const ShaderModule vert = shaderModule(ctx, shaders.vert), frag = shaderModule(ctx, shaders.frag);
-  GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
-  d.layout = p.layout;
-  d.renderPass = p.pass;
-  d.vertex = *vert;
-  d.fragment = *frag;
-  return createGraphicsPipeline(ctx, d);
+  OnFailure undo{[&] { destroyPipelines(ctx, out); }};
+  for (uint32_t tonemap = 0; tonemap < DE_TONEMAP_COUNT; ++tonemap) {
+    VkSpecializationMapEntry entry{0, 0, sizeof(uint32_t)};
+    VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &tonemap};
+    GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
+    d.layout = p.layout;
+    d.renderPass = p.pass;
+    d.vertex = *vert;
+    d.fragment = *frag;
+    d.fragmentConstants = &spec;
+    out[tonemap] = createGraphicsPipeline(ctx, d);
+  }
 }
 
 void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
@@ -144,7 +160,7 @@ Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, Presen
   p.pass = makePass(ctx, format.format);
   makeFramebuffers(ctx, p);
   makeDescriptors(ctx, p);
-  p.pipeline = makePipeline(ctx, p, embeddedPresentShaders());
+  makePipelines(ctx, p, embeddedPresentShaders(), p.pipelines);
   p.frame = createCommandSlot(ctx, true);  // signalled: the first waitFrame returns at once
   VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
   VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
@@ -156,7 +172,7 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p) {
   vkDeviceWaitIdle(ctx.device);
   if (p.imageReady) vkDestroySemaphore(ctx.device, p.imageReady, nullptr);
   destroyCommandSlot(ctx, p.frame);
-  if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+  destroyPipelines(ctx, p.pipelines);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
   if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
@@ -181,10 +197,14 @@ bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D frameb
 }
 
 void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders) {
-  VkPipeline next = makePipeline(ctx, p, shaders);
-  VK_CHECK(vkDeviceWaitIdle(ctx.device));
-  vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
-  p.pipeline = next;
+  VkPipeline next[DE_TONEMAP_COUNT] = {};
+  makePipelines(ctx, p, shaders, next);
+  {
+    OnFailure undo{[&] { destroyPipelines(ctx, next); }};
+    VK_CHECK(vkDeviceWaitIdle(ctx.device));
+  }
+  destroyPipelines(ctx, p.pipelines);
+  for (uint32_t i = 0; i < DE_TONEMAP_COUNT; ++i) p.pipelines[i] = next[i];
 }
 
 void waitFrame(const VulkanContext& ctx, Presenter& p) {
@@ -236,7 +256,7 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
   VkRect2D sc{{0, 0}, ext};
   vkCmdSetViewport(cmd, 0, 1, &vp);
   vkCmdSetScissor(cmd, 0, 1, &sc);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipelines[std::min(display.tonemap, DE_TONEMAP_COUNT - 1)]);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &p.set, 0, nullptr);
   PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
                    {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, ext.width, ext.height}};

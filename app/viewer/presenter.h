@@ -13,6 +13,7 @@
 #include "renderer/core/settings.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/resources.h"
+#include "shading_params.h"
 
 namespace diffenv {
 
@@ -29,7 +30,7 @@ struct Presenter {
   std::vector<VkFramebuffer> framebuffers;
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkPipeline pipelines[DE_TONEMAP_COUNT] = {};  // present.frag with kTonemap specialised to DE_TONEMAP_*
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
@@ -45,7 +46,7 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p);
 // Waits for the device, then replaces the swapchain and its framebuffers (same format, same pass).
 // False, with nothing changed, when the surface has zero size now (minimised).
 bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D framebuffer);
-// Hot reload of present.vert/.frag; throws VulkanError and keeps the old pipeline.
+// Hot reload of present.vert/.frag; throws VulkanError and keeps the old pipelines.
 void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders);
 
 void waitFrame(const VulkanContext& ctx, Presenter& p);

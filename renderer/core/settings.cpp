@@ -1,5 +1,7 @@
-// settings.cpp — the names of estimators, tone curves and roughness sources, both ways.
+// settings.cpp — the names of estimators, tone curves and roughness sources, both ways; the environment rotation's angle.
 #include "renderer/core/settings.h"
+
+#include <cmath>
 
 #include "renderer/core/strings.h"
 
@@ -16,6 +18,27 @@ std::optional<uint32_t> indexOf(const std::array<const char*, N>& names, const s
 }
 
 }  // namespace
+
+glm::dvec2 envRotationCosSin(double degrees) {
+  if (!std::isfinite(degrees)) return glm::dvec2(1.0, 0.0);
+  double d = std::fmod(degrees, 360.0);  // exact
+  if (d < 0.0) d += 360.0;
+  const double quarter = d / 90.0;
+  if (quarter == std::floor(quarter)) {  // 0, 90, 180, 270: exact cosines and sines
+    static const glm::dvec2 exact[4] = {{1.0, 0.0}, {0.0, 1.0}, {-1.0, 0.0}, {0.0, -1.0}};
+    return exact[int(quarter) % 4];
+  }
+  const double r = glm::radians(d);
+  return glm::dvec2(std::cos(r), std::sin(r));
+}
+
+double wrapDegrees(double degrees) {
+  if (!std::isfinite(degrees)) return 0.0;
+  double d = std::fmod(degrees, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
 
 const char* methodName(uint32_t method) {
   return method < kMethodNames.size() ? kMethodNames[method] : kMethodNames[0];

@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include <glm/glm.hpp>
+
 #include "shading_params.h"
 
 namespace diffenv {
@@ -26,6 +28,7 @@ struct ShadingSettings {
   uint32_t seed = 1;
   bool background = true;
   float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
+  float envRotationDeg = 0.0f;  // environment rotation about +Y in degrees (kernel.glsl envFromWorld)
 
   bool operator==(const ShadingSettings&) const = default;  // every member: a change restarts accumulation
 };
@@ -41,7 +44,8 @@ struct DisplaySettings {
 // of the DE_* constants (so a name's index is its value).
 inline constexpr std::array<const char*, DE_METHOD_COUNT> kMethodNames = {"paper", "stratified", "filtered",
                                                                           "prefiltered"};
-inline constexpr std::array<const char*, DE_TONEMAP_COUNT> kTonemapNames = {"aces", "reinhard", "clamp"};
+inline constexpr std::array<const char*, DE_TONEMAP_COUNT> kTonemapNames = {"aces", "reinhard", "clamp", "neutral",
+                                                                            "agx"};
 inline constexpr std::array<const char*, 3> kRoughnessSourceNames = {"material", "uniform", "checker"};
 
 // "paper, stratified, filtered, prefiltered": for messages.
@@ -51,6 +55,12 @@ std::string joinNames(const std::array<const char*, N>& names) {
   for (const char* n : names) out += (out.empty() ? "" : ", ") + std::string(n);
   return out;
 }
+
+// (cos rho, sin rho) of a rotation of `degrees` (FrameParams.envRotation.xy), exact at multiples of 90
+// degrees (cos 90 is 0, not 6e-17), for any finite angle; (1, 0) for a non-finite one.
+glm::dvec2 envRotationCosSin(double degrees);
+// The same angle in (-180, 180] (what the panel and the settings file show).
+double wrapDegrees(double degrees);
 
 // kMethodNames[method]; "paper" for a value out of range.
 const char* methodName(uint32_t method);

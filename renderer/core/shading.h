@@ -14,6 +14,7 @@ using real = double;
 using vec2 = glm::dvec2;
 using vec3 = glm::dvec3;
 using vec4 = glm::dvec4;
+using mat3 = glm::dmat3;
 using uint = std::uint32_t;
 using namespace glm;
 

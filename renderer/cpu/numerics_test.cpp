@@ -24,6 +24,8 @@ namespace diffenv {
 namespace {
 
 namespace sh = shading;
+
+const glm::dvec2 kNoRotation(1.0, 0.0);  // shadeDiffused's envRot: the environment as stored
 using glm::dvec2;
 using glm::dvec3;
 
@@ -201,13 +203,13 @@ TEST(Numerics, TinyRoughnessConvergesToTheMirrorContinuously) {
   const double w = env.levels[0].width, h = env.levels[0].height;
   const dvec3 n = glm::normalize(dvec3(0.1, 0.3, 1.0)), v = glm::normalize(dvec3(-0.2, 0.0, -1.0));
   const dvec3 ns = sh::faceViewer(n, v);
-  const dvec3 m0 = sh::shadeDiffused(n, v, 0.0, DE_METHOD_PAPER, 5u, 0u, 16u, 0.0, w, h);
+  const dvec3 m0 = sh::shadeDiffused(n, v, 0.0, DE_METHOD_PAPER, 5u, 0u, 16u, 0.0, w, h, kNoRotation);
   EXPECT_EQ(m0, sampleEnvironment(env, sh::dirToLatLong(sh::reflectRay(v, ns)), 0.0));
   for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED})
     for (double t : {1e-4, 1e-7, 1e-30, 1e-300, 1e-320, 5e-324})
       for (uint32_t frame : {0u, 3u, 1000u})
         for (uint32_t pixel = 0; pixel < 16; ++pixel) {
-          const dvec3 c = sh::shadeDiffused(n, v, t, method, pixel, frame, 16u, 0.0, w, h);
+          const dvec3 c = sh::shadeDiffused(n, v, t, method, pixel, frame, 16u, 0.0, w, h, kNoRotation);
           ASSERT_TRUE(finite(c));
           EXPECT_LE(relDiff(c, m0), 50.0 * t + 1e-12) << "method " << method << " t " << t << " frame " << frame;
         }

@@ -360,6 +360,7 @@ struct PixelTracer {
   const Level0 level;
   const glm::dmat4 invViewProj;
   const glm::dvec3 eye;
+  const glm::dvec2 envRot;  // kernel.glsl envFromWorld: world directions into the map's frame
 
   glm::dvec4 trace(int px, int py) const {
     const glm::dvec2 ndc((px + 0.5) / options.width * 2.0 - 1.0, (py + 0.5) / options.height * 2.0 - 1.0);
@@ -371,21 +372,22 @@ struct PixelTracer {
     const BvhHit hit = bvh.closestHit(ray);
     if (!hit.hit()) {
       if (!shading.background || !level.valid()) return glm::dvec4(0.0);
-      return glm::dvec4(level.lookup(dir, 0.0), 1.0);  // background.frag: opaque, unclamped
+      return glm::dvec4(level.lookup(sh::envFromWorld(dir, envRot), 0.0), 1.0);  // background.frag: opaque, unclamped
     }
     const Primitive& prim = scene.primitives[hit.primitive];
     const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
     const glm::dvec3 pos = sp.position, normal = sp.normal;
     glm::dvec2 uv = sp.uv;
-    // shade.frag, line for line.
+    // shade.frag and shadeDiffused, line for line.
     const glm::dvec3 v = glm::normalize(pos - eye);
     glm::dvec3 n = sh::safeNormalize(normal, -v);
     if (!hit.frontFace) n = -n;
     if (!prim.hasUv) uv = sh::fallbackUv(pos, glm::dvec3(prim.bounds.center()));
     const double t = hitRoughness(scene, prim, uv, shading);
     const double maxLum = shading.luminanceClamp;
-    const glm::dvec3 ns = sh::faceViewer(n, v);
-    const glm::dvec3 r = sh::reflectRay(v, ns);
+    const glm::dvec3 vm = sh::envFromWorld(v, envRot);
+    const glm::dvec3 ns = sh::faceViewer(sh::envFromWorld(n, envRot), vm);
+    const glm::dvec3 r = sh::reflectRay(vm, ns);
     if (!level.valid()) return glm::dvec4(0.0, 0.0, 0.0, 1.0);
     if (t <= 0.0) return glm::dvec4(level.lookup(r, maxLum), 1.0);
     const glm::dvec3 b = sh::coneAxis(ns, r, t);
@@ -408,8 +410,15 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
     report(1.0);
     return image;
   }
-  const PixelTracer tracer{
-      scene, env, shading, options, Bvh(scene), Level0(env), glm::dmat4(camera.invViewProj), glm::dvec3(camera.eye)};
+  const PixelTracer tracer{scene,
+                           env,
+                           shading,
+                           options,
+                           Bvh(scene),
+                           Level0(env),
+                           glm::dmat4(camera.invViewProj),
+                           glm::dvec3(camera.eye),
+                           envRotationCosSin(shading.envRotationDeg)};
 
   // Rows from an atomic counter; each pixel depends on nothing else, so any thread count gives the same image.
   std::atomic<int> nextRow{0};

@@ -26,7 +26,7 @@ struct CppMember {
 const CppMember kMembers[] = {
     DE_MEMBER(FrameParams, viewProj),   DE_MEMBER(FrameParams, invViewProj), DE_MEMBER(FrameParams, cameraPos),
     DE_MEMBER(FrameParams, env),        DE_MEMBER(FrameParams, roughness),   DE_MEMBER(FrameParams, sampling),
-    DE_MEMBER(FrameParams, flags),      DE_MEMBER(FrameParams, reserved),    DE_MEMBER(PyramidParams, info),
+    DE_MEMBER(FrameParams, flags),      DE_MEMBER(FrameParams, envRotation), DE_MEMBER(PyramidParams, info),
     DE_MEMBER(PyramidParams, rect),     DE_MEMBER(PrefilterParams, rect),    DE_MEMBER(PrefilterParams, kernel),
     DE_MEMBER(PrefilterParams, source), DE_MEMBER(DrawParams, material),     DE_MEMBER(DrawParams, center),
     DE_MEMBER(DrawParams, frame),

@@ -217,6 +217,7 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
   p.flags = glm::uvec4(s.background ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
+  p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), 0.0f, 0.0f);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
 

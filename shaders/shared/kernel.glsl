@@ -117,6 +117,15 @@ vec3 latLongToDir(vec2 uv) {
   return vec3(sp * sin(phi), cos(polar), -sp * cos(phi));
 }
 
+// Environment rotation rho about +Y (--env-rotation): world direction d reads the map at R_y(-rho) d, so
+// the environment turns by +rho. rot = (cos rho, sin rho) (FrameParams.envRotation.xy). A rotation commutes
+// with everything the kernel does to directions (reflection, cone axis, sampling about the axis), so the
+// shading point's n and v are taken into the map's frame once, and the pyramid is read at the rotated axis:
+// nothing is rebuilt when rho changes.
+vec3 envFromWorld(vec3 d, vec2 rot) {
+  return vec3(rot.x * d.x - rot.y * d.z, d.y, rot.y * d.x + rot.x * d.z);
+}
+
 // ---- random numbers ----------------------------------------------------------------------------------
 
 // PCG hash (Jarzynski & Olano 2020, "Hash functions for GPU rendering").
@@ -310,11 +319,13 @@ vec3 prefilterKernel(vec3 b, real t, uint nAlpha, uint nTheta, real envH, real l
   return sum / real(nAlpha);
 }
 
-// Shades one point: n unit normal, v unit view ray (eye -> point), t roughness in [0, 1].
+// Shades one point: n unit normal, v unit view ray (eye -> point), both in world space, t roughness in
+// [0, 1], envRot the environment rotation (envFromWorld).
 vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, uint nRequested,
-                   real maxLum, real envW, real envH) {
-  vec3 ns = faceViewer(n, v);
-  vec3 r = reflectRay(v, ns);
+                   real maxLum, real envW, real envH, vec2 envRot) {
+  vec3 vm = envFromWorld(v, envRot);
+  vec3 ns = faceViewer(envFromWorld(n, envRot), vm);
+  vec3 r = reflectRay(vm, ns);
   if (t <= 0.0) return clampLuminance(envLookup(r, 0.0), maxLum);  // the mirror: one lookup along r
   vec3 b = coneAxis(ns, r, t);
   if (method == DE_METHOD_PREFILTERED) return pyramidLookup(b, t);
@@ -332,10 +343,66 @@ vec3 tonemapAces(vec3 x) {
   return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
+// Khronos PBR Neutral, as its specification states it (KhronosGroup/ToneMapping, PBR_Neutral/README.md):
+// F90 = 0.04, Ks = 0.8 - F90 (highlight compression starts), Kd = 0.15 (desaturation speed). Colours with
+// every channel in [0.08, 0.8] come out as c - 0.04: base colours under white light are reproduced.
+vec3 tonemapNeutral(vec3 c) {
+  real ks = 0.8 - 0.04;
+  real kd = 0.15;
+  real x = min(c.x, min(c.y, c.z));
+  real f = x <= 0.08 ? x - 6.25 * x * x : 0.04;  // x - x^2 / (4 F90) up to 2 F90
+  vec3 m = c - f;
+  real p = max(m.x, max(m.y, m.z));
+  if (p <= ks) return m;
+  real pn = 1.0 - (1.0 - ks) * (1.0 - ks) / (p + 1.0 - 2.0 * ks);
+  real g = 1.0 / (kd * (p - pn) + 1.0);
+  return m * (pn / p * g) + vec3(pn) * (1.0 - g);
+}
+
+// AgX's default contrast sigmoid on the log encoding, Wrensch's 6th-order polynomial fit ("Minimal AgX",
+// iolite-engine.com, 2023; the one three.js uses).
+real agxContrast(real x) {
+  real x2 = x * x;
+  real x4 = x2 * x2;
+  return 15.5 * x4 * x2 - 40.14 * x4 * x + 31.96 * x4 - 6.868 * x2 * x + 0.4298 * x2 + 0.1191 * x - 0.00232;
+}
+
+// AgX (Troy Sobotka) as three.js's AgXToneMapping implements it (r162 on, after Filament's AgxToneMapper):
+// linear Rec.709 to Rec.2020, Blender's AgX Base inset matrix, log2 encoding over [-12.47393, 4.026069] EV
+// (log2 of 0.18 x 2^-10 and 0.18 x 2^6.5: middle grey at 10/16.5), the sigmoid, the outset matrix, a 2.2
+// power back to linear, Rec.2020 to Rec.709, clamped to [0, 1] (the simple gamut map three.js does). Matrices
+// in columns as GLSL writes them; the two inverses (three.js computes them with inverse()) evaluated once in
+// exact arithmetic and checked against their sources in renderer/core/shading_test.cpp.
+vec3 tonemapAgx(vec3 c) {
+  // Inverse of BT.2407's Rec.2020 -> Rec.709 (rec2020ToRec709 below).
+  mat3 rec709ToRec2020 = mat3(vec3(0.6274094404617218, 0.0691248390441791, 0.01642335802650197),
+                              vec3(0.3292602521938686, 0.9195486137864192, 0.08804784762388682),
+                              vec3(0.0432718935897224, 0.01132076676217352, 0.895616713685177));
+  mat3 inset = mat3(vec3(0.856627153315983, 0.137318972929847, 0.11189821299995),
+                    vec3(0.0951212405381588, 0.761241990602591, 0.0767994186031903),
+                    vec3(0.0482516061458583, 0.101439036467562, 0.811302368396859));
+  // Inverse of Filament's AgXOutsetMatrixInv.
+  mat3 outset = mat3(vec3(1.1271005818144366, -0.14132976349843826, -0.14132976349843826),
+                     vec3(-0.11060664309660322, 1.1578237022162718, -0.11060664309660292),
+                     vec3(-0.01649393871783457, -0.016493938717834253, 1.2519364065950402));
+  // ITU-R BT.2407-2017, Rec.2020 -> Rec.709 (its rows are the columns here).
+  mat3 rec2020ToRec709 = mat3(vec3(1.6605, -0.1246, -0.0182), vec3(-0.5876, 1.1329, -0.1006),
+                              vec3(-0.0728, -0.0083, 1.1187));
+  real minEv = -12.47393;
+  real maxEv = 4.026069;
+  vec3 v = inset * max(rec709ToRec2020 * c, vec3(0.0));
+  v = clamp((log2(max(v, vec3(1.0e-10))) - minEv) / (maxEv - minEv), 0.0, 1.0);
+  v = outset * vec3(agxContrast(v.x), agxContrast(v.y), agxContrast(v.z));
+  v = pow(max(v, vec3(0.0)), vec3(2.2));
+  return clamp(rec2020ToRec709 * v, 0.0, 1.0);
+}
+
 vec3 tonemap(vec3 c, uint op) {
   vec3 x = max(c, vec3(0.0));
   if (op == DE_TONEMAP_ACES) return tonemapAces(x);
   if (op == DE_TONEMAP_REINHARD) return x / (x + 1.0);
+  if (op == DE_TONEMAP_NEUTRAL) return tonemapNeutral(x);
+  if (op == DE_TONEMAP_AGX) return tonemapAgx(x);
   return min(x, vec3(1.0));
 }
 

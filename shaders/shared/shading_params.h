@@ -31,11 +31,13 @@ using mat4 = glm::mat4;
 // FrameParams.flags.x bits.
 #define DE_FLAG_BACKGROUND 1u  // draw the environment behind the model (else black, alpha 0)
 
-// Tone curves of displayColor (kernel.glsl).
-#define DE_TONEMAP_ACES 0u
-#define DE_TONEMAP_REINHARD 1u
-#define DE_TONEMAP_CLAMP 2u
-#define DE_TONEMAP_COUNT 3u
+// Tone curves of displayColor (kernel.glsl); the names are kTonemapNames (renderer/core/settings.h).
+#define DE_TONEMAP_ACES 0u      // Narkowicz's ACES fit
+#define DE_TONEMAP_REINHARD 1u  // x / (1 + x)
+#define DE_TONEMAP_CLAMP 2u     // min(x, 1)
+#define DE_TONEMAP_NEUTRAL 3u   // Khronos PBR Neutral
+#define DE_TONEMAP_AGX 4u       // AgX (three.js's)
+#define DE_TONEMAP_COUNT 5u
 
 // Descriptor bindings (set 0: per frame; set 1: per material).
 #define DE_BINDING_FRAME 0
@@ -56,7 +58,7 @@ struct FrameParams {
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
   uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
-  vec4 reserved;
+  vec4 envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
 };
 
 // Where each pyramid level lies in the atlas: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS.
@@ -95,7 +97,7 @@ DE_CHECK_MEMBER(FrameParams, env);
 DE_CHECK_MEMBER(FrameParams, roughness);
 DE_CHECK_MEMBER(FrameParams, sampling);
 DE_CHECK_MEMBER(FrameParams, flags);
-DE_CHECK_MEMBER(FrameParams, reserved);
+DE_CHECK_MEMBER(FrameParams, envRotation);
 DE_CHECK_MEMBER(PyramidParams, info);
 DE_CHECK_MEMBER(PyramidParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, rect);

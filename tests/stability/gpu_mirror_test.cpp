@@ -91,7 +91,8 @@ sh::vec3 mirrorEnvLookup(const void* user, sh::vec3 dir, double lod) {
 }
 sh::vec3 noPyramid(const void*, sh::vec3, double) { return sh::vec3(0.0); }
 
-// What shade.frag gets at one pixel centre.
+// What shade.frag gets at one pixel centre; n, v and the background's dir already in the environment map's
+// frame (kernel.glsl envFromWorld, which shadeDiffused then applies as the identity).
 struct GPixel {
   bool hit = false;
   bool ambiguous = false;    // a silhouette or checker edge within rounding of the centre: not compared
@@ -106,6 +107,7 @@ std::vector<GPixel> gbuffer(const Case& c) {
   const glm::dmat4 inv(cm.invViewProj);
   const glm::dvec3 eye(cm.eye);
   const Bvh bvh(scene);
+  const glm::dvec2 rot = envRotationCosSin(c.s.envRotationDeg);
   std::vector<GPixel> out(size_t(c.w) * c.h);
   for (int y = 0; y < c.h; ++y)
     for (int x = 0; x < c.w; ++x) {
@@ -126,7 +128,10 @@ std::vector<GPixel> gbuffer(const Case& c) {
           const BvhHit h2 = bvh.closestHit(RayQuery{eye, qd, glm::dot(qnP - eye, qd), glm::dot(qfP - eye, qd), true});
           if (h2.primitive != hit.primitive) px.ambiguous = true;
         }
-      if (!hit.hit()) continue;
+      if (!hit.hit()) {
+        px.dir = sh::envFromWorld(px.dir, rot);
+        continue;
+      }
       const Primitive& prim = scene.primitives[hit.primitive];
       const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
       const glm::dvec3 pos = sp.position, normal = sp.normal;
@@ -140,6 +145,8 @@ std::vector<GPixel> gbuffer(const Case& c) {
       for (double du : {-1e-4, 1e-4})
         for (double dv : {-1e-4, 1e-4})
           if (hitRoughness(scene, prim, uv + glm::dvec2(du, dv), c.s) != px.t) px.ambiguous = true;
+      px.n = sh::envFromWorld(px.n, rot);
+      px.v = sh::envFromWorld(px.v, rot);
       const glm::dvec3 ns = sh::faceViewer(px.n, px.v);
       px.eitherFrame = px.t > 0.0 && std::abs(sh::coneAxis(ns, sh::reflectRay(px.v, ns), px.t).z) < 1e-4;
     }
@@ -161,7 +168,8 @@ sh::Frame frameWithSign(glm::dvec3 b, double s) {
 // shadeDiffused (kernel.glsl) with the frame's sign given (0: frameFromAxis's own choice).
 glm::dvec3 shadeWithSign(const GPixel& p, uint32_t method, uint32_t pixel, uint32_t frame, uint32_t nRequested,
                          double maxLum, double envW, double envH, double sign) {
-  if (sign == 0.0) return sh::shadeDiffused(p.n, p.v, p.t, method, pixel, frame, nRequested, maxLum, envW, envH);
+  if (sign == 0.0)
+    return sh::shadeDiffused(p.n, p.v, p.t, method, pixel, frame, nRequested, maxLum, envW, envH, glm::dvec2(1.0, 0.0));
   const glm::dvec3 ns = sh::faceViewer(p.n, p.v), r = sh::reflectRay(p.v, ns);
   if (p.t <= 0.0) return sh::clampLuminance(sh::envLookup(r, 0.0), maxLum);
   const sh::Frame f = frameWithSign(sh::coneAxis(ns, r, p.t), sign);
@@ -584,6 +592,35 @@ TEST_F(GpuMirror, AxesPolesAndSeam) {
     std::snprintf(name, sizeof name, "background seam, pitch %g", pitch);
     check(name, c);
   }
+}
+
+// The environment rotated about +Y (--env-rotation): every estimator and the background turn the map by the
+// same angle, on the GPU in float as on the CPU in double; 90 degrees with exact cosines, -123 without, the
+// seam and the poles included (a city HDRI with a sun, so a wrong angle is far off).
+TEST_F(GpuMirror, EnvironmentRotation) {
+  static const Environment city = [] {
+    Result<Environment> e = loadEnvironment(DIFFENV_ASSET_DIR "/hdri/city.exr");
+    return e ? e.take() : makeBuiltinEnvironment(512);
+  }();
+  for (double deg : {90.0, -123.0})
+    for (double t : {0.0, 0.4})
+      for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED}) {
+        Case c = uniform(base(sphere(), city), t, method);
+        c.s.envRotationDeg = float(deg);
+        c.s.background = true;
+        c.cam.pitchDeg = 50.0;  // the pole in view, behind the sphere's rim
+        char name[80];
+        std::snprintf(name, sizeof name, "env rotation %g t=%g %s", deg, t, methodName(method));
+        check(name, c);
+      }
+  // A wrong rotation is caught: the GPU at 37 degrees against the mirror at 38.
+  Case c = uniform(base(sphere(), city), 0.0, DE_METHOD_STRATIFIED);
+  c.s.envRotationDeg = 37.0f;
+  const ImageRGBA g = renderGpu(c);
+  c.s.envRotationDeg = 38.0f;
+  const Diff d = compare(g, renderMirror(c));
+  print("env rotation 37 (gpu) vs 38 (cpu)", d);
+  EXPECT_GT(d.rmsRel, 100.0 * kRms);
 }
 
 // Environments with NaN, +-Inf, negative texels and a 6e4 sun (sanitised at load), a real HDRI with a
