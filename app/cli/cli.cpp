@@ -11,6 +11,7 @@
 
 #include "app/bench/bench.h"
 #include "app/cli/commands.h"
+#include "app/cli/recipe.h"
 #include "app/demo/demo.h"
 #include "app/viewer/viewer.h"
 #include "renderer/core/result.h"
@@ -21,7 +22,7 @@ namespace diffenv {
 
 namespace {
 
-constexpr const char* kVersion = "diffenv 0.1.0";
+const std::string kVersion = std::string("diffenv ") + DIFFENV_VERSION;
 
 // Exit codes: 0 success, 2 bad usage or bad input, 1 anything else.
 int guarded(const std::function<int()>& run) {
@@ -67,6 +68,17 @@ void addRender(CLI::App& app, Commands& c) {
   c.renderCmd->add_flag("--time", o.time, "print the median GPU frame time in ms");
   c.renderCmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
   c.renderCmd->add_flag("--exr-float", o.exrFloat, "write 32-bit float EXR instead of half");
+  c.renderCmd->add_option("--settings", o.settingsFile,
+                          "a viewer screenshot's .json (or the viewer's settings file): render that image again; "
+                          "flags given override it");
+}
+
+// render --settings FILE: the file's values for every flag the user did not give.
+void applyRenderSettings(const CLI::App& renderCmd, RenderOptions& o) {
+  if (o.settingsFile.empty()) return;
+  std::set<std::string> given = givenSceneFlags(renderCmd);
+  if (renderCmd.count("--frames") > 0) given.insert("--frames");
+  applyRecipe(loadRecipe(o.settingsFile), given, o.scene, o.frames, o.camera);
 }
 
 void addReference(CLI::App& app, Commands& c) {
@@ -138,7 +150,11 @@ std::string quotedCommandLine(int argc, char** argv) {
 
 // After a successful parse: the one command it names.
 int dispatch(const CLI::App& app, Commands& c, int argc, char** argv) {
-  if (c.renderCmd->parsed()) return guarded([&] { return runRender(c.render); });
+  if (c.renderCmd->parsed())
+    return guarded([&] {
+      applyRenderSettings(*c.renderCmd, c.render);
+      return runRender(c.render);
+    });
   if (c.refCmd->parsed()) return guarded([&] { return runReference(c.ref); });
   if (c.cmpCmd->parsed()) return guarded([&] { return runCompare(c.cmp); });
   if (c.devCmd->parsed()) return guarded([&] { return runDevices(); });
@@ -175,7 +191,7 @@ int runCli(int argc, char** argv) {
     std::printf("%s", app.help("", CLI::AppFormatMode::All).c_str());
     return 0;
   } catch (const CLI::CallForVersion&) {
-    std::printf("%s\n", kVersion);
+    std::printf("%s\n", kVersion.c_str());
     return 0;
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "diffenv: error: %s (see diffenv --help)\n", e.what());

@@ -66,7 +66,7 @@ int runRender(const RenderOptions& o) {
   DisplaySettings display = displayFrom(o.scene);
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
+  OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
   PyramidConfig pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;

@@ -10,6 +10,8 @@ namespace diffenv {
 struct RenderOptions {
   SceneOptions scene;
   std::string output;
+  std::string settingsFile;           // --settings: a screenshot's recipe or the viewer's settings file
+  std::optional<OrbitCamera> camera;  // the recipe's exact camera (else the scene flags' camera)
   uint32_t frames = 1;
   bool time = false;
   int device = -1;
@@ -26,7 +28,7 @@ struct ReferenceCommandOptions {
 
 struct CompareOptions {
   std::string a, b;
-  SceneOptions display;  // only exposure and tonemap are used
+  SceneOptions display;                    // only exposure and tonemap are used
   std::optional<double> minPsnr, maxRmse;  // golden-image thresholds: exit 1 with a FAIL: line when missed
   std::string diff;                        // a false-colour PNG of the per-pixel error, with its scale
   double diffScale = 0.0;                  // the colour bar's top; 0: the largest error

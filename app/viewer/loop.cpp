@@ -7,6 +7,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include "app/cli/recipe.h"
 #include "app/viewer/gestures.h"
 #include "app/viewer/screenshot.h"
 #include "app/viewer/session.h"
@@ -41,10 +42,30 @@ std::string absoluteOr(const std::string& p) {
   return ec ? p : a.lexically_normal().string();
 }
 
+// What made the image on screen: the settings with the shading actually drawn, the camera, the size.
+ShotRecipe recipeOf(const ViewerSession& s, const std::string& image) {
+  ShotRecipe rc;
+  rc.settings = s.settings;
+  if (s.shown) rc.settings.shading = s.shown->shading;
+  rc.camera = s.camera;
+  rc.width = s.renderer.target.width;
+  rc.height = s.renderer.target.height;
+  rc.frames = s.renderer.accumulated;
+  rc.image = std::filesystem::path(image).filename().string();
+  rc.device = s.ctx.properties.deviceName;
+  return rc;
+}
+
+// The image, and beside it its recipe (x.png -> x.json): `diffenv render --settings x.json` renders it again.
 void takeScreenshot(ViewerSession& s, const std::string& path, const std::string& ext) {
   Result<std::string> r = writeScreenshot(s.renderer, path, ext, s.settings.display);
+  if (r) {
+    const std::string json = recipePathFor(*r);
+    if (std::string err = saveRecipe(json, recipeOf(s, *r)); !err.empty())
+      std::fprintf(stderr, "diffenv: warning: %s\n", err.c_str());
+  }
   s.status.screenshotFailed = !r;
-  s.status.screenshotMessage = r ? "saved " + *r : r.error();
+  s.status.screenshotMessage = r ? "saved " + *r + " (+ .json)" : r.error();
   std::fprintf(stderr, "diffenv: %s%s\n",
                r ? "screenshot: " : "screenshot failed: ", r ? r->c_str() : r.error().c_str());
 }
