@@ -39,6 +39,8 @@ struct Plan {
   uint32_t warmup = 2, minFrames = 5, maxFrames = 60;
   double budgetMs = 1500;  // per resolution, for cheap configurations
   uint32_t frameCap = 4096;
+  DisplaySettings display;  // --tonemap: the PSNR's display transform
+  float envRotationDeg = 0.0f;
 };
 
 Plan makePlan(const BenchOptions& o) {
@@ -60,6 +62,11 @@ Plan makePlan(const BenchOptions& o) {
                                                         DE_METHOD_PREFILTERED}
                                 : methodIds(o.methods);
   if (!o.spp.empty()) p.spp = sortedUnique(o.spp);
+  SceneOptions flags;  // the scene flags' own checks, one message for the same mistake everywhere
+  flags.envRotation = o.envRotation;
+  flags.tonemap = o.tonemap;
+  p.envRotationDeg = shadingFrom(flags).envRotationDeg;
+  p.display.tonemap = displayFrom(flags).tonemap;
   if (o.frames > 0) {
     p.minFrames = o.frames;
     p.maxFrames = std::max(p.maxFrames, o.frames);
@@ -143,7 +150,8 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
   const double coverage = fractionCovered(ref);
   LoadedImage refImg{ref, false};
   auto psnrOf = [&](const ImageRGBA& img) {
-    Result<CompareResult> c = compareImages(LoadedImage{withoutSilhouetteMismatch(img, ref), false}, refImg);
+    Result<CompareResult> c =
+        compareImages(LoadedImage{withoutSilhouetteMismatch(img, ref), false}, refImg, plan.display);
     if (!c) throw std::runtime_error("bench: " + c.error());
     return psnrOverCoverage(c->psnrDisplay, coverage);
   };
@@ -236,6 +244,7 @@ BenchSetup prepareBench(const BenchOptions& o) {
     if (s == "sphere-checker") b.scenes.push_back(makeCheckerSphereScene());
     else if (s == "fig6") b.scenes.push_back(makeFig6Scene());
     else b.scenes.push_back(makeTexturedScene(o.model));
+    b.scenes.back().shading.envRotationDeg = b.plan.envRotationDeg;
   }
   std::vector<std::string> envPaths = {"builtin"};
   for (const std::string& e : o.envs) envPaths.push_back(e);
@@ -353,7 +362,7 @@ void measureError(Renderer& r, const BenchScene& s, const ShadingSettings& sh, c
   std::map<uint32_t, CompareResult> errors;
   for (size_t i = 0; i < checkpoints.size(); ++i) {
     Result<CompareResult> c =
-        compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref.image), false}, refImg);
+        compareImages(LoadedImage{withoutSilhouetteMismatch(images[i], ref.image), false}, refImg, plan.display);
     if (!c) throw std::runtime_error("bench: " + c.error());
     errors[checkpoints[i]] = *c;
   }
@@ -471,6 +480,9 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--ref-density", o.refDensity, "reference quadrature density (default 1; quick 0.5)");
   cmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
   cmd->add_flag("--force", o.force, "replace an existing results.csv in the output folder");
+  cmd->add_option("--env-rotation", o.envRotation, "turn every environment about +Y by DEG degrees (default 0)");
+  cmd->add_option("--tonemap", o.tonemap, "the display curve the PSNR is measured through (default aces)")
+      ->transform(tonemapNames());
   return cmd;
 }
 

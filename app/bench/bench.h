@@ -26,6 +26,8 @@ struct BenchOptions {
   std::vector<std::string> scenes;   // --scenes a,b: from kBenchScenes
   int device = -1;                   // --device
   bool force = false;                // --force: replace an existing DIR/results.csv
+  double envRotation = 0.0;          // --env-rotation DEG: every scene's environment turned about +Y
+  std::string tonemap = "aces";      // --tonemap: the display curve the PSNR is measured through
   std::string commandLine;           // for the report
 };
 

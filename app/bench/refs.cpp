@@ -26,7 +26,7 @@ std::string referenceKey(const BenchScene& s, const std::string& envKey, const S
     << "env " << envKey << "\n"
     << "roughness " << uint32_t(shading.roughnessMode) << " " << shading.checkerA << " " << shading.checkerB << " "
     << shading.checkerScale << " " << shading.uniformRoughness << " clamp " << shading.luminanceClamp << " background "
-    << shading.background << "\n"
+    << shading.background << " env-rotation " << shading.envRotationDeg << "\n"
     << "camera " << s.camera.yawDeg << " " << s.camera.pitchDeg << " " << s.camera.distance << " " << s.camera.fovYDeg
     << " " << s.camera.target.x << " " << s.camera.target.y << " " << s.camera.target.z << " " << s.camera.radius
     << "\n"

@@ -98,7 +98,8 @@ void addCompare(CLI::App& app, Commands& c) {
   c.cmpCmd->add_option("a", o.a, "first image")->required();
   c.cmpCmd->add_option("b", o.b, "second image")->required();
   c.cmpCmd->add_option("--exposure", o.display.exposure, "exposure in EV for the tone mapping (default 0)");
-  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "aces (default), reinhard or clamp")->transform(tonemapNames());
+  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "tone curve: " + joinNames(kTonemapNames) + " (default aces)")
+      ->transform(tonemapNames());
   c.cmpCmd->add_option("--min-psnr", o.minPsnr, "fail (exit 1, a FAIL: line) when the PSNR in dB is below P")
       ->check(CLI::Range(0.0, 1000.0));
   c.cmpCmd->add_option("--max-rmse", o.maxRmse, "fail (exit 1, a FAIL: line) when the linear RMSE is above R")

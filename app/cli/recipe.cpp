@@ -201,6 +201,7 @@ void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneO
   if (!has("--seed")) scene.seed = sh.seed;
   if (!has("--no-background")) scene.noBackground = !sh.background;
   if (!has("--luminance-clamp")) scene.luminanceClamp = sh.luminanceClamp;
+  if (!has("--env-rotation")) scene.envRotation = sh.envRotationDeg;
   if (!has("--exposure")) scene.exposure = s.display.exposureEv;
   if (!has("--tonemap")) scene.tonemap = tonemapName(s.display.tonemap);
   if (!has("--frames") && r.frames) frames = r.frames;

@@ -57,13 +57,17 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   scene(app.add_option("--camera", o.camera,
                        "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)"));
   scene(app.add_option("--exposure", o.exposure, "exposure in EV for tone-mapped output (default 0)"));
-  scene(app.add_option("--tonemap", o.tonemap, "aces (default), reinhard or clamp"))->transform(tonemapNames());
+  scene(app.add_option("--tonemap", o.tonemap, "tone curve: " + joinNames(kTonemapNames) + " (default aces)"))
+      ->transform(tonemapNames());
   scene(app.add_option("--method", o.method, "estimator: paper (default), stratified, filtered, prefiltered"))
       ->transform(CLI::IsMember(kMethodNames, CLI::ignore_case));
   scene(app.add_option("--samples", o.samples, "cone samples per pixel per frame (default 16)"))
       ->check(CLI::Range(1u, 65536u));
   scene(app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)"));
   scene(app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment"));
+  scene(app.add_option("--env-rotation", o.envRotation,
+                       "turn the environment about +Y by DEG degrees (the lookup for direction d reads the map at "
+                       "R_y(-DEG) d; default 0)"));
   scene(app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)"));
   scene(app.add_option("--pyramid", o.pyramid,
                        "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)"));
@@ -171,6 +175,9 @@ ShadingSettings shadingFrom(const SceneOptions& o) {
   if (!(std::isfinite(o.luminanceClamp) && o.luminanceClamp >= 0.0f))
     throw InputError{"--luminance-clamp: must be a non-negative number (0 = off)"};
   s.luminanceClamp = o.luminanceClamp;
+  if (!std::isfinite(o.envRotation) || std::fabs(o.envRotation) > 1e6)
+    throw InputError{"--env-rotation: must be a number of degrees in -1e6 .. 1e6"};
+  s.envRotationDeg = float(wrapDegrees(o.envRotation));  // wrapped in double first: 3600.5 stays 0.5 exactly
   return s;
 }
 

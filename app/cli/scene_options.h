@@ -29,8 +29,9 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
-  std::string pyramid;    // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
-  std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+  double envRotation = 0.0;  // --env-rotation: degrees about +Y
+  std::string pyramid;       // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;     // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
   std::set<std::string> implied;                 // flags whose values the named scene chose (the viewer takes them)

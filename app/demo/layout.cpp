@@ -76,6 +76,7 @@ ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSetti
   s.method = t.method;
   s.samples = t.samples;
   s.seed = t.seed;
+  s.envRotationDeg = float(wrapDegrees(double(base.envRotationDeg) + double(t.envRotationDeg)));
   return s;
 }
 

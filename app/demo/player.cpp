@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <future>
 #include <map>
+#include <optional>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -31,6 +32,9 @@ struct DemoPlayer {
   double lastNow = -1.0;
   bool paused = false;
   double yawOffset = 0.0;  // where the user left the orbit, kept on resume
+  // The environment rotation the timeline's env_rotation_deg adds to: the viewer's at the first frame,
+  // where the user left it on resume (as the orbit).
+  std::optional<double> envRotationOffset;
   bool haveCursor = false;
   double cursorX = 0.0, cursorY = 0.0;
   DemoFrame frame;
@@ -73,7 +77,10 @@ const Environment* environmentFor(DemoPlayer& d, const KnownEnv& k) {
 
 void apply(ViewerSession& s, DemoPlayer& d) {
   d.frame = evaluateTimeline(d.timeline, d.envs, d.userEnv, d.clock);
-  s.settings.shading = applyDemoShading(s.settings.shading, d.frame.shading);
+  if (!d.envRotationOffset) d.envRotationOffset = s.settings.shading.envRotationDeg;
+  ShadingSettings base = s.settings.shading;
+  base.envRotationDeg = float(*d.envRotationOffset);
+  s.settings.shading = applyDemoShading(base, d.frame.shading);
   double yaw = std::fmod(s.home.yawDeg + d.frame.yawDeg + d.yawOffset, 360.0);
   s.camera.yawDeg = yaw < -180.0 ? yaw + 360.0 : yaw > 180.0 ? yaw - 360.0 : yaw;
   if (d.frame.env.spec != d.shownEnv && !d.failed.count(d.frame.env.spec)) {
@@ -103,6 +110,7 @@ void resume(ViewerSession& s, DemoPlayer& d) {
   d.paused = false;
   const DemoFrame f = evaluateTimeline(d.timeline, d.envs, d.userEnv, d.clock);
   d.yawOffset = s.camera.yawDeg - (s.home.yawDeg + f.yawDeg);  // the orbit carries on from the user's view
+  d.envRotationOffset = wrapDegrees(double(s.settings.shading.envRotationDeg) - double(f.shading.envRotationDeg));
   d.shownEnv.clear();  // the timeline's environment again, whatever the user opened meanwhile
   s.settings.showPanel = false;
   if (s.options->verbose) std::fprintf(stderr, "diffenv: demo resumed at %.1f s\n", d.clock);

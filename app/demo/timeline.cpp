@@ -173,9 +173,10 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
     if (!o.is_object()) bad(src, at, "must be an object");
     checkKeys(src, at, o,
               {"duration_s", "caption", "env", "method", "samples", "roughness", "checker", "checker_mix",
-               "checker_scale", "orbit_deg_per_s", "ease"});
+               "checker_scale", "orbit_deg_per_s", "ease", "env_rotation_deg"});
     DemoSegment s = prev;
     s.roughness[0] = s.roughness[1] = prev.roughness[1];  // hold where the last one ended
+    s.envRotation[0] = s.envRotation[1] = prev.envRotation[1];
     s.checker = false;
     s.checkerMix[0] = s.checkerMix[1] = 1.0f;
     s.smooth = true;
@@ -221,6 +222,12 @@ DemoTimeline parseTimeline(const json& j, const std::string& src) {
       s.checkerScale = float(number(src, at + ".checker_scale", o["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
     if (o.contains("orbit_deg_per_s"))
       s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
+    if (o.contains("env_rotation_deg")) {
+      float rot[2];
+      range2(src, at + ".env_rotation_deg", o["env_rotation_deg"], -36000.0, 36000.0, "[-36000, 36000]", rot);
+      s.envRotation[0] = rot[0];
+      s.envRotation[1] = rot[1];
+    }
     if (o.contains("ease")) {
       std::string e = o["ease"].is_string() ? asciiLower(o["ease"].get<std::string>()) : "";
       if (e != "smooth" && e != "linear") bad(src, at + ".ease", "must be \"smooth\" or \"linear\"");
@@ -288,6 +295,7 @@ DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& 
   sh.samples = s.samples;
   sh.seed = tl.seed;
   sh.checkerScale = s.checkerScale;
+  sh.envRotationDeg = float(wrapDegrees(s.envRotation[0] + (s.envRotation[1] - s.envRotation[0]) * e));
   const float r = std::clamp(lerp(s.roughness[0], s.roughness[1]), 0.0f, 1.0f);
   const float mix = std::clamp(lerp(s.checkerMix[0], s.checkerMix[1]), 0.0f, 1.0f);
   sh.uniformRoughness = r;

@@ -5,7 +5,8 @@
 //   {"version": 1, "seed": 1, "checker_scale": 8,
 //    "segments": [
 //      {"duration_s": 6, "caption": "A mirror: t = 0", "env": "main", "method": "paper", "samples": 16,
-//       "roughness": [0, 0], "checker": null, "checker_mix": [0, 1], "orbit_deg_per_s": 12, "ease": "smooth"},
+//       "roughness": [0, 0], "checker": null, "checker_mix": [0, 1], "orbit_deg_per_s": 12, "ease": "smooth",
+//       "env_rotation_deg": [0, 90]},
 //      ...]}
 //
 // Per segment only duration_s is required; a missing field keeps the previous segment's value (roughness:
@@ -14,7 +15,8 @@
 // "linear"); a single number holds. "env": "builtin", "courtyard" (shipped), "main" (the --env environment,
 // or courtyard without one), "next" (the next of the environments the demo knows, in turn), an installed
 // name, or a file (relative paths from the timeline's folder first). Captions may use {t}, {method},
-// {samples} and {env}. The demo loops: time past the end starts it again, the orbit carrying on.
+// {samples} and {env}. "env_rotation_deg" turns the environment about +Y (added to --env-rotation; like
+// roughness, a missing one holds where the last segment ended). The demo loops: time past the end starts it again, the orbit carrying on.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -39,6 +41,7 @@ struct DemoSegment {
   float checkerMix[2] = {1.0f, 1.0f};  // 0: uniform at `roughness`, 1: the checker's two values
   float checkerScale = 8.0f;
   double orbitDegPerS = 10.0;
+  double envRotation[2] = {0.0, 0.0};  // from, to: degrees about +Y, added to the base rotation
   bool smooth = true;
 };
 
@@ -71,7 +74,7 @@ struct DemoFrame {
   int loop = 0;
   std::string caption;  // placeholders filled in
   KnownEnv env;
-  ShadingSettings shading;  // roughness mode uniform or checker, values, method, samples, seed
+  ShadingSettings shading;  // roughness mode uniform or checker, values, method, samples, seed, env rotation
   double yawDeg = 0.0;      // orbit since the start, added to the camera's yaw
 };
 // `envs`: knownEnvironments(); `userEnv`: the --env value ("" if none). Pure: the same inputs, the same frame.

@@ -1,6 +1,8 @@
 // timeline_test.cpp — timeline parsing (inheritance, errors that name the field) and evaluation in time.
 #include "app/demo/timeline.h"
 
+#include "app/demo/layout.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -110,6 +112,23 @@ TEST(DemoTimeline, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(errorOf(R"({"version": 2, "segments": [{"duration_s": 1}]})"), "t.json: version: must be 1");
   EXPECT_NE(errorOf(R"({"segmnets": []})").find("t.json: segmnets: unknown field"), std::string::npos);
   EXPECT_EQ(errorOf(R"({"_comment": "ok", "segments": [{"duration_s": 1, "_note": "ok"}]})"), "");
+}
+
+// env_rotation_deg: interpolated like roughness, held where the last segment ended, added to the base
+// rotation (--env-rotation) by applyDemoShading, and checked.
+TEST(DemoTimeline, EnvironmentRotationSweepsAndHolds) {
+  DemoTimeline tl = parse(R"({"segments": [
+      {"duration_s": 2, "env_rotation_deg": [0, 270], "ease": "linear"},
+      {"duration_s": 1}]})");
+  EXPECT_NEAR(evaluateTimeline(tl, kEnvs, "", 1.0).shading.envRotationDeg, 135.0f, 1e-4);
+  EXPECT_NEAR(evaluateTimeline(tl, kEnvs, "", 2.5).shading.envRotationDeg, -90.0f, 1e-4);  // 270 held, wrapped
+  ShadingSettings base;
+  base.envRotationDeg = 100.0f;
+  EXPECT_NEAR(applyDemoShading(base, evaluateTimeline(tl, kEnvs, "", 1.0).shading).envRotationDeg, -125.0f, 1e-4);
+  EXPECT_EQ(applyDemoShading(base, evaluateTimeline(tl, kEnvs, "", 0.0).shading).envRotationDeg, 100.0f);
+  EXPECT_NE(errorOf(R"({"segments": [{"duration_s": 1, "env_rotation_deg": "a"}]})")
+                .find("t.json: segments[0].env_rotation_deg: must be a number or [from, to]"),
+            std::string::npos);
 }
 
 TEST(DemoTimeline, TheShippedTimelineLoads) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "renderer/core/settings.h"
+
 namespace diffenv {
 
 void orbit(OrbitCamera& cam, double dx, double dy) {
@@ -11,6 +13,11 @@ void orbit(OrbitCamera& cam, double dx, double dy) {
   double yaw = std::fmod(cam.yawDeg - dx * kOrbitDegPerPixel, 360.0);
   cam.yawDeg = yaw < -180.0 ? yaw + 360.0 : yaw > 180.0 ? yaw - 360.0 : yaw;
   cam.pitchDeg = std::clamp(cam.pitchDeg + dy * kOrbitDegPerPixel, -90.0, 90.0);
+}
+
+double rotateEnvironment(double envRotationDeg, double dx) {
+  if (!std::isfinite(dx) || !std::isfinite(envRotationDeg)) return wrapDegrees(envRotationDeg);
+  return wrapDegrees(envRotationDeg - dx * kOrbitDegPerPixel);  // +rho moves the map's features to lower u
 }
 
 double effectiveDistance(const OrbitCamera& cam, int fbWidth, int fbHeight) {

@@ -12,6 +12,11 @@ inline constexpr double kOrbitDegPerPixel = 0.3;
 // glTF Sample Viewer and Filament's orbit manipulator, so the camera never turns over at a pole.
 void orbit(OrbitCamera& cam, double dx, double dy);
 
+// Shift + left drag by dx window pixels: the environment's rotation about +Y (degrees, kept in (-180, 180]),
+// at the orbit's rate. Dragging right moves the reflections and the background right, with the cursor,
+// seen from the default camera (looking down -Z, where the map's u grows to the right).
+double rotateEnvironment(double envRotationDeg, double dx);
+
 // Right/middle drag by (dx, dy) framebuffer pixels: the point under the cursor follows it (target moves
 // in the view plane). `fbHeight` is the framebuffer height in pixels.
 void pan(OrbitCamera& cam, double dx, double dy, int fbWidth, int fbHeight);

@@ -1,7 +1,12 @@
-// gestures_test.cpp — orbit/pan/zoom: no flip at the poles, the model follows the cursor.
+// gestures_test.cpp — orbit/pan/zoom: no flip at the poles, the model follows the cursor; Shift-drag turns the environment.
 #include "app/viewer/gestures.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
+
+#include "renderer/core/settings.h"
+#include "renderer/core/shading.h"
 
 namespace diffenv {
 namespace {
@@ -86,6 +91,22 @@ TEST(ViewerCamera, FrameModelRestoresTargetKeepsDirection) {
   EXPECT_EQ(c.distance, 0.0);
   EXPECT_EQ(c.yawDeg, yaw);
   EXPECT_EQ(c.pitchDeg, pitch);
+}
+
+// Shift + left drag: right moves the map's features right from the default camera (its u grows to the
+// right, and +rho moves features to lower u), at the orbit's rate, wrapped into (-180, 180].
+TEST(ViewerCamera, ShiftDragTurnsTheEnvironment) {
+  EXPECT_DOUBLE_EQ(rotateEnvironment(0.0, 100.0), -100.0 * kOrbitDegPerPixel);
+  EXPECT_DOUBLE_EQ(rotateEnvironment(170.0, -100.0), 170.0 + 30.0 - 360.0);
+  EXPECT_DOUBLE_EQ(rotateEnvironment(10.0, std::nan("")), 10.0);
+  // The direction: a feature at the map's u = 0.5 + delta (right of centre seen down -Z) after a drag to
+  // the right is read further right still, i.e. the lookup of a direction right of it reads the feature.
+  const double rho = rotateEnvironment(0.0, 100.0);
+  const glm::dvec2 rot = envRotationCosSin(rho);
+  const glm::dvec3 world(std::sin(glm::radians(30.0)), 0.0, -std::cos(glm::radians(30.0)));  // 30 deg right of -Z
+  const double u = shading::dirToLatLong(shading::envFromWorld(world, rot)).x;
+  EXPECT_NEAR(u, 0.5 + (30.0 + rho) / 360.0, 1e-12);
+  EXPECT_LT(u, shading::dirToLatLong(world).x);  // what is seen at 30 deg right was left of it before
 }
 
 }  // namespace

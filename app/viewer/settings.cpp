@@ -82,6 +82,7 @@ json settingsToJson(const ViewerSettings& s) {
               {"seed", sh.seed},
               {"background", sh.background},
               {"luminanceClamp", tidy(sh.luminanceClamp)},
+              {"envRotation", tidy(float(wrapDegrees(sh.envRotationDeg)))},
               {"accumulate", s.accumulate},
               {"previewScale", tidy(s.previewScale)},
               {"exposure", tidy(s.display.exposureEv)},
@@ -112,6 +113,9 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "seed", sh.seed, problems, any);
   field(j, "background", sh.background, problems, any);
   field(j, "luminanceClamp", sh.luminanceClamp, problems, [](float v) { return std::isfinite(v) && v >= 0.0f; });
+  field(j, "envRotation", sh.envRotationDeg, problems,
+        [](float v) { return std::isfinite(v) && std::fabs(v) <= 1e6f; });
+  sh.envRotationDeg = float(wrapDegrees(sh.envRotationDeg));
   field(j, "accumulate", s.accumulate, problems, any);
   field(j, "previewScale", s.previewScale, problems,
         [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
@@ -202,6 +206,7 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
   if (has("--seed")) sh.seed = fs.seed;
   if (has("--no-background")) sh.background = fs.background;
   if (has("--luminance-clamp")) sh.luminanceClamp = fs.luminanceClamp;
+  if (has("--env-rotation")) sh.envRotationDeg = fs.envRotationDeg;
   if (has("--exposure")) s.display.exposureEv = fd.exposureEv;
   if (has("--tonemap")) s.display.tonemap = fd.tonemap;
   return s;

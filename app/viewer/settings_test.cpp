@@ -36,8 +36,9 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   s.shading.seed = 9;
   s.shading.background = false;
   s.shading.luminanceClamp = 100.0f;
+  s.shading.envRotationDeg = -37.5f;
   s.display.exposureEv = -1.25f;
-  s.display.tonemap = DE_TONEMAP_CLAMP;
+  s.display.tonemap = DE_TONEMAP_AGX;
   s.accumulate = false;
   s.previewScale = 0.75f;
   s.showPanel = false;
@@ -51,7 +52,29 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   EXPECT_EQ(settingsToJson(r), settingsToJson(s));
   EXPECT_EQ(r.shading.roughnessMode, RoughnessMode::Checker);
   EXPECT_EQ(r.shading.checkerB, 0.9f);
-  EXPECT_EQ(r.display.tonemap, DE_TONEMAP_CLAMP);
+  EXPECT_EQ(r.display.tonemap, DE_TONEMAP_AGX);
+  EXPECT_EQ(r.shading.envRotationDeg, -37.5f);
+}
+
+TEST(ViewerSettings, EnvironmentRotationIsWrappedAndChecked) {
+  std::string problems;
+  ViewerSettings r = settingsFromJson(nlohmann::json{{"envRotation", 450.0}}, ViewerSettings{}, &problems);
+  EXPECT_TRUE(problems.empty()) << problems;
+  EXPECT_EQ(r.shading.envRotationDeg, 90.0f);  // shown and saved in (-180, 180]
+  for (const nlohmann::json& bad : {nlohmann::json("90"), nlohmann::json(2e9), nlohmann::json(nullptr)}) {
+    problems.clear();
+    r = settingsFromJson(nlohmann::json{{"envRotation", bad}}, ViewerSettings{}, &problems);
+    EXPECT_NE(problems.find("envRotation"), std::string::npos) << bad.dump();
+    EXPECT_EQ(r.shading.envRotationDeg, 0.0f);
+  }
+  SceneOptions flags;
+  flags.envRotation = -270.0;
+  ViewerSettings saved;
+  saved.shading.envRotationDeg = 10.0f;
+  EXPECT_EQ(applyFlags(saved, flags, {}).shading.envRotationDeg, 10.0f);  // not given: the saved one
+  EXPECT_EQ(applyFlags(saved, flags, {"--env-rotation"}).shading.envRotationDeg, 90.0f);
+  flags.envRotation = std::nan("");
+  EXPECT_THROW(applyFlags(saved, flags, {"--env-rotation"}), InputError);
 }
 
 TEST(ViewerSettings, FloatsAreWrittenShort) {

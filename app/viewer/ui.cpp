@@ -74,6 +74,9 @@ void displaySection(ViewerSettings& s) {
   if (ImGui::Combo("tone mapper", &tm, kTonemapNames.data(), int(kTonemapNames.size())))
     s.display.tonemap = uint32_t(tm);
   ImGui::Checkbox("background", &s.shading.background);
+  ImGui::SliderFloat("environment rotation", &s.shading.envRotationDeg, -180.0f, 180.0f, "%.1f deg",
+                     ImGuiSliderFlags_AlwaysClamp);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("about +Y; Shift + left drag in the view turns it too");
 }
 
 void statsSection(const ViewerStatus& st) {

@@ -46,6 +46,7 @@ void onMouseButton(GLFWwindow* h, int button, int action, int mods) {
   if (imguiReady()) ImGui_ImplGlfw_MouseButtonCallback(h, button, action, mods);
   if (action == GLFW_PRESS && w.dragButton < 0 && button <= GLFW_MOUSE_BUTTON_MIDDLE && !uiHasMouse(h)) {
     w.dragButton = button;
+    w.dragRotatesEnv = button == GLFW_MOUSE_BUTTON_LEFT && (mods & GLFW_MOD_SHIFT) != 0;
     glfwGetCursorPos(h, &w.lastX, &w.lastY);
   } else if (action == GLFW_RELEASE && button == w.dragButton) {
     w.dragButton = -1;
@@ -59,7 +60,9 @@ void onCursor(GLFWwindow* h, double x, double y) {
   double dx = x - w.lastX, dy = y - w.lastY;
   w.lastX = x;
   w.lastY = y;
-  if (w.dragButton == GLFW_MOUSE_BUTTON_LEFT) {
+  if (w.dragButton == GLFW_MOUSE_BUTTON_LEFT && w.dragRotatesEnv) {
+    w.input.rotateDx += dx;
+  } else if (w.dragButton == GLFW_MOUSE_BUTTON_LEFT) {
     w.input.orbitDx += dx;
     w.input.orbitDy += dy;
   } else {

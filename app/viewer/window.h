@@ -16,6 +16,7 @@ struct KeyPress {
 // What happened since the last takeInput(). Mouse gestures and keys that Dear ImGui wants are left out.
 struct WindowInput {
   double orbitDx = 0, orbitDy = 0;  // window pixels, left drag
+  double rotateDx = 0;              // window pixels, Shift + left drag: the environment's rotation
   double panDx = 0, panDy = 0;      // framebuffer pixels, right or middle drag
   double scroll = 0;                // wheel steps, > 0 away from the user
   std::vector<KeyPress> keys;
@@ -23,13 +24,16 @@ struct WindowInput {
   bool dragging = false;            // a camera button is held now
   bool hovered = false;             // the pointer is over the window now
   double cursorX = 0, cursorY = 0;  // where, in window pixels (meaningful when hovered)
-  bool any() const { return orbitDx || orbitDy || panDx || panDy || scroll || !keys.empty() || !drops.empty(); }
+  bool any() const {
+    return orbitDx || orbitDy || rotateDx || panDx || panDy || scroll || !keys.empty() || !drops.empty();
+  }
 };
 
 struct Window {
   GLFWwindow* handle = nullptr;
   WindowInput input;
-  int dragButton = -1;  // GLFW mouse button driving a camera gesture, -1: none
+  int dragButton = -1;          // GLFW mouse button driving a camera gesture, -1: none
+  bool dragRotatesEnv = false;  // the left drag began with Shift held: it turns the environment
   double lastX = 0, lastY = 0;
   int windowedX = 0, windowedY = 0, windowedW = 0, windowedH = 0;  // to leave fullscreen
   double lastEvent = 0.0;  // glfwGetTime() of the last input event (ImGui's included)

@@ -1,11 +1,17 @@
-// shading_test.cpp — the shared kernel math (compiled from kernel.glsl): reflection, axis, frame, sampler density.
+// shading_test.cpp — the shared kernel math (compiled from kernel.glsl): reflection, axis, frame, sampler density,
+// the environment rotation, the tone curves against their specifications.
 #include "renderer/core/shading.h"
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "renderer/core/settings.h"
 
 namespace diffenv::shading {
 namespace {
@@ -185,6 +191,150 @@ TEST(Shading, StratifiedPointsAreStratified) {
       cells[int(u.x * 4) * 4 + int(u.y * 4)]++;
     }
     for (int c : cells) EXPECT_EQ(c, 1) << "pixel " << pixel;
+  }
+}
+
+// envFromWorld with envRotationCosSin(rho) is R_y(-rho): a rotation (lengths and angles kept), +Y fixed,
+// exact at quarter turns, and it moves the map's u by +rho / 360 (so the map turns by +rho).
+TEST(Shading, EnvironmentRotationIsRyOfMinusRho) {
+  EXPECT_EQ(envRotationCosSin(90.0), vec2(0.0, 1.0));
+  EXPECT_EQ(envRotationCosSin(-270.0), vec2(0.0, 1.0));
+  EXPECT_EQ(envRotationCosSin(180.0), vec2(-1.0, 0.0));
+  EXPECT_EQ(envRotationCosSin(720.0), vec2(1.0, 0.0));
+  EXPECT_EQ(envRotationCosSin(std::nan("")), vec2(1.0, 0.0));
+  EXPECT_DOUBLE_EQ(wrapDegrees(540.0), 180.0);
+  EXPECT_DOUBLE_EQ(wrapDegrees(-180.0), 180.0);
+  EXPECT_DOUBLE_EQ(wrapDegrees(-190.0), 170.0);
+  std::mt19937 rng(11);
+  for (double deg : {37.0, -123.0, 90.0, 1e5 + 0.25}) {
+    const vec2 rot = envRotationCosSin(deg);
+    const dmat3 ry = glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(-wrapDegrees(deg)), vec3(0, 1, 0)));
+    for (int i = 0; i < 100; ++i) {
+      const vec3 d = randomUnit(rng);
+      EXPECT_NEAR(glm::length(envFromWorld(d, rot) - ry * d), 0.0, 1e-12) << deg;
+    }
+    const vec3 d = glm::normalize(vec3(0.3, 0.2, -0.9));
+    double du = dirToLatLong(envFromWorld(d, rot)).x - dirToLatLong(d).x - wrapDegrees(deg) / 360.0;
+    du -= std::round(du);
+    EXPECT_NEAR(du, 0.0, 1e-12) << deg;
+  }
+  EXPECT_EQ(envFromWorld(vec3(0.0, 1.0, 0.0), envRotationCosSin(37.0)), vec3(0.0, 1.0, 0.0));
+}
+
+// A rotated shading point in a rotated environment shades as the unrotated one (every estimator: the
+// rotation is taken out once, before reflection, axis and samples).
+TEST(Shading, RotatingEverythingTogetherChangesNothing) {
+  const vec3 n = glm::normalize(vec3(0.2, 0.5, 0.8)), v = glm::normalize(vec3(-0.1, -0.3, -1.0));
+  const vec2 rot = envRotationCosSin(-64.0);
+  // World = R_y(+rho) of the map frame: R_y(-rho) = envFromWorld, so R_y(+rho) is envFromWorld(., (c, -s)).
+  const vec2 inv(rot.x, -rot.y);
+  LookupContext ctx;  // a smooth map with no symmetry about +Y, and a pyramid that reports its axis
+  ctx.env = [](const void*, vec3 d, real lod) { return vec3(std::exp(3.0 * d.x), 1.0 + d.z, 0.5 + 0.5 * d.y + lod); };
+  ctx.pyramid = [](const void*, vec3 b, real t) { return vec3(b.x, b.z, t); };
+  const ScopedLookup scope(ctx);
+  for (uint method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED, DE_METHOD_PREFILTERED})
+    for (double t : {0.0, 0.3, 1.0}) {
+      const vec3 a = shadeDiffused(n, v, t, method, 7u, 2u, 8u, 0.0, 64.0, 32.0, vec2(1.0, 0.0));
+      const vec3 b =
+          shadeDiffused(envFromWorld(n, inv), envFromWorld(v, inv), t, method, 7u, 2u, 8u, 0.0, 64.0, 32.0, rot);
+      EXPECT_NEAR(glm::length(a - b), 0.0, 1e-9 * (1.0 + glm::length(a))) << method << " t " << t;
+    }
+}
+
+// Khronos PBR Neutral against its specification (KhronosGroup/ToneMapping, PBR_Neutral/README.md): the
+// values below evaluate the spec's formulas by hand (F90 = 0.04, Ks = 0.76, Kd = 0.15), e.g. grey 1:
+// p = 0.96, pn = 1 - 0.24^2 / 0.44 = 0.8690909; pure red: f = 0, pn = 1 - 0.0576 / 0.48 = 0.88,
+// g = 1 / (0.15 * 0.12 + 1), green and blue pn (1 - g) = 0.01556.
+TEST(Shading, PbrNeutralMatchesItsSpecification) {
+  struct Case {
+    vec3 in, out;
+  } cases[] = {
+      {vec3(0.18), vec3(0.14)},                                    // inside [0.08, 0.8]: c - F90, base colours kept
+      {vec3(0.5, 0.2, 0.08), vec3(0.46, 0.16, 0.04)},              // the same with x = 2 F90 exactly
+      {vec3(0.5, 0.2, 0.05), vec3(0.465625, 0.165625, 0.015625)},  // x < 2 F90: f = x - x^2 / 0.16
+      {vec3(1.0), vec3(0.8690909090909)},
+      {vec3(4.0), vec3(0.9832558)},
+      {vec3(100.0), vec3(0.9994213)},
+      {vec3(1.0, 0.0, 0.0), vec3(0.88, 0.0155599, 0.0155599)},
+      {vec3(2.0, 0.8, 0.2), vec3(0.96, 0.448909, 0.193363)},
+      {vec3(0.0), vec3(0.0)},
+  };
+  for (const Case& c : cases)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(tonemap(c.in, DE_TONEMAP_NEUTRAL)[k], c.out[k], 2e-6) << c.in.x << "," << c.in.y << "," << c.in.z;
+  // Monotone in grey, below 1, continuous at the compression start (p = Ks) and at x = 2 F90.
+  double last = -1.0;
+  for (double x = 0.0; x < 1e4; x = x * 1.05 + 1e-4) {
+    const double y = tonemap(vec3(x), DE_TONEMAP_NEUTRAL).x;
+    EXPECT_GT(y, last);
+    EXPECT_LT(y, 1.0);
+    last = y;
+  }
+  EXPECT_NEAR(tonemap(vec3(0.8 - 1e-12), DE_TONEMAP_NEUTRAL).x, tonemap(vec3(0.8 + 1e-12), DE_TONEMAP_NEUTRAL).x, 1e-9);
+}
+
+// AgX as three.js's AgXToneMapping (r162 on; Filament's AgxToneMapper, Blender's AgX Base matrices,
+// Wrensch's contrast polynomial). Reference values: that pipeline evaluated in double with three.js's own
+// constants (its sRGB -> Rec.2020 matrix rounded to 4 digits, which kernel.glsl replaces by the exact
+// inverse of BT.2407's matrix: differences below 2e-4).
+TEST(Shading, AgxMatchesThreeJs) {
+  struct Case {
+    vec3 in, out;
+  } cases[] = {
+      {vec3(0.18), vec3(0.214549, 0.214502, 0.214499)},  // middle grey: 10/16.5 of the log range
+      {vec3(1.0), vec3(0.590229, 0.590136, 0.590102)},
+      {vec3(4.0), vec3(0.861016, 0.860910, 0.860839)},
+      {vec3(100.0), vec3(0.996978, 0.996879, 0.996779)},
+      {vec3(1.0, 0.0, 0.0), vec3(0.723276, 0.105847, 0.066736)},
+      {vec3(0.0, 1.0, 0.0), vec3(0.234997, 0.584542, 0.130356)},
+      {vec3(0.0, 0.0, 1.0), vec3(0.034013, 0.135471, 0.730010)},
+      {vec3(2.0, 0.8, 0.2), vec3(0.784855, 0.541094, 0.338014)},
+      {vec3(0.0), vec3(0.0)},
+  };
+  for (const Case& c : cases)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(tonemap(c.in, DE_TONEMAP_AGX)[k], c.out[k], 5e-4) << c.in.x << "," << c.in.y << "," << c.in.z;
+  // The two matrices kernel.glsl states as inverses are: of BT.2407's Rec.2020 -> Rec.709, and of
+  // Filament's AgXOutsetMatrixInv.
+  const dmat3 rec2020ToRec709(vec3(1.6605, -0.1246, -0.0182), vec3(-0.5876, 1.1329, -0.1006),
+                              vec3(-0.0728, -0.0083, 1.1187));
+  const dmat3 outsetInv(vec3(0.899796955911611, 0.11142098895748, 0.11142098895748),
+                        vec3(0.0871996192028351, 0.875575586156966, 0.0871996192028349),
+                        vec3(0.013003424885555, 0.0130034248855548, 0.801379391839686));
+  // tonemapAgx on a value whose log encoding is interior reproduces the pipeline with these inverses.
+  auto agxWith = [&](vec3 c) {
+    const dmat3 inset(vec3(0.856627153315983, 0.137318972929847, 0.11189821299995),
+                      vec3(0.0951212405381588, 0.761241990602591, 0.0767994186031903),
+                      vec3(0.0482516061458583, 0.101439036467562, 0.811302368396859));
+    vec3 v = inset * max(glm::inverse(rec2020ToRec709) * c, vec3(0.0));
+    v = clamp((log2(max(v, vec3(1e-10))) + 12.47393) / (4.026069 + 12.47393), 0.0, 1.0);
+    v = glm::inverse(outsetInv) * vec3(agxContrast(v.x), agxContrast(v.y), agxContrast(v.z));
+    return clamp(rec2020ToRec709 * pow(max(v, vec3(0.0)), vec3(2.2)), 0.0, 1.0);
+  };
+  for (const vec3& c : {vec3(0.18), vec3(2.0, 0.8, 0.2), vec3(0.01, 0.5, 3.0)})
+    EXPECT_NEAR(glm::length(tonemap(c, DE_TONEMAP_AGX) - agxWith(c)), 0.0, 1e-12);
+  // Monotone in grey and bounded.
+  double last = -1.0;
+  for (double x = 1e-4; x < 1e4; x *= 1.1) {
+    const double y = tonemap(vec3(x), DE_TONEMAP_AGX).y;
+    EXPECT_GE(y, last);
+    EXPECT_LE(y, 1.0);
+    last = y;
+  }
+}
+
+// Every curve: finite, in [0, 1], for negative, huge and non-finite-free inputs; names round-trip.
+TEST(Shading, EveryToneCurveStaysInRange) {
+  for (uint op = 0; op < DE_TONEMAP_COUNT; ++op) {
+    for (double x : {-5.0, 0.0, 1e-30, 0.5, 1.0, 1e3, 1e30}) {
+      const vec3 y = tonemap(vec3(x, 0.5 * x, 2.0 * x), op);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_TRUE(std::isfinite(y[k])) << tonemapName(op) << " " << x;
+        EXPECT_GE(y[k], 0.0) << tonemapName(op) << " " << x;
+        EXPECT_LE(y[k], 1.0) << tonemapName(op) << " " << x;
+      }
+    }
+    EXPECT_EQ(tonemapFromName(tonemapName(op)), std::optional<uint32_t>(op));
   }
 }
 

@@ -623,6 +623,93 @@ TEST_F(GpuMirror, EnvironmentRotation) {
   EXPECT_GT(d.rmsRel, 100.0 * kRms);
 }
 
+// The map turned by hand: columns shifted so that texel x holds the source's x + shift (mod W), then its
+// mips. With rotation rho the lookup reads the map at u + rho / 360, so this is the map turned by
+// rho = 360 shift / W.
+Environment turnedMap(const Environment& e, int shift) {
+  Environment out;
+  out.name = e.name + " turned";
+  out.levels.push_back(e.levels[0]);
+  const EnvLevel& src = e.levels[0];
+  EnvLevel& dst = out.levels[0];
+  for (int y = 0; y < src.height; ++y)
+    for (int x = 0; x < src.width; ++x)
+      for (int k = 0; k < 4; ++k)
+        dst.rgba[(size_t(y) * src.width + x) * 4 + k] =
+            src.rgba[(size_t(y) * src.width + (x + shift) % src.width) * 4 + k];
+  buildMips(out);
+  return out;
+}
+
+// RMS of the RGB difference over the RMS of b.
+double relRms(const ImageRGBA& a, const ImageRGBA& b) {
+  double num = 0.0, den = 0.0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    num += (double(a.rgba[i]) - b.rgba[i]) * (double(a.rgba[i]) - b.rgba[i]);
+    den += double(b.rgba[i]) * b.rgba[i];
+  }
+  return std::sqrt(num / std::max(den, 1e-30));
+}
+
+// The test: an image at --env-rotation 90 equals, within sampling noise, one of the map itself
+// turned a quarter (its columns shifted by W/4), for every GPU estimator (the background with them) and
+// for the CPU reference; -90 does not. The samples differ between the two (the sampling frame is built
+// about a different axis), so "noise" is the same image with another seed.
+TEST_F(GpuMirror, RotationEqualsTheMapTurned) {
+  static const Environment env = makeBuiltinEnvironment(256);
+  const Environment turned = turnedMap(env, env.levels[0].width / 4);
+  const Scene scene = makeSphereScene();
+  Case c = uniform(base(scene, env), 0.3, DE_METHOD_PAPER);
+  c.w = c.h = 40;
+  c.frames = 8;
+  c.s.samples = 64;
+  c.s.luminanceClamp = 20.0f;  // the sun's spikes capped (in both images alike): less noise to see through
+  c.s.background = true;
+  c.cam.pitchDeg = 20.0;
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  r.pyramidConfig.levels = 6;  // a small pyramid: built twice below
+  setScene(r, scene);
+  auto render = [&](const Environment& e, uint32_t method, double deg, uint32_t seed) {
+    ShadingSettings s = c.s;
+    s.method = method;
+    s.envRotationDeg = float(deg);
+    s.seed = seed;
+    renderFrames(r, FrameInputs{cameraMatrices(c.cam, c.w, c.h), s}, c.frames);
+    return readbackTarget(r);
+  };
+  for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED, DE_METHOD_PREFILTERED}) {
+    setEnvironment(r, turned);
+    const ImageRGBA ref = render(turned, method, 0.0, 1), other = render(turned, method, 0.0, 2);
+    setEnvironment(r, env);
+    const ImageRGBA rotated = render(env, method, 90.0, 1), wrong = render(env, method, -90.0, 1);
+    // The prefiltered pyramid is deterministic, but its levels are prefiltered on their own texel grids,
+    // which a quarter turn of the source does not move by whole texels: 1e-2 of slack for it.
+    const double floor = method == DE_METHOD_PREFILTERED ? 1e-2 : 2e-3;
+    const double noise = std::max(relRms(other, ref), floor), err = relRms(rotated, ref), off = relRms(wrong, ref);
+    std::printf("rotation 90 vs the map turned, %-12s rel rms %.2e (noise %.2e; -90: %.2e)\n", methodName(method), err,
+                noise, off);
+    EXPECT_LE(err, 1.5 * noise) << methodName(method);
+    EXPECT_GT(off, 5.0 * noise) << methodName(method);
+  }
+  // The CPU reference, exact up to its quadrature.
+  ReferenceOptions ro;
+  ro.width = ro.height = 20;
+  ro.samplesPerTexel = 1.0;
+  const CameraMatrices cm = cameraMatrices(c.cam, ro.width, ro.height);
+  ShadingSettings s = c.s;
+  const ImageRGBA ref = renderReference(scene, turned, cm, s, ro);
+  s.envRotationDeg = 90.0f;
+  const ImageRGBA rotated = renderReference(scene, env, cm, s, ro);
+  s.envRotationDeg = -90.0f;
+  const ImageRGBA wrong = renderReference(scene, env, cm, s, ro);
+  std::printf("reference: rotation 90 vs the map turned rel rms %.2e (-90: %.2e)\n", relRms(rotated, ref),
+              relRms(wrong, ref));
+  EXPECT_LE(relRms(rotated, ref), 2e-3);
+  EXPECT_GT(relRms(wrong, ref), 0.05);
+}
+
 // Environments with NaN, +-Inf, negative texels and a 6e4 sun (sanitised at load), a real HDRI with a
 // 3.4e4 sun; with the luminance clamp every pixel's luminance stays at or below it.
 TEST_F(GpuMirror, HardEnvironments) {
