@@ -71,6 +71,14 @@ void addRender(CLI::App& app, Commands& c) {
   c.renderCmd->add_option("--settings", o.settingsFile,
                           "a viewer screenshot's .json (or the viewer's settings file): render that image again; "
                           "flags given override it");
+  c.renderCmd
+      ->add_option("--turntable", o.turntable,
+                   "N frames of one 360-degree orbit about the model (yaw +360/N each, from the camera's), -o a "
+                   "pattern such as 'frames/frame_{:04d}.png' (its folder is created)")
+      ->check(CLI::Range(1u, 100000u));
+  c.renderCmd->add_option("--video", o.video, "with --turntable: also an .mp4 (or any ffmpeg format) via ffmpeg");
+  c.renderCmd->add_option("--fps", o.fps, "with --video: frames per second (default 30)")
+      ->check(CLI::Range(1.0, 240.0));
 }
 
 // render --settings FILE: the file's values for every flag the user did not give.

@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "app/cli/figures.h"
+#include "app/cli/video.h"
 #include "renderer/core/result.h"
 #include "renderer/core/strings.h"
 #include "renderer/cpu/reference.h"
@@ -59,8 +60,45 @@ void checkOutputPath(const std::string& path, bool allowPng) {
   if (std::filesystem::is_directory(path, ec)) throw InputError{path + ": is a folder"};
 }
 
+namespace {
+
+// Checked before any work: the pattern, the folder (created), the video's ffmpeg.
+void checkTurntable(const RenderOptions& o) {
+  if (!o.turntable) throw InputError{"--video: only with --turntable N (the demo has its own: --demo --headless)"};
+  checkFramePattern("-o", o.output);
+  const std::string first = expandFramePattern(o.output, 0);
+  const std::string ext = lowerExtension(first);
+  if (ext != ".png" && ext != ".exr")
+    throw InputError{o.output + ": unsupported output type '" + ext + "' (use .png or .exr)"};
+  ensureWritableFolder("-o", std::filesystem::path(first).parent_path().string());
+  if (!o.video.empty()) checkVideoOutput(o.video);
+}
+
+// --turntable: frame i at yaw + 360 i / N, each the mean of --frames renderer frames.
+void renderTurntable(const RenderOptions& o, Renderer& r, const OrbitCamera& start, const ShadingSettings& shading,
+                     const DisplaySettings& display, Size size) {
+  Owned video{VideoPipe{}, [](VideoPipe& v) { closeVideo(v, false); }};  // removed on an early exit
+  if (!o.video.empty()) *video = openVideo(checkVideoOutput(o.video), o.video, size.width, size.height, o.fps);
+  for (uint32_t i = 0; i < o.turntable; ++i) {
+    OrbitCamera cam = start;
+    cam.yawDeg = wrapDegrees(start.yawDeg + 360.0 * double(i) / double(o.turntable));
+    FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
+    renderFrames(r, in, o.frames);
+    ImageRGBA img = readbackTarget(r);
+    const std::string path = expandFramePattern(o.output, i);
+    if (lowerExtension(path) == ".png") drawFigureLabels(o.scene, in.camera, img, display);
+    save(path, img, display, o.exrFloat);
+    if (video->pipe) writeVideoFrame(*video, img, display);
+  }
+  closeVideo(*video, true);
+  std::printf("%u frames: %s\n", o.turntable, o.output.c_str());
+}
+
+}  // namespace
+
 int runRender(const RenderOptions& o) {
-  checkOutputPath(o.output);
+  if (o.turntable || !o.video.empty()) checkTurntable(o);
+  else checkOutputPath(o.output);
   Size size = parseSize(o.scene.size);
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
@@ -85,6 +123,10 @@ int runRender(const RenderOptions& o) {
       std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
                    r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
                    r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+  }
+  if (o.turntable) {
+    renderTurntable(o, r, cam, shading, display, size);
+    return 0;
   }
   std::vector<double> times = renderFrames(r, in, o.frames);
   ImageRGBA img = readbackTarget(r);

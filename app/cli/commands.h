@@ -16,6 +16,9 @@ struct RenderOptions {
   bool time = false;
   int device = -1;
   bool exrFloat = false;
+  uint32_t turntable = 0;  // --turntable N: N frames of one 360-degree orbit, -o a frame pattern
+  std::string video;       // --video FILE (with --turntable): the frames through ffmpeg too
+  double fps = 30.0;       // --fps: the video's frame rate
 };
 
 struct ReferenceCommandOptions {

@@ -15,6 +15,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/figures.h"
 #include "app/cli/text_overlay.h"
+#include "app/cli/video.h"
 #include "app/demo/layout.h"
 #include "app/demo/timeline.h"
 #include "renderer/core/result.h"
@@ -42,27 +43,6 @@ std::string framePath(const std::string& dir, uint32_t i) {
   return (fs::path(dir) / name).string();
 }
 
-std::string findOnPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return {};
-  std::string list(path);
-  for (size_t start = 0; start <= list.size();) {
-    size_t end = std::min(list.find(':', start), list.size());
-    std::string dir = end > start ? list.substr(start, end - start) : ".";
-    fs::path candidate = fs::path(dir) / program;
-    std::error_code ec;
-    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
-    start = end + 1;
-  }
-  return {};
-}
-
-std::string shellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 // The output folder: new (created, with any missing parents), or empty; with --force the frame_*.png
 // already there are removed (nothing else).
 void prepareFrameDir(const std::string& dir, bool force) {
@@ -87,60 +67,6 @@ void prepareFrameDir(const std::string& dir, bool force) {
   }
   if (!fs::create_directories(p, ec) && ec)
     throw InputError{"-o: " + dir + ": cannot create the folder (" + ec.message() + ")"};
-}
-
-// ffmpeg reading raw RGB frames on stdin, writing a temporary file beside the video, renamed at the end.
-struct VideoPipe {
-  FILE* pipe = nullptr;
-  std::string temp, dest;
-  void (*oldSigpipe)(int) = SIG_DFL;
-};
-
-VideoPipe openVideo(const std::string& ffmpeg, const std::string& file, uint32_t w, uint32_t h, double fps) {
-  VideoPipe v;
-  v.dest = file;
-  fs::path d(file);
-  v.temp = (d.parent_path() / ("." + d.stem().string() + ".tmp" + std::to_string(::getpid()) + d.extension().string()))
-               .string();
-  char rate[32];
-  std::snprintf(rate, sizeof(rate), "%.6g", fps);
-  std::string cmd = shellQuote(ffmpeg) + " -hide_banner -loglevel error -nostdin -y -f rawvideo -pix_fmt rgb24 -s " +
-                    std::to_string(w) + "x" + std::to_string(h) + " -r " + rate +
-                    " -i - -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' -pix_fmt yuv420p " + shellQuote(v.temp);
-  v.oldSigpipe = std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg is an error message, not a killed diffenv
-  v.pipe = ::popen(cmd.c_str(), "w");
-  if (!v.pipe) {
-    std::signal(SIGPIPE, v.oldSigpipe);
-    throw std::runtime_error("cannot start ffmpeg");
-  }
-  return v;
-}
-
-void closeVideo(VideoPipe& v, bool ok) {
-  if (!v.pipe) return;
-  int status = ::pclose(v.pipe);
-  v.pipe = nullptr;
-  std::signal(SIGPIPE, v.oldSigpipe);
-  std::error_code ec;
-  if (!ok) {
-    fs::remove(v.temp, ec);
-    return;
-  }
-  if (status != 0) {
-    fs::remove(v.temp, ec);
-    throw std::runtime_error("ffmpeg failed writing " + v.dest + " (exit status " + std::to_string(status) + ")");
-  }
-  fs::rename(v.temp, v.dest, ec);
-  if (ec) throw std::runtime_error(v.dest + ": cannot move the video into place (" + ec.message() + ")");
-}
-
-void writeVideoFrame(VideoPipe& v, const ImageRGBA& img, const DisplaySettings& display) {
-  std::vector<unsigned char> rgba = toDisplay8(img, display);
-  std::vector<unsigned char> rgb(size_t(img.width) * img.height * 3);
-  for (size_t i = 0, n = size_t(img.width) * img.height; i < n; ++i)
-    for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = rgba[i * 4 + c];
-  if (std::fwrite(rgb.data(), 1, rgb.size(), v.pipe) != rgb.size())
-    throw std::runtime_error("ffmpeg stopped reading frames (see its message above)");
 }
 
 }  // namespace
@@ -217,20 +143,6 @@ struct EnvCache {
     return it->second;
   }
 };
-
-// --video: ffmpeg on PATH and a folder the file can go in.
-std::string checkVideoOutput(const std::string& video) {
-  std::string ffmpeg = findOnPath("ffmpeg");
-  if (ffmpeg.empty())
-    throw InputError{
-        "--video: ffmpeg is not on PATH (install it, e.g. apt-get install ffmpeg, or write PNG frames with -o DIR)"};
-  fs::path parent = fs::path(video).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError{"--video: " + video + ": folder " + parent.string() + " does not exist"};
-  if (fs::is_directory(video, ec)) throw InputError{"--video: " + video + " is a folder"};
-  return ffmpeg;
-}
 
 HeadlessPlan planHeadlessDemo(const HeadlessDemoOptions& o, EnvCache& envs) {
   const DemoOptions& d = o.demo;

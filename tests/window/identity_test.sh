@@ -46,4 +46,19 @@ if start_viewer window --no-settings --size 320x240 --frames 4 --hide-panel --sc
   [ "${maxdiff:-99}" -le 1 ] && pass "window capture within $maxdiff/255 of render PNG" || fail "window capture differs by up to $maxdiff/255"
   quit_viewer window
 fi
+# The two newer curves in the window (each its own specialised present pipeline) against render's PNG.
+for tm in neutral agx; do
+  "$DIFFENV" render --size 160x120 --frames 2 --exposure 1 --tonemap $tm -o "$OUT/$tm-render.png" 2>"$OUT/$tm-render.err" ||
+    { fail "$tm: render failed: $(tail -2 "$OUT/$tm-render.err")"; continue; }
+  if start_viewer "win-$tm" --no-settings --size 160x120 --frames 2 --exposure 1 --tonemap $tm --hide-panel \
+    --screenshot "$OUT/win-$tm-viewer.exr"; then
+    wait_for_line "$OUT/win-$tm.err" "screenshot:" 60 || fail "$tm window: no screenshot line"
+    sleep 0.5
+    shot "win-$tm"
+    maxdiff=$("${XSHOT[@]}" diff "$OUT/$tm-render.png" "$OUT/win-$tm.png" | value maxdiff)
+    [ "${maxdiff:-99}" -le 1 ] && pass "$tm: window within $maxdiff/255 of render PNG" ||
+      fail "$tm: window differs from render PNG by up to $maxdiff/255"
+    quit_viewer "win-$tm"
+  fi
+done
 finish
