@@ -147,8 +147,7 @@ void checkFramePattern(const std::string& flag, const std::string& pattern) {
   if (found > 1)
     throw InputError{flag + ": '" + pattern + "' has " + std::to_string(found) +
                      " placeholders; the frame number goes in exactly one"};
-  const fs::path probe(expandFramePattern(pattern, 0));
-  if (probe.parent_path().string().find_first_of("{}") != std::string::npos)
+  if (pattern.find('/', pattern.find('{')) != std::string::npos)
     throw InputError{flag + ": '" + pattern + "': the frame number goes in the file name, not the folder"};
 }
 
