@@ -8,10 +8,14 @@ layout(std140, set = 0, binding = DE_BINDING_FRAME) uniform FrameBlock { FramePa
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
+// Normal-mapped draws read Primitive::tangents here; the others a constant (a zero-stride binding), and their
+// fragment shader, specialised without normal maps, never reads it.
+layout(location = 3) in vec4 inTangent;
 
 layout(location = 0) out vec3 outPosition;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
+layout(location = 3) out vec4 outTangent;
 
 // The depth prepass and the shading pass run this same module, so their depths agree for the EQUAL
 // test. (`invariant gl_Position` would say so, but glslang puts the decoration on a gl_PerVertex member,
@@ -21,5 +25,6 @@ void main() {
   outPosition = inPosition;
   outNormal = inNormal;
   outUv = inUv;
+  outTangent = inTangent;
   gl_Position = frame.viewProj * vec4(inPosition, 1.0);
 }

@@ -5,9 +5,15 @@
 
 layout(std140, set = 0, binding = DE_BINDING_FRAME) uniform FrameBlock { FrameParams frame; };
 layout(set = 1, binding = DE_BINDING_ROUGHNESS_TEX) uniform sampler2D roughnessTex;
+layout(std140, set = 1, binding = DE_BINDING_MATERIAL) uniform MaterialBlock { MaterialParams material; };
+layout(set = 1, binding = DE_BINDING_NORMAL_TEX) uniform sampler2D normalTex;
+layout(set = 1, binding = DE_BINDING_BASECOLOR_TEX) uniform sampler2D baseColorTex;
 layout(push_constant) uniform DrawBlock { DrawParams draw; };
-// The estimator, DE_METHOD_*, fixed per pipeline (renderer/gpu/pipelines.h): the compiler keeps only its code.
-layout(constant_id = 0) const uint kMethod = DE_METHOD_PAPER;
+// Fixed per pipeline (renderer/gpu/pipelines.h), so the compiler keeps only the code a draw uses: the
+// estimator (DE_METHOD_*), the normal map (this draw's material has one, normal maps on), the tint.
+layout(constant_id = DE_SPEC_METHOD) const uint kMethod = DE_METHOD_PAPER;
+layout(constant_id = DE_SPEC_NORMAL_MAP) const bool kNormalMap = false;
+layout(constant_id = DE_SPEC_TINT) const bool kTint = false;
 
 #include "lookups.glsl"
 #include "kernel.glsl"
@@ -15,18 +21,28 @@ layout(constant_id = 0) const uint kMethod = DE_METHOD_PAPER;
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
+layout(location = 3) in vec4 inTangent;
 layout(location = 0) out vec4 outColor;
 
 void main() {
   vec3 v = safeDirection(inPosition - frame.cameraPos.xyz, vec3(0.0, 0.0, -1.0));  // no overflow: docs/numerics.md
   vec3 n = safeNormalize(inNormal, -v);
-  if (!gl_FrontFacing) n = -n;  // double-sided materials: the back face's normal
   vec2 uv = draw.material.z > 0.5 ? inUv : fallbackUv(inPosition, draw.center.xyz);
+  if (kNormalMap) {
+    vec3 texel = textureLod(normalTex, transformUv(material.normalUv[0], material.normalUv[1], uv), 0.0).rgb;
+    n = perturbNormal(n, inTangent, texel, material.normal.x);
+  }
+  if (!gl_FrontFacing) n = -n;  // double-sided materials: the back face's normal (its whole tangent frame)
   float materialT = draw.material.x;
-  if (draw.material.y > 0.5) materialT *= textureLod(roughnessTex, uv, 0.0).r;
+  if (draw.material.y > 0.5)
+    materialT *= textureLod(roughnessTex, transformUv(material.roughnessUv[0], material.roughnessUv[1], uv), 0.0).r;
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
   vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
                          frame.env.x, frame.env.y);
+  if (kTint) {
+    vec4 texel = textureLod(baseColorTex, transformUv(material.baseColorUv[0], material.baseColorUv[1], uv), 0.0);
+    c = tintReflection(c, material.baseColor, texel);
+  }
   outColor = vec4(c, 1.0);
 }

@@ -145,9 +145,9 @@ int runCli(int argc, char** argv) {
     }
     return guarded([&] { return runBench(bench); });
   }
-  for (const char* name :
-       {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera", "--exposure",
-        "--tonemap", "--method", "--samples", "--seed", "--no-background", "--luminance-clamp"})
+  for (const char* name : {"scene", "--env", "--size", "--roughness", "--checker", "--checker-scale", "--camera",
+                           "--exposure", "--tonemap", "--method", "--samples", "--seed", "--no-background",
+                           "--luminance-clamp", "--no-normal-maps", "--tint"})
     if (CLI::Option* opt = app.get_option_no_throw(name); opt && opt->count() > 0) viewer.given.insert(name);
   return guarded([&] { return runViewer(viewer); });
 }

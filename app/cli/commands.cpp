@@ -67,7 +67,7 @@ int runRender(const RenderOptions& o) {
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
   if (o.frames < 1 || o.frames > 10000000) throw InputError{"--frames: must be in 1 .. 10000000"};
-  Scene scene = loadSceneOption(o.scene.scene);
+  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = cameraFrom(o.scene, scene);
   PyramidConfig pyramid = pyramidFrom(o.scene);
@@ -116,7 +116,7 @@ int runReference(const ReferenceCommandOptions& o) {
   DisplaySettings display = displayFrom(o.scene);
   if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
   if (o.threads < 0 || o.threads > 1024) throw InputError{"--threads: must be in 0 .. 1024"};
-  Scene scene = loadSceneOption(o.scene.scene);
+  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = cameraFrom(o.scene, scene);
 

@@ -65,6 +65,11 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)");
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
+  app.add_flag("--no-normal-maps", o.noNormalMaps,
+               "ignore the materials' normal maps (they are not even opened), to compare with and without");
+  app.add_option("--tint", o.tint,
+                 "none (default: the paper's model, the reflection alone) or basecolor (the reflection times the "
+                 "material's base colour, factor x texture)");
   app.add_option("--pyramid", o.pyramid,
                  "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
   app.add_option("--scene", o.sceneFlag,
@@ -96,13 +101,15 @@ Size parseSize(const std::string& s) {
   return {w, h};
 }
 
-Scene loadSceneOption(const std::string& scene) {
+Scene loadSceneOption(const std::string& scene) { return loadSceneOption(scene, SceneContent{}); }
+
+Scene loadSceneOption(const std::string& scene, const SceneContent& content) {
   if (scene == "sphere") return makeSphereScene();
   if (isNamedScene(scene)) return makeNamedScene(scene);
   std::string ext = lower(std::filesystem::path(scene).extension().string());
   if (ext != ".gltf" && ext != ".glb")
     throw InputError{scene + ": not a scene (expected a .gltf or .glb file, 'sphere', 'figure5' or 'figure6')"};
-  Result<Scene> r = loadGltf(scene);
+  Result<Scene> r = loadGltf(scene, {}, nullptr, content);
   if (!r) throw InputError{r.error()};
   for (const std::string& w : r->warnings) std::fprintf(stderr, "diffenv: warning: %s\n", w.c_str());
   return r.take();
@@ -172,7 +179,24 @@ ShadingSettings shadingFrom(const SceneOptions& o) {
   if (!(std::isfinite(o.luminanceClamp) && o.luminanceClamp >= 0.0f))
     throw InputError{"--luminance-clamp: must be a non-negative number (0 = off)"};
   s.luminanceClamp = o.luminanceClamp;
+  s.normalMaps = !o.noNormalMaps;
+  s.tint = tintFromName(o.tint);
   return s;
+}
+
+uint32_t tintFromName(const std::string& name) {
+  if (lower(name) == "none") return DE_TINT_NONE;
+  if (lower(name) == "basecolor") return DE_TINT_BASECOLOR;
+  throw InputError{"--tint: '" + name + "' is not one of none, basecolor"};
+}
+
+const char* tintName(uint32_t tint) { return tint == DE_TINT_BASECOLOR ? "basecolor" : "none"; }
+
+SceneContent contentFrom(const ShadingSettings& s) {
+  SceneContent c;
+  c.normalMaps = s.normalMaps;
+  c.baseColor = s.tint == DE_TINT_BASECOLOR;
+  return c;
 }
 
 DisplaySettings displayFrom(const SceneOptions& o) {

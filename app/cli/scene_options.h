@@ -29,8 +29,10 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
-  std::string pyramid;    // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
-  std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+  bool noNormalMaps = false;  // --no-normal-maps: neither open the normal maps nor perturb with them
+  std::string tint = "none";  // --tint none|basecolor
+  std::string pyramid;        // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;      // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
   std::set<std::string> implied;                 // flags whose values the named scene chose (the viewer takes them)
@@ -50,7 +52,9 @@ struct Size {
   uint32_t width, height;
 };
 Size parseSize(const std::string& s);
-Scene loadSceneOption(const std::string& scene);  // prints the loader's warnings to stderr
+Scene loadSceneOption(const std::string& scene);                               // prints the loader's warnings to stderr
+Scene loadSceneOption(const std::string& scene, const SceneContent& content);  // loads only what `content` uses
+SceneContent contentFrom(const ShadingSettings& s);                            // what shading with `s` needs loaded
 Environment loadEnvironmentOption(const std::string& env);
 ShadingSettings shadingFrom(const SceneOptions& o);
 DisplaySettings displayFrom(const SceneOptions& o);
@@ -58,5 +62,7 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
 PyramidConfig pyramidFrom(const SceneOptions& o);
 uint32_t methodFromName(const std::string& name);
 const char* methodName(uint32_t method);
+uint32_t tintFromName(const std::string& name);  // none, basecolor -> DE_TINT_*; throws InputError
+const char* tintName(uint32_t tint);
 
 }  // namespace diffenv

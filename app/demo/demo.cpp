@@ -220,7 +220,7 @@ int runDemoHeadless(const ViewerOptions& o) {
       throw InputError{"--video: " + d.video + ": folder " + parent.string() + " does not exist"};
     if (fs::is_directory(d.video, ec)) throw InputError{"--video: " + d.video + " is a folder"};
   }
-  const Scene scene = loadSceneOption(so.scene);
+  const Scene scene = loadSceneOption(so.scene, contentFrom(base));
   const OrbitCamera home = cameraFrom(so, scene);
   const std::vector<KnownEnv> envs = knownEnvironments(so.env);
   std::map<std::string, Environment> cache;  // by spec, loaded on first use

@@ -41,14 +41,16 @@ std::optional<Loaded<T>> take(AsyncLoad<T>& a, F load) {
   return out;
 }
 
-Scene loadModel(const std::string& p) { return loadSceneOption(p); }
+auto modelLoader(SceneContent content) {
+  return [content](const std::string& p) { return loadSceneOption(p, content); };
+}
 Environment loadEnv(const std::string& e) { return loadEnvironmentOption(e); }
 
 }  // namespace
 
-void requestModel(Loaders& l, const std::string& path) { start(l.model, path, loadModel); }
+void requestModel(Loaders& l, const std::string& path) { start(l.model, path, modelLoader(l.content)); }
 void requestEnvironment(Loaders& l, const std::string& name) { start(l.env, name, loadEnv); }
-std::optional<Loaded<Scene>> takeModel(Loaders& l) { return take(l.model, loadModel); }
+std::optional<Loaded<Scene>> takeModel(Loaders& l) { return take(l.model, modelLoader(l.content)); }
 std::optional<Loaded<Environment>> takeEnvironment(Loaders& l) { return take(l.env, loadEnv); }
 
 bool busy(const Loaders& l, bool model) { return model ? l.model.running.valid() : l.env.running.valid(); }

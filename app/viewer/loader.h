@@ -20,6 +20,7 @@ struct AsyncLoad {
 struct Loaders {
   AsyncLoad<Scene> model;
   AsyncLoad<Environment> env;
+  SceneContent content;  // what model loads read beyond geometry and roughness (normal maps, base colour)
 };
 
 // What a finished load gave: a value or a one-line error, and the name it was asked with.
@@ -30,7 +31,7 @@ struct Loaded {
   std::string error;
 };
 
-void requestModel(Loaders& l, const std::string& path);        // "sphere" or a .gltf/.glb
+void requestModel(Loaders& l, const std::string& path);        // "sphere" or a .gltf/.glb, with l.content
 void requestEnvironment(Loaders& l, const std::string& name);  // file, installed name, "builtin"
 // Non-blocking: a finished load, if any (and starts the queued one).
 std::optional<Loaded<Scene>> takeModel(Loaders& l);

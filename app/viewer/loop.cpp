@@ -24,7 +24,7 @@ bool sameShading(const ShadingSettings& a, const ShadingSettings& b) {
   return a.roughnessMode == b.roughnessMode && a.uniformRoughness == b.uniformRoughness && a.checkerA == b.checkerA &&
          a.checkerB == b.checkerB && a.checkerScale == b.checkerScale && a.method == b.method &&
          a.samples == b.samples && a.seed == b.seed && a.background == b.background &&
-         a.luminanceClamp == b.luminanceClamp;
+         a.luminanceClamp == b.luminanceClamp && a.normalMaps == b.normalMaps && a.tint == b.tint;
 }
 
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
@@ -100,14 +100,32 @@ void handleInput(ViewerSession& s, const WindowInput& in, int fw, int fh, double
   }
 }
 
+// Normal maps or the tint switched on for a model loaded without what they need: load it again, with it
+// (once per request: a model whose normal map cannot be read keeps its error and is not retried).
+void reloadForContent(ViewerSession& s) {
+  const SceneContent want = contentFrom(s.settings.shading);
+  s.loaders.content = want;
+  const std::string ext = fs::path(s.settings.model).extension().string();
+  const bool file = ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB";
+  if (!file || s.sceneContent.covers(want) || busy(s.loaders, true)) return;
+  if (s.contentAsked && s.contentAsked->normalMaps == want.normalMaps && s.contentAsked->baseColor == want.baseColor)
+    return;
+  s.contentAsked = want;
+  requestModel(s.loaders, s.settings.model);
+}
+
 void finishLoads(ViewerSession& s) {
+  reloadForContent(s);
   if (auto m = takeModel(s.loaders)) {
     std::string error = m->error;
     if (m->value) {
       try {
         setScene(s.renderer, *m->value);
+        s.sceneContent = m->value->content;
+        s.contentAsked.reset();
+        const bool same = m->name == s.settings.model;  // the same file again (more content): same view
         s.home = homeCameraFor(s, *m->value, m->name);
-        s.camera = s.home;
+        if (!same) s.camera = s.home;
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
         persistSettings(s);

@@ -90,6 +90,8 @@ json settingsToJson(const ViewerSettings& s) {
               {"seed", sh.seed},
               {"background", sh.background},
               {"luminanceClamp", tidy(sh.luminanceClamp)},
+              {"normalMaps", sh.normalMaps},
+              {"tint", tintName(sh.tint)},
               {"accumulate", s.accumulate},
               {"previewScale", tidy(s.previewScale)},
               {"exposure", tidy(s.display.exposureEv)},
@@ -128,6 +130,10 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "seed", sh.seed, problems, any);
   field(j, "background", sh.background, problems, any);
   field(j, "luminanceClamp", sh.luminanceClamp, problems, [](float v) { return std::isfinite(v) && v >= 0.0f; });
+  field(j, "normalMaps", sh.normalMaps, problems, any);
+  std::string tint = tintName(sh.tint);
+  field(j, "tint", tint, problems, [](const std::string& v) { return v == "none" || v == "basecolor"; });
+  sh.tint = tintFromName(tint);
   field(j, "accumulate", s.accumulate, problems, any);
   field(j, "previewScale", s.previewScale, problems,
         [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
@@ -221,6 +227,8 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
   if (has("--seed")) sh.seed = fs.seed;
   if (has("--no-background")) sh.background = fs.background;
   if (has("--luminance-clamp")) sh.luminanceClamp = fs.luminanceClamp;
+  if (has("--no-normal-maps")) sh.normalMaps = fs.normalMaps;
+  if (has("--tint")) sh.tint = fs.tint;
   if (has("--exposure")) s.display.exposureEv = fd.exposureEv;
   if (has("--tonemap")) s.display.tonemap = fd.tonemap;
   return s;

@@ -55,6 +55,13 @@ void shadingSection(ViewerSettings& s) {
   if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d",
                        ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
     sh.samples = uint32_t(std::clamp(spp, 1, 65536));
+  ImGui::Checkbox("normal maps", &sh.normalMaps);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the materials' normal maps (off: the interpolated normals)");
+  int tint = int(sh.tint);
+  const char* tints[] = {"none", "base colour"};
+  if (ImGui::Combo("tint", &tint, tints, 2)) sh.tint = uint32_t(tint);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("none: the paper's model, the reflection alone; base colour: times the material's base colour");
 }
 
 void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {

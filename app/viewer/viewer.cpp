@@ -67,6 +67,7 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.renderer.pyramidBudgetMs = 30.0;
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
+  s.sceneContent = scene.content;
   s.home = homeCameraFor(s, scene, s.settings.model);
   s.camera = s.home;
   s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
@@ -188,9 +189,11 @@ int runViewer(const ViewerOptions& o) {
   s.settingsPath = path;
   s.demo = demo;
   try {
+    s.loaders.content = contentFrom(settings.shading);
     Scene scene = loadInitial<Scene>(
-        settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); },
-        s.status.modelError);
+        settings.model, given.count("scene") > 0,
+        [&](const std::string& name) { return loadSceneOption(name, s.loaders.content); },
+        [] { return makeSphereScene(); }, s.status.modelError);
     Environment env = loadInitial<Environment>(
         settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
         s.status.envError);

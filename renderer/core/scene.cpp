@@ -2,6 +2,7 @@
 #include "renderer/core/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace diffenv {
@@ -9,6 +10,7 @@ namespace diffenv {
 Scene makeSphereScene(int segments, int rings) {
   Scene scene;
   scene.name = "sphere";
+  scene.content = {true, true};  // nothing more to load
   Material material;
   material.roughnessFactor = 0.25f;
   scene.materials.push_back(material);
@@ -47,6 +49,18 @@ Scene makeSphereScene(int segments, int rings) {
   scene.primitives.push_back(std::move(prim));
   updateBounds(scene);
   return scene;
+}
+
+uint16_t srgbToLinear16(uint8_t code) {
+  static const auto table = [] {
+    std::array<uint16_t, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0, linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+      t[size_t(i)] = uint16_t(std::lround(linear * 65535.0));
+    }
+    return t;
+  }();
+  return table[code];
 }
 
 void updateBounds(Scene& scene) {

@@ -1,4 +1,4 @@
-// scene.h — the scene model: exactly what the shading uses (world-space triangles, roughness sources, bounds).
+// scene.h — the scene model: exactly what the shading uses (world-space triangles, material textures, bounds).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -17,20 +17,56 @@ static_assert(sizeof(Vertex) == 32);
 
 enum class Wrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
 
-// A roughness texture: the G channel of a glTF metallicRoughness texture, 8 bits, linear.
-struct RoughnessTexture {
+// A material texture, 8 bits per channel, row-major, row 0 = texture coordinate v = 0. One channel: a
+// roughness texture (the G channel of a glTF metallicRoughness texture, linear). Four: a normal map (RGB
+// linear, A = 255) or a base colour texture (RGBA, sRGB-encoded: decoded to linear before filtering).
+struct Texture {
   int width = 0;
   int height = 0;
-  std::vector<uint8_t> texels;  // row-major, row 0 = texture coordinate v = 0
+  int channels = 1;   // 1 or 4
+  bool srgb = false;  // the colour channels are sRGB-encoded (base colour)
+  std::vector<uint8_t> texels;
   Wrap wrapS = Wrap::Repeat;
   Wrap wrapT = Wrap::Repeat;
   std::string name;
 };
 
+// The linear value of an 8-bit sRGB code (the Vulkan spec's transfer function) in 16-bit fixed point,
+// round(65535 x linear): how base colour textures are stored on the GPU and read by the CPU reference alike
+// (lavapipe filters 8-bit sRGB textures to 8-bit results; docs/numerics.md, "Normal maps").
+uint16_t srgbToLinear16(uint8_t code);
+
+// A texture slot's coordinates (KHR_texture_transform): uv' = (row0 . (u, v, 1), row1 . (u, v, 1)), the
+// extension's translation x rotation x scale; identity without it.
+struct UvTransform {
+  glm::vec3 row0{1.0f, 0.0f, 0.0f};
+  glm::vec3 row1{0.0f, 1.0f, 0.0f};
+  glm::vec2 apply(glm::vec2 uv) const {
+    return {row0.x * uv.x + row0.y * uv.y + row0.z, row1.x * uv.x + row1.y * uv.y + row1.z};
+  }
+  bool identity() const { return row0 == glm::vec3(1.0f, 0.0f, 0.0f) && row1 == glm::vec3(0.0f, 1.0f, 0.0f); }
+};
+
 struct Material {
   float roughnessFactor = 1.0f;  // glTF pbrMetallicRoughness.roughnessFactor
-  int roughnessTexture = -1;     // index into Scene::textures, or -1
+  int roughnessTexture = -1;     // index into Scene::textures (1 channel), or -1
+  UvTransform roughnessUv;
+  int normalTexture = -1;    // glTF normalTexture: index into Scene::textures (4 channels), or -1 (none, not loaded)
+  float normalScale = 1.0f;  // normalTexture.scale: multiplies the map's x and y
+  UvTransform normalUv;
+  glm::vec4 baseColorFactor{1.0f};  // linear RGBA; loaded for --tint basecolor (SceneContent::baseColor)
+  int baseColorTexture = -1;        // index into Scene::textures (4 channels, sRGB), or -1
+  UvTransform baseColorUv;
   bool doubleSided = false;
+};
+
+// What a loader reads beyond geometry and roughness: only what the shading will use.
+struct SceneContent {
+  bool normalMaps = true;  // normal textures and the tangents they need (TANGENT, or generated)
+  bool baseColor = false;  // baseColorFactor and the base colour textures (--tint basecolor)
+  bool covers(const SceneContent& want) const {
+    return (normalMaps || !want.normalMaps) && (baseColor || !want.baseColor);
+  }
 };
 
 struct Bounds {
@@ -57,6 +93,10 @@ struct Primitive {
   std::vector<uint32_t> indices;  // always indexed, 3 per triangle, every value < vertices.size()
   int material = -1;              // index into Scene::materials, or -1 for the default material
   bool hasUv = false;             // false: the shader maps UVs spherically about bounds.center()
+  // Per vertex where the material has a normal map (else empty): the unit world-space tangent along +u of
+  // the normal map's (transformed) UVs, perpendicular to the normal, and in w the bitangent's sign:
+  // bitangent = w * cross(normal, tangent), w = +-1.
+  std::vector<glm::vec4> tangents;
   Bounds bounds;
 };
 
@@ -64,7 +104,8 @@ struct Scene {
   std::string name;  // file name, or "sphere"
   std::vector<Primitive> primitives;
   std::vector<Material> materials;
-  std::vector<RoughnessTexture> textures;
+  std::vector<Texture> textures;
+  SceneContent content;  // what the loader read (a scene made in code holds everything it has)
   Bounds bounds;
   float radius = 0.0f;                // of the smallest sphere about bounds.center() holding every vertex
   std::vector<std::string> warnings;  // repairs made at load (skipped triangles, generated normals, ...)

@@ -188,5 +188,73 @@ TEST(Shading, StratifiedPointsAreStratified) {
   }
 }
 
+// ---- normal maps, texture transforms, the tint ----------------------------------------------------------
+
+// The texel of a tangent-space normal m (unit): (m + 1) / 2.
+vec3 texelOf(vec3 m) { return (m + 1.0) * 0.5; }
+
+TEST(Shading, PerturbNormalMapsTheTangentFrame) {
+  const vec3 n(0, 0, 1);
+  const vec4 t(1, 0, 0, 1), tMirrored(1, 0, 0, -1);
+  // The flat texel (0.5, 0.5, 1) is n itself; +x of the map is the tangent; +y the bitangent w cross(n, t).
+  EXPECT_LT(length(perturbNormal(n, t, vec3(0.5, 0.5, 1.0), 1.0) - n), 1e-15);
+  EXPECT_LT(length(perturbNormal(n, t, texelOf(normalize(vec3(1, 0, 1))), 1.0) - normalize(vec3(1, 0, 1))), 1e-15);
+  EXPECT_LT(length(perturbNormal(n, t, texelOf(normalize(vec3(0, 1, 1))), 1.0) - normalize(vec3(0, 1, 1))), 1e-15);
+  EXPECT_LT(length(perturbNormal(n, tMirrored, texelOf(normalize(vec3(0, 1, 1))), 1.0) - normalize(vec3(0, -1, 1))),
+            1e-15);
+  // scale multiplies x and y; 0 gives n, a negative scale mirrors the bumps.
+  const vec3 m = texelOf(normalize(vec3(0.3, -0.2, 1)));
+  const vec3 mx = 2.0 * m - 1.0;
+  EXPECT_LT(length(perturbNormal(n, t, m, 2.0) - normalize(vec3(2 * mx.x, 2 * mx.y, mx.z))), 1e-15);
+  EXPECT_LT(length(perturbNormal(n, t, m, 0.0) - n), 1e-15);
+  EXPECT_LT(length(perturbNormal(n, t, m, -1.0) - normalize(vec3(-mx.x, -mx.y, mx.z))), 1e-15);
+  // A tangent off the plane of n is made perpendicular first (Gram-Schmidt), and its length does not matter.
+  EXPECT_LT(
+      length(perturbNormal(n, vec4(3, 0, 2, 1), texelOf(normalize(vec3(1, 0, 1))), 1.0) - normalize(vec3(1, 0, 1))),
+      1e-15);
+  // Any frame: the result is unit and n-ward for an upward map (z > 0).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 1000; ++i) {
+    const vec3 nn = normalize(vec3(u(rng), u(rng), u(rng)));
+    const vec3 tt = vec3(u(rng), u(rng), u(rng));
+    const vec3 texel = vec3(0.5 * u(rng) + 0.5, 0.5 * u(rng) + 0.5, 0.25 * u(rng) + 0.75);
+    const vec3 p = perturbNormal(nn, vec4(tt, u(rng)), texel, 1.0);
+    EXPECT_NEAR(length(p), 1.0, 1e-12);
+    EXPECT_GT(dot(p, nn), 0.0);
+  }
+}
+
+// Degenerate tangent frames and maps give n itself, never a NaN: a tangent along n (or within 1e-3 rad of
+// it), zero or NaN; a filtered map shorter than 1e-3 (texels averaging to 0.5) or NaN; a NaN scale.
+TEST(Shading, PerturbNormalFallsBackToTheNormal) {
+  const vec3 n = normalize(vec3(1, 2, 3));
+  const vec3 tilted = texelOf(normalize(vec3(1, 1, 1)));
+  const double nan = std::nan("");
+  const vec4 ts[] = {vec4(n, 1.0),     vec4(-n, -1.0),     vec4(n + 5e-4 * normalize(cross(n, vec3(1, 0, 0))), 1.0),
+                     vec4(0, 0, 0, 1), vec4(nan, 0, 0, 1), vec4(0, nan, 1, 1)};
+  for (const vec4& t : ts) EXPECT_EQ(perturbNormal(n, t, tilted, 1.0), n);
+  // Just above the threshold the frame is used.
+  const vec4 near(n + 2e-3 * normalize(cross(n, vec3(1, 0, 0))), 1.0);
+  EXPECT_NE(perturbNormal(n, near, tilted, 1.0), n);
+  const vec4 t(normalize(cross(n, vec3(0, 0, 1))), 1.0);
+  for (const vec3& texel : {vec3(0.5, 0.5, 0.5), vec3(0.5 + 4e-4, 0.5, 0.5), vec3(nan, 0.5, 1.0), vec3(0.5, 0.5, nan)})
+    EXPECT_EQ(perturbNormal(n, t, texel, 1.0), n);
+  EXPECT_EQ(perturbNormal(n, t, tilted, nan), n);
+  EXPECT_NE(perturbNormal(n, t, vec3(0.5 + 1e-3, 0.5, 0.5), 1.0), n);  // |m| = 2e-3: a direction
+}
+
+TEST(Shading, TransformUvAndTint) {
+  // KHR_texture_transform's rows: offset (0.25, -0.5), rotation 0.5, scale (2, 3).
+  const double c = std::cos(0.5), s = std::sin(0.5);
+  const vec4 r0(2 * c, 3 * s, 0.25, 0), r1(-2 * s, 3 * c, -0.5, 0);
+  const vec2 uv(0.3, 0.7);
+  const vec2 out = transformUv(r0, r1, uv);
+  EXPECT_NEAR(out.x, 2 * c * 0.3 + 3 * s * 0.7 + 0.25, 1e-15);
+  EXPECT_NEAR(out.y, -2 * s * 0.3 + 3 * c * 0.7 - 0.5, 1e-15);
+  EXPECT_EQ(transformUv(vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), uv), uv);
+  EXPECT_EQ(tintReflection(vec3(2, 3, 4), vec4(0.5, 1, 0.25, 0.1), vec4(1, 0.5, 2, 0)), vec3(1, 1.5, 2));
+}
+
 }  // namespace
 }  // namespace diffenv::shading

@@ -23,7 +23,7 @@ glm::dvec3 pos(const Primitive& p, int tri, int k) { return glm::dvec3(p.vertice
 // Random triangles of many sizes in [-1, 1]^3, spread over primitives of single- and double-sided materials.
 Scene randomScene(std::mt19937& rng, int count) {
   Scene s;
-  s.materials = {Material{1.0f, -1, false}, Material{1.0f, -1, true}};
+  s.materials = {Material{.doubleSided = false}, Material{.doubleSided = true}};
   std::uniform_real_distribution<float> u(-1.0f, 1.0f), size(0.001f, 0.4f);
   for (int p = 0; p < 4; ++p) {
     Primitive prim;
@@ -204,7 +204,7 @@ TEST(Bvh, CullsSingleSidedBackFacesOnly) {
     return p;
   };
   Scene s;
-  s.materials = {Material{1.0f, -1, false}, Material{1.0f, -1, true}};
+  s.materials = {Material{.doubleSided = false}, Material{.doubleSided = true}};
   s.primitives = {quad(0.0f, 0), quad(-1.0f, 1)};
   updateBounds(s);
   Bvh bvh(s);

@@ -2,6 +2,7 @@
 #include "renderer/cpu/reference.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -297,10 +298,34 @@ glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, dou
   return sum;
 }
 
+namespace {
+
+// An sRGB code's linear value as the GPU's base colour texture holds it (srgbToLinear16).
+const double* srgbTable() {
+  static const auto table = [] {
+    std::array<double, 256> t{};
+    for (int i = 0; i < 256; ++i) t[size_t(i)] = srgbToLinear16(uint8_t(i)) / 65535.0;
+    return t;
+  }();
+  return table.data();
+}
+
+glm::dvec2 transformed(const UvTransform& t, glm::dvec2 uv) {
+  return sh::transformUv(glm::dvec4(glm::dvec3(t.row0), 0.0), glm::dvec4(glm::dvec3(t.row1), 0.0), uv);
+}
+
+const Texture* textureOf(const Scene& scene, int index) {
+  return index >= 0 && index < int(scene.textures.size()) ? &scene.textures[size_t(index)] : nullptr;
+}
+
+}  // namespace
+
 // textureLod(tex, uv, 0) with a linear-filter sampler: Vulkan's unnormalised x = u w - 0.5, wrap per axis
 // (REPEAT, CLAMP_TO_EDGE, MIRRORED_REPEAT as the Vulkan spec defines them), UNORM texel / 255.
-double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv) {
-  if (tex.width <= 0 || tex.height <= 0 || tex.texels.size() < size_t(tex.width) * tex.height) return 1.0;
+glm::dvec4 sampleTexture(const Texture& tex, glm::dvec2 uv) {
+  const size_t nc = tex.channels == 4 ? 4 : 1;
+  if (tex.width <= 0 || tex.height <= 0 || tex.texels.size() < size_t(tex.width) * tex.height * nc)
+    return glm::dvec4(1.0);
   auto wrap = [](long i, long size, Wrap mode) {
     auto mod = [](long a, long m) {
       long r = a % m;
@@ -312,25 +337,62 @@ double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv) {
     return (size - 1) - (n >= 0 ? n : -(1 + n));
   };
   const double x = uv.x * tex.width - 0.5, y = uv.y * tex.height - 0.5;
-  if (!(std::abs(x) < 1e15 && std::abs(y) < 1e15)) return 0.0;
+  if (!(std::abs(x) < 1e15 && std::abs(y) < 1e15)) return glm::dvec4(0.0);
   const long ix = floorToLong(x), iy = floorToLong(y);
   const double ax = x - double(ix), ay = y - double(iy);
   const long x0 = wrap(ix, tex.width, tex.wrapS), x1 = wrap(ix + 1, tex.width, tex.wrapS);
   const long y0 = wrap(iy, tex.height, tex.wrapT), y1 = wrap(iy + 1, tex.height, tex.wrapT);
-  auto texel = [&](long tx, long ty) { return tex.texels[size_t(ty) * tex.width + tx] / 255.0; };
-  const double top = texel(x0, y0) * (1.0 - ax) + texel(x1, y0) * ax;
-  const double bottom = texel(x0, y1) * (1.0 - ax) + texel(x1, y1) * ax;
+  const double* srgb = srgbTable();
+  auto texel = [&](long tx, long ty) {
+    const uint8_t* p = &tex.texels[(size_t(ty) * tex.width + tx) * nc];
+    if (nc == 1) return glm::dvec4(p[0] / 255.0, p[0] / 255.0, p[0] / 255.0, 1.0);
+    if (tex.srgb) return glm::dvec4(srgb[p[0]], srgb[p[1]], srgb[p[2]], p[3] / 255.0);
+    return glm::dvec4(p[0], p[1], p[2], p[3]) / 255.0;
+  };
+  const glm::dvec4 top = texel(x0, y0) * (1.0 - ax) + texel(x1, y0) * ax;
+  const glm::dvec4 bottom = texel(x0, y1) * (1.0 - ax) + texel(x1, y1) * ax;
   return top * (1.0 - ay) + bottom * ay;
 }
+
+double sampleRoughnessTexture(const Texture& tex, glm::dvec2 uv) { return sampleTexture(tex, uv).x; }
 
 double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
   const Material material =
       prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
   double materialT = material.roughnessFactor;
-  if (material.roughnessTexture >= 0 && material.roughnessTexture < int(scene.textures.size()))
-    materialT *= sampleRoughnessTexture(scene.textures[material.roughnessTexture], uv);
+  if (const Texture* tex = textureOf(scene, material.roughnessTexture))
+    materialT *= sampleRoughnessTexture(*tex, transformed(material.roughnessUv, uv));
   const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
+}
+
+bool normalMapped(const Scene& scene, const Primitive& prim, const ShadingSettings& s) {
+  return s.normalMaps && prim.material >= 0 && prim.material < int(scene.materials.size()) &&
+         textureOf(scene, scene.materials[size_t(prim.material)].normalTexture) &&
+         prim.tangents.size() == prim.vertices.size() && !prim.tangents.empty();
+}
+
+ShadingPoint shadingPoint(const Scene& scene, const Primitive& prim, const SurfacePoint& sp, bool frontFace,
+                          glm::dvec3 v, const ShadingSettings& s) {
+  // shade.frag, line for line.
+  const Material material =
+      prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
+  ShadingPoint out;
+  out.n = sh::safeNormalize(sp.normal, -v);
+  out.uv = prim.hasUv ? sp.uv : sh::fallbackUv(sp.position, glm::dvec3(prim.bounds.center()));
+  if (normalMapped(scene, prim, s)) {
+    const glm::dvec4 texel =
+        sampleTexture(scene.textures[size_t(material.normalTexture)], transformed(material.normalUv, out.uv));
+    out.n = sh::perturbNormal(out.n, sp.tangent, glm::dvec3(texel), double(material.normalScale));
+  }
+  if (!frontFace) out.n = -out.n;
+  out.t = hitRoughness(scene, prim, out.uv, s);
+  if (s.tint == DE_TINT_BASECOLOR) {
+    const Texture* tex = textureOf(scene, material.baseColorTexture);
+    const glm::dvec4 texel = tex ? sampleTexture(*tex, transformed(material.baseColorUv, out.uv)) : glm::dvec4(1.0);
+    out.tint = sh::tintReflection(glm::dvec3(1.0), glm::dvec4(material.baseColorFactor), texel);
+  }
+  return out;
 }
 
 glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel) {
@@ -340,11 +402,14 @@ glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, 
 SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2) {
   const double w[3] = {1.0 - b1 - b2, b1, b2};
   SurfacePoint p;
+  const bool tangents = !prim.tangents.empty();
   for (int k = 0; k < 3; ++k) {
-    const Vertex& vert = prim.vertices[prim.indices[3 * size_t(triangle) + k]];
+    const uint32_t i = prim.indices[3 * size_t(triangle) + k];
+    const Vertex& vert = prim.vertices[i];
     p.position += w[k] * glm::dvec3(vert.position);
     p.normal += w[k] * glm::dvec3(vert.normal);
     p.uv += w[k] * glm::dvec2(vert.uv);
+    if (tangents) p.tangent += w[k] * glm::dvec4(prim.tangents[i]);
   }
   return p;
 }
@@ -375,21 +440,16 @@ struct PixelTracer {
     }
     const Primitive& prim = scene.primitives[hit.primitive];
     const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
-    const glm::dvec3 pos = sp.position, normal = sp.normal;
-    glm::dvec2 uv = sp.uv;
-    // shade.frag, line for line.
-    const glm::dvec3 v = glm::normalize(pos - eye);
-    glm::dvec3 n = sh::safeNormalize(normal, -v);
-    if (!hit.frontFace) n = -n;
-    if (!prim.hasUv) uv = sh::fallbackUv(pos, glm::dvec3(prim.bounds.center()));
-    const double t = hitRoughness(scene, prim, uv, shading);
+    const glm::dvec3 v = glm::normalize(sp.position - eye);
+    const ShadingPoint p = shadingPoint(scene, prim, sp, hit.frontFace, v, shading);
+    const double t = p.t;
     const double maxLum = shading.luminanceClamp;
-    const glm::dvec3 ns = sh::faceViewer(n, v);
+    const glm::dvec3 ns = sh::faceViewer(p.n, v);
     const glm::dvec3 r = sh::reflectRay(v, ns);
     if (!level.valid()) return glm::dvec4(0.0, 0.0, 0.0, 1.0);
-    if (t <= 0.0) return glm::dvec4(level.lookup(r, maxLum), 1.0);
+    if (t <= 0.0) return glm::dvec4(p.tint * level.lookup(r, maxLum), 1.0);
     const glm::dvec3 b = sh::coneAxis(ns, r, t);
-    return glm::dvec4(kernelExpectationClamped(env, b, t, options.samplesPerTexel, maxLum, nullptr), 1.0);
+    return glm::dvec4(p.tint * kernelExpectationClamped(env, b, t, options.samplesPerTexel, maxLum, nullptr), 1.0);
   }
 };
 

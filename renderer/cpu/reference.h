@@ -20,10 +20,10 @@ struct ReferenceOptions {
 
 // Traces one ray through each pixel centre (x + 0.5, y + 0.5) with the camera's matrices, finds the
 // nearest triangle (front faces only unless the material is double-sided, as the rasteriser culls),
-// interpolates normal and UV with barycentrics, evaluates the roughness source exactly as the shader
-// does and integrates the kernel of kernel.glsl over (theta, phi) with a deterministic quadrature on
-// bilinear level-0 lookups. Misses see the environment along the ray (or black, alpha 0, without
-// background). Alpha is 1 on the model.
+// interpolates normal, UV and tangent with barycentrics, evaluates the normal map, roughness source and
+// tint exactly as the shader does (shadingPoint) and integrates the kernel of kernel.glsl over
+// (theta, phi) with a deterministic quadrature on bilinear level-0 lookups. Misses see the environment
+// along the ray (or black, alpha 0, without background). Alpha is 1 on the model.
 ImageRGBA renderReference(const Scene& scene, const Environment& env, const CameraMatrices& camera,
                           const ShadingSettings& shading, const ReferenceOptions& options);
 
@@ -35,20 +35,37 @@ glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, 
 glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, double t, double samplesPerTexel,
                                     double maxLum, long* nodeCount);
 
-// textureLod(tex, uv, 0) of a roughness texture with a linear sampler, as the GPU computes it
-// (Vulkan's x = u w - 0.5, wrap per axis, UNORM texel / 255).
-double sampleRoughnessTexture(const RoughnessTexture& tex, glm::dvec2 uv);
+// textureLod(tex, uv, 0) of a material texture with a linear sampler, as the GPU computes it (Vulkan's
+// x = u w - 0.5, wrap per axis, UNORM texel / 255; an sRGB texture decoded per texel before filtering, as
+// srgbToLinear16, the GPU copy).
+// One-channel textures give (r, r, r, 1).
+glm::dvec4 sampleTexture(const Texture& tex, glm::dvec2 uv);
+double sampleRoughnessTexture(const Texture& tex, glm::dvec2 uv);  // its first channel
 
-// Roughness of a surface point as shade.frag computes it: the material's factor x texture, or the
-// uniform/checker source of `s`, at the point's UV.
+// Roughness of a surface point as shade.frag computes it: the material's factor x texture (at the
+// roughness slot's transformed UV), or the uniform/checker source of `s`, at the point's UV.
 double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s);
 
+// Whether shade.frag normal-maps `prim`: normal maps on, its material has one and it has tangents.
+bool normalMapped(const Scene& scene, const Primitive& prim, const ShadingSettings& s);
+
 // A ray hit's interpolated attributes, as the rasteriser hands them to shade.frag (barycentric weights
-// of triangle `triangle` of `prim`: 1 - b1 - b2, b1, b2).
+// of triangle `triangle` of `prim`: 1 - b1 - b2, b1, b2); the tangent is 0 where `prim` has none.
 struct SurfacePoint {
   glm::dvec3 position{0.0}, normal{0.0};
   glm::dvec2 uv{0.0};
+  glm::dvec4 tangent{0.0};
 };
 SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2);
+
+// What shade.frag computes from its inputs before the kernel, for view ray v (unit, eye -> point).
+struct ShadingPoint {
+  glm::dvec3 n{0.0};     // the unit shading normal: normal-mapped where on, reversed on a back face
+  glm::dvec2 uv{0.0};    // TEXCOORD_0, or the spherical fallback
+  double t = 0.0;        // roughness
+  glm::dvec3 tint{1.0};  // what the reflection is multiplied by (1 without --tint)
+};
+ShadingPoint shadingPoint(const Scene& scene, const Primitive& prim, const SurfacePoint& sp, bool frontFace,
+                          glm::dvec3 v, const ShadingSettings& s);
 
 }  // namespace diffenv

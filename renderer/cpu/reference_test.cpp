@@ -251,7 +251,7 @@ TEST(Reference, ClampIsPerLookup) {
 }
 
 TEST(Reference, RoughnessTextureMirrorsVulkanSampler) {
-  RoughnessTexture tex;
+  Texture tex;
   tex.width = 4;
   tex.height = 2;
   tex.texels = {0, 51, 102, 153, 204, 255, 0, 255};
@@ -275,6 +275,83 @@ TEST(Reference, RoughnessTextureMirrorsVulkanSampler) {
   EXPECT_NEAR(at(1.0, 0.25), 0.6, 1e-15);
   EXPECT_NEAR(at(1.875, 0.25), 0.0, 1e-15);
   EXPECT_NEAR(at(2.125, 0.25), 0.0, 1e-15);
+}
+
+// Four-channel textures: UNORM per channel; sRGB decoded per texel before filtering (the GPU's 16-bit copy).
+TEST(Reference, ColourTexturesMirrorVulkanSampler) {
+  Texture tex;
+  tex.width = 2;
+  tex.height = 1;
+  tex.channels = 4;
+  tex.texels = {0, 51, 255, 255, 255, 102, 0, 0};
+  EXPECT_LT(glm::distance(sampleTexture(tex, {0.25, 0.5}), glm::dvec4(0, 0.2, 1, 1)), 1e-15);
+  EXPECT_LT(glm::distance(sampleTexture(tex, {0.5, 0.5}), glm::dvec4(0.5, 0.3, 0.5, 0.5)), 1e-15);
+  tex.srgb = true;
+  const double l51 = srgbToLinear16(51) / 65535.0, l102 = srgbToLinear16(102) / 65535.0;
+  EXPECT_NEAR(l51, std::pow((0.2 + 0.055) / 1.055, 2.4), 1e-5);
+  EXPECT_LT(glm::distance(sampleTexture(tex, {0.5, 0.5}), glm::dvec4(0.5, 0.5 * (l51 + l102), 0.5, 0.5)), 1e-15);
+  EXPECT_EQ(srgbToLinear16(0), 0);
+  EXPECT_EQ(srgbToLinear16(255), 65535);
+  EXPECT_EQ(srgbToLinear16(10), uint16_t(std::lround(10.0 / 255.0 / 12.92 * 65535.0)));  // the linear segment
+}
+
+// shadingPoint, as shade.frag: the normal map in the interpolated frame, then the back face's reversal; the
+// roughness texture at its transformed UV; the tint = factor x base colour texel.
+TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
+  Scene s;
+  Primitive p;
+  for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)})
+    p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), c * 0.5f + 0.5f});
+  p.indices = {0, 1, 2, 0, 2, 3};
+  p.hasUv = true;
+  p.tangents.assign(4, glm::vec4(1, 0, 0, 1));
+  p.material = 0;
+  Texture normal;  // one texel: m = (0.6, 0, 0.8) in (t, b, n)
+  normal.width = normal.height = 1;
+  normal.channels = 4;
+  normal.texels = {204, 128, 230, 255};
+  Texture rough;  // 2 x 1: 0 and 1
+  rough.width = 2;
+  rough.height = 1;
+  rough.texels = {0, 255};
+  rough.wrapS = rough.wrapT = Wrap::ClampToEdge;
+  Texture base = normal;
+  base.srgb = true;
+  base.texels = {255, 128, 0, 255};
+  s.textures = {normal, rough, base};
+  Material m;
+  m.normalTexture = 0;
+  m.normalScale = 0.5f;
+  m.roughnessTexture = 1;
+  m.roughnessUv.row0 = glm::vec3(0.0f, 0.0f, 0.75f);  // u' = 0.75 everywhere: texel 1's half
+  m.baseColorTexture = 2;
+  m.baseColorFactor = glm::vec4(0.5f, 1.0f, 1.0f, 1.0f);
+  m.doubleSided = true;
+  s.materials.push_back(m);
+  s.primitives.push_back(p);
+  updateBounds(s);
+  ShadingSettings on;
+  on.tint = DE_TINT_BASECOLOR;
+  const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
+  EXPECT_EQ(sp.tangent, glm::dvec4(1, 0, 0, 1));
+  const dvec3 v(0, 0, -1);
+  const ShadingPoint a = shadingPoint(s, s.primitives[0], sp, true, v, on);
+  const double mx = (2.0 * 204 / 255 - 1) * 0.5, my = (2.0 * 128 / 255 - 1) * 0.5, mz = 2.0 * 230 / 255 - 1;
+  EXPECT_LT(glm::distance(a.n, glm::normalize(dvec3(mx, my, mz))), 1e-15);
+  EXPECT_NEAR(a.t, 1.0, 1e-15);  // factor 1 x the texture at u' = 0.75: x = 1.0, exactly texel 1
+  EXPECT_LT(glm::distance(a.tint, dvec3(0.5, srgbToLinear16(128) / 65535.0, 0.0)), 1e-15);
+  const ShadingPoint back = shadingPoint(s, s.primitives[0], sp, false, -v, on);
+  EXPECT_EQ(back.n, -a.n);
+  // --no-normal-maps and no tint: the interpolated normal, no tint; the tangents alone change nothing.
+  ShadingSettings off;
+  off.normalMaps = false;
+  const ShadingPoint b = shadingPoint(s, s.primitives[0], sp, true, v, off);
+  EXPECT_EQ(b.n, dvec3(0, 0, 1));
+  EXPECT_EQ(b.tint, dvec3(1.0));
+  EXPECT_TRUE(normalMapped(s, s.primitives[0], on));
+  EXPECT_FALSE(normalMapped(s, s.primitives[0], off));
+  s.primitives[0].tangents.clear();
+  EXPECT_FALSE(normalMapped(s, s.primitives[0], on));
 }
 
 // ---- renderReference ------------------------------------------------------------------------------------
@@ -453,7 +530,7 @@ TEST(Reference, DoubleSidedBackFaceUsesTheFlippedNormal) {
     p.indices = reversed ? std::vector<uint32_t>{0, 2, 1, 0, 3, 2} : std::vector<uint32_t>{0, 1, 2, 0, 2, 3};
     p.hasUv = true;
     p.material = 0;
-    s.materials.push_back(Material{0.4f, -1, doubleSided});
+    s.materials.push_back(Material{.roughnessFactor = 0.4f, .doubleSided = doubleSided});
     s.primitives.push_back(p);
     updateBounds(s);
     return s;

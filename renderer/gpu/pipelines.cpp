@@ -1,6 +1,7 @@
 // pipelines.cpp — the depth prepass, shading and background pipelines, blending into the running mean.
 #include "renderer/gpu/pipelines.h"
 
+#include <algorithm>
 #include <array>
 #include <iterator>
 
@@ -87,10 +88,12 @@ VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
 enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
-                        VkShaderModule frag, uint32_t method = 0) {
-  // shade.frag's constant_id 0: the estimator (background.frag has no such constant; unused there).
-  VkSpecializationMapEntry entry{0, 0, sizeof(uint32_t)};
-  VkSpecializationInfo spec{1, &entry, sizeof(uint32_t), &method};
+                        VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false) {
+  // shade.frag's specialisation constants (background.frag has none; unused there).
+  const uint32_t values[3] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE};
+  const VkSpecializationMapEntry entries[3] = {
+      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}};
+  VkSpecializationInfo spec{3, entries, sizeof(values), values};
   std::array<VkPipelineShaderStageCreateInfo, 2> stages{};
   stages[0] = {
       VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main"};
@@ -102,17 +105,21 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, b
                "main",
                kind == Kind::Shade ? &spec : nullptr};
 
-  VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription attrs[3] = {
+  // Binding 1: the tangents of a normal-mapped draw, else one constant (stride 0): one vertex shader for all.
+  VkVertexInputBindingDescription bindings[2] = {
+      {0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
+      {1, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
+  VkVertexInputAttributeDescription attrs[4] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
       {2, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
+      {3, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
   };
   VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   if (kind != Kind::Background) {
-    vi.vertexBindingDescriptionCount = 1;
-    vi.pVertexBindingDescriptions = &binding;
-    vi.vertexAttributeDescriptionCount = 3;
+    vi.vertexBindingDescriptionCount = 2;
+    vi.pVertexBindingDescriptions = bindings;
+    vi.vertexAttributeDescriptionCount = 4;
     vi.pVertexAttributeDescriptions = attrs;
   }
   VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
@@ -185,11 +192,16 @@ Layouts createLayouts(const VulkanContext& ctx) {
     fi.bindingCount = 4;
     fi.pBindings = frame;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &fi, nullptr, &l.frame));
-    VkDescriptorSetLayoutBinding mat{DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
-                                     VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
+    VkDescriptorSetLayoutBinding mat[4] = {
+        {DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+        {DE_BINDING_MATERIAL, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, frag, nullptr},
+        {DE_BINDING_NORMAL_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+        {DE_BINDING_BASECOLOR_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+    };
     VkDescriptorSetLayoutCreateInfo mi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    mi.bindingCount = 1;
-    mi.pBindings = &mat;
+    mi.bindingCount = 4;
+    mi.pBindings = mat;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &mi, nullptr, &l.material));
     VkDescriptorSetLayout sets[2] = {l.frame, l.material};
     VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
@@ -214,18 +226,17 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l) {
 
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders) {
   Pipelines p;
-  VkShaderModule modules[4] = {};
+  VkShaderModule modules[2] = {};
   try {
-    modules[0] = makeModule(ctx, shaders.sceneVert);
-    modules[1] = makeModule(ctx, shaders.shadeFrag);
-    modules[2] = makeModule(ctx, shaders.backgroundVert);
-    modules[3] = makeModule(ctx, shaders.backgroundFrag);
+    p.sceneVert = makeModule(ctx, shaders.sceneVert);
+    p.shadeFrag = makeModule(ctx, shaders.shadeFrag);
+    modules[0] = makeModule(ctx, shaders.backgroundVert);
+    modules[1] = makeModule(ctx, shaders.backgroundFrag);
     for (int s = 0; s < 2; ++s) {
-      p.depth[s] = makePipeline(ctx, layouts, Kind::Depth, s == 1, modules[0], modules[1]);
-      for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
-        p.shade[m][s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, modules[0], modules[1], m);
+      depthPipeline(ctx, layouts, p, false, s == 1);
+      for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m) shadePipeline(ctx, layouts, p, m, false, false, s == 1);
     }
-    p.background = makePipeline(ctx, layouts, Kind::Background, false, modules[2], modules[3]);
+    p.background = makePipeline(ctx, layouts, Kind::Background, false, modules[0], modules[1]);
   } catch (...) {
     for (VkShaderModule m : modules)
       if (m) vkDestroyShaderModule(ctx.device, m, nullptr);
@@ -236,12 +247,34 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
   return p;
 }
 
+VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
+                         bool normalMapped, bool tint, bool doubleSided) {
+  method = std::min(method, DE_METHOD_COUNT - 1);
+  VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0)][doubleSided ? 1 : 0];
+  if (!slot)
+    slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint);
+  return slot;
+}
+
+VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, bool normalMapped,
+                         bool doubleSided) {
+  VkPipeline& slot = p.depth[normalMapped ? 1 : 0][doubleSided ? 1 : 0];
+  if (!slot)
+    slot = makePipeline(ctx, layouts, Kind::Depth, doubleSided, p.sceneVert, p.shadeFrag, 0, normalMapped, false);
+  return slot;
+}
+
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p) {
-  for (VkPipeline x : {p.depth[0], p.depth[1], p.background})
-    if (x) vkDestroyPipeline(ctx.device, x, nullptr);
-  for (auto& pair : p.shade)
-    for (VkPipeline x : pair)
+  if (p.background) vkDestroyPipeline(ctx.device, p.background, nullptr);
+  for (auto& nm : p.depth)
+    for (VkPipeline x : nm)
       if (x) vkDestroyPipeline(ctx.device, x, nullptr);
+  for (auto& method : p.shade)
+    for (auto& variant : method)
+      for (VkPipeline x : variant)
+        if (x) vkDestroyPipeline(ctx.device, x, nullptr);
+  for (VkShaderModule m : {p.sceneVert, p.shadeFrag})
+    if (m) vkDestroyShaderModule(ctx.device, m, nullptr);
   p = Pipelines{};
 }
 

@@ -22,7 +22,7 @@ inline constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
 struct Layouts {
   VkDescriptorSetLayout frame = VK_NULL_HANDLE;     // set 0: FrameParams, environment, pyramid
-  VkDescriptorSetLayout material = VK_NULL_HANDLE;  // set 1: roughness texture
+  VkDescriptorSetLayout material = VK_NULL_HANDLE;  // set 1: MaterialParams, roughness, normal, base colour textures
   VkPipelineLayout pipeline = VK_NULL_HANDLE;       // + DrawParams push constants
   VkRenderPass clearPass = VK_NULL_HANDLE;          // first frame of a running mean: clears colour
   VkRenderPass loadPass = VK_NULL_HANDLE;           // later frames blend into it
@@ -30,16 +30,25 @@ struct Layouts {
 Layouts createLayouts(const VulkanContext& ctx);
 void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 
-// Index [2]: 0 back faces culled (single-sided materials), 1 no culling (double-sided).
-// shade[method]: shade.frag with its constant_id 0 (kMethod) specialised to DE_METHOD_*, so the compiler
-// drops the other estimators. That matters on lavapipe, which runs both sides of a branch under a lane
-// mask: with the method a uniform, every pixel paid for all four estimators (docs/performance.md).
+// Index [sided]: 0 back faces culled (single-sided materials), 1 no culling (double-sided). Index [nm]: 1 for
+// normal-mapped draws, whose tangents come from a vertex stream (0: a zero-stride constant).
+// shade[method][variant]: shade.frag with its specialisation constants (DE_SPEC_*) set to the estimator
+// DE_METHOD_*, and variant = normal map (bit 0) | tint (bit 1), so the compiler drops the code a draw does
+// not use. That matters on lavapipe, which runs both sides of a branch under a lane mask: with the method a
+// uniform, every pixel paid for all four estimators (docs/performance.md). Variant 0 and the plain depth
+// pipelines are built up front; the others on first use (shadePipeline, depthPipeline).
 struct Pipelines {
-  VkPipeline depth[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // prepass: depth only, no fragment shader
-  VkPipeline shade[DE_METHOD_COUNT][2] = {};               // EQUAL depth, blended into the running mean
-  VkPipeline background = VK_NULL_HANDLE;                  // far plane, EQUAL depth, blended
+  VkPipeline depth[2][2] = {};                   // [nm][sided] prepass: depth only, no fragment shader
+  VkPipeline shade[DE_METHOD_COUNT][4][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
+  VkPipeline background = VK_NULL_HANDLE;        // far plane, EQUAL depth, blended
+  VkShaderModule sceneVert = VK_NULL_HANDLE, shadeFrag = VK_NULL_HANDLE;  // kept for the variants built later
 };
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders);
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p);
+// The pipelines of one draw, built on first use (throws VulkanError if that fails).
+VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
+                         bool normalMapped, bool tint, bool doubleSided);
+VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, bool normalMapped,
+                         bool doubleSided);
 
 }  // namespace diffenv

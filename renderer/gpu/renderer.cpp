@@ -223,6 +223,8 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = in.shading.method;
   if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
   r.method = std::min(method, DE_METHOD_COUNT - 1);
+  r.normalMaps = in.shading.normalMaps;
+  r.tint = in.shading.tint == DE_TINT_BASECOLOR;
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -257,32 +259,16 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   vkCmdSetBlendConstants(cmd, constants);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 0, 1, &r.frameSet, 0, nullptr);
 
-  const GpuScene& s = r.scene;
-  auto drawAll = [&](const VkPipeline* pipes, bool material) {
-    if (s.draws.empty()) return;
-    VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &s.vertices.buffer, &offset);
-    vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    VkPipeline bound = VK_NULL_HANDLE;
-    for (const GpuDraw& d : s.draws) {
-      VkPipeline p = pipes[d.doubleSided ? 1 : 0];
-      if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
-      gpu::DrawParams dp{};
-      dp.material =
-          glm::vec4(d.roughnessFactor, d.hasTexture ? 1.0f : 0.0f, d.hasUv ? 1.0f : 0.0f, d.doubleSided ? 1.0f : 0.0f);
-      dp.center = glm::vec4(d.center, 0.0f);
-      dp.frame = glm::uvec4(k, 0u, 0u, 0u);
-      vkCmdPushConstants(cmd, r.layouts.pipeline, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                         sizeof(dp), &dp);
-      if (material)
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 1, 1,
-                                &s.materialSets[d.materialSet], 0, nullptr);
-      vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
-    }
-  };
-  // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once.
-  drawAll(r.pipelines.depth, false);
-  drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
+  // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once. A draw's
+  // pipelines follow its material: normal-mapped (when normal maps are on) or not, tinted or not.
+  const VulkanContext& ctx = *r.ctx;
+  recordDraws(
+      cmd, r.scene, r.layouts.pipeline, r.normalMaps,
+      [&](bool nm, bool sided) { return depthPipeline(ctx, r.layouts, r.pipelines, nm, sided); }, false, k);
+  recordDraws(
+      cmd, r.scene, r.layouts.pipeline, r.normalMaps,
+      [&](bool nm, bool sided) { return shadePipeline(ctx, r.layouts, r.pipelines, r.method, nm, r.tint, sided); },
+      true, k);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);

@@ -49,6 +49,8 @@ struct Renderer {
   uint32_t timestampCapacity = 0;  // frames per batch that the pool holds
   uint32_t accumulated = 0;        // frames in the running mean
   uint32_t method = 0;             // DE_METHOD_* of the frames recorded now (picks the shade pipeline)
+  bool normalMaps = true;          // ... normal maps on, tint on: the pipeline variants (pipelines.h)
+  bool tint = false;
 };
 
 Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height);

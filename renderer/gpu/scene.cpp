@@ -1,6 +1,7 @@
-// scene.cpp — uploads primitives, roughness textures and per-material descriptor sets.
+// scene.cpp — uploads primitives, tangents, material textures and parameters, per-material descriptor sets; records draws.
 #include "renderer/gpu/scene.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "renderer/vk/check.h"
@@ -36,14 +37,38 @@ Buffer uploadBuffer(const VulkanContext& ctx, const void* data, VkDeviceSize siz
   return b;
 }
 
-Image uploadRoughness(const VulkanContext& ctx, const RoughnessTexture& tex) {
-  Image img = createImage(ctx, {VK_FORMAT_R8_UNORM, uint32_t(tex.width), uint32_t(tex.height), 1, 1,
+// Roughness: R8_UNORM. Normal maps and base colour: R16G16B16A16_UNORM, normal maps as c x 257 (= c / 255
+// exactly) and base colour already decoded to linear (srgbToLinear16), because lavapipe filters 8-bit
+// textures to 8-bit results: a mirror turns the normal map's 1/255 into visible error, and 8-bit linear
+// loses the darks (docs/numerics.md, "Normal maps"). Without 16-bit filtering, R8G8B8A8_UNORM / _SRGB.
+bool wideTextures(const VulkanContext& ctx) {
+  return formatSupports(ctx, VK_FORMAT_R16G16B16A16_UNORM, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT);
+}
+
+VkFormat formatOf(const Texture& tex, bool wide) {
+  if (tex.channels != 4) return VK_FORMAT_R8_UNORM;
+  if (wide) return VK_FORMAT_R16G16B16A16_UNORM;
+  return tex.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
+}
+
+Image uploadTexture(const VulkanContext& ctx, const Texture& tex, bool wide) {
+  const VkFormat format = formatOf(tex, wide);
+  Image img = createImage(ctx, {format, uint32_t(tex.width), uint32_t(tex.height), 1, 1,
                                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+  std::vector<uint16_t> texels16;
+  if (format == VK_FORMAT_R16G16B16A16_UNORM) {
+    texels16.resize(tex.texels.size());
+    for (size_t i = 0; i < texels16.size(); ++i) {
+      const uint8_t c = tex.texels[i];
+      texels16[i] = tex.srgb && i % 4 != 3 ? srgbToLinear16(c) : uint16_t(c * 257);  // alpha is linear
+    }
+  }
   Buffer staging;
   try {
     submitNow(ctx, [&](VkCommandBuffer cmd) {
       transitionImage(cmd, img, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-      staging = stageUpload(ctx, cmd, img, 0, 0, tex.texels.data(), tex.texels.size());
+      if (!texels16.empty()) staging = stageUpload(ctx, cmd, img, 0, 0, texels16.data(), texels16.size() * 2);
+      else staging = stageUpload(ctx, cmd, img, 0, 0, tex.texels.data(), tex.texels.size());
       transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     });
   } catch (...) {
@@ -55,6 +80,27 @@ Image uploadRoughness(const VulkanContext& ctx, const RoughnessTexture& tex) {
   return img;
 }
 
+Texture constantTexture(uint8_t r, uint8_t g, uint8_t b, bool srgb) {
+  Texture t;
+  t.width = t.height = 1;
+  t.channels = 4;
+  t.srgb = srgb;
+  t.texels = {r, g, b, 255};
+  return t;
+}
+
+gpu::vec4 row(const glm::vec3& r) { return gpu::vec4(r, 0.0f); }
+
+gpu::MaterialParams materialParams(const Material& m) {
+  gpu::MaterialParams p{};
+  p.roughnessUv[0] = row(m.roughnessUv.row0), p.roughnessUv[1] = row(m.roughnessUv.row1);
+  p.normalUv[0] = row(m.normalUv.row0), p.normalUv[1] = row(m.normalUv.row1);
+  p.baseColorUv[0] = row(m.baseColorUv.row0), p.baseColorUv[1] = row(m.baseColorUv.row1);
+  p.baseColor = m.baseColorFactor;
+  p.normal = gpu::vec4(m.normalScale, 0.0f, 0.0f, 0.0f);
+  return p;
+}
+
 }  // namespace
 
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,
@@ -63,6 +109,7 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
   try {
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
+    std::vector<glm::vec4> tangents;
     for (const Primitive& p : scene.primitives) {
       if (p.indices.empty()) continue;
       GpuDraw d;
@@ -76,6 +123,10 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
       d.hasTexture = m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size());
       d.hasUv = p.hasUv;
       d.doubleSided = m.doubleSided;
+      d.normalMapped = m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) &&
+                       p.tangents.size() == p.vertices.size();
+      d.tangentOffset = uint32_t(tangents.size());
+      if (d.normalMapped) tangents.insert(tangents.end(), p.tangents.begin(), p.tangents.end());
       d.center = p.bounds.center();
       vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
       indices.insert(indices.end(), p.indices.begin(), p.indices.end());
@@ -88,8 +139,18 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
           uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
       g.bytes += g.vertices.size + g.indices.size;
     }
-    for (const RoughnessTexture& t : scene.textures) {
-      g.textures.push_back(uploadRoughness(ctx, t));
+    if (!tangents.empty()) {
+      g.tangents =
+          uploadBuffer(ctx, tangents.data(), tangents.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+      g.bytes += g.tangents.size;
+    }
+    const glm::vec4 zero(0.0f);
+    g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    const bool wide = wideTextures(ctx);
+    g.flatNormal = uploadTexture(ctx, constantTexture(128, 128, 255, false), wide);
+    g.white = uploadTexture(ctx, constantTexture(255, 255, 255, true), wide);
+    for (const Texture& t : scene.textures) {
+      g.textures.push_back(uploadTexture(ctx, t, wide));
       g.bytes += g.textures.back().bytes;
       SamplerDesc sd;
       sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
@@ -100,22 +161,50 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
     }
 
     uint32_t setCount = uint32_t(scene.materials.size()) + 1;
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount};
-    g.pool = createDescriptorPool(ctx, setCount, &size, 1);
+    const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
+    g.materialStride = (sizeof(gpu::MaterialParams) + align - 1) / align * align;
+    std::vector<unsigned char> params(size_t(g.materialStride * setCount), 0);
+    for (uint32_t i = 0; i < setCount; ++i) {
+      const gpu::MaterialParams p = materialParams(i < scene.materials.size() ? scene.materials[i] : Material{});
+      std::memcpy(&params[size_t(i * g.materialStride)], &p, sizeof(p));
+    }
+    g.materialUbo = uploadBuffer(ctx, params.data(), params.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+    g.bytes += g.materialUbo.size;
+
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * setCount},
+                                     {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
+    g.pool = createDescriptorPool(ctx, setCount, sizes, 2);
     g.materialSets.resize(setCount);
     allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
     for (uint32_t i = 0; i < setCount; ++i) {
-      int tex = i < scene.materials.size() ? scene.materials[i].roughnessTexture : -1;
-      bool has = tex >= 0 && tex < int(g.textures.size());
-      VkDescriptorImageInfo ii{has ? g.samplers[tex] : fallbackSampler, has ? g.textures[tex].view : fallback.view,
-                               VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      w.dstSet = g.materialSets[i];
-      w.dstBinding = DE_BINDING_ROUGHNESS_TEX;
-      w.descriptorCount = 1;
-      w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-      w.pImageInfo = &ii;
-      vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+      const Material m = i < scene.materials.size() ? scene.materials[i] : Material{};
+      auto image = [&](int tex, const Image& none) {
+        bool has = tex >= 0 && tex < int(g.textures.size());
+        return VkDescriptorImageInfo{has ? g.samplers[size_t(tex)] : fallbackSampler,
+                                     has ? g.textures[size_t(tex)].view : none.view,
+                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+      };
+      const VkDescriptorImageInfo images[3] = {image(m.roughnessTexture, fallback),
+                                               image(m.normalTexture, g.flatNormal),
+                                               image(m.baseColorTexture, g.white)};
+      const uint32_t bindings[3] = {DE_BINDING_ROUGHNESS_TEX, DE_BINDING_NORMAL_TEX, DE_BINDING_BASECOLOR_TEX};
+      const VkDescriptorBufferInfo ubo{g.materialUbo.buffer, i * g.materialStride, sizeof(gpu::MaterialParams)};
+      VkWriteDescriptorSet w[4]{};
+      for (int k = 0; k < 4; ++k) {
+        w[k].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+        w[k].dstSet = g.materialSets[i];
+        w[k].descriptorCount = 1;
+        if (k < 3) {
+          w[k].dstBinding = bindings[k];
+          w[k].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+          w[k].pImageInfo = &images[k];
+        } else {
+          w[k].dstBinding = DE_BINDING_MATERIAL;
+          w[k].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+          w[k].pBufferInfo = &ubo;
+        }
+      }
+      vkUpdateDescriptorSets(ctx.device, 4, w, 0, nullptr);
     }
   } catch (...) {
     destroyGpuScene(ctx, g);
@@ -128,9 +217,52 @@ void destroyGpuScene(const VulkanContext& ctx, GpuScene& g) {
   if (g.pool) vkDestroyDescriptorPool(ctx.device, g.pool, nullptr);
   for (VkSampler s : g.samplers) vkDestroySampler(ctx.device, s, nullptr);
   for (Image& i : g.textures) destroyImage(ctx, i);
+  destroyImage(ctx, g.flatNormal);
+  destroyImage(ctx, g.white);
   destroyBuffer(ctx, g.vertices);
   destroyBuffer(ctx, g.indices);
+  destroyBuffer(ctx, g.tangents);
+  destroyBuffer(ctx, g.noTangent);
+  destroyBuffer(ctx, g.materialUbo);
   g = GpuScene{};
+}
+
+void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
+                 const std::function<VkPipeline(bool, bool)>& pipeline, bool material, uint32_t frame) {
+  if (s.draws.empty()) return;
+  vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+  VkPipeline bound = VK_NULL_HANDLE;
+  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant tangent at binding 1
+  for (const GpuDraw& d : s.draws) {
+    const bool nm = normalMaps && d.normalMapped;
+    VkPipeline p = pipeline(nm, d.doubleSided);
+    if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
+    int32_t vertexOffset = d.vertexOffset;
+    if (nm) {
+      // Both streams start at the draw's first vertex: the tangents are stored for normal-mapped draws only.
+      VkBuffer buffers[2] = {s.vertices.buffer, s.tangents.buffer};
+      VkDeviceSize offsets[2] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
+                                 VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4)};
+      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+      vertexOffset = 0;
+      plainBound = false;
+    } else if (!plainBound) {
+      VkBuffer buffers[2] = {s.vertices.buffer, s.noTangent.buffer};
+      VkDeviceSize offsets[2] = {0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+      plainBound = true;
+    }
+    gpu::DrawParams dp{};
+    dp.material =
+        glm::vec4(d.roughnessFactor, d.hasTexture ? 1.0f : 0.0f, d.hasUv ? 1.0f : 0.0f, d.doubleSided ? 1.0f : 0.0f);
+    dp.center = glm::vec4(d.center, 0.0f);
+    dp.frame = glm::uvec4(frame, 0u, 0u, 0u);
+    vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(dp), &dp);
+    if (material)
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 1, 1, &s.materialSets[d.materialSet], 0,
+                              nullptr);
+    vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, vertexOffset, 0);
+  }
 }
 
 }  // namespace diffenv

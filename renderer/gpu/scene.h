@@ -1,5 +1,6 @@
-// scene.h — the scene model on the GPU: one vertex and one index buffer, draws, roughness textures.
+// scene.h — the scene model on the GPU: vertex, tangent and index buffers, draws, material textures and sets.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -14,29 +15,45 @@ struct GpuDraw {
   uint32_t firstIndex = 0;
   uint32_t indexCount = 0;
   int32_t vertexOffset = 0;
-  uint32_t materialSet = 0;  // index into GpuScene::materialSets
+  uint32_t tangentOffset = 0;  // first element in GpuScene::tangents (normal-mapped draws)
+  uint32_t materialSet = 0;    // index into GpuScene::materialSets
   float roughnessFactor = 1.0f;
   bool hasTexture = false;
   bool hasUv = false;
   bool doubleSided = false;
+  bool normalMapped = false;  // the material has a normal map and the primitive its tangents
   glm::vec3 center{0.0f};
 };
 
 struct GpuScene {
   Buffer vertices;
   Buffer indices;
+  Buffer tangents;     // Primitive::tangents of the normal-mapped draws, one after the other
+  Buffer noTangent;    // 16 zero bytes: the zero-stride tangent binding of the other draws
+  Buffer materialUbo;  // gpu::MaterialParams per material set, materialStride apart
+  VkDeviceSize materialStride = 0;
   std::vector<GpuDraw> draws;
   std::vector<Image> textures;
   std::vector<VkSampler> samplers;  // one per texture, with its wrap modes
+  Image flatNormal;                 // 1x1 (0.5, 0.5, 1): materials without a normal map
+  Image white;                      // 1x1 sRGB white: materials without a base colour texture
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> materialSets;  // one per material, plus the default material last
   VkDeviceSize bytes = 0;
 };
 
-// `materialLayout` has one combined image sampler at DE_BINDING_ROUGHNESS_TEX; materials without a
-// texture bind `fallback` (a 1x1 white R8 texture with its sampler).
+// `materialLayout` has the bindings DE_BINDING_ROUGHNESS_TEX, _MATERIAL, _NORMAL_TEX and _BASECOLOR_TEX;
+// materials without a roughness texture bind `fallback` (a 1x1 white R8 texture with its sampler).
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,
                         const Image& fallback, VkSampler fallbackSampler);
 void destroyGpuScene(const VulkanContext& ctx, GpuScene& s);
+
+// Records every draw of `s` (the render pass, frame set and viewport already set). A draw is normal-mapped
+// where `normalMaps` is on and GpuDraw::normalMapped; `pipeline` gives its pipeline (normal-mapped,
+// double-sided); `material`: bind the draw's material set (set 1); `frame`: DrawParams::frame.x.
+// Normal-mapped draws read their tangents at binding 1, the others a constant.
+void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
+                 const std::function<VkPipeline(bool normalMapped, bool doubleSided)>& pipeline, bool material,
+                 uint32_t frame);
 
 }  // namespace diffenv

@@ -64,8 +64,8 @@ std::string lastLine(const std::string& text) {
   return oneLine(last);
 }
 
-std::string parseModel(const std::string& path, bool binary, const GltfLimits& limits, std::vector<std::string>* opened,
-                       Parsed* out) {
+std::string parseModel(const std::string& path, bool binary, const GltfLimits& limits, const SceneContent& content,
+                       std::vector<std::string>* opened, Parsed* out) {
   std::error_code ec;
   fs::path canon = fs::canonical(path, ec);
   if (ec) return ec == std::errc::no_such_file_or_directory ? "file not found" : "cannot open: " + ec.message();
@@ -83,18 +83,21 @@ std::string parseModel(const std::string& path, bool binary, const GltfLimits& l
   box.folder = canon.parent_path().string();
   box.maxFileBytes = limits.maxFileBytes;
   box.opened = opened;
-  // Images nothing shades with are never opened; their keys are skipped unless a needed file shares them.
+  // Images nothing shades with (or that `content` leaves out) are never opened; their keys are skipped
+  // unless a needed file shares them.
   std::set<std::string> needed;
   for (const std::string& uri : facts.bufferUris)
     needed.insert(gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(uri)));
+  gltf::ImageCapture capture;
+  const uint8_t roles = gltf::rolesLoaded(content);
   for (size_t i = 0; i < facts.imageUris.size(); ++i) {
     std::string key = gltf::sandboxKey(box, gltf::urlDecodeLikeTinygltf(facts.imageUris[i]));
-    if (facts.roughnessImage[i]) needed.insert(key);
+    capture.wanted.push_back((facts.imageRoles[i] & roles) != 0);
+    if (capture.wanted.back()) needed.insert(key);
     else if (!facts.imageUris[i].empty()) box.skipped.insert(key);
   }
   for (const std::string& key : needed) box.skipped.erase(key);
 
-  gltf::ImageCapture capture{facts.roughnessImage};
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(gltf::sandboxCallbacks(&box));
   loader.SetImageLoader(&gltf::captureEncodedImage, &capture);
@@ -115,6 +118,7 @@ std::string parseModel(const std::string& path, bool binary, const GltfLimits& l
 struct Repairs {
   u64 zeroArea = 0, nonFinite = 0, badNormals = 0, badUvs = 0, trailingIndices = 0;
   u64 generatedNormals = 0, nonTriangle = 0, noPosition = 0, dropped = 0, overflow = 0, degenerate = 0;
+  u64 generatedTangents = 0, badTangents = 0, madeUpTangents = 0, splitVertices = 0, normalMapNoUv = 0;
   std::string firstDegenerate;
   std::vector<std::string> notes;  // one-off remarks (materials, textures)
 
@@ -133,6 +137,11 @@ struct Repairs {
     add(generatedNormals, "primitive instance(s) without NORMAL: smooth normals generated");
     add(badNormals, "zero-length or non-finite normal(s) replaced by generated ones");
     add(badUvs, "non-finite texture coordinate(s) set to 0");
+    add(generatedTangents, "normal-mapped primitive instance(s) without TANGENT: tangents generated");
+    add(badTangents, "zero-length, non-finite or normal-parallel TANGENT(s) replaced by generated ones");
+    add(madeUpTangents, "vertex(es) whose triangles all have degenerate normal-map UVs: tangent frame made up");
+    add(splitVertices, "vertex(es) split at mirrored normal-map UV seams (each side keeps its tangent)");
+    add(normalMapNoUv, "normal-mapped primitive instance(s) without TEXCOORD_0 drawn without the normal map");
     for (const std::string& note : notes) out.push_back(name + ": " + note);
     if (empty) out.push_back(name + ": the scene has no triangles (only the background is drawn)");
   }
@@ -145,6 +154,7 @@ struct LocalPrim {
   std::vector<float> positions;     // 3 per vertex
   std::vector<float> normals;       // 3 per vertex, or empty: generate
   std::vector<float> uvs;           // 2 per vertex, or empty: no TEXCOORD_0
+  std::vector<float> tangents;      // 4 per vertex, or empty: none in the file, or not needed (no normal map)
   std::vector<uint32_t> triangles;  // 3 per triangle, in the file's winding
 };
 
@@ -160,23 +170,32 @@ std::string formatOf(const tinygltf::Accessor& a) {
          " component(s)" + (a.normalized ? ", normalized" : "");
 }
 
-std::string checkAccessor(const tinygltf::Model& m, int index, const std::string& semantic, u64 maxCount) {
+// The formats glTF 2.0 allows per attribute; `quantized` (KHR_mesh_quantization) adds 8- and 16-bit integers.
+bool formatAllowed(const tinygltf::Accessor& a, const std::string& semantic, bool quantized) {
+  const int c = a.componentType;
+  const bool f32 = c == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  const bool i8 = c == TINYGLTF_COMPONENT_TYPE_BYTE, u8 = c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  const bool i16 = c == TINYGLTF_COMPONENT_TYPE_SHORT, u16 = c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  if (semantic == "indices")
+    return a.type == TINYGLTF_TYPE_SCALAR && (u8 || u16 || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  if (semantic == "TEXCOORD_0")
+    return a.type == TINYGLTF_TYPE_VEC2 &&
+           (f32 || (a.normalized && (u8 || u16)) || (quantized && (i8 || u8 || i16 || u16)));
+  if (semantic == "POSITION") return a.type == TINYGLTF_TYPE_VEC3 && (f32 || (quantized && (i8 || u8 || i16 || u16)));
+  const int type = semantic == "TANGENT" ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;  // NORMAL
+  return a.type == type && (f32 || (quantized && a.normalized && (i8 || i16)));
+}
+
+std::string checkAccessor(const tinygltf::Model& m, int index, const std::string& semantic, u64 maxCount,
+                          bool quantized) {
   if (index < 0 || size_t(index) >= m.accessors.size())
     return semantic + " refers to accessor " + std::to_string(index) + " (there are " + str(m.accessors.size()) + ")";
   const tinygltf::Accessor& a = m.accessors[size_t(index)];
-  bool ok;
-  if (semantic == "indices") {
-    ok = a.type == TINYGLTF_TYPE_SCALAR && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                                            a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-                                            a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
-  } else if (semantic == "TEXCOORD_0") {
-    bool unorm = a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
-    ok = a.type == TINYGLTF_TYPE_VEC2 && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT || unorm);
-  } else {
-    ok = a.type == TINYGLTF_TYPE_VEC3 && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  if (!formatAllowed(a, semantic, quantized)) {
+    const bool wouldBe = !quantized && formatAllowed(a, semantic, true);
+    return semantic + " accessor " + std::to_string(index) + " has an unsupported format (" + formatOf(a) +
+           (wouldBe ? "; quantized attributes need KHR_mesh_quantization in extensionsUsed)" : ")");
   }
-  if (!ok) return semantic + " accessor " + std::to_string(index) + " has an unsupported format (" + formatOf(a) + ")";
   if (a.count > maxCount)
     return semantic + " accessor " + std::to_string(index) + " has " + str(a.count) + " elements (limit " +
            str(maxCount) + ")";
@@ -215,8 +234,14 @@ void toTriangleList(int mode, std::vector<uint32_t>&& idx, Repairs& rep, std::ve
   }
 }
 
-std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits, Repairs& rep,
-                        LocalPrim* out) {
+// What a primitive's attributes are read for.
+struct ReadOptions {
+  bool tangents = false;   // its material is normal-mapped: TANGENT too, if present
+  bool quantized = false;  // KHR_mesh_quantization is used
+};
+
+std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits,
+                        const ReadOptions& ro, Repairs& rep, LocalPrim* out) {
   if (p.mode >= TINYGLTF_MODE_POINTS && p.mode < TINYGLTF_MODE_TRIANGLES) {
     rep.nonTriangle++;
     out->skip = true;
@@ -224,17 +249,17 @@ std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, 
   }
   if (p.mode < 0 || p.mode > TINYGLTF_MODE_TRIANGLE_FAN) return "has mode " + std::to_string(p.mode) + " (not 0..6)";
   u64 maxVertices = vertexCap(limits);
-  int pos = -1, nrm = -1, uv = -1;
+  int pos = -1, nrm = -1, uv = -1, tan = -1;
   if (!findAttribute(p, "POSITION", &pos)) {
     rep.noPosition++;
     out->skip = true;
     return "";
   }
-  std::string problem = checkAccessor(m, pos, "POSITION", maxVertices);
+  std::string problem = checkAccessor(m, pos, "POSITION", maxVertices, ro.quantized);
   u64 n = problem.empty() ? m.accessors[size_t(pos)].count : 0;
-  for (auto [semantic, index] : {std::pair{"NORMAL", &nrm}, std::pair{"TEXCOORD_0", &uv}}) {
-    if (!problem.empty() || !findAttribute(p, semantic, index)) continue;
-    problem = checkAccessor(m, *index, semantic, maxVertices);
+  for (auto [semantic, index] : {std::pair{"NORMAL", &nrm}, std::pair{"TEXCOORD_0", &uv}, std::pair{"TANGENT", &tan}}) {
+    if (!problem.empty() || (index == &tan && !ro.tangents) || !findAttribute(p, semantic, index)) continue;
+    problem = checkAccessor(m, *index, semantic, maxVertices, ro.quantized);
     if (problem.empty() && m.accessors[size_t(*index)].count != n)
       problem = std::string(semantic) + " has " + str(m.accessors[size_t(*index)].count) +
                 " elements but POSITION has " + str(n);
@@ -242,11 +267,12 @@ std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, 
   if (problem.empty()) problem = gltf::readFloats(m, pos, &out->positions);
   if (problem.empty() && nrm >= 0) problem = gltf::readFloats(m, nrm, &out->normals);
   if (problem.empty() && uv >= 0) problem = gltf::readFloats(m, uv, &out->uvs);
+  if (problem.empty() && tan >= 0) problem = gltf::readFloats(m, tan, &out->tangents);
   if (!problem.empty()) return problem;
 
   std::vector<uint32_t> idx;
   if (p.indices >= 0) {
-    if (!(problem = checkAccessor(m, p.indices, "indices", 3 * triangleCap(limits) + 2)).empty() ||
+    if (!(problem = checkAccessor(m, p.indices, "indices", 3 * triangleCap(limits) + 2, ro.quantized)).empty() ||
         !(problem = gltf::readIndices(m, p.indices, &idx)).empty())
       return problem;
     for (size_t i = 0; i < idx.size(); ++i)
@@ -267,13 +293,14 @@ class Geometry {
   Geometry(const tinygltf::Model& m, const GltfLimits& limits, Repairs& rep)
       : m_(m), limits_(limits), rep_(rep), cache_(m.meshes.size()) {}
 
-  // Primitive `prim` of mesh `mesh`, read and checked once however many nodes instance it.
-  std::string get(int mesh, size_t prim, const LocalPrim** out) {
+  // Primitive `prim` of mesh `mesh`, read and checked once however many nodes instance it (`ro` depends
+  // only on the primitive, so every instance asks the same).
+  std::string get(int mesh, size_t prim, const ReadOptions& ro, const LocalPrim** out) {
     auto& row = cache_[size_t(mesh)];
     if (row.empty()) row.resize(m_.meshes[size_t(mesh)].primitives.size());
     if (!row[prim]) {
       auto local = std::make_unique<LocalPrim>();
-      std::string problem = decodeLocal(m_, m_.meshes[size_t(mesh)].primitives[prim], limits_, rep_, local.get());
+      std::string problem = decodeLocal(m_, m_.meshes[size_t(mesh)].primitives[prim], limits_, ro, rep_, local.get());
       if (!problem.empty()) return problem;
       row[prim] = std::move(local);
     }
@@ -324,7 +351,10 @@ std::string transformProblem(const glm::dmat4& world) {
 }
 
 // Builds one world-space instance; false when a vertex overflows float (the mesh is then skipped).
-bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, Primitive* out) {
+// `fileTangents`, when given and the file has TANGENT: per output vertex, the tangent carried to world space by
+// the node's linear part (a direction on the surface, not a normal) and its sign, mirrored with the winding.
+bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, Primitive* out,
+                   std::vector<glm::dvec4>* fileTangents) {
   const size_t n = lp.positions.size() / 3;
   const glm::dmat3 lin(world);
   const glm::dvec3 shift(world[3]);
@@ -374,6 +404,14 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
 
   const size_t count = source.size();
   out->vertices.resize(count);
+  if (fileTangents && !lp.tangents.empty()) {
+    fileTangents->resize(count);
+    for (size_t i = 0; i < count; ++i) {
+      const float* t = &lp.tangents[4 * size_t(source[i])];
+      const glm::dvec3 tw = lin * glm::dvec3(t[0], t[1], t[2]);
+      (*fileTangents)[i] = glm::dvec4(tw, std::isfinite(t[3]) ? (t[3] < 0.0f ? -1.0 : 1.0) * (flip ? -1.0 : 1.0) : NAN);
+    }
+  }
   out->hasUv = !lp.uvs.empty();
   bool generate = lp.normals.empty();
   if (generate) rep.generatedNormals++;
@@ -419,6 +457,184 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
     glm::dvec3 nrm = unitOrZero(sum[i]);
     if (nrm == glm::dvec3(0.0)) nrm = unitOrZero(face(firstFace[i]));  // every kept face has a normal
     out->vertices[i].normal = glm::vec3(nrm);
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- tangents for normal maps
+
+// The unit tangent of a triangle corner: dp/du of the triangle (from its edges and the normal map's UVs)
+// projected into the plane of the vertex normal, and the handedness of (t, dp/dv) about that normal.
+struct CornerTangents {
+  std::vector<glm::dvec3> t;  // per corner (3 per triangle), 0 where the triangle's UVs are degenerate
+  std::vector<int8_t> sign;   // per corner: +1, -1, or 0 (no tangent)
+  std::vector<double> angle;  // per corner: its angle in the triangle (MikkTSpace's weight)
+};
+
+CornerTangents cornerTangents(const Primitive& prim, const std::vector<glm::dvec2>& uv) {
+  const std::vector<uint32_t>& idx = prim.indices;
+  CornerTangents c{std::vector<glm::dvec3>(idx.size(), glm::dvec3(0.0)), std::vector<int8_t>(idx.size(), 0),
+                   std::vector<double>(idx.size(), 0.0)};
+  for (size_t f = 0; f + 2 < idx.size(); f += 3) {
+    glm::dvec3 p[3];
+    glm::dvec2 q[3];
+    for (int k = 0; k < 3; ++k) p[k] = glm::dvec3(prim.vertices[idx[f + k]].position), q[k] = uv[idx[f + k]];
+    const glm::dvec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+    const glm::dvec2 d1 = q[1] - q[0], d2 = q[2] - q[0];
+    const double det = d1.x * d2.y - d2.x * d1.y;
+    // UVs of (nearly) zero area: dp/du is undefined (or rounding noise) on this triangle.
+    if (!(std::abs(det) > 1e-9 * glm::length(d1) * glm::length(d2))) continue;
+    const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) / det, dpdv = (e2 * d1.x - e1 * d2.x) / det;
+    if (!fitsFloat(dpdu) || !fitsFloat(dpdv)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3 n(prim.vertices[idx[f + k]].normal);
+      const glm::dvec3 t = unitOrZero(dpdu - glm::dot(n, dpdu) * n);
+      if (t == glm::dvec3(0.0)) continue;
+      const glm::dvec3 a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      c.t[f + k] = t;
+      c.sign[f + k] = glm::dot(glm::cross(n, t), dpdv) < 0.0 ? -1 : 1;
+      c.angle[f + k] = std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+    }
+  }
+  return c;
+}
+
+// Some unit vector perpendicular to the unit n (Duff et al.'s frame, as kernel.glsl's frameFromAxis).
+glm::dvec3 anyPerpendicular(const glm::dvec3& n) {
+  const double s = n.z >= 0.0 ? 1.0 : -1.0, a = -1.0 / (s + n.z);
+  return glm::normalize(glm::dvec3(1.0 + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x));
+}
+
+// Per vertex and handedness (0: +1, 1: -1), the angle-weighted sum of its corners' tangents.
+struct TangentSums {
+  std::vector<glm::dvec3> sum[2];
+  std::vector<double> weight[2];
+  std::vector<uint32_t> firstCorner[2];  // a corner of the side, for a sum that cancels
+};
+
+TangentSums sumTangents(const Primitive& prim, const CornerTangents& c) {
+  TangentSums s;
+  for (int h = 0; h < 2; ++h) {
+    s.sum[h].assign(prim.vertices.size(), glm::dvec3(0.0));
+    s.weight[h].assign(prim.vertices.size(), 0.0);
+    s.firstCorner[h].assign(prim.vertices.size(), UINT32_MAX);
+  }
+  for (size_t k = 0; k < prim.indices.size(); ++k) {
+    if (!c.sign[k]) continue;
+    const int h = c.sign[k] < 0 ? 1 : 0;
+    const double w = std::max(c.angle[k], 1e-12);  // a sliver corner still counts
+    s.sum[h][prim.indices[k]] += w * c.t[k];
+    s.weight[h][prim.indices[k]] += w;
+    if (s.firstCorner[h][prim.indices[k]] == UINT32_MAX) s.firstCorner[h][prim.indices[k]] = uint32_t(k);
+  }
+  return s;
+}
+
+// The tangent of vertex v on side h from its sums (a sum that cancels takes one corner's own tangent).
+glm::dvec3 sideTangent(const Primitive& prim, const CornerTangents& c, const TangentSums& s, uint32_t v, int h) {
+  const glm::dvec3 n(prim.vertices[v].normal);
+  glm::dvec3 t = unitOrZero(s.sum[h][v] - glm::dot(n, s.sum[h][v]) * n);
+  if (t != glm::dvec3(0.0)) return t;
+  const uint32_t k = s.firstCorner[h][v];
+  return k != UINT32_MAX ? c.t[k] : anyPerpendicular(n);
+}
+
+// MikkTSpace-style tangents (the glTF default when TANGENT is absent): per corner the triangle's dp/du in the
+// plane of the vertex normal, weighted by the corner's angle and summed per vertex. A vertex whose corners
+// disagree in handedness (a mirrored UV seam) is split, each copy keeping its side's corners; a vertex with
+// no usable corner gets some frame about its normal (the normal map then still tilts it, consistently).
+void generateTangents(Primitive& prim, const std::vector<glm::dvec2>& uv, Repairs& rep) {
+  const CornerTangents c = cornerTangents(prim, uv);
+  const TangentSums s = sumTangents(prim, c);
+  const size_t n = prim.vertices.size();
+  prim.tangents.assign(n, glm::vec4(0.0f));
+  std::vector<int> keep(n, 0);                  // the side the vertex itself keeps
+  std::vector<uint32_t> copyOf(n, UINT32_MAX);  // the split-off copy for the other side
+  for (uint32_t v = 0; v < n; ++v) {
+    const bool plus = s.weight[0][v] > 0.0, minus = s.weight[1][v] > 0.0;
+    if (!plus && !minus) {
+      rep.madeUpTangents++;
+      prim.tangents[v] = glm::vec4(glm::vec3(anyPerpendicular(glm::dvec3(prim.vertices[v].normal))), 1.0f);
+      continue;
+    }
+    keep[v] = s.weight[1][v] > s.weight[0][v] ? 1 : 0;
+    prim.tangents[v] = glm::vec4(glm::vec3(sideTangent(prim, c, s, v, keep[v])), keep[v] ? -1.0f : 1.0f);
+    if (plus && minus) {
+      rep.splitVertices++;
+      copyOf[v] = uint32_t(prim.vertices.size());
+      const Vertex copy = prim.vertices[v];
+      prim.vertices.push_back(copy);
+      const int other = 1 - keep[v];
+      prim.tangents.push_back(glm::vec4(glm::vec3(sideTangent(prim, c, s, v, other)), other ? -1.0f : 1.0f));
+    }
+  }
+  for (size_t k = 0; k < prim.indices.size(); ++k) {
+    const uint32_t v = prim.indices[k];
+    if (c.sign[k] && copyOf[v] != UINT32_MAX && (c.sign[k] < 0 ? 1 : 0) != keep[v]) prim.indices[k] = copyOf[v];
+  }
+}
+
+// TANGENT from the file (world space, per vertex): made perpendicular to the final normal and unit; a
+// zero-length, non-finite or normal-parallel one is replaced by the generated tangent of its vertex.
+void fileTangents(Primitive& prim, const std::vector<glm::dvec4>& world, const std::vector<glm::dvec2>& uv,
+                  Repairs& rep) {
+  const size_t n = prim.vertices.size();
+  prim.tangents.assign(n, glm::vec4(0.0f));
+  std::vector<uint32_t> bad;
+  for (uint32_t v = 0; v < n; ++v) {
+    const glm::dvec3 nrm(prim.vertices[v].normal), t(world[v]);
+    const glm::dvec3 tp = t - glm::dot(nrm, t) * nrm;
+    // Within 1e-3 rad of the normal (or zero, or NaN): no direction left in the tangent plane.
+    const bool ok = fitsFloat(t) && std::isfinite(world[v].w) && glm::length(tp) > 1e-3 * glm::length(t);
+    if (ok) prim.tangents[v] = glm::vec4(glm::vec3(unitOrZero(tp)), float(world[v].w));
+    else bad.push_back(v);
+  }
+  if (bad.empty()) return;
+  rep.badTangents += bad.size();
+  const CornerTangents c = cornerTangents(prim, uv);
+  const TangentSums s = sumTangents(prim, c);
+  for (uint32_t v : bad) {
+    const int h = s.weight[1][v] > s.weight[0][v] ? 1 : 0;
+    prim.tangents[v] = glm::vec4(glm::vec3(sideTangent(prim, c, s, v, h)), h ? -1.0f : 1.0f);
+  }
+}
+
+// The file's tangents are along +u, +v of TEXCOORD_0; a normal texture with a KHR_texture_transform reads
+// its map at uv' = A uv + c, so its frame is dp/du' = (dp/du, dp/dv) A^-1 (with |dp/du| = |dp/dv|, the
+// conformal mapping normal-map bakers assume): rotated with the texture, mirrored with a negative scale.
+void transformTangents(Primitive& prim, const UvTransform& uvT) {
+  const double a = uvT.row0.x, b = uvT.row0.y, c = uvT.row1.x, d = uvT.row1.y;
+  const double det = a * d - b * c;
+  if ((a == 1.0 && b == 0.0 && c == 0.0 && d == 1.0) || !(std::abs(det) > 0.0)) return;
+  // A^-1 = (d, -b; -c, a) / det: columns give dp/du' and dp/dv' in the (t, bitangent) basis.
+  for (size_t v = 0; v < prim.tangents.size(); ++v) {
+    const glm::dvec3 n(prim.vertices[v].normal), t(prim.tangents[v]);
+    const double w = prim.tangents[v].w;
+    const glm::dvec3 bt = w * glm::cross(n, t);
+    const glm::dvec3 tu = (d * t - c * bt) / det, tv = (-b * t + a * bt) / det;
+    const glm::dvec3 u = unitOrZero(tu);
+    if (u == glm::dvec3(0.0)) continue;
+    prim.tangents[v] = glm::vec4(glm::vec3(u), glm::dot(glm::cross(n, u), tv) < 0.0 ? -1.0f : 1.0f);
+  }
+}
+
+// The tangents of a normal-mapped instance; false when it has no UVs (then it is drawn without its map).
+bool addTangents(Primitive& prim, const std::vector<glm::dvec4>& file, const UvTransform& normalUv, Repairs& rep) {
+  if (!prim.hasUv) {
+    rep.normalMapNoUv++;
+    return false;
+  }
+  std::vector<glm::dvec2> uv(prim.vertices.size());
+  for (size_t v = 0; v < uv.size(); ++v) uv[v] = glm::dvec2(normalUv.apply(prim.vertices[v].uv));
+  if (file.empty()) {
+    rep.generatedTangents++;
+    generateTangents(prim, uv, rep);
+  } else {
+    // The generated ones replacing bad file tangents use the raw UVs, as the file's do.
+    std::vector<glm::dvec2> raw(prim.vertices.size());
+    for (size_t v = 0; v < raw.size(); ++v) raw[v] = glm::dvec2(prim.vertices[v].uv);
+    fileTangents(prim, file, raw, rep);
+    transformTangents(prim, normalUv);
   }
   return true;
 }
@@ -527,13 +743,24 @@ std::string walkScene(const tinygltf::Model& m, const GltfLimits& limits, const 
 
 // ---------------------------------------------------------------- the whole load
 
-std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* scene, Repairs& rep) {
+// The extensions a file may require: both change only how data is read.
+bool supportedExtension(const std::string& ext) {
+  return ext == "KHR_texture_transform" || ext == "KHR_mesh_quantization";
+}
+
+std::string buildScene(const Parsed& parsed, const GltfLimits& limits, const SceneContent& content, Scene* scene,
+                       Repairs& rep) {
   const tinygltf::Model& m = parsed.model;
-  for (const std::string& ext : m.extensionsRequired) return "requires the unsupported extension " + quoteText(ext);
+  for (const std::string& ext : m.extensionsRequired)
+    if (!supportedExtension(ext)) return "requires the unsupported extension " + quoteText(ext);
   std::string problem = gltf::validateStructure(m, limits);
   if (!problem.empty()) return problem;
+  ReadOptions ro;
+  for (const auto* list : {&m.extensionsUsed, &m.extensionsRequired})
+    for (const std::string& ext : *list) ro.quantized |= ext == "KHR_mesh_quantization";
 
-  gltf::MaterialConverter materials(m, parsed.sandbox.problems, limits, *scene, rep.notes);
+  scene->content = content;
+  gltf::MaterialConverter materials(m, parsed.sandbox.problems, limits, content, *scene, rep.notes);
   Geometry geometry(m, limits, rep);
   u64 triangles = 0;
   auto visit = [&](int nodeIndex, const glm::dmat4& world) -> std::string {
@@ -558,11 +785,15 @@ std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* sc
       if (!problem.empty()) return where + problem;
       if (__builtin_add_overflow(triangles, count, &triangles) || triangles > triangleCap(limits))
         return "the scene has more than " + str(triangleCap(limits)) + " triangles (the limit)";
+      UvTransform normalUv;
+      ReadOptions pro = ro;
+      pro.tangents = materials.wantsNormalMap(p.material, &normalUv);
       const LocalPrim* local = nullptr;
-      if (!(problem = geometry.get(node.mesh, k, &local)).empty()) return where + problem;
+      if (!(problem = geometry.get(node.mesh, k, pro, &local)).empty()) return where + problem;
       if (local->skip) continue;
       Primitive prim;
-      if (!buildInstance(*local, world, rep, &prim)) {
+      std::vector<glm::dvec4> tangents;
+      if (!buildInstance(*local, world, rep, &prim, pro.tangents ? &tangents : nullptr)) {
         rep.overflow++;
         return "";
       }
@@ -570,12 +801,15 @@ std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* sc
         rep.dropped++;
         continue;
       }
+      if (pro.tangents) addTangents(prim, tangents, normalUv, rep);
       prim.material = p.material;  // glTF index until committed
       built.push_back(std::move(prim));
     }
     for (Primitive& prim : built) {
       std::string problem = materials.convert(prim.material, &prim.material);
       if (!problem.empty()) return problem;
+      // Tangents only where the converted material kept its normal map (a texture without a source does not).
+      if (prim.material < 0 || scene->materials[size_t(prim.material)].normalTexture < 0) prim.tangents.clear();
       scene->primitives.push_back(std::move(prim));
     }
     return "";
@@ -583,19 +817,20 @@ std::string buildScene(const Parsed& parsed, const GltfLimits& limits, Scene* sc
   return walkScene(m, limits, visit);
 }
 
-Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std::vector<std::string>* opened) {
+Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std::vector<std::string>* opened,
+                          const SceneContent& content) {
   auto fail = [&](const std::string& cause) { return Result<Scene>::fail(path + ": " + oneLine(cause)); };
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".gltf" && ext != ".glb")
     return fail("unsupported file extension " + quoteText(ext) + " (expected .gltf or .glb)");
   auto parsed = std::make_unique<Parsed>();
-  std::string problem = parseModel(path, ext == ".glb", limits, opened, parsed.get());
+  std::string problem = parseModel(path, ext == ".glb", limits, content, opened, parsed.get());
   if (!problem.empty()) return fail(problem);
   Scene scene;
   scene.name = fs::path(path).filename().string();
   Repairs rep;
-  problem = buildScene(*parsed, limits, &scene, rep);
+  problem = buildScene(*parsed, limits, content, &scene, rep);
   if (!problem.empty()) return fail(problem);
   updateBounds(scene);
   rep.report(scene.name, scene.warnings, scene.primitives.empty());
@@ -604,9 +839,10 @@ Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std
 
 }  // namespace
 
-Result<Scene> loadGltf(const std::string& path, const GltfLimits& limits, std::vector<std::string>* openedFiles) {
+Result<Scene> loadGltf(const std::string& path, const GltfLimits& limits, std::vector<std::string>* openedFiles,
+                       const SceneContent& content) {
   try {
-    return loadChecked(path, limits, openedFiles);
+    return loadChecked(path, limits, openedFiles, content);
   } catch (const std::bad_alloc&) {
     return Result<Scene>::fail(path + ": out of memory");
   } catch (const std::exception& e) { return Result<Scene>::fail(path + ": " + oneLine(e.what())); } catch (...) {

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -154,7 +155,8 @@ void expectSane(const Scene& s) {
   }
   for (const Material& m : s.materials)
     ASSERT_TRUE(m.roughnessTexture >= -1 && m.roughnessTexture < int(s.textures.size()));
-  for (const RoughnessTexture& t : s.textures) ASSERT_EQ(t.texels.size(), size_t(t.width) * size_t(t.height));
+  for (const Texture& t : s.textures)
+    ASSERT_EQ(t.texels.size(), size_t(t.width) * size_t(t.height) * size_t(t.channels));
   if (!s.primitives.empty()) { ASSERT_FALSE(s.bounds.empty()); }
 }
 
@@ -193,6 +195,7 @@ struct MeshData {
   std::vector<float> pos, nrm, uv;
   std::vector<uint32_t> idx;
   int mode = 4;
+  std::vector<float> tan;  // TANGENT (4 per vertex), left out when empty
 };
 
 MeshData quadData() { return {{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {0, 0, 1, 0, 1, 1, 0, 1}, {0, 1, 2, 0, 2, 3}}; }
@@ -221,6 +224,7 @@ json meshGltf(const MeshData& d) {
   prim["attributes"]["POSITION"] = add(floats(d.pos), 5126, "VEC3", d.pos.size() / 3);
   if (!d.nrm.empty()) prim["attributes"]["NORMAL"] = add(floats(d.nrm), 5126, "VEC3", d.nrm.size() / 3);
   if (!d.uv.empty()) prim["attributes"]["TEXCOORD_0"] = add(floats(d.uv), 5126, "VEC2", d.uv.size() / 2);
+  if (!d.tan.empty()) prim["attributes"]["TANGENT"] = add(floats(d.tan), 5126, "VEC4", d.tan.size() / 4);
   if (!d.idx.empty()) {
     Bytes b;
     append(b, d.idx);
@@ -239,10 +243,10 @@ std::string save(const TempDir& d, const json& j, const std::string& name = "mod
 
 // Loads `j` saved in `d`; checks confinement whatever the outcome.
 Result<Scene> loadJson(const TempDir& d, const json& j, const GltfLimits& limits = {},
-                       const std::string& name = "model.gltf") {
+                       const std::string& name = "model.gltf", const SceneContent& content = {}) {
   std::string path = save(d, j, name);
   std::vector<std::string> opened;
-  Result<Scene> r = loadGltf(path, limits, &opened);
+  Result<Scene> r = loadGltf(path, limits, &opened, content);
   expectConfined(opened, path);
   return r;
 }
@@ -343,10 +347,10 @@ TEST(GltfLoader, RoughnessTexturesAreTheGreenChannel) {
         Case{"TwoSidedPlane/glTF/TwoSidedPlane.gltf", "TwoSidedPlane/glTF/TwoSidedPlane_MetallicRoughness.png", 256}}) {
     SCOPED_TRACE(c.gltf);
     std::vector<std::string> opened;
-    Result<Scene> r = loadGltf(kGood + c.gltf, {}, &opened);
+    Result<Scene> r = loadGltf(kGood + c.gltf, {}, &opened, SceneContent{false, false});
     ASSERT_TRUE(r) << r.error();
     ASSERT_EQ(r->textures.size(), 1u);
-    const RoughnessTexture& t = r->textures[0];
+    const Texture& t = r->textures[0];
     EXPECT_EQ(t.width, c.size);
     EXPECT_EQ(t.height, c.size);
     int w = 0, h = 0;
@@ -358,7 +362,8 @@ TEST(GltfLoader, RoughnessTexturesAreTheGreenChannel) {
       EXPECT_TRUE(p.hasUv);
     }
     EXPECT_TRUE(usesTexture);
-    // Load only what the shading uses: the base colour and normal maps are never opened.
+    // Load only what the shading uses: without normal maps and tint, the base colour and normal maps are
+    // never opened (GltfNormalMaps.OpenedOnlyWhenUsed has the other cases).
     for (const std::string& p : opened) {
       EXPECT_EQ(p.find("BaseColor"), std::string::npos) << p;
       EXPECT_EQ(p.find("_Normal"), std::string::npos) << p;
@@ -1233,17 +1238,429 @@ TEST(GltfImages, UnusedImagesAreNeitherReadNorDecoded) {
   j["images"] = {{{"uri", "base.png"}}, {{"uri", "../../etc/passwd"}}, {{"uri", "data:image/png;base64,AAAA"}}};
   std::vector<std::string> opened;
   std::string path = save(d, j);
-  Result<Scene> r = loadGltf(path, {}, &opened);
+  Result<Scene> r = loadGltf(path, {}, &opened, SceneContent{false, false});
   ASSERT_TRUE(r) << r.error();
   EXPECT_TRUE(r->textures.empty());
   EXPECT_EQ(opened, std::vector<std::string>{path});
+  // With normal maps on, the normal map is needed (and its URI refused); with the tint, the base colour.
+  opened.clear();
+  expectFailure(loadGltf(path, {}, &opened), path, "'..' component");
+  expectConfined(opened, path);
+  opened.clear();
+  r = loadGltf(path, {}, &opened, SceneContent{false, true});
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_EQ(r->textures.size(), 1u);
+  EXPECT_EQ(r->textures[0].channels, 4);
+  EXPECT_TRUE(r->textures[0].srgb);
+  EXPECT_EQ(r->materials.at(0).baseColorTexture, 0);
+  EXPECT_EQ(opened, (std::vector<std::string>{path, d / "base.png"}));
   // A roughness texture on another texture coordinate set is ignored with a warning.
   j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}, {"texCoord", 1}};
+  j["materials"][0].erase("normalTexture");
   r = loadJson(d, j);
   ASSERT_TRUE(r) << r.error();
   EXPECT_TRUE(r->textures.empty());
   EXPECT_EQ(r->materials.at(0).roughnessTexture, -1);
   EXPECT_TRUE(hasWarning(*r, "TEXCOORD_1"));
+}
+
+// ---------------------------------------------------------------- normal maps, base colour, extensions
+
+// A w x h RGB PNG, texel (i, j) = f(i, j).
+Bytes rgbPng(const TempDir& d, int w, int h, const std::function<std::array<unsigned char, 3>(int, int)>& f) {
+  std::vector<unsigned char> rgb;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      auto c = f(i, j);
+      rgb.insert(rgb.end(), c.begin(), c.end());
+    }
+  writeImageFile(d / "made-rgb.png", w, h, 3, OIIO::TypeDesc::UINT8, rgb.data());
+  return readBytes(d / "made-rgb.png");
+}
+
+// quadGltf() with a normal map (a 2 x 2 PNG in a data: URI) on material 0; `normalTexture` extra fields.
+json normalMappedQuad(const TempDir& d, const json& extra = json::object()) {
+  json j = quadGltf();
+  Bytes png = rgbPng(d, 2, 2, [](int i, int k) {
+    return std::array<unsigned char, 3>{uint8_t(100 + i), uint8_t(150 + k), 250};
+  });
+  j["materials"][0]["normalTexture"] = {{"index", 0}};
+  j["materials"][0]["normalTexture"].update(extra);
+  j["textures"] = {{{"source", 0}}};
+  j["images"] = {{{"uri", "data:image/png;base64," + base64(png)}}};
+  return j;
+}
+
+// The tangent frame's invariants: unit, perpendicular to the normal, w = +-1.
+void expectFrame(const Primitive& p) {
+  ASSERT_EQ(p.tangents.size(), p.vertices.size());
+  for (size_t i = 0; i < p.tangents.size(); ++i) {
+    const glm::vec3 t(p.tangents[i]);
+    EXPECT_NEAR(glm::length(t), 1.0f, 1e-5f) << i;
+    EXPECT_NEAR(glm::dot(t, p.vertices[i].normal), 0.0f, 1e-5f) << i;
+    EXPECT_TRUE(p.tangents[i].w == 1.0f || p.tangents[i].w == -1.0f) << i;
+  }
+}
+
+TEST(GltfNormalMaps, OpenedOnlyWhenUsed) {
+  const std::string path = kGood + "TwoSidedPlane/glTF/TwoSidedPlane.gltf";
+  struct Case {
+    SceneContent content;
+    bool normal, base;
+  };
+  for (const Case& c : {Case{{false, false}, false, false}, Case{{true, false}, true, false},
+                        Case{{false, true}, false, true}, Case{{true, true}, true, true}}) {
+    SCOPED_TRACE(std::to_string(c.content.normalMaps) + std::to_string(c.content.baseColor));
+    std::vector<std::string> opened;
+    Result<Scene> r = loadGltf(path, {}, &opened, c.content);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_EQ(r->content.normalMaps, c.content.normalMaps);
+    EXPECT_EQ(r->content.baseColor, c.content.baseColor);
+    bool normalOpened = false, baseOpened = false;
+    for (const std::string& p : opened) {
+      normalOpened |= p.find("_Normal") != std::string::npos;
+      baseOpened |= p.find("BaseColor") != std::string::npos;
+    }
+    EXPECT_EQ(normalOpened, c.normal);
+    EXPECT_EQ(baseOpened, c.base);
+    EXPECT_EQ(r->textures.size(), size_t(1 + c.normal + c.base));
+    const Material& m = r->materials.at(0);
+    EXPECT_EQ(m.normalTexture >= 0, c.normal);
+    EXPECT_EQ(m.baseColorTexture >= 0, c.base);
+    EXPECT_EQ(r->primitives.at(0).tangents.empty(), !c.normal);  // tangents only for normal maps
+    if (c.normal) {
+      const Texture& t = r->textures.at(size_t(m.normalTexture));
+      EXPECT_EQ(t.channels, 4);
+      EXPECT_FALSE(t.srgb);
+      EXPECT_EQ(t.texels.size(), size_t(256 * 256 * 4));
+      expectFrame(r->primitives[0]);
+      EXPECT_TRUE(r->warnings.empty()) << r->warnings[0];  // TANGENT in the file
+    }
+    if (c.base) {
+      EXPECT_TRUE(r->textures.at(size_t(m.baseColorTexture)).srgb);
+      EXPECT_EQ(m.baseColorFactor, glm::vec4(1.0f));
+    }
+  }
+}
+
+// Without TANGENT, the generated frame is the one the file's exporter wrote (MikkTSpace on the glTF UVs:
+// the bitangent w cross(n, t) points along +dp/dv).
+TEST(GltfNormalMaps, GeneratedTangentsMatchTheFiles) {
+  TempDir d;
+  for (const char* f : {"TwoSidedPlane.gltf", "TwoSidedPlane.bin", "TwoSidedPlane_Normal.png",
+                        "TwoSidedPlane_BaseColor.png", "TwoSidedPlane_MetallicRoughness.png"})
+    fs::copy_file(kGood + "TwoSidedPlane/glTF/" + f, d / f);
+  Result<Scene> file = loadGltf(d / "TwoSidedPlane.gltf");
+  ASSERT_TRUE(file) << file.error();
+  json j = json::parse(readBytes(d / "TwoSidedPlane.gltf"));
+  j["meshes"][0]["primitives"][0]["attributes"].erase("TANGENT");
+  Result<Scene> made = loadJson(d, j);
+  ASSERT_TRUE(made) << made.error();
+  EXPECT_TRUE(hasWarning(*made, "tangents generated"));
+  const Primitive &a = file->primitives.at(0), &b = made->primitives.at(0);
+  ASSERT_EQ(a.vertices.size(), b.vertices.size());
+  expectFrame(b);
+  for (size_t i = 0; i < a.tangents.size(); ++i) {
+    EXPECT_NEAR(glm::distance(glm::vec3(a.tangents[i]), glm::vec3(b.tangents[i])), 0.0f, 1e-4f) << i;
+    EXPECT_EQ(a.tangents[i].w, b.tangents[i].w) << i;
+  }
+}
+
+TEST(GltfNormalMaps, TangentsFollowTheNodeTransform) {
+  TempDir d;
+  MeshData m = quadData();
+  m.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.tan = {1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1};
+  json j = meshGltf(m);
+  j["materials"] = normalMappedQuad(d)["materials"];
+  j["textures"] = normalMappedQuad(d)["textures"];
+  j["images"] = normalMappedQuad(d)["images"];
+  j["meshes"][0]["primitives"][0]["material"] = 0;
+  // A quarter turn about +z, then a mirror in x (scale -1): the tangent +x turns to +y, then stays +y, and
+  // the mirror flips the handedness (and the winding, kept counter-clockwise).
+  j["nodes"] = {{{"mesh", 0}, {"rotation", {0, 0, std::sqrt(0.5), std::sqrt(0.5)}}}};
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  expectFrame(r->primitives.at(0));
+  for (const glm::vec4& t : r->primitives[0].tangents) {
+    EXPECT_NEAR(glm::distance(glm::vec3(t), glm::vec3(0, 1, 0)), 0.0f, 1e-6f);
+    EXPECT_EQ(t.w, 1.0f);
+  }
+  j["nodes"] = {{{"mesh", 0}, {"scale", {-2, 1, 1}}}};
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  expectFrame(r->primitives.at(0));
+  for (const glm::vec4& t : r->primitives[0].tangents) {
+    EXPECT_NEAR(glm::distance(glm::vec3(t), glm::vec3(-1, 0, 0)), 0.0f, 1e-6f);
+    EXPECT_EQ(t.w, -1.0f);
+  }
+  // The generated frame agrees: the same quad without TANGENT, mirrored.
+  m.tan.clear();
+  json g = meshGltf(m);
+  for (const char* k : {"materials", "textures", "images"}) g[k] = j[k];
+  g["meshes"][0]["primitives"][0]["material"] = 0;
+  g["nodes"] = j["nodes"];
+  r = loadJson(d, g);
+  ASSERT_TRUE(r) << r.error();
+  for (const glm::vec4& t : r->primitives.at(0).tangents) {
+    EXPECT_NEAR(glm::distance(glm::vec3(t), glm::vec3(-1, 0, 0)), 0.0f, 1e-6f);
+    EXPECT_EQ(t.w, -1.0f);
+  }
+}
+
+// Two quads side by side, the left one's u mirrored (u = |x|): the handedness flips at x = 0, where the
+// shared vertices are split so that each side keeps its own tangent.
+TEST(GltfNormalMaps, MirroredUvSeamsSplitVertices) {
+  TempDir d;
+  MeshData m;
+  m.pos = {-1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 1, 0, 0, 1, 0, 1, 1, 0};
+  m.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.uv = {1, 0, 0, 0, 1, 0, 1, 1, 0, 1, 1, 1};
+  m.idx = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4};
+  json j = meshGltf(m);
+  json q = normalMappedQuad(d);
+  for (const char* k : {"materials", "textures", "images"}) j[k] = q[k];
+  j["meshes"][0]["primitives"][0]["material"] = 0;
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(hasWarning(*r, "2 vertex(es) split at mirrored"));
+  const Primitive& p = r->primitives.at(0);
+  EXPECT_EQ(p.vertices.size(), 8u);
+  expectFrame(p);
+  for (size_t f = 0; f < p.indices.size(); f += 3) {
+    const bool left = (p.vertices[p.indices[f]].position.x + p.vertices[p.indices[f + 1]].position.x +
+                       p.vertices[p.indices[f + 2]].position.x) < 0.0f;
+    for (size_t k = f; k < f + 3; ++k) {
+      const glm::vec4 t = p.tangents[p.indices[k]];
+      // Right: u along +x, v along +y, cross(+z, +x) = +y: w = +1. Left: u along -x: t = -x, w = -1.
+      EXPECT_NEAR(glm::distance(glm::vec3(t), glm::vec3(left ? -1 : 1, 0, 0)), 0.0f, 1e-6f);
+      EXPECT_EQ(t.w, left ? -1.0f : 1.0f);
+    }
+  }
+}
+
+TEST(GltfNormalMaps, DegenerateUvsAndBadTangentsAreRepaired) {
+  TempDir d;
+  MeshData m = quadData();
+  m.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.uv = {0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+  json q = normalMappedQuad(d);
+  auto withMap = [&](json j) {
+    for (const char* k : {"materials", "textures", "images"}) j[k] = q[k];
+    j["meshes"][0]["primitives"][0]["material"] = 0;
+    return j;
+  };
+  Result<Scene> r = loadJson(d, withMap(meshGltf(m)));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(hasWarning(*r, "4 vertex(es) whose triangles all have degenerate normal-map UVs"));
+  expectFrame(r->primitives.at(0));
+  // Zero, NaN, Inf and normal-parallel TANGENTs: replaced by the generated (+x for this quad's UVs).
+  m = quadData();
+  m.nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  m.tan = {0, 0, 0, 1, nan, 0, 0, 1, inf, 0, 0, 1, 0, 0, 1, 1};
+  r = loadJson(d, withMap(meshGltf(m)));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(hasWarning(*r, "4 zero-length, non-finite or normal-parallel TANGENT(s) replaced"));
+  expectFrame(r->primitives.at(0));
+  for (const glm::vec4& t : r->primitives[0].tangents)
+    EXPECT_NEAR(glm::distance(glm::vec3(t), glm::vec3(1, 0, 0)), 0.0f, 1e-6f);
+  // A tangent off the normal's plane is made perpendicular; w = 0 counts as +1, a NaN w is replaced.
+  m.tan = {1, 0, 1, 0, 1, 0, 1, -3, 1, 0, 0, nan, 1, 0, 0, 1};
+  r = loadJson(d, withMap(meshGltf(m)));
+  ASSERT_TRUE(r) << r.error();
+  const auto& t = r->primitives.at(0).tangents;
+  EXPECT_EQ(t[0], glm::vec4(1, 0, 0, 1));
+  EXPECT_EQ(t[1], glm::vec4(1, 0, 0, -1));
+  EXPECT_TRUE(hasWarning(*r, "1 zero-length, non-finite"));
+  // No TEXCOORD_0: no tangents, drawn without the map.
+  m = quadData();
+  m.uv.clear();
+  r = loadJson(d, withMap(meshGltf(m)));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.at(0).tangents.empty());
+  EXPECT_TRUE(hasWarning(*r, "without TEXCOORD_0 drawn without the normal map"));
+}
+
+TEST(GltfNormalMaps, ScaleSlotsAndBadInput) {
+  TempDir d;
+  Result<Scene> r = loadJson(d, normalMappedQuad(d, {{"scale", -2.5}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).normalScale, -2.5f);
+  const Texture& t = r->textures.at(size_t(r->materials[0].normalTexture));
+  EXPECT_EQ(t.texels, (std::vector<unsigned char>{100, 150, 250, 255, 101, 150, 250, 255, 100, 151, 250, 255, 101, 151,
+                                                  250, 255}));
+  r = loadJson(d, normalMappedQuad(d, {{"scale", 1e30}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).normalScale, 1.0f);
+  EXPECT_TRUE(hasWarning(*r, "normalTexture.scale is not finite or beyond 1e6"));
+  // Another texture coordinate set: ignored with a warning, and no tangents are made.
+  r = loadJson(d, normalMappedQuad(d, {{"texCoord", 1}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).normalTexture, -1);
+  EXPECT_TRUE(r->primitives.at(0).tangents.empty());
+  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_1"));
+  expectJsonFails(normalMappedQuad(d, {{"index", 7}}), "material 0 normalTexture refers to texture 7");
+  // TANGENT accessors: format, count and bounds (the same checks as every accessor).
+  json j = normalMappedQuad(d);
+  j["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = 0;  // POSITION's VEC3
+  expectJsonFails(j, "TANGENT accessor 0 has an unsupported format");
+  j["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = 3;
+  j["accessors"].push_back({{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}});
+  expectJsonFails(j, "TANGENT has 3 elements but POSITION has 4");
+  j["accessors"][3]["count"] = 4;  // 64 bytes in a 48-byte view
+  expectJsonFails(j, "accessor 3 reads past the end of bufferView 0");
+  // With normal maps off, TANGENT is not even read (but still bounds-checked with the rest).
+  j["accessors"][3]["count"] = 3;
+  r = loadJson(d, j, {}, "model.gltf", SceneContent{false, false});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.at(0).tangents.empty());
+  // A bad normal map image fails the load with normal maps on only.
+  j = normalMappedQuad(d);
+  j["images"][0] = {{"uri", "missing.png"}};
+  expectJsonFails(j, "image 0 'missing.png' is not loaded");
+  EXPECT_TRUE(loadJson(d, j, {}, "model.gltf", SceneContent{false, false}));
+}
+
+TEST(GltfTextureTransform, ParsedOnEverySlot) {
+  TempDir d;
+  json j = normalMappedQuad(d);
+  const json transform = {{"offset", {0.25, -0.5}}, {"rotation", 0.5}, {"scale", {2.0, 3.0}}};
+  j["materials"][0]["normalTexture"]["extensions"] = {{"KHR_texture_transform", transform}};
+  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {
+      {"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}};
+  j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {
+      {"index", 0}, {"extensions", {{"KHR_texture_transform", {{"scale", {4.0, 4.0}}}}}}};
+  j["extensionsUsed"] = {"KHR_texture_transform"};
+  j["extensionsRequired"] = {"KHR_texture_transform"};
+  Result<Scene> r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();
+  const Material& m = r->materials.at(0);
+  // T x R x S with R = (cos, sin; -sin, cos), as the extension's specification writes it.
+  const float c = std::cos(0.5f), s = std::sin(0.5f);
+  for (const UvTransform& t : {m.normalUv, m.roughnessUv}) {
+    EXPECT_NEAR(glm::distance(t.row0, glm::vec3(2 * c, 3 * s, 0.25f)), 0.0f, 1e-6f);
+    EXPECT_NEAR(glm::distance(t.row1, glm::vec3(-2 * s, 3 * c, -0.5f)), 0.0f, 1e-6f);
+  }
+  EXPECT_EQ(m.baseColorUv.row0, glm::vec3(4, 0, 0));
+  EXPECT_EQ(m.baseColorUv.row1, glm::vec3(0, 4, 0));
+  EXPECT_NEAR(glm::distance(m.normalUv.apply({1, 0}), glm::vec2(2 * c + 0.25f, -2 * s - 0.5f)), 0.0f, 1e-6f);
+  // The normal texture's frame turns with its coordinates: dp/du' for u' rotated by 0.5 rad is +x turned
+  // by -0.5 rad about +z (the quad's normal) ... here a rotation and a non-uniform scale: check against
+  // (dp/du, dp/dv) A^-1 directly.
+  const glm::dmat2 a(2 * c, -2 * s, 3 * s, 3 * c);  // columns: (a00, a10), (a01, a11)
+  const glm::dmat2 inv = glm::inverse(a);
+  const glm::dvec3 tu = glm::normalize(inv[0][0] * glm::dvec3(1, 0, 0) + inv[0][1] * glm::dvec3(0, 1, 0));
+  for (const glm::vec4& t : r->primitives.at(0).tangents)
+    EXPECT_NEAR(glm::distance(glm::dvec3(glm::vec3(t)), tu), 0.0, 1e-5);
+  // A texCoord override to another set ignores the texture; malformed values ignore the transform.
+  j["materials"][0]["normalTexture"]["extensions"]["KHR_texture_transform"]["texCoord"] = 1;
+  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["extensions"]["KHR_texture_transform"]
+   ["scale"] = {1.0};
+  r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).normalTexture, -1);
+  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_1"));
+  EXPECT_TRUE(r->materials[0].roughnessUv.identity());
+  EXPECT_TRUE(hasWarning(*r, "metallicRoughnessTexture KHR_texture_transform scale is not two numbers, ignored"));
+  for (const json& bad : {json{{"rotation", "x"}}, json{{"offset", {1e300, 0}}}, json("no")}) {
+    j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["extensions"]["KHR_texture_transform"] = bad;
+    r = loadJson(d, j);
+    ASSERT_TRUE(r) << r.error();
+    EXPECT_TRUE(r->materials.at(0).roughnessUv.identity()) << bad.dump();
+  }
+}
+
+TEST(GltfExtensions, OnlyTheSupportedOnesMayBeRequired) {
+  json j = quadGltf();
+  j["extensionsRequired"] = {"KHR_mesh_quantization", "KHR_texture_transform"};
+  TempDir d;
+  EXPECT_TRUE(loadJson(d, j));
+  j["extensionsRequired"].push_back("KHR_materials_pbrSpecularGlossiness");
+  expectJsonFails(j, "requires the unsupported extension 'KHR_materials_pbrSpecularGlossiness'");
+  j["extensionsRequired"] = json::array();
+  j["extensionsUsed"] = {"KHR_materials_emissive_strength"};  // used, not required: ignored
+  EXPECT_TRUE(loadJson(d, j));
+}
+
+// KHR_mesh_quantization: the quad as SHORT positions (half size, under a node scale of 2), BYTE normals and
+// tangents, UNSIGNED_BYTE (not normalized) and SHORT (normalized) texture coordinates.
+TEST(GltfQuantization, AttributesAreDequantized) {
+  TempDir d;
+  Bytes bin;
+  append(bin, std::vector<int16_t>{0, 0, 0, 0, 16384, 0, 0, 0, 16384, 16384, 0, 0, 0, 16384, 0, 0});  // 0..31
+  append(bin, std::vector<int8_t>{0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0});           // 32..47
+  append(bin, std::vector<int8_t>{127, 0, 0, 127, 127, 0, 0, 127, 127, 0, 0, 127, 127, 0, 0, 127});   // 48..63
+  append(bin, std::vector<uint8_t>{0, 0, 1, 0, 1, 1, 0, 1});                                          // 64..71
+  append(bin, std::vector<uint16_t>{0, 1, 2, 0, 2, 3});                                               // 72..83
+  append(bin, std::vector<int16_t>{0, 0, 32767, 0, 32767, 32767, 0, 32767});                          // 84..99
+  json j = normalMappedQuad(d);
+  j["extensionsUsed"] = {"KHR_mesh_quantization"};
+  j["extensionsRequired"] = {"KHR_mesh_quantization"};
+  j["nodes"][0]["scale"] = {2, 2, 2};
+  j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}};
+  j["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 32}, {"byteStride", 8}},
+                      {{"buffer", 0}, {"byteOffset", 32}, {"byteLength", 16}, {"byteStride", 4}},
+                      {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 16}},
+                      {{"buffer", 0}, {"byteOffset", 64}, {"byteLength", 8}},
+                      {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 12}},
+                      {{"buffer", 0}, {"byteOffset", 84}, {"byteLength", 16}}};
+  j["accessors"] = {{{"bufferView", 0}, {"componentType", 5122}, {"normalized", true}, {"count", 4}, {"type", "VEC3"}},
+                    {{"bufferView", 1}, {"componentType", 5120}, {"normalized", true}, {"count", 4}, {"type", "VEC3"}},
+                    {{"bufferView", 2}, {"componentType", 5120}, {"normalized", true}, {"count", 4}, {"type", "VEC4"}},
+                    {{"bufferView", 3}, {"componentType", 5121}, {"count", 4}, {"type", "VEC2"}},
+                    {{"bufferView", 4}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}},
+                    {{"bufferView", 5}, {"componentType", 5122}, {"normalized", true}, {"count", 4}, {"type", "VEC2"}}};
+  j["meshes"][0]["primitives"][0]["attributes"] = {{"POSITION", 0}, {"NORMAL", 1}, {"TANGENT", 2}, {"TEXCOORD_0", 3}};
+  j["meshes"][0]["primitives"][0]["indices"] = 4;
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  const Primitive& p = r->primitives.at(0);
+  ASSERT_EQ(p.vertices.size(), 4u);
+  const float h = 2.0f * 16384.0f / 32767.0f;  // SHORT normalized, then the node scale
+  const glm::vec3 expected[4] = {{0, 0, 0}, {h, 0, 0}, {h, h, 0}, {0, h, 0}};
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(glm::distance(p.vertices[i].position, expected[i]), 0.0f, 1e-6f) << i;
+    EXPECT_EQ(p.vertices[i].normal, glm::vec3(0, 0, 1));
+    EXPECT_EQ(p.vertices[i].uv, glm::vec2(expected[i] / h));
+    EXPECT_EQ(p.tangents.at(i), glm::vec4(1, 0, 0, 1));
+  }
+  EXPECT_TRUE(r->warnings.empty()) << r->warnings[0];
+  j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 5;
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(r->primitives.at(0).vertices[i].uv, glm::vec2(expected[i] / h));
+  // Without the extension declared, quantized attributes are refused, naming it.
+  j.erase("extensionsUsed");
+  j.erase("extensionsRequired");
+  expectJsonFails(j, "quantized attributes need KHR_mesh_quantization");
+  // Normals must be normalized even with it.
+  j["extensionsUsed"] = {"KHR_mesh_quantization"};
+  j["accessors"][1]["normalized"] = false;
+  expectJsonFails(j, "NORMAL accessor 1 has an unsupported format");
+}
+
+TEST(GltfBaseColor, FactorAndTextureOnlyForTheTint) {
+  TempDir d;
+  std::vector<unsigned char> grey = {0, 64, 128, 255};
+  writeImageFile(d / "grey.png", 2, 2, 1, OIIO::TypeDesc::UINT8, grey.data());
+  json j = quadGltf();
+  j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0.5, 2.0, -1.0, 1.0};
+  j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+  j["textures"] = {{{"source", 0}}};
+  j["images"] = {{{"uri", "grey.png"}}};
+  Result<Scene> r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).baseColorFactor, glm::vec4(1.0f));  // not loaded without the tint
+  EXPECT_TRUE(r->textures.empty());
+  r = loadJson(d, j, {}, "model.gltf", SceneContent{false, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).baseColorFactor, glm::vec4(0.5f, 1.0f, 0.0f, 1.0f));
+  EXPECT_TRUE(hasWarning(*r, "baseColorFactor is outside [0, 1], clamped"));
+  const Texture& t = r->textures.at(0);
+  EXPECT_TRUE(t.srgb);
+  EXPECT_EQ(t.texels, (std::vector<unsigned char>{0, 0, 0, 255, 64, 64, 64, 255, 128, 128, 128, 255, 255, 255, 255,
+                                                  255}));  // grey to RGB, opaque
 }
 
 // ---------------------------------------------------------------- fuzzing

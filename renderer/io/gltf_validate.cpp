@@ -451,23 +451,33 @@ std::string prescanJson(std::string_view text, const GltfLimits& limits, JsonFac
   if (images) {
     for (const json& img : *images) facts->imageUris.push_back(img.is_object() ? jsonString(img, "uri") : "");
   }
-  facts->roughnessImage.assign(facts->imageUris.size(), false);
+  facts->imageRoles.assign(facts->imageUris.size(), 0);
   const json* materials = jsonArray(root, "materials");
   const json* textures = jsonArray(root, "textures");
   if (!materials || !textures) return "";
+  // The image behind textureInfo `key` of object `o`, if it resolves.
+  auto mark = [&](const json& o, const char* key, uint8_t role) {
+    auto info = o.find(key);
+    int texture = -1, source = -1;
+    if (info == o.end() || !info->is_object() || !jsonInt(*info, "index", &texture)) return;
+    if (texture < 0 || size_t(texture) >= textures->size() || !(*textures)[size_t(texture)].is_object()) return;
+    if (jsonInt((*textures)[size_t(texture)], "source", &source) && source >= 0 &&
+        size_t(source) < facts->imageRoles.size())
+      facts->imageRoles[size_t(source)] |= role;
+  };
   for (const json& mat : *materials) {
     if (!mat.is_object()) continue;
+    mark(mat, "normalTexture", kNormalImage);
     auto pbr = mat.find("pbrMetallicRoughness");
     if (pbr == mat.end() || !pbr->is_object()) continue;
-    auto info = pbr->find("metallicRoughnessTexture");
-    int texture = -1, source = -1;
-    if (info == pbr->end() || !info->is_object() || !jsonInt(*info, "index", &texture)) continue;
-    if (texture < 0 || size_t(texture) >= textures->size() || !(*textures)[size_t(texture)].is_object()) continue;
-    if (jsonInt((*textures)[size_t(texture)], "source", &source) && source >= 0 &&
-        size_t(source) < facts->roughnessImage.size())
-      facts->roughnessImage[size_t(source)] = true;
+    mark(*pbr, "metallicRoughnessTexture", kRoughnessImage);
+    mark(*pbr, "baseColorTexture", kBaseColorImage);
   }
   return "";
+}
+
+uint8_t rolesLoaded(const SceneContent& content) {
+  return uint8_t(kRoughnessImage | (content.normalMaps ? kNormalImage : 0) | (content.baseColor ? kBaseColorImage : 0));
 }
 
 std::string urlDecodeLikeTinygltf(const std::string& uri) {

@@ -26,15 +26,22 @@ std::string readRegularFile(const std::string& path, long long maxBytes, std::ve
 // chunk without its 8-byte header, so a crafted length makes it copy 8 bytes past the end of the file.
 std::string checkGlbContainer(const std::vector<unsigned char>& file, std::string_view* json);
 
+// What a material uses an image for (JsonFacts::imageRoles bits).
+enum ImageRole : uint8_t { kRoughnessImage = 1, kNormalImage = 2, kBaseColorImage = 4 };
+
 struct JsonFacts {
   std::vector<std::string> bufferUris;  // as written ("" when absent)
   std::vector<std::string> imageUris;   // as written ("" when absent, e.g. a bufferView image)
-  std::vector<bool> roughnessImage;     // per image: some material's metallicRoughnessTexture source
+  std::vector<uint8_t> imageRoles;      // per image: ImageRole bits of the material slots whose source it is
 };
 
+// The ImageRole bits that `content` loads (roughness always).
+uint8_t rolesLoaded(const SceneContent& content);
+
 // Parses the JSON with a nesting and size limit (tinygltf 2.7 recurses once per level of nested "extras"
-// and overflows the stack on a 200 KB file), checks declared buffer sizes against limits, and notes which
-// images hold roughness, mirroring how tinygltf reads indices, so that other images need never be read.
+// and overflows the stack on a 200 KB file), checks declared buffer sizes against limits, and notes what
+// each image is used for (roughness, normal map, base colour), mirroring how tinygltf reads indices, so that
+// images nothing will shade with need never be read.
 std::string prescanJson(std::string_view json, const GltfLimits& limits, JsonFacts* facts);
 
 // tinygltf's own %XX / '+' decoding of external URIs, reproduced so that keys match what it opens.

@@ -1,4 +1,4 @@
-// texture_decode.cpp — glTF materials to Scene materials: roughness factor and the decoded metallicRoughness G channel.
+// texture_decode.cpp — glTF materials to Scene materials: factors, texture transforms, decoded PNG/JPEG textures.
 #include "renderer/io/texture_decode.h"
 
 #include <algorithm>
@@ -36,6 +36,47 @@ std::string pngChunksProblem(const unsigned char* data, size_t size) {
   }
 }
 
+constexpr double kMaxTransform = 1e6;  // |offset|, |scale|, |rotation| and |normal scale| beyond this: ignored
+
+const char* slotName(Slot s) {
+  switch (s) {
+    case Slot::Normal: return "normalTexture";
+    case Slot::BaseColor: return "baseColorTexture";
+    default: return "metallicRoughnessTexture";
+  }
+}
+
+// KHR_texture_transform (an object of offset [2], rotation, scale [2], texCoord): "" and *uv (T x R x S of
+// the extension) and *texCoord, or why it is unusable.
+std::string parseTransform(const tinygltf::Value& ext, UvTransform* uv, int* texCoord) {
+  if (!ext.IsObject()) return "is not an object";
+  double offset[2] = {0.0, 0.0}, scale[2] = {1.0, 1.0}, rotation = 0.0;
+  for (auto [key, out] : {std::pair{"offset", offset}, std::pair{"scale", scale}}) {
+    if (!ext.Has(key)) continue;
+    const tinygltf::Value& v = ext.Get(key);
+    if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
+      return std::string(key) + " is not two numbers";
+    for (int k = 0; k < 2; ++k) out[k] = v.Get(k).GetNumberAsDouble();
+  }
+  if (ext.Has("rotation")) {
+    if (!ext.Get("rotation").IsNumber()) return "rotation is not a number";
+    rotation = ext.Get("rotation").GetNumberAsDouble();
+  }
+  if (ext.Has("texCoord")) {
+    const tinygltf::Value& t = ext.Get("texCoord");
+    double v = t.IsNumber() ? t.GetNumberAsDouble() : -1.0;
+    if (!(v >= 0.0 && v <= 64.0 && v == std::floor(v))) return "texCoord is not a set index";
+    *texCoord = int(v);
+  }
+  for (double v : {offset[0], offset[1], scale[0], scale[1], rotation})
+    if (!(std::abs(v) <= kMaxTransform)) return "has a value that is not finite or beyond 1e6";
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  // translation x rotation x scale, the rotation matrix as the extension writes it: (c, s; -s, c).
+  uv->row0 = glm::vec3(float(c * scale[0]), float(s * scale[1]), float(offset[0]));
+  uv->row1 = glm::vec3(float(-s * scale[0]), float(c * scale[1]), float(offset[1]));
+  return "";
+}
+
 std::string oneLine(std::string s) {
   for (char& c : s)
     if ((unsigned char)c < 0x20) c = ' ';
@@ -57,8 +98,8 @@ bool captureEncodedImage(tinygltf::Image* image, int index, std::string*, std::s
   return true;
 }
 
-std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLimits& limits, int* width, int* height,
-                            std::vector<unsigned char>* texels) {
+std::string decodeImage(const unsigned char* data, size_t size, const GltfLimits& limits, int channels, int* width,
+                        int* height, std::vector<unsigned char>* texels) {
   const char* format = formatOf(data, size);
   if (!format) return "is not a PNG or JPEG image";
   if (std::strcmp(format, "png") == 0) {
@@ -81,10 +122,29 @@ std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLi
     return "is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels (limit " +
            std::to_string(limits.maxImageDimension) + " per side, " + std::to_string(limits.maxImagePixels) +
            " in all)";
-  int channel = spec.nchannels >= 3 ? 1 : 0;  // G, or grey
-  texels->assign(size_t(pixels), 0);
-  if (!in->read_image(0, 0, channel, channel + 1, OIIO::TypeDesc::UINT8, texels->data()))
-    return "cannot be decoded (" + oneLine(in->geterror()) + ")";
+  if (channels == 1) {
+    int channel = spec.nchannels >= 3 ? 1 : 0;  // G, or grey
+    texels->assign(size_t(pixels), 0);
+    if (!in->read_image(0, 0, channel, channel + 1, OIIO::TypeDesc::UINT8, texels->data()))
+      return "cannot be decoded (" + oneLine(in->geterror()) + ")";
+  } else {
+    const int nc = spec.nchannels;
+    std::vector<unsigned char> raw(size_t(pixels) * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, raw.data()))
+      return "cannot be decoded (" + oneLine(in->geterror()) + ")";
+    texels->assign(size_t(pixels) * 4, 255);
+    for (size_t i = 0; i < size_t(pixels); ++i) {
+      const unsigned char* p = &raw[i * size_t(nc)];
+      unsigned char* q = &(*texels)[4 * i];
+      if (nc >= 3) {
+        q[0] = p[0], q[1] = p[1], q[2] = p[2];
+        if (nc == 4) q[3] = p[3];
+      } else {
+        q[0] = q[1] = q[2] = p[0];  // grey (and alpha)
+        if (nc == 2) q[3] = p[1];
+      }
+    }
+  }
   in->close();
   *width = spec.width;
   *height = spec.height;
@@ -93,19 +153,31 @@ std::string decodeRoughness(const unsigned char* data, size_t size, const GltfLi
 
 MaterialConverter::MaterialConverter(const tinygltf::Model& model,
                                      const std::map<std::string, std::string>& uriProblems, const GltfLimits& limits,
-                                     Scene& scene, std::vector<std::string>& notes)
+                                     const SceneContent& content, Scene& scene, std::vector<std::string>& notes)
     : m_(model),
       uriProblems_(uriProblems),
       limits_(limits),
+      content_(content),
       scene_(scene),
       notes_(notes),
       index_(model.materials.size(), -2) {}
+
+void MaterialConverter::note(const std::string& text) {
+  if (std::find(notes_.begin(), notes_.end(), text) == notes_.end()) notes_.push_back(text);
+}
 
 std::string MaterialConverter::check(int material) const {
   if (material >= -1 && material < int(m_.materials.size())) return "";
   return "material " + std::to_string(material) + " does not exist (there are " + std::to_string(m_.materials.size()) +
          ")";
 }
+
+namespace {
+
+SlotInfo infoOf(const tinygltf::TextureInfo& t) { return {t.index, t.texCoord, &t.extensions}; }
+SlotInfo infoOf(const tinygltf::NormalTextureInfo& t) { return {t.index, t.texCoord, &t.extensions}; }
+
+}  // namespace
 
 std::string MaterialConverter::convert(int material, int* out) {
   *out = -1;
@@ -115,19 +187,55 @@ std::string MaterialConverter::convert(int material, int* out) {
     return "";
   }
   const tinygltf::Material& src = m_.materials[size_t(material)];
+  const std::string who = "material " + std::to_string(material);
   Material mat;
   double r = src.pbrMetallicRoughness.roughnessFactor;
   if (!(r >= 0.0 && r <= 1.0)) {
-    notes_.push_back("material " + std::to_string(material) + " roughnessFactor is outside [0, 1], clamped");
+    note(who + " roughnessFactor is outside [0, 1], clamped");
     r = std::isnan(r) ? 1.0 : std::clamp(r, 0.0, 1.0);
   }
   mat.roughnessFactor = float(r);
   mat.doubleSided = src.doubleSided;
-  std::string problem = texture(material, src.pbrMetallicRoughness.metallicRoughnessTexture, &mat.roughnessTexture);
+  std::string problem = texture(material, Slot::Roughness, infoOf(src.pbrMetallicRoughness.metallicRoughnessTexture),
+                                &mat.roughnessTexture, &mat.roughnessUv);
+  if (problem.empty() && content_.normalMaps) {
+    problem = texture(material, Slot::Normal, infoOf(src.normalTexture), &mat.normalTexture, &mat.normalUv);
+    double scale = src.normalTexture.scale;
+    if (mat.normalTexture >= 0 && !(std::abs(scale) <= kMaxTransform)) {
+      note(who + " normalTexture.scale is not finite or beyond 1e6, using 1");
+      scale = 1.0;
+    }
+    mat.normalScale = float(scale);
+  }
+  if (problem.empty() && content_.baseColor) {
+    const std::vector<double>& f = src.pbrMetallicRoughness.baseColorFactor;
+    if (f.size() != 4) {
+      note(who + " baseColorFactor does not have 4 values, using 1, 1, 1, 1");
+    } else {
+      for (int k = 0; k < 4; ++k) {
+        double v = f[size_t(k)];
+        if (!(v >= 0.0 && v <= 1.0)) {
+          note(who + " baseColorFactor is outside [0, 1], clamped");
+          v = std::isnan(v) ? 1.0 : std::clamp(v, 0.0, 1.0);
+        }
+        mat.baseColorFactor[k] = float(v);
+      }
+    }
+    problem = texture(material, Slot::BaseColor, infoOf(src.pbrMetallicRoughness.baseColorTexture),
+                      &mat.baseColorTexture, &mat.baseColorUv);
+  }
   if (!problem.empty()) return problem;
   index_[size_t(material)] = *out = int(scene_.materials.size());
   scene_.materials.push_back(mat);
   return "";
+}
+
+bool MaterialConverter::wantsNormalMap(int material, UvTransform* uv) {
+  if (!content_.normalMaps || material < 0 || size_t(material) >= m_.materials.size()) return false;
+  const SlotInfo info = infoOf(m_.materials[size_t(material)].normalTexture);
+  if (info.index < 0 || size_t(info.index) >= m_.textures.size()) return false;
+  const int source = m_.textures[size_t(info.index)].source;
+  return source >= 0 && size_t(source) < m_.images.size() && slotUsable(material, Slot::Normal, info, uv);
 }
 
 Wrap MaterialConverter::wrapOf(int mode, int sampler) {
@@ -136,26 +244,43 @@ Wrap MaterialConverter::wrapOf(int mode, int sampler) {
     case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::ClampToEdge;
     case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::MirroredRepeat;
     default:
-      notes_.push_back("sampler " + std::to_string(sampler) + " has wrap mode " + std::to_string(mode) +
-                       ", using REPEAT");
+      note("sampler " + std::to_string(sampler) + " has wrap mode " + std::to_string(mode) + ", using REPEAT");
       return Wrap::Repeat;
   }
 }
 
-std::string MaterialConverter::texture(int material, const tinygltf::TextureInfo& info, int* out) {
-  std::string who = "material " + std::to_string(material) + " metallicRoughnessTexture";
+bool MaterialConverter::slotUsable(int material, Slot slot, const SlotInfo& info, UvTransform* uv) {
+  const std::string who = "material " + std::to_string(material) + " " + slotName(slot);
+  int texCoord = info.texCoord;
+  *uv = UvTransform{};
+  if (info.extensions) {
+    auto it = info.extensions->find("KHR_texture_transform");
+    if (it != info.extensions->end()) {
+      UvTransform parsed;
+      std::string bad = parseTransform(it->second, &parsed, &texCoord);
+      if (bad.empty()) *uv = parsed;
+      else note(who + " KHR_texture_transform " + bad + ", ignored");
+    }
+  }
+  if (texCoord != 0) {
+    note(who + " uses TEXCOORD_" + std::to_string(texCoord) + ", ignored (only TEXCOORD_0)");
+    return false;
+  }
+  return true;
+}
+
+std::string MaterialConverter::texture(int material, Slot slot, const SlotInfo& info, int* out, UvTransform* uv) {
+  std::string who = "material " + std::to_string(material) + " " + slotName(slot);
   auto count = [](size_t n) { return " (there are " + std::to_string(n) + ")"; };
+  *out = -1;
   if (info.index == -1) return "";
   if (info.index < 0 || size_t(info.index) >= m_.textures.size())
     return who + " refers to texture " + std::to_string(info.index) + count(m_.textures.size());
-  if (info.texCoord != 0) {
-    notes_.push_back(who + " uses TEXCOORD_" + std::to_string(info.texCoord) + ", ignored (only TEXCOORD_0)");
-    return "";
-  }
+  if (!slotUsable(material, slot, info, uv)) return "";
   const tinygltf::Texture& tex = m_.textures[size_t(info.index)];
   std::string texName = "texture " + std::to_string(info.index);
   if (tex.source == -1) {
-    notes_.push_back(texName + " has no PNG/JPEG source, ignored");
+    note(texName + " has no PNG/JPEG source, ignored");
     return "";
   }
   if (tex.source < 0 || size_t(tex.source) >= m_.images.size())
@@ -167,18 +292,18 @@ std::string MaterialConverter::texture(int material, const tinygltf::TextureInfo
     s = wrapOf(m_.samplers[size_t(tex.sampler)].wrapS, tex.sampler);
     t = wrapOf(m_.samplers[size_t(tex.sampler)].wrapT, tex.sampler);
   }
-  auto key = std::make_tuple(tex.source, int(s), int(t));
+  auto key = std::make_tuple(tex.source, int(slot), int(s), int(t));
   if (auto it = textures_.find(key); it != textures_.end()) {
     *out = it->second;
     return "";
   }
-  RoughnessTexture rt;
-  if (auto first = firstTexture_.find(tex.source); first != firstTexture_.end()) {
+  Texture rt;
+  if (auto first = firstTexture_.find({tex.source, int(slot)}); first != firstTexture_.end()) {
     rt = scene_.textures[size_t(first->second)];  // same image, another sampler: reuse the texels
   } else {
-    std::string problem = decode(tex.source, &rt);
+    std::string problem = decode(tex.source, slot, &rt);
     if (!problem.empty()) return problem;
-    firstTexture_[tex.source] = int(scene_.textures.size());
+    firstTexture_[{tex.source, int(slot)}] = int(scene_.textures.size());
   }
   rt.wrapS = s;
   rt.wrapT = t;
@@ -187,10 +312,12 @@ std::string MaterialConverter::texture(int material, const tinygltf::TextureInfo
   return "";
 }
 
-std::string MaterialConverter::decode(int image, RoughnessTexture* out) {
+std::string MaterialConverter::decode(int image, Slot slot, Texture* out) {
   const tinygltf::Image& img = m_.images[size_t(image)];
   bool external = !img.uri.empty() && img.uri.rfind("data:", 0) != 0;
   out->name = !img.name.empty() ? img.name : external ? img.uri : "image " + std::to_string(image);
+  out->channels = slot == Slot::Roughness ? 1 : 4;
+  out->srgb = slot == Slot::BaseColor;
   std::string who = "image " + std::to_string(image);
   if (external) who.append(" ").append(quoteText(img.uri));
   const unsigned char* data = img.image.data();
@@ -203,7 +330,7 @@ std::string MaterialConverter::decode(int image, RoughnessTexture* out) {
     return who + " is not loaded: " + (it != uriProblems_.end() ? it->second : std::string("it could not be read"));
   }
   if (size == 0) return who + " is empty";
-  std::string problem = decodeRoughness(data, size, limits_, &out->width, &out->height, &out->texels);
+  std::string problem = decodeImage(data, size, limits_, out->channels, &out->width, &out->height, &out->texels);
   return problem.empty() ? "" : who + " " + problem;
 }
 

@@ -201,6 +201,41 @@ real surfaceRoughness(uint source, vec4 p, real materialT, vec2 uv) {
   return clamp(t, 0.0, 1.0);
 }
 
+// ---- material textures: KHR_texture_transform, normal maps, the base colour tint ---------------------------
+
+// A texture slot's coordinates: uv' = (r0 . (u, v, 1), r1 . (u, v, 1)) (MaterialParams; identity without
+// KHR_texture_transform).
+vec2 transformUv(vec4 r0, vec4 r1, vec2 uv) {
+  return vec2(r0.x * uv.x + r0.y * uv.y + r0.z, r1.x * uv.x + r1.y * uv.y + r1.z);
+}
+
+// The glTF normal map: `texel` is the filtered RGB of normalTexture in [0, 1], m = (2 texel - 1) with x and y
+// times `scale`, in the frame (t, b, n) of the unit normal n and the interpolated tangent (xyz; w: the
+// bitangent's sign, b = w cross(n, t)). The interpolated tangent leaves the plane of n, so it is made
+// perpendicular again (Gram-Schmidt). Where that frame or m is degenerate, n itself: a tangent within
+// 1e-3 rad of n or of zero length (cancelling across a mirrored UV seam), or NaN, and a filtered m shorter
+// than 1e-3 (neighbouring texels that average to (0.5, 0.5, 0.5)), whose direction is rounding noise.
+// Comparisons are written so that a NaN takes the fallback. docs/numerics.md, "Normal maps".
+vec3 perturbNormal(vec3 n, vec4 tangent, vec3 texel, real scale) {
+  vec3 t = vec3(tangent.x, tangent.y, tangent.z);
+  vec3 tp = t - dot(n, t) * n;
+  real tp2 = dot(tp, tp);
+  if (tp2 > 1.0e-6 * dot(t, t)) {
+    tp = tp * inversesqrt(tp2);
+    vec3 b = (tangent.w < 0.0 ? -1.0 : 1.0) * cross(n, tp);
+    vec3 m = vec3((2.0 * texel.x - 1.0) * scale, (2.0 * texel.y - 1.0) * scale, 2.0 * texel.z - 1.0);
+    real m2 = dot(m, m);
+    if (m2 > 1.0e-6) return normalize(m.x * tp + m.y * b + m.z * n);
+  }
+  return n;
+}
+
+// --tint basecolor: the reflection times the material's base colour, baseColorFactor x the filtered texel
+// (linear; sRGB decoded before filtering). Alpha is not used: nothing is blended.
+vec3 tintReflection(vec3 c, vec4 factor, vec4 texel) {
+  return c * vec3(factor.x * texel.x, factor.y * texel.y, factor.z * texel.z);
+}
+
 // ---- estimators of the kernel's expectation E[L(d)] -------------------------------------------------------
 
 // Samples a pixel of roughness t spends out of the requested n: a mirror pixel needs one lookup, and a

@@ -36,12 +36,25 @@ using mat4 = glm::mat4;
 #define DE_TONEMAP_REINHARD 1u
 #define DE_TONEMAP_CLAMP 2u
 
+// What the reflection is multiplied by (--tint; ShadingSettings::tint).
+#define DE_TINT_NONE 0u       // nothing: the paper's model, the reflection alone
+#define DE_TINT_BASECOLOR 1u  // the material's base colour, baseColorFactor x baseColorTexture
+
 // Descriptor bindings (set 0: per frame; set 1: per material).
 #define DE_BINDING_FRAME 0
 #define DE_BINDING_ENV 1
 #define DE_BINDING_PYRAMID 2
 #define DE_BINDING_PYRAMID_RECTS 3
 #define DE_BINDING_ROUGHNESS_TEX 0
+#define DE_BINDING_MATERIAL 1       // MaterialParams
+#define DE_BINDING_NORMAL_TEX 2     // normal map (RGB linear)
+#define DE_BINDING_BASECOLOR_TEX 3  // base colour (linear after the sampler)
+
+// Specialisation constants of shade.frag (renderer/gpu/pipelines.h): fixed per pipeline, so a pixel pays only
+// for the code its draw uses (lavapipe runs both sides of a branch on a uniform).
+#define DE_SPEC_METHOD 0      // DE_METHOD_*
+#define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
+#define DE_SPEC_TINT 2        // bool: --tint basecolor
 
 // The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself).
 #define DE_PYRAMID_MAX_LEVELS 32
@@ -74,6 +87,16 @@ struct PrefilterParams {
   vec4 source;   // x: environment width, y: height of its level 0, z: first row of this dispatch (border included)
 };
 
+// Per-material parameters: uniform buffer at set 1, binding DE_BINDING_MATERIAL. Each texture slot's
+// KHR_texture_transform as two rows: uv' = (dot(row[0].xyz, (u, v, 1)), dot(row[1].xyz, (u, v, 1))).
+struct MaterialParams {
+  vec4 roughnessUv[2];
+  vec4 normalUv[2];
+  vec4 baseColorUv[2];
+  vec4 baseColor;  // baseColorFactor, linear RGBA
+  vec4 normal;     // x: normalTexture.scale
+};
+
 // Per-draw parameters: push constants.
 struct DrawParams {
   vec4 material;  // x: roughness factor, y: 1 if a roughness texture is bound, z: 1 if the mesh has UVs
@@ -100,6 +123,11 @@ DE_CHECK_MEMBER(PyramidParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);
+DE_CHECK_MEMBER(MaterialParams, roughnessUv);
+DE_CHECK_MEMBER(MaterialParams, normalUv);
+DE_CHECK_MEMBER(MaterialParams, baseColorUv);
+DE_CHECK_MEMBER(MaterialParams, baseColor);
+DE_CHECK_MEMBER(MaterialParams, normal);
 DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);

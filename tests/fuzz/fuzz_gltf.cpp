@@ -73,15 +73,36 @@ void checkScene(const Scene& s, const GltfLimits& limits) {
     triangles += p.indices.size() / 3;
   }
   if (triangles > size_t(limits.maxTriangles)) fuzz::broken("scene", std::to_string(triangles) + " triangles");
+  auto textureOk = [&](int t, int channels) {
+    return t == -1 || (t >= 0 && t < int(s.textures.size()) && s.textures[size_t(t)].channels == channels);
+  };
+  auto finiteUv = [](const UvTransform& t) { return finite(t.row0) && finite(t.row1); };
   for (const Material& m : s.materials) {
     if (!(m.roughnessFactor >= 0.0f && m.roughnessFactor <= 1.0f))
       fuzz::broken("material", "roughness " + std::to_string(m.roughnessFactor));
-    if (m.roughnessTexture < -1 || m.roughnessTexture >= int(s.textures.size()))
+    if (!textureOk(m.roughnessTexture, 1) || !textureOk(m.normalTexture, 4) || !textureOk(m.baseColorTexture, 4))
       fuzz::broken("material", "texture index");
+    if (!std::isfinite(m.normalScale) || !finiteUv(m.roughnessUv) || !finiteUv(m.normalUv) || !finiteUv(m.baseColorUv))
+      fuzz::broken("material", "non-finite normal scale or texture transform");
+    for (int k = 0; k < 4; ++k)
+      if (!(m.baseColorFactor[k] >= 0.0f && m.baseColorFactor[k] <= 1.0f)) fuzz::broken("material", "base colour");
   }
-  for (const RoughnessTexture& t : s.textures) {
+  for (const Primitive& p : s.primitives) {
+    if (p.tangents.empty()) continue;
+    if (p.tangents.size() != p.vertices.size()) fuzz::broken("primitive", "tangent count");
+    for (size_t i = 0; i < p.tangents.size(); ++i) {
+      const glm::vec4 t = p.tangents[i];
+      if (!finite(glm::vec3(t)) || !(std::abs(glm::length(glm::vec3(t)) - 1.0f) < 1e-3f) ||
+          (t.w != 1.0f && t.w != -1.0f))
+        fuzz::broken("primitive", "tangent not unit or sign not +-1");
+      if (!(std::abs(glm::dot(glm::vec3(t), p.vertices[i].normal)) < 1e-3f))
+        fuzz::broken("primitive", "tangent not perpendicular");
+    }
+  }
+  for (const Texture& t : s.textures) {
     if (t.width < 1 || t.height < 1 || t.width > limits.maxImageDimension || t.height > limits.maxImageDimension ||
-        t.texels.size() != size_t(t.width) * size_t(t.height))
+        (t.channels != 1 && t.channels != 4) ||
+        t.texels.size() != size_t(t.width) * size_t(t.height) * size_t(t.channels))
       fuzz::broken("texture", std::to_string(t.width) + "x" + std::to_string(t.height));
   }
   float extent = 0.0f;  // the radius is finite whenever the vertices span less than FLT_MAX
@@ -107,7 +128,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   limits.maxImagePixels = 1 << 12;
   limits.maxNodeDepth = 32;
   std::vector<std::string> opened;
-  Result<Scene> r = loadGltf(path, limits, &opened);
+  // Everything the loader can read: normal maps (tangents, generated or not) and base colour too.
+  Result<Scene> r = loadGltf(path, limits, &opened, SceneContent{true, true});
   for (const std::string& p : opened)
     if (p.rfind(dir + "/", 0) != 0) fuzz::broken("confinement", "opened " + p);
   if (r) checkScene(*r, limits);
