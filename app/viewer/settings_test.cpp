@@ -36,6 +36,8 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   s.shading.seed = 9;
   s.shading.background = false;
   s.shading.luminanceClamp = 100.0f;
+  s.shading.normalMaps = false;
+  s.shading.tint = DE_TINT_BASECOLOR;
   s.display.exposureEv = -1.25f;
   s.display.tonemap = DE_TONEMAP_CLAMP;
   s.accumulate = false;
@@ -52,6 +54,39 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   EXPECT_EQ(r.shading.roughnessMode, RoughnessMode::Checker);
   EXPECT_EQ(r.shading.checkerB, 0.9f);
   EXPECT_EQ(r.display.tonemap, DE_TONEMAP_CLAMP);
+  EXPECT_FALSE(r.shading.normalMaps);
+  EXPECT_EQ(r.shading.tint, DE_TINT_BASECOLOR);
+  EXPECT_EQ(settingsToJson(s)["tint"], "basecolor");
+}
+
+// The panel's "normal maps" checkbox and tint choice: defaults, bad values skipped and named, flags override.
+TEST(ViewerSettings, NormalMapsAndTint) {
+  const nlohmann::json defaults = settingsToJson(ViewerSettings{});
+  EXPECT_EQ(defaults["normalMaps"], true);
+  EXPECT_EQ(defaults["tint"], "none");
+  std::string problems;
+  ViewerSettings r =
+      settingsFromJson(nlohmann::json::parse(R"({"normalMaps": "yes", "tint": "red"})"), ViewerSettings{}, &problems);
+  EXPECT_NE(problems.find("normalMaps"), std::string::npos);
+  EXPECT_NE(problems.find("tint"), std::string::npos);
+  EXPECT_TRUE(r.shading.normalMaps);
+  EXPECT_EQ(r.shading.tint, DE_TINT_NONE);
+  ViewerSettings saved;
+  saved.shading.normalMaps = false;
+  saved.shading.tint = DE_TINT_BASECOLOR;
+  SceneOptions flags;  // parsed defaults, not given: the saved choice stays
+  r = applyFlags(saved, flags, {});
+  EXPECT_FALSE(r.shading.normalMaps);
+  EXPECT_EQ(r.shading.tint, DE_TINT_BASECOLOR);
+  flags.tint = "none";
+  r = applyFlags(saved, flags, {"--tint"});
+  EXPECT_EQ(r.shading.tint, DE_TINT_NONE);
+  flags.noNormalMaps = true;
+  saved.shading.normalMaps = true;
+  r = applyFlags(saved, flags, {"--no-normal-maps"});
+  EXPECT_FALSE(r.shading.normalMaps);
+  flags.tint = "gold";
+  EXPECT_THROW(applyFlags(saved, flags, {"--tint"}), InputError);
 }
 
 TEST(ViewerSettings, FloatsAreWrittenShort) {

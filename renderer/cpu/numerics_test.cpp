@@ -1,6 +1,7 @@
 // numerics_test.cpp — the CPU side of the hard numerical cases (docs/numerics.md): the frame at every axis,
 // back-facing normals, the degenerate cone axis, t -> 0 and t = 1, the horizon, poles and the u wrap,
-// sanitising, camera matrices at extreme distances, and the running mean's rounding over 10 000 frames.
+// sanitising, camera matrices at extreme distances, the running mean's rounding over 10 000 frames, and
+// normal-mapped normals (facing away, degenerate tangents, non-finite inputs).
 // The GPU side (the same cases rendered with lavapipe against a CPU mirror) is tests/stability/.
 #include <algorithm>
 #include <cmath>
@@ -568,6 +569,79 @@ TEST(Numerics, NanTransformIsSkippedWithAWarning) {
   const OrbitCamera cam = defaultCamera(*r);
   const CameraMatrices m = cameraMatrices(cam, 64, 64);
   EXPECT_TRUE(finiteMat(m.viewProj) && finiteMat(m.invViewProj));
+}
+
+// Normal maps (docs/numerics.md, "Normal maps"): for any frame and texel, finite inputs give a unit normal,
+// and non-finite or degenerate ones give the interpolated normal itself; perturbNormal is continuous in the
+// texel away from m = 0 and in the tangent away from the 1e-3 rad threshold.
+TEST(Numerics, NormalMapsNeverProduceNaN) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  long fallbacks = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const dvec3 n = randomUnit(rng);
+    glm::dvec4 t(randomUnit(rng) * (u(rng) < 0.01 ? 1e-30 : 1.0), u(rng) < 0.5 ? -1.0 : 1.0);
+    dvec3 texel(u(rng), u(rng), u(rng));
+    double scale = u(rng) * 4.0 - 2.0;
+    switch (i % 16) {  // one case in two with something broken
+      case 0: t.x = nan; break;
+      case 1: t = glm::dvec4(inf, 0, 0, 1); break;
+      case 2: t = glm::dvec4(n, 1.0); break;
+      case 3: t = glm::dvec4(0.0); break;
+      case 4: texel = dvec3(0.5); break;
+      case 5: texel.y = nan; break;
+      case 6: scale = nan; break;
+      case 7: t.w = nan; break;
+      default: break;
+    }
+    const dvec3 p = sh::perturbNormal(n, t, texel, scale);
+    ASSERT_TRUE(finite(p)) << i;
+    ASSERT_NEAR(glm::length(p), 1.0, 1e-12) << i;
+    fallbacks += p == n;
+  }
+  std::printf("normal maps: 200000 random frames and texels, %ld fall back to n\n", fallbacks);
+  EXPECT_GT(fallbacks, 200000 / 16 * 5);  // at least the broken cases 0-6 (case 7: w NaN counts as +1)
+  // Continuity: a 1e-7 change of the texel or the tangent moves the result by O(1e-7) (|m| ~ 1, frame well away
+  // from the threshold).
+  double worst = 0.0;
+  for (int i = 0; i < 10000; ++i) {
+    const dvec3 n = randomUnit(rng);
+    const dvec3 tt = glm::normalize(glm::cross(n, randomUnit(rng)));
+    const glm::dvec4 t(tt, 1.0);
+    const dvec3 texel(0.5 + 0.4 * (u(rng) - 0.5), 0.5 + 0.4 * (u(rng) - 0.5), 0.75 + 0.25 * u(rng));
+    const dvec3 a = sh::perturbNormal(n, t, texel, 1.0);
+    const dvec3 b = sh::perturbNormal(n, t, texel + dvec3(1e-7, -1e-7, 1e-7), 1.0);
+    const dvec3 c = sh::perturbNormal(n, t + glm::dvec4(1e-7 * randomUnit(rng), 0.0), texel, 1.0);
+    worst = std::max({worst, glm::distance(a, b), glm::distance(a, c)});
+  }
+  std::printf("normal maps: a 1e-7 change of texel or tangent moves n by at most %.2e\n", worst);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// A mapped normal that faces away from the viewer (a steep map at a grazing view): faceViewer bends it back,
+// so r leaves the shading surface and the cone axis is well defined, as for interpolated normals.
+TEST(Numerics, NormalMappedNormalsFacingAway) {
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  long away = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const dvec3 n(0, 0, 1);
+    const glm::dvec4 t(1, 0, 0, 1);
+    // A view 1 .. 30 degrees above the surface, a map tilting the normal by up to 80 degrees (scale 6).
+    const double elev = glm::radians(1.0 + 29.0 * u(rng)), az = 2.0 * DE_PI * u(rng);
+    const dvec3 v = -dvec3(std::cos(elev) * std::cos(az), std::cos(elev) * std::sin(az), std::sin(elev));
+    const dvec3 m = glm::normalize(dvec3(u(rng) - 0.5, u(rng) - 0.5, 0.2 + 0.8 * u(rng)));
+    const dvec3 ns = sh::perturbNormal(n, t, (m + 1.0) * 0.5, 6.0);
+    away += glm::dot(ns, v) > 0.0;
+    const dvec3 f = sh::faceViewer(ns, v);
+    ASSERT_LE(glm::dot(f, v), -1e-3 * (1.0 - 1e-6)) << i;  // bent to n.v = -eps to within eps^3 / 2
+    const dvec3 r = sh::reflectRay(v, f);
+    ASSERT_GE(glm::dot(r, f), 1e-3 * (1.0 - 1e-6)) << i;
+    for (double tr : {0.0, 0.5, 1.0}) ASSERT_NEAR(glm::length(sh::coneAxis(f, r, tr)), 1.0, 1e-12);
+  }
+  std::printf("normal maps: %ld of 100000 steep mapped normals face away from the viewer\n", away);
+  EXPECT_GT(away, 10000);  // the case occurs often here (the test could fail)
 }
 
 }  // namespace

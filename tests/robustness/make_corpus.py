@@ -9,11 +9,13 @@ Layout under OUT:
   decoy.bin, decoy.png, decoy.hdr   files outside every model folder that no run may ever open
   cases/NNNN-name/                  one folder per case: the file under test and its companions
   manifest.tsv                      id, kind (model|env), main file (relative to the case folder),
-                                    expect (2: must be refused, 0: must load, any: 0 or 2), group, note
+                                    expect (2: must be refused, 0: must load, any: 0 or 2), group, note,
+                                    flags (extra `render` flags, e.g. --tint basecolor; may be empty)
 
 Groups: seed (valid inputs), truncation, bitflip, count (huge or wrong counts, offsets, strides),
 cycle (node graphs), uri (escapes and bad URIs), structure (wrong types and references), image
-(roughness textures inside models), header (.hdr/.exr headers), shared (tests/data/bad and hard).
+(roughness textures inside models), material (normal maps, tangents, base colour, KHR_texture_transform,
+KHR_mesh_quantization), header (.hdr/.exr headers), shared (tests/data/bad and hard).
 """
 import argparse
 import base64
@@ -314,7 +316,7 @@ class Corpus:
         with open(os.path.join(root, "decoy.hdr"), "wb") as f:
             f.write(hdr_bytes(16, 8))
 
-    def add(self, kind, name, main, files, expect="any", group="", note="", links=None, fifos=(), dirs=()):
+    def add(self, kind, name, main, files, expect="any", group="", note="", links=None, fifos=(), dirs=(), flags=""):
         case = "%04d-%s" % (len(self.rows), name)
         d = os.path.join(self.root, "cases", case)
         os.makedirs(d)
@@ -329,11 +331,11 @@ class Corpus:
             os.mkfifo(os.path.join(d, rel))
         for rel in dirs:
             os.makedirs(os.path.join(d, rel), exist_ok=True)
-        self.rows.append((case, kind, main, expect, group, note.replace("\t", " ")))
+        self.rows.append((case, kind, main, expect, group, note.replace("\t", " "), flags))
 
     def write_manifest(self):
         with open(os.path.join(self.root, "manifest.tsv"), "w") as f:
-            f.write("id\tkind\tmain\texpect\tgroup\tnote\n")
+            f.write("id\tkind\tmain\texpect\tgroup\tnote\tflags\n")
             for r in self.rows:
                 f.write("\t".join(r) + "\n")
 
@@ -365,11 +367,12 @@ def gltf_cases(c):
     txt = lambda d: json.dumps(d, indent=1).encode()
     companions = {"quad.bin": qb, "rough.png": rough}
 
-    def model(name, doc, expect="any", group="structure", note="", extra=None, links=None, fifos=(), dirs=(), omit=()):
+    def model(name, doc, expect="any", group="structure", note="", extra=None, links=None, fifos=(), dirs=(), omit=(),
+              flags=""):
         files = {k: v for k, v in companions.items() if k not in omit}
         files.update(extra or {})
         files["model.gltf"] = doc if isinstance(doc, bytes) else txt(doc)
-        c.add("model", name, "model.gltf", files, expect, group, note, links, fifos, dirs)
+        c.add("model", name, "model.gltf", files, expect, group, note, links, fifos, dirs, flags)
 
     glb_bin = qb + b"\0" * ((4 - len(qb) % 4) % 4)
     glb_doc = quad_doc(buffer_uri=None, image_view=True, bin_length=len(glb_bin) + len(rough))
@@ -594,6 +597,142 @@ def gltf_cases(c):
           "invalid UTF-8 in a string")
     model("bom", b"\xef\xbb\xbf" + txt(base), "any", "structure", "UTF-8 byte order mark")
     model("numbers-huge", txt(base).replace(b'"count": 4', b'"count": 1e999'), "any", "structure", "count 1e999")
+    material_cases(c, base, qb, model)
+
+
+def material_docs(base, qb):
+    """The quad with TANGENT (accessor 4, bufferView 6 after the sparse views), a normal map (image 1,
+    normal.png) and a base colour (image 2, base.png, read with --tint basecolor only); the quad in
+    KHR_mesh_quantization formats. Returns (doc, buffer, quantized doc, its buffer)."""
+    tan_bin = qb + b"".join(struct.pack("<4f", 1, 0, 0, 1) for _ in range(4))
+    mat = copy.deepcopy(base)
+    mat["buffers"][0]["byteLength"] = len(tan_bin)
+    mat["bufferViews"].append({"buffer": 0, "byteOffset": len(qb), "byteLength": 64, "target": 34962})
+    mat["accessors"].append({"bufferView": 6, "componentType": 5126, "count": 4, "type": "VEC4"})
+    mat["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = 4
+    mat["materials"][0]["normalTexture"] = {"index": 1, "scale": 0.8}
+    mat["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 2}
+    mat["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = [0.9, 0.5, 0.2, 1.0]
+    mat["textures"] += [{"source": 1, "sampler": 0}, {"source": 2}]
+    mat["images"] += [{"uri": "normal.png"}, {"uri": "base.png"}]
+    # SHORT positions (half size, under a node scale of 2), BYTE normals, USHORT texture coordinates.
+    qbin = b"".join(struct.pack("<3h2x", *p) for p in [(-16384, -16384, 0), (16384, -16384, 0), (16384, 16384, 0),
+                                                       (-16384, 16384, 0)])  # 0..32
+    qbin += b"".join(struct.pack("<3bx", 0, 0, 127) for _ in range(4))       # 32..48
+    qbin += b"".join(struct.pack("<2H", *t) for t in [(0, 0), (65535, 0), (65535, 65535), (0, 65535)])  # 48..64
+    qbin += struct.pack("<6H", 0, 1, 2, 0, 2, 3)                              # 64..76
+    qdoc = copy.deepcopy(base)
+    qdoc["extensionsUsed"] = ["KHR_mesh_quantization"]
+    qdoc["extensionsRequired"] = ["KHR_mesh_quantization"]
+    qdoc["nodes"][1]["scale"] = [2, 2, 2]
+    qdoc["buffers"][0]["byteLength"] = len(qbin)
+    qdoc["bufferViews"] = [{"buffer": 0, "byteOffset": 0, "byteLength": 32, "byteStride": 8},
+                           {"buffer": 0, "byteOffset": 32, "byteLength": 16, "byteStride": 4},
+                           {"buffer": 0, "byteOffset": 48, "byteLength": 16},
+                           {"buffer": 0, "byteOffset": 64, "byteLength": 12}]
+    qdoc["accessors"] = [{"bufferView": 0, "componentType": 5122, "normalized": True, "count": 4, "type": "VEC3"},
+                         {"bufferView": 1, "componentType": 5120, "normalized": True, "count": 4, "type": "VEC3"},
+                         {"bufferView": 2, "componentType": 5123, "normalized": True, "count": 4, "type": "VEC2"},
+                         {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"}]
+    return mat, tan_bin, qdoc, qbin
+
+
+TRANSFORM = {"KHR_texture_transform": {"offset": [0.5, -1], "rotation": 1.2, "scale": [3, -2]}}
+
+
+def with_transforms(mat):
+    d = copy.deepcopy(mat)
+    m = d["materials"][0]
+    for slot in (m["normalTexture"], m["pbrMetallicRoughness"]["baseColorTexture"],
+                 m["pbrMetallicRoughness"]["metallicRoughnessTexture"]):
+        slot["extensions"] = copy.deepcopy(TRANSFORM)
+    d["extensionsUsed"] = ["KHR_texture_transform"]
+    d["extensionsRequired"] = ["KHR_texture_transform"]
+    return d
+
+
+def material_cases(c, base, qb, model):
+    """Normal maps, tangents, base colour, KHR_texture_transform, KHR_mesh_quantization (group material).
+    Bit flips use their own generator, so the other groups' cases keep their bytes."""
+    rng = random.Random(c.rng.random())
+    nmap = png_bytes(4, 4)
+    mat, tan_bin, qdoc, qbin = material_docs(base, qb)
+    mfiles = {"quad.bin": tan_bin, "normal.png": nmap, "base.png": png_bytes(3, 5, 4)}
+    tint = "--tint basecolor"
+
+    def flips(data, n, lo, hi, bits):
+        out = []
+        for _ in range(n):
+            b = bytearray(data)
+            for _ in range(bits):
+                b[rng.randrange(lo, hi)] ^= 1 << rng.randrange(8)
+            out.append(bytes(b))
+        return out
+
+    model("mat-seed", mat, "0", "material", "normal map, TANGENT, base colour (tinted)", mfiles, flags=tint)
+    model("mat-seed-generated", set_path(mat, ["meshes", 0, "primitives", 0, "attributes", "TANGENT"], DELETE), "0",
+          "material", "normal map, tangents generated", mfiles)
+    model("mat-seed-transform", with_transforms(mat), "0", "material", "KHR_texture_transform on every slot", mfiles,
+          flags=tint)
+    for i, bad in enumerate([{"offset": [1e308, 1e308]}, {"rotation": "x"}, {"scale": [0, 0]}, {"scale": 3},
+                             {"texCoord": 2**40}, {"texCoord": -1}, [], {"offset": [1, 2, 3]}]):
+        d = set_path(mat, ["materials", 0, "normalTexture", "extensions"], {"KHR_texture_transform": bad})
+        model("mat-transform-%d" % i, d, "0", "material", "bad KHR_texture_transform %s (ignored)" % json.dumps(bad),
+              mfiles)
+    # TANGENT accessors and normalTexture references: wrong formats, counts, bounds, indices, values.
+    for i, (path, v, what) in enumerate([
+            (["accessors", 4, "type"], "VEC3", "TANGENT VEC3"), (["accessors", 4, "componentType"], 5121, "TANGENT ubyte"),
+            (["accessors", 4, "count"], 3, "TANGENT count 3 of 4"), (["accessors", 4, "count"], 2**31, "TANGENT count 2^31"),
+            (["accessors", 4, "byteOffset"], 4, "TANGENT past its view"),
+            (["bufferViews", 6, "byteOffset"], 2**32, "TANGENT view offset 2^32"),
+            (["meshes", 0, "primitives", 0, "attributes", "TANGENT"], 99, "TANGENT accessor 99"),
+            (["materials", 0, "normalTexture", "index"], 9, "normalTexture index 9"),
+            (["materials", 0, "normalTexture", "scale"], 1e300, "normalTexture scale 1e300"),
+            (["materials", 0, "normalTexture", "scale"], "x", "normalTexture scale 'x'"),
+            (["materials", 0, "normalTexture", "texCoord"], 3, "normalTexture TEXCOORD_3"),
+            (["textures", 1, "source"], 9, "normal texture source 9"),
+            (["meshes", 0, "primitives", 0, "attributes", "TEXCOORD_0"], DELETE, "normal map without TEXCOORD_0")]):
+        model("mat-tangent-%d" % i, set_path(mat, path, v), "any", "material", what, mfiles)
+    nan_tan = qb + b"".join(struct.pack("<4f", *t) for t in [(0, 0, 0, 1), (float("nan"), 0, 0, 1),
+                                                             (float("inf"), 1, 0, -1), (0, 0, 1, 0)])
+    model("mat-tangent-values", mat, "0", "material", "zero, NaN, Inf and normal-parallel TANGENTs (repaired)",
+          dict(mfiles, **{"quad.bin": nan_tan}))
+    for i, b in enumerate(flips(tan_bin, 6, len(qb), len(tan_bin), 3)):
+        model("mat-tangent-flip-%d" % i, mat, "0", "material", "TANGENT bytes with flipped bits",
+              dict(mfiles, **{"quad.bin": b}))
+    # Normal maps and base colours as images: the same checks as roughness textures; only used ones opened.
+    for name, img in [("cut", nmap[:40]), ("huge-ihdr", nmap[:16] + struct.pack(">II", 100000, 100000) + nmap[24:]),
+                      ("text", b"not an image\n"), ("grey16", png_bytes(3, 2, 1, 16)), ("grey-alpha", png_bytes(2, 2, 2))]:
+        model("mat-normal-" + name, mat, "any", "material", "normal map: " + name, dict(mfiles, **{"normal.png": img}))
+        model("mat-base-" + name, mat, "any", "material", "base colour (tinted): " + name,
+              dict(mfiles, **{"base.png": img}), flags=tint)
+    model("mat-base-unused", mat, "0", "material", "a broken base colour is never opened without the tint",
+          dict(mfiles, **{"base.png": b"garbage"}))
+    model("mat-normal-unused", mat, "0", "material", "a broken normal map is never opened with --no-normal-maps",
+          dict(mfiles, **{"normal.png": b"garbage"}), flags="--no-normal-maps")
+    for name, uri in [("dotdot", "../../decoy.png"), ("absolute", os.path.join(c.root, "decoy.png"))]:
+        model("mat-uri-normal-" + name, set_path(mat, ["images", 1, "uri"], uri), "2", "uri", "normal map URI " + uri,
+              mfiles)
+        model("mat-uri-base-" + name, set_path(mat, ["images", 2, "uri"], uri), "2", "uri",
+              "base colour URI (tinted) " + uri, mfiles, flags=tint)
+    for i, (v, what) in enumerate([([2, -1, 0.5, 1], "factor out of range"), ([1, 1], "factor of 2 values"),
+                                   ("red", "factor a string")]):
+        model("mat-base-factor-%d" % i, set_path(mat, ["materials", 0, "pbrMetallicRoughness", "baseColorFactor"], v),
+              "any", "material", "base colour: " + what, mfiles, flags=tint)
+    model("mat-base-index", set_path(mat, ["materials", 0, "pbrMetallicRoughness", "baseColorTexture", "index"], 7),
+          "2", "material", "base colour texture 7 (tinted)", mfiles, flags=tint)
+    # KHR_mesh_quantization: valid; without the extension; formats it does not allow; flipped bytes.
+    qfiles = {"quad.bin": qbin}
+    model("quant-seed", qdoc, "0", "material", "KHR_mesh_quantization quad", qfiles)
+    model("quant-undeclared", set_path(set_path(qdoc, ["extensionsUsed"], DELETE), ["extensionsRequired"], DELETE), "2",
+          "material", "quantized attributes without the extension", qfiles)
+    for i, (path, v, what) in enumerate([(["accessors", 1, "normalized"], False, "NORMAL BYTE not normalized"),
+                                         (["accessors", 0, "componentType"], 5125, "POSITION UNSIGNED_INT"),
+                                         (["accessors", 0, "byteOffset"], 8, "POSITION past its view"),
+                                         (["accessors", 2, "count"], 5, "TEXCOORD count 5 of 4")]):
+        model("quant-%d" % i, set_path(qdoc, path, v), "2", "material", what, qfiles)
+    for i, b in enumerate(flips(qbin, 6, 0, len(qbin), 3)):
+        model("quant-flip-%d" % i, qdoc, "any", "material", "quantized buffer with flipped bits", {"quad.bin": b})
 
 
 def env_cases(c, root):
@@ -778,6 +917,19 @@ def seeds_only(out, root):
                                  image_uri="data:image/png;base64," + base64.b64encode(rough).decode()),
             "cycle": set_path(base, ["nodes"], [{"children": [1]}, {"children": [0], "mesh": 0}]),
             "escape": set_path(base, ["buffers", 0, "uri"], "../b.bin")}
+    # Normal map, TANGENT, base colour, KHR_texture_transform, KHR_mesh_quantization: all in data: URIs (the
+    # fuzzer writes the model file alone, and loads with normal maps and base colour on).
+    b64 = lambda mime, data: "data:%s;base64,%s" % (mime, base64.b64encode(data).decode())
+    mat, tan_bin, qdoc, qbin = material_docs(base, qb)
+    mat["buffers"][0]["uri"] = b64("application/octet-stream", tan_bin)
+    for i, img in enumerate([rough, png_bytes(4, 4), png_bytes(3, 5, 4)]):
+        mat["images"][i]["uri"] = b64("image/png", img)
+    docs["material"] = mat
+    docs["material-generated"] = set_path(mat, ["meshes", 0, "primitives", 0, "attributes", "TANGENT"], DELETE)
+    docs["material-transform"] = with_transforms(mat)
+    qdoc["buffers"][0]["uri"] = b64("application/octet-stream", qbin)
+    qdoc["images"][0]["uri"] = b64("image/png", rough)
+    docs["quantized"] = qdoc
     for name, d in docs.items():
         with open(os.path.join(out, "gltf", name + ".gltf"), "wb") as f:
             f.write(b"\x00" + json.dumps(d).encode())

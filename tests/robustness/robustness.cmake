@@ -1,6 +1,6 @@
 # robustness.cmake — bad inputs end to end, confinement, output files, Vulkan failures, soak (CTest).
 # Included at the end of tests/tests.cmake. Every test runs with the Khronos validation layer on.
-#   robustness_corpus    ~600 malformed .gltf/.glb/.hdr/.exr through `diffenv render` (+ `compare`) under a
+#   robustness_corpus    ~650 malformed .gltf/.glb/.hdr/.exr through `diffenv render` (+ `compare`) under a
 #                        time limit and strace: exit 0 or 2, one-line errors, finite output, no file opened
 #                        outside the model folder (make_corpus.py, run_corpus.py)
 #   robustness_vulkan    no driver, --device 99, no layer, device lost (vk_shim), leak controls

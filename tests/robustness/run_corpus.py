@@ -305,7 +305,8 @@ class Runner:
         return r["rc"] == 0 and any(decoy in o for o in opened)
 
     def case(self, row):
-        cid, kind, main, expect, group, note = row
+        cid, kind, main, expect, group, note = row[:6]
+        flags = row[6].split() if len(row) > 6 else []  # extra render flags (e.g. --tint basecolor)
         case_dir = os.path.join(self.corpus, "cases", cid)
         run_dir = os.path.join(self.out, "runs", cid)
         os.makedirs(run_dir, exist_ok=True)
@@ -314,7 +315,8 @@ class Runner:
         size = ["--size", "16x16", "--samples", "1"]
         runs = []
         if kind == "model":
-            runs.append(("render", [self.diffenv, "render", main_path] + size + ["-o", os.path.join(run_dir, "out.exr")]))
+            runs.append(("render", [self.diffenv, "render", main_path] + size + flags +
+                         ["-o", os.path.join(run_dir, "out.exr")]))
         else:
             runs.append(("render", [self.diffenv, "render", "--env", main_path] + size +
                          ["-o", os.path.join(run_dir, "out.exr")]))

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -104,6 +105,7 @@ struct GPixel {
   bool eitherFrame = false;  // |b.z| < 1e-4: float and double may take either side of Duff's sign switch
   glm::dvec3 n{0.0}, v{0.0}, dir{0.0};
   double t = 0.0;
+  glm::dvec3 tint{1.0};
 };
 
 std::vector<GPixel> gbuffer(const Case& c) {
@@ -135,14 +137,13 @@ std::vector<GPixel> gbuffer(const Case& c) {
       if (!hit.hit()) continue;
       const Primitive& prim = scene.primitives[hit.primitive];
       const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
-      const glm::dvec3 pos = sp.position, normal = sp.normal;
-      glm::dvec2 uv = sp.uv;
       px.hit = true;
-      px.v = glm::normalize(pos - eye);
-      px.n = sh::safeNormalize(normal, -px.v);
-      if (!hit.frontFace) px.n = -px.n;
-      if (!prim.hasUv) uv = sh::fallbackUv(pos, glm::dvec3(prim.bounds.center()));
-      px.t = hitRoughness(scene, prim, uv, c.s);
+      px.v = glm::normalize(sp.position - eye);
+      const ShadingPoint shading = shadingPoint(scene, prim, sp, hit.frontFace, px.v, c.s);  // shade.frag's inputs
+      px.n = shading.n;
+      px.t = shading.t;
+      px.tint = shading.tint;
+      const glm::dvec2 uv = shading.uv;
       for (double du : {-1e-4, 1e-4})
         for (double dv : {-1e-4, 1e-4})
           if (hitRoughness(scene, prim, uv + glm::dvec2(du, dv), c.s) != px.t) px.ambiguous = true;
@@ -264,8 +265,8 @@ Mirror renderMirror(const Case& c, bool quadLod = false) {
           }
         }
       }
-      m.rgba[i] = glm::dvec4(sum / double(c.frames), 1.0);
-      m.other[i] = px.eitherFrame ? glm::dvec4(alt / double(c.frames), 1.0) : m.rgba[i];
+      m.rgba[i] = glm::dvec4(px.tint * sum / double(c.frames), 1.0);
+      m.other[i] = px.eitherFrame ? glm::dvec4(px.tint * alt / double(c.frames), 1.0) : m.rgba[i];
       m.eitherFrame += px.eitherFrame;
     }
   return m;
@@ -667,6 +668,129 @@ TEST_F(GpuMirror, DegenerateGeometry) {
     std::snprintf(name, sizeof name, "bad normals t=%g", t);
     check(name, c, kRms, kP999, 0.03);
   }
+}
+
+// ---- normal maps and the tint -------------------------------------------------------------------------
+
+// A w x h RGBA normal map of the height h = a sin(2 pi k u) sin(2 pi k v) (8 bits, as a PNG would hold it).
+Texture bumpsMap(int w, int h, int k, double a, double scale = 1.0) {
+  Texture t;
+  t.width = w;
+  t.height = h;
+  t.channels = 4;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const double u = (i + 0.5) / w, v = (j + 0.5) / h, f = 2.0 * DE_PI * k;
+      const glm::dvec3 m = glm::normalize(glm::dvec3(-scale * a * f * std::cos(f * u) * std::sin(f * v),
+                                                     -scale * a * f * std::sin(f * u) * std::cos(f * v), 1.0));
+      for (int c = 0; c < 3; ++c) t.texels.push_back(uint8_t(std::lround((m[c] * 0.5 + 0.5) * 255.0)));
+      t.texels.push_back(255);
+    }
+  return t;
+}
+
+// `s` with material 0 normal-mapped by `map` (scale `scale`) and every primitive's tangents from `tangent`.
+Scene withNormalMap(Scene s, Texture map, float scale, const std::function<glm::vec4(const Vertex&)>& tangent) {
+  s.textures.push_back(std::move(map));
+  s.materials.at(0).normalTexture = int(s.textures.size()) - 1;
+  s.materials[0].normalScale = scale;
+  for (Primitive& p : s.primitives) {
+    p.tangents.clear();
+    for (const Vertex& v : p.vertices) p.tangents.push_back(tangent(v));
+  }
+  return s;
+}
+
+// The built-in sphere's tangent along +u: d/dphi of (sin phi, ., -cos phi), phi = (u - 1/2) 2 pi; w = +1 (the
+// bitangent cross(n, t) points along +v, down from the north pole).
+glm::vec4 sphereTangent(const Vertex& v) {
+  const double phi = (v.uv.x - 0.5) * DE_TWO_PI;
+  return glm::vec4(float(std::cos(phi)), 0.0f, float(std::sin(phi)), 1.0f);
+}
+
+// Normal-mapped plane and sphere, a map steep enough that mapped normals face away from the viewer, a map
+// that filters to m = 0, degenerate tangents, a KHR_texture_transform'd map, and the base colour tint.
+// The steep map and the tint's texture (channels jumping 0 .. 255 between texels) turn the rasteriser's
+// 1/256-pixel vertex snapping into one-pixel errors at the sphere's silhouette (max 2e-2, at (32, 9)): a
+// looser RMS there, as for the bumpy normals above.
+TEST_F(GpuMirror, NormalMapsAndTint) {
+  const Scene plainQuad = quad({0, 0, 1}, {0, 0, 1}, true, 8);
+  const auto quadTangent = [](const Vertex&) { return glm::vec4(1, 0, 0, 1); };  // quad(+z): u along +x
+  static const Scene plane = withNormalMap(plainQuad, bumpsMap(32, 32, 2, 0.08), 1.0f, quadTangent);
+  static const Scene sphere = withNormalMap(makeSphereScene(64, 32), bumpsMap(64, 32, 4, 0.03), 1.0f, sphereTangent);
+  static const Scene steep = withNormalMap(makeSphereScene(64, 32), bumpsMap(64, 32, 4, 0.03), 6.0f, sphereTangent);
+  static const Scene grey = [&] {
+    Texture g;
+    g.width = g.height = 8;
+    g.channels = 4;
+    for (int i = 0; i < 64; ++i)
+      for (uint8_t c : {uint8_t(127 + (i + i / 8) % 2), uint8_t(127 + (i + i / 8) % 2), uint8_t(127 + (i + i / 8) % 2),
+                        uint8_t(255)})
+        g.texels.push_back(c);
+    return withNormalMap(plainQuad, g, 1.0f, quadTangent);
+  }();
+  static const Scene degenerate = [&] {
+    Scene s = withNormalMap(makeSphereScene(64, 32), bumpsMap(64, 32, 4, 0.03), 1.0f, sphereTangent);
+    std::vector<glm::vec4>& t = s.primitives[0].tangents;
+    for (size_t i = 0; i < t.size(); i += 3)  // along the normal, zero, NaN: n itself at those vertices
+      t[i] = i % 9 == 0   ? glm::vec4(s.primitives[0].vertices[i].normal, 1.0f)
+             : i % 9 == 3 ? glm::vec4(0.0f)
+                          : glm::vec4(NAN, 0.0f, 0.0f, 1.0f);
+    return s;
+  }();
+  static const Scene transformed = [&] {
+    Scene s = sphere;
+    s.materials[0].normalUv.row0 = glm::vec3(1.2f * std::cos(0.4f), 1.2f * std::sin(0.4f), 0.1f);
+    s.materials[0].normalUv.row1 = glm::vec3(-1.2f * std::sin(0.4f), 1.2f * std::cos(0.4f), -0.3f);
+    return s;
+  }();
+  static const Scene tinted = [&] {
+    Scene s = sphere;
+    Texture base;  // 16 x 8 sRGB colours, opaque
+    base.width = 16;
+    base.height = 8;
+    base.channels = 4;
+    base.srgb = true;
+    for (int i = 0; i < 128; ++i)
+      for (uint8_t c : {uint8_t(i * 2), uint8_t(255 - i), uint8_t((i * 37) % 256), uint8_t(255)})
+        base.texels.push_back(c);
+    s.textures.push_back(base);
+    s.materials[0].baseColorTexture = int(s.textures.size()) - 1;
+    s.materials[0].baseColorFactor = glm::vec4(0.9f, 0.7f, 1.0f, 1.0f);
+    return s;
+  }();
+  struct Item {
+    const char* name;
+    const Scene* scene;
+    double t;
+    bool tint = false;
+    double maxRms = kRms;
+  };
+  for (const Item& it :
+       {Item{"normal-mapped plane", &plane, 0.0}, Item{"normal-mapped plane", &plane, 0.25},
+        Item{"normal-mapped sphere", &sphere, 0.0}, Item{"normal-mapped sphere", &sphere, 0.5},
+        Item{"steep map (faces away)", &steep, 0.0, false, 1e-3},
+        Item{"steep map (faces away)", &steep, 0.5, false, 1e-3}, Item{"map filtering to m = 0", &grey, 0.0},
+        Item{"degenerate tangents", &degenerate, 0.0}, Item{"texture transform", &transformed, 0.25},
+        Item{"tint", &tinted, 0.0, true, 1e-3}, Item{"tint", &tinted, 0.5, true, 1e-3}}) {
+    Case c = uniform(base(*it.scene), it.t, DE_METHOD_STRATIFIED);
+    if (it.scene == &plane || it.scene == &grey) {
+      c.cam.pitchDeg = 25.0;
+      c.cam.distance = 2.5;
+    }
+    c.s.tint = it.tint ? DE_TINT_BASECOLOR : DE_TINT_NONE;
+    char name[80];
+    std::snprintf(name, sizeof name, "%s t=%g", it.name, it.t);
+    check(name, c, it.maxRms);
+  }
+  // With normal maps off, a normal-mapped scene draws as the plain one, bit for bit.
+  Case on = uniform(base(sphere), 0.25, DE_METHOD_STRATIFIED), off = on;
+  off.s.normalMaps = false;
+  static const Scene plainSphere = makeSphereScene(64, 32);
+  Case plain = uniform(base(plainSphere), 0.25, DE_METHOD_STRATIFIED);
+  const ImageRGBA a = renderGpu(off), b = renderGpu(plain), m = renderGpu(on);
+  EXPECT_EQ(a.rgba, b.rgba);
+  EXPECT_NE(a.rgba, m.rgba);
 }
 
 // Camera at 1e-3 radii (inside the sphere: only the background), 1e6 radii, pitch +-90, a 1x1 target.

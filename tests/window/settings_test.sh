@@ -13,7 +13,7 @@ effective >"$OUT/defaults.json" && json_has roughnessSource '"material"' "$OUT/d
 start_xvfb
 # 1. Flags change the state; the viewer writes it on exit.
 if start_viewer first --settings "$S" --size 320x240 --frames 2 --roughness 0.7 --exposure 1.5 --tonemap reinhard \
-     --method stratified --samples 8; then
+     --method stratified --samples 8 --no-normal-maps --tint basecolor; then
   xdotool mousemove --window "$WID" 300 200 key --window "$WID" h  # the panel's visibility is state too
   sleep 1
   quit_viewer first
@@ -25,7 +25,7 @@ ls "$OUT"/.viewer.json.tmp* >/dev/null 2>&1 && fail "temporary file left behind"
 # 2. The next run restores it.
 effective >"$OUT/restored.json"
 for kv in 'roughness 0.7' 'roughnessSource "uniform"' 'exposure 1.5' 'tonemap "reinhard"' 'method "stratified"' \
-          'samples 8' 'showPanel false' 'windowWidth 320' 'windowHeight 240'; do
+          'samples 8' 'showPanel false' 'windowWidth 320' 'windowHeight 240' 'normalMaps false' 'tint "basecolor"'; do
   set -- $kv
   json_has "$1" "$2" "$OUT/restored.json" && pass "restored $1 = $2" || fail "not restored: $1 (want $2): $(grep "\"$1\"" "$OUT/restored.json")"
 done
