@@ -29,10 +29,11 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
+  std::string pyramid;    // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+
   bool noNormalMaps = false;  // --no-normal-maps: neither open the normal maps nor perturb with them
   std::string tint = "none";  // --tint none|basecolor
-  std::string pyramid;        // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
-  std::string sceneFlag;      // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
   std::set<std::string> implied;                 // flags whose values the named scene chose (the viewer takes them)
@@ -52,9 +53,10 @@ struct Size {
   uint32_t width, height;
 };
 Size parseSize(const std::string& s);
-Scene loadSceneOption(const std::string& scene);                               // prints the loader's warnings to stderr
-Scene loadSceneOption(const std::string& scene, const SceneContent& content);  // loads only what `content` uses
-SceneContent contentFrom(const ShadingSettings& s);                            // what shading with `s` needs loaded
+Scene loadSceneOption(const std::string& scene);  // prints the loader's warnings to stderr
+// The same, loading only what `content` uses (contentFrom: what shading with `s` needs).
+Scene loadSceneOption(const std::string& scene, const SceneContent& content);
+SceneContent contentFrom(const ShadingSettings& s);
 Environment loadEnvironmentOption(const std::string& env);
 ShadingSettings shadingFrom(const SceneOptions& o);
 DisplaySettings displayFrom(const SceneOptions& o);

@@ -34,17 +34,18 @@ struct ViewerSession {
   Loaders loaders;
   ViewerStatus status;
   UiText text;
-  OrbitCamera camera, home;                  // home: where R returns to
-  SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
-  std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
-  std::optional<FrameInputs> shown;          // what the running mean holds
-  double lastChange = -1e9;                  // glfwGetTime() of the last change of FrameInputs
+  OrbitCamera camera, home;          // home: where R returns to
+  std::optional<FrameInputs> shown;  // what the running mean holds
+  double lastChange = -1e9;          // glfwGetTime() of the last change of FrameInputs
   double lastScroll = -1e9;
   double lastFrameTime = 0.0;
   bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
   bool flagShotDone = false;
   std::string title;                 // the window's title now
   std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
+
+  SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
+  std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

@@ -22,9 +22,11 @@ struct ShadingSettings {
   uint32_t samples = 16;  // cone samples per pixel per frame
   uint32_t seed = 1;
   bool background = true;
-  float luminanceClamp = 0.0f;   // per-sample luminance cap, 0 = off
-  bool normalMaps = true;        // perturb normals with the materials' normal maps (where the scene has them)
-  uint32_t tint = DE_TINT_NONE;  // DE_TINT_BASECOLOR: the reflection times the base colour (not the paper's model)
+  float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
+  // Perturb normals with the materials' normal maps (where the scene has them).
+  bool normalMaps = true;
+  // DE_TINT_BASECOLOR: the reflection times the material's base colour (not the paper's model).
+  uint32_t tint = DE_TINT_NONE;
 };
 
 struct DisplaySettings {
