@@ -351,23 +351,13 @@ std::string transformProblem(const glm::dmat4& world) {
   return "";
 }
 
-// Builds one world-space instance; false when a vertex overflows float (the mesh is then skipped).
-// `fileTangents`, when given and the file has TANGENT: per output vertex, the tangent carried to world space by
-// the node's linear part (a direction on the surface, not a normal) and its sign, mirrored with the winding.
-bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, Primitive* out,
-                   std::vector<glm::dvec4>* fileTangents) {
+// The instance's positions in world space; bad[i] = 1 for a vertex no triangle uses or that is not finite.
+// False when a transformed vertex overflows float (the mesh is then skipped).
+bool worldPositions(const LocalPrim& lp, const glm::dmat3& lin, const glm::dvec3& shift, std::vector<glm::vec3>& wp,
+                    std::vector<uint8_t>& bad) {
   const size_t n = lp.positions.size() / 3;
-  const glm::dmat3 lin(world);
-  const glm::dvec3 shift(world[3]);
-  // Unit columns for the orientation (a tiny scale's determinant underflows); normals only need a direction,
-  // so the inverse transpose is taken of lin scaled to unit size.
-  const glm::dmat3 unit(unitOrZero(lin[0]), unitOrZero(lin[1]), unitOrZero(lin[2]));
-  const bool flip = glm::determinant(unit) < 0.0;  // mirrored: reverse the winding to stay counter-clockwise
-  double size = 0.0;
-  for (int c = 0; c < 3; ++c) size = std::max({size, std::abs(lin[c].x), std::abs(lin[c].y), std::abs(lin[c].z)});
-  const glm::dmat3 normalMatrix = glm::inverseTranspose(lin / size);
-  std::vector<glm::vec3> wp(n);
-  std::vector<uint8_t> bad(n, 1);  // 1: not referenced or not finite
+  wp.assign(n, glm::vec3(0.0f));
+  bad.assign(n, 1);
   for (uint32_t v : lp.triangles) bad[v] = 0;
   for (size_t i = 0; i < n; ++i) {
     if (bad[i]) continue;
@@ -380,8 +370,14 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
     if (!fitsFloat(q)) return false;
     wp[i] = glm::vec3(q);
   }
+  return true;
+}
 
-  std::vector<uint32_t> remap(n, UINT32_MAX), source;  // source: output vertex -> local vertex
+// The triangles kept (finite, non-zero area, counter-clockwise after a mirroring `flip`) as out->indices
+// into a compact vertex list; returns, per output vertex, the local vertex it comes from.
+std::vector<uint32_t> keptTriangles(const LocalPrim& lp, const std::vector<glm::vec3>& wp,
+                                    const std::vector<uint8_t>& bad, bool flip, Repairs& rep, Primitive* out) {
+  std::vector<uint32_t> remap(wp.size(), UINT32_MAX), source;
   out->indices.reserve(lp.triangles.size());
   for (size_t t = 0; t + 2 < lp.triangles.size(); t += 3) {
     uint32_t v[3] = {lp.triangles[t], lp.triangles[t + 1], lp.triangles[t + 2]};
@@ -402,6 +398,52 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
       out->indices.push_back(remap[k]);
     }
   }
+  return source;
+}
+
+// Smooth area-weighted normals from the kept triangles for the vertices marked in `needs`; a vertex whose
+// sum cancels takes a face normal.
+void smoothNormals(Primitive* out, const std::vector<uint8_t>& needs) {
+  const size_t count = out->vertices.size();
+  const std::vector<uint32_t>& idx = out->indices;
+  auto face = [&](size_t f) {
+    return faceNormal(out->vertices[idx[f]].position, out->vertices[idx[f + 1]].position,
+                      out->vertices[idx[f + 2]].position);
+  };
+  std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
+  std::vector<uint32_t> firstFace(count, UINT32_MAX);
+  for (size_t f = 0; f < idx.size(); f += 3) {
+    glm::dvec3 weighted = face(f);  // crosses of float positions lie in 1e-90..1e78: double sums stay finite
+    for (size_t k = f; k < f + 3; ++k) {
+      sum[idx[k]] += weighted;
+      if (firstFace[idx[k]] == UINT32_MAX) firstFace[idx[k]] = uint32_t(f);
+    }
+  }
+  for (size_t i = 0; i < count; ++i) {
+    if (!needs[i]) continue;
+    glm::dvec3 nrm = unitOrZero(sum[i]);
+    if (nrm == glm::dvec3(0.0)) nrm = unitOrZero(face(firstFace[i]));  // every kept face has a normal
+    out->vertices[i].normal = glm::vec3(nrm);
+  }
+}
+
+// Builds one world-space instance; false when a vertex overflows float (the mesh is then skipped).
+// `fileTangents`, when given and the file has TANGENT: per output vertex, the tangent carried to world space by
+// the node's linear part (a direction on the surface, not a normal) and its sign, mirrored with the winding.
+bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, Primitive* out,
+                   std::vector<glm::dvec4>* fileTangents) {
+  const glm::dmat3 lin(world);
+  // Unit columns for the orientation (a tiny scale's determinant underflows); normals only need a direction,
+  // so the inverse transpose is taken of lin scaled to unit size.
+  const glm::dmat3 unit(unitOrZero(lin[0]), unitOrZero(lin[1]), unitOrZero(lin[2]));
+  const bool flip = glm::determinant(unit) < 0.0;  // mirrored: reverse the winding to stay counter-clockwise
+  double size = 0.0;
+  for (int c = 0; c < 3; ++c) size = std::max({size, std::abs(lin[c].x), std::abs(lin[c].y), std::abs(lin[c].z)});
+  const glm::dmat3 normalMatrix = glm::inverseTranspose(lin / size);
+  std::vector<glm::vec3> wp;
+  std::vector<uint8_t> bad;
+  if (!worldPositions(lp, lin, glm::dvec3(world[3]), wp, bad)) return false;
+  const std::vector<uint32_t> source = keptTriangles(lp, wp, bad, flip, rep, out);
 
   const size_t count = source.size();
   out->vertices.resize(count);
@@ -436,29 +478,7 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
       if (nrm == glm::dvec3(0.0)) needs[i] = 1, rep.badNormals++;
     }
   }
-  if (std::find(needs.begin(), needs.end(), 1) == needs.end()) return true;
-
-  // Smooth area-weighted normals from the kept triangles; a vertex whose sum cancels takes a face normal.
-  const std::vector<uint32_t>& idx = out->indices;
-  auto face = [&](size_t f) {
-    return faceNormal(out->vertices[idx[f]].position, out->vertices[idx[f + 1]].position,
-                      out->vertices[idx[f + 2]].position);
-  };
-  std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
-  std::vector<uint32_t> firstFace(count, UINT32_MAX);
-  for (size_t f = 0; f < idx.size(); f += 3) {
-    glm::dvec3 weighted = face(f);  // crosses of float positions lie in 1e-90..1e78: double sums stay finite
-    for (size_t k = f; k < f + 3; ++k) {
-      sum[idx[k]] += weighted;
-      if (firstFace[idx[k]] == UINT32_MAX) firstFace[idx[k]] = uint32_t(f);
-    }
-  }
-  for (size_t i = 0; i < count; ++i) {
-    if (!needs[i]) continue;
-    glm::dvec3 nrm = unitOrZero(sum[i]);
-    if (nrm == glm::dvec3(0.0)) nrm = unitOrZero(face(firstFace[i]));  // every kept face has a normal
-    out->vertices[i].normal = glm::vec3(nrm);
-  }
+  if (std::find(needs.begin(), needs.end(), 1) != needs.end()) smoothNormals(out, needs);
   return true;
 }
 
