@@ -88,7 +88,7 @@ grep -q 'use --force' "$OUT/bench_existing.err" || fail "bench: the message does
 
 # 8. The viewer's --screenshot PATH: same rule as -o (needs Xvfb; skipped without it).
 if command -v Xvfb >/dev/null; then
-  Xvfb -displayfd 3 -screen 0 640x480x24 -nolisten tcp 3>"$OUT/display" 2>"$OUT/xvfb.log" &
+  Xvfb -displayfd 3 -screen 0 640x480x24 -nolisten tcp -noreset 3>"$OUT/display" 2>"$OUT/xvfb.log" &
   XVFB=$!
   for _ in $(seq 1 100); do [ -s "$OUT/display" ] && break; sleep 0.1; done
   cp "$OUT/keep.png" "$OUT/viewer.png"; ln "$OUT/viewer.png" "$OUT/viewer-keep.png"; old=$(inode "$OUT/viewer.png")

@@ -29,13 +29,14 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# start_xvfb: a 1280x800x24 screen on a display number the server picks itself. Exit 77 (CTest: skipped)
-# without Xvfb, xdotool or python3.
+# start_xvfb: a 1280x800x24 screen on a display number the server picks itself; -noreset, because a server
+# that resets when its last client leaves refuses the next viewer for a moment (a flaky "no display").
+# Exit 77 (CTest: skipped) without Xvfb, xdotool or python3.
 start_xvfb() {
   for tool in Xvfb xdotool python3; do
     command -v $tool >/dev/null || { echo "SKIP: $tool not installed (Debian: xvfb xdotool python3)"; exit 77; }
   done
-  Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp 3>"$OUT/display" 2>"$OUT/xvfb.log" &
+  Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp -noreset 3>"$OUT/display" 2>"$OUT/xvfb.log" &
   XVFB_PID=$!
   for _ in $(seq 1 100); do [ -s "$OUT/display" ] && break; sleep 0.1; done
   [ -s "$OUT/display" ] || { echo "FAIL: Xvfb did not start: $(tail -3 "$OUT/xvfb.log")" >&2; exit 1; }
