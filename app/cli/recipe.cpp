@@ -202,6 +202,8 @@ void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneO
   if (!has("--no-background")) scene.noBackground = !sh.background;
   if (!has("--luminance-clamp")) scene.luminanceClamp = sh.luminanceClamp;
   if (!has("--env-rotation")) scene.envRotation = sh.envRotationDeg;
+  if (!has("--no-normal-maps")) scene.noNormalMaps = !sh.normalMaps;
+  if (!has("--tint")) scene.tint = tintName(sh.tint);
   if (!has("--exposure")) scene.exposure = s.display.exposureEv;
   if (!has("--tonemap")) scene.tonemap = tonemapName(s.display.tonemap);
   if (!has("--frames") && r.frames) frames = r.frames;

@@ -49,6 +49,9 @@ struct ViewerSession {
   bool flagShotDone = false;
   std::string title;                 // the window's title now
   std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
+
+  SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
+  std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

@@ -83,6 +83,8 @@ json settingsToJson(const ViewerSettings& s) {
               {"background", sh.background},
               {"luminanceClamp", tidy(sh.luminanceClamp)},
               {"envRotation", tidy(float(wrapDegrees(sh.envRotationDeg)))},
+              {"normalMaps", sh.normalMaps},
+              {"tint", tintName(sh.tint)},
               {"accumulate", s.accumulate},
               {"previewScale", tidy(s.previewScale)},
               {"exposure", tidy(s.display.exposureEv)},
@@ -116,6 +118,10 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "envRotation", sh.envRotationDeg, problems,
         [](float v) { return std::isfinite(v) && std::fabs(v) <= 1e6f; });
   sh.envRotationDeg = float(wrapDegrees(sh.envRotationDeg));
+  field(j, "normalMaps", sh.normalMaps, problems, any);
+  std::string tint = tintName(sh.tint);
+  field(j, "tint", tint, problems, [](const std::string& v) { return tintFromName(v).has_value(); });
+  sh.tint = *tintFromName(tint);
   field(j, "accumulate", s.accumulate, problems, any);
   field(j, "previewScale", s.previewScale, problems,
         [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
@@ -207,6 +213,8 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
   if (has("--no-background")) sh.background = fs.background;
   if (has("--luminance-clamp")) sh.luminanceClamp = fs.luminanceClamp;
   if (has("--env-rotation")) sh.envRotationDeg = fs.envRotationDeg;
+  if (has("--no-normal-maps")) sh.normalMaps = fs.normalMaps;
+  if (has("--tint")) sh.tint = fs.tint;
   if (has("--exposure")) s.display.exposureEv = fd.exposureEv;
   if (has("--tonemap")) s.display.tonemap = fd.tonemap;
   return s;
