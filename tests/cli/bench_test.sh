@@ -13,6 +13,8 @@ expect_input_error bad_method "$DIFFENV" bench -o "$OUT/bad" --methods paper,fas
 expect_input_error bad_env "$DIFFENV" bench -o "$OUT/bad" --env "$OUT/missing.hdr"
 expect_input_error bad_model "$DIFFENV" bench -o "$OUT/bad" --model "$OUT/missing.gltf"
 expect_input_error textured_without_model "$DIFFENV" bench -o "$OUT/bad" --scenes textured
+expect_input_error bad_tonemap "$DIFFENV" bench -o "$OUT/bad" --tonemap filmic
+expect_input_error bad_rotation "$DIFFENV" bench -o "$OUT/bad" --env-rotation nan
 run_capture unknown_flag "$DIFFENV" bench -o "$OUT/bad" --no-such-flag
 [ $RC -eq 2 ] && pass "unknown flag: exit 2" || fail "unknown flag: exit $RC (want 2)"
 [ ! -e "$OUT/bad/results.csv" ] && pass "bad flags write nothing" || fail "bad flags wrote $OUT/bad/results.csv"
