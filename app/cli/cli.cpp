@@ -122,6 +122,17 @@ void addViewer(CLI::App& app, Commands& c) {
   app.add_flag("--vsync", o.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
   app.add_flag("--hide-panel", o.hidePanel, "viewer: start with the panel hidden (H toggles it)");
   app.add_flag("-v,--verbose", o.verbose, "viewer: status lines on stderr");
+  app.add_option("--frame-target", o.frameTargetText,
+                 "viewer: the frame budget's target interval in ms while the view moves (default 33; "
+                 "--benchmark-interaction also takes `mirror`: the mirror frame measured first)");
+  app.add_flag("--no-frame-budget", o.noFrameBudget,
+               "viewer: no frame budget (the preview scale while dragging, the chosen estimator always)");
+  app.add_flag("--pin-estimator", o.pinEstimator,
+               "viewer: the frame budget keeps the chosen estimator while moving (--method pins it too)");
+  app.add_flag("--benchmark-interaction", o.benchmark,
+               "viewer: play a fixed input script (orbit, slider sweep, still, checker) and write -o DIR/frames.csv "
+               "and summary.json; exits 0");
+  app.add_flag("--quick", o.benchmarkQuick, "benchmark-interaction: the script at a fifth of its length");
   addDemoOptions(app, o.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
 }
 
@@ -148,6 +159,10 @@ int dispatch(const CLI::App& app, Commands& c, int argc, char** argv) {
   }
   ViewerOptions& v = c.viewer;
   v.given = givenSceneFlags(app);
+  if (v.benchmark) {  // -o is shared with --demo --headless: here it names the benchmark's folder
+    v.benchmarkDir = v.demo.outDir;
+    v.demo.outDir.clear();
+  }
   if (v.demo.enabled && v.demo.headless)  // no window: the demo's own path
     return guarded([&] { return runDemoHeadless({v.scene, v.given, v.frames, v.device, v.demo}); });
   return guarded([&] { return runViewer(v); });

@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr double kStillPyramidSliceMs = 10.0;
+
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
   return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && a.shading == b.shading;
 }
@@ -101,6 +103,7 @@ void finishLoads(ViewerSession& s) {
         setScene(s.renderer, *m->value);
         s.home = homeCameraFor(s, *m->value, m->name);
         s.camera = s.home;
+        s.lastChange = timeNow();  // a new model counts as motion for the frame budget
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
         persistSettings(s);
@@ -115,6 +118,7 @@ void finishLoads(ViewerSession& s) {
     if (e->value) {
       try {
         setEnvironment(s.renderer, *e->value);
+        s.lastChange = timeNow();
         s.settings.env = e->name == "builtin" ? "" : absoluteOr(e->name);
         s.status.envName = nameOf(s.settings.env);
         persistSettings(s);
@@ -169,21 +173,33 @@ void applyRequests(ViewerSession& s, const UiRequests& req) {
   if (req.resetCamera) s.camera = s.home;
 }
 
-// Records and presents one frame; returns whether the renderer drew (false: only the panel changed).
-bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool render) {
+// Records and presents one frame; returns whether it was presented. `render`: the renderer draws (false:
+// only the panel changed). The GPU stamps split the frame into render, tone map and overlay.
+bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool render, FrameRecord& rec) {
   uint32_t image = 0;
-  if (!acquireImage(s.ctx, s.presenter, image)) return false;
+  double t = timeNow();
+  const bool acquired = acquireImage(s.ctx, s.presenter, image);
+  const double acquiredAt = timeNow();
+  rec.waitMs += (acquiredAt - t) * 1000.0;
+  if (!acquired) return false;
   VkCommandBuffer cmd = beginFrameCommands(s.ctx, s.presenter);
+  gpuTimerBegin(s.timer, cmd);
   if (render) {
     updateFrameParams(s.renderer, in);
-    gpuTimerBegin(s.timer, cmd);
     recordFrame(s.renderer, cmd, restart);
-    gpuTimerEnd(s.timer, cmd);
     s.shown = in;
   }
-  recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, s.settings.display, imguiRecord);
+  gpuTimerStamp(s.timer, cmd, kStampRender);
+  recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, s.settings.display, [&](VkCommandBuffer c) {
+    gpuTimerStamp(s.timer, c, kStampTonemap);
+    imguiRecord(c);
+    gpuTimerStamp(s.timer, c, kStampOverlay);
+  });
+  t = timeNow();
+  rec.recordMs += (t - acquiredAt) * 1000.0;
   submitAndPresent(s.ctx, s.presenter, image);
-  return render;
+  rec.presentMs = (timeNow() - t) * 1000.0;
+  return true;
 }
 
 // What the loop carries from one iteration to the next.
@@ -191,8 +207,13 @@ struct FrameLoop {
   VkExtent2D requested{};          // the framebuffer size the swapchain was made for
   std::optional<FrameInputs> key;  // camera + shading at full size: what "changed" means
   bool idle = false, lastRendered = false;
-  bool owedRestart = false;  // a change whose frame was not drawn (out-of-date swapchain)
-  double nextReport = 5.0;   // --verbose: frame statistics every 5 s
+  bool owedRestart = false;            // a change whose frame was not drawn (out-of-date swapchain)
+  double nextReport = 5.0;             // --verbose: frame statistics every 5 s
+  std::optional<RenderChoice> drawn;   // what the running mean holds (size, estimator, samples)
+  FrameRecord rec;                     // this iteration's frame, step by step
+  std::optional<FrameRecord> pending;  // the presented frame whose GPU times the next fence brings
+  double pendingInputAt = 0.0;         // when that frame's input was taken
+  double lastPresent = -1.0;           // when the last frame was presented (< 0: after a pause)
 };
 
 // Recreates the swapchain when it is stale or the framebuffer changed size; false when the surface has
@@ -224,13 +245,37 @@ bool drawUi(ViewerSession& s) {
   return uiActive;
 }
 
-// The target's size: the window's, or the preview scale of it while a gesture keeps changing the view.
-VkExtent2D targetSize(ViewerSession& s, VkExtent2D full, bool gesture, double now) {
-  const bool preview = gesture && now - s.lastChange < 0.3 && s.settings.previewScale < 0.999f;
-  s.status.preview = preview;
-  if (!preview) return full;
-  return {std::max(1u, uint32_t(full.width * s.settings.previewScale + 0.5f)),
-          std::max(1u, uint32_t(full.height * s.settings.previewScale + 0.5f))};
+VkExtent2D scaled(VkExtent2D full, float scale) {
+  return {std::max(1u, uint32_t(float(full.width) * scale + 0.5f)),
+          std::max(1u, uint32_t(float(full.height) * scale + 0.5f))};
+}
+
+// What the next frame draws: the frame budget's choice while the view moves (or the preview scale
+// while dragging with the budget off), the user's settings at full size when still.
+RenderChoice chooseFrame(ViewerSession& s, VkExtent2D full, bool gesture, double now) {
+  const ShadingSettings& user = s.settings.shading;
+  const double fullMp = double(full.width) * double(full.height) * 1e-6;
+  RenderChoice c;
+  if (s.settings.budget.enabled) {
+    const bool moving = gesture || now - s.lastChange < kMotionHoldS;
+    c = budgetChoose(s.budget, s.settings.budget, user, moving, fullMp, prefilteredReady(s.renderer));
+    s.status.predictedMs = c.interactive ? float(budgetPredictMs(s.budget, c, fullMp)) : 0.0f;
+  } else {
+    const bool preview = gesture && now - s.lastChange < 0.3 && s.settings.previewScale < 0.999f;
+    c = RenderChoice{preview ? s.settings.previewScale : 1.0f, user.method, std::max(1u, user.samples), false};
+  }
+  s.status.preview = c.scale < 0.999f;
+  s.status.choice = c;
+  return c;
+}
+
+// While the view is still and the budget may switch estimators, a short slice of the prefiltered
+// pyramid per frame, so that the next motion finds it ready (the viewer never waits for it whole).
+void buildPyramidWhenStill(ViewerSession& s, const RenderChoice& c) {
+  const FrameBudget& b = s.settings.budget;
+  if (!b.enabled || b.pinEstimator || c.interactive || prefilteredReady(s.renderer)) return;
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED) return;  // updateFrameParams builds it
+  ensurePyramid(s.renderer, kStillPyramidSliceMs);
 }
 
 // --verbose: the median frame time every 5 s.
@@ -244,8 +289,9 @@ void reportFrameTimes(ViewerSession& s, FrameLoop& loop, VkExtent2D target, doub
                s.status.gpuMs, s.renderer.accumulated);
 }
 
-// Restarts the running mean on any change of camera or shading, accumulates otherwise (up to the frame
-// limit), draws and presents; then decides whether the next iteration may sleep.
+// Restarts the running mean on any change of camera or shading (or of what the frame budget draws),
+// accumulates otherwise (up to the frame limit), draws and presents; then decides whether the next
+// iteration may sleep.
 void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input, double now, bool uiActive) {
   const VkExtent2D full = s.presenter.swapchain.extent;
   FrameInputs k{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
@@ -253,26 +299,69 @@ void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   loop.key = k;
   if (changed) s.lastChange = now;
   const bool gesture = input.dragging || now - s.lastScroll < 0.3 || uiActive;
-  const VkExtent2D t = targetSize(s, full, gesture, now);
+  const RenderChoice choice = chooseFrame(s, full, gesture, now);
+  buildPyramidWhenStill(s, choice);
+  const VkExtent2D t = scaled(full, choice.scale);
   if (t.width != s.renderer.target.width || t.height != s.renderer.target.height)
     resizeTarget(s.renderer, t.width, t.height);
   s.status.targetWidth = t.width;
   s.status.targetHeight = t.height;
 
-  FrameInputs in{cameraMatrices(s.camera, int(t.width), int(t.height)), s.settings.shading};
-  const bool restart = changed || loop.owedRestart || s.renderer.accumulated == 0 || !s.shown;
+  ShadingSettings shading = s.settings.shading;
+  shading.method = choice.method;
+  shading.samples = choice.samples;
+  FrameInputs in{cameraMatrices(s.camera, int(t.width), int(t.height)), shading};
+  const bool newChoice = !loop.drawn || !(*loop.drawn == choice);
+  const bool restart = changed || newChoice || loop.owedRestart || s.renderer.accumulated == 0 || !s.shown;
   // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
-  const bool building = s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete;
+  const bool building = choice.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer);
   const bool render = restart || building || s.renderer.accumulated < frameLimit(s);
-  const bool rendered = drawFrame(s, in, restart, render);
+  FrameRecord& rec = loop.rec;
+  rec.appMs += (timeNow() - now) * 1000.0 - rec.uiMs;  // the choice, the pyramid slice and a resize
+  const bool presented = drawFrame(s, in, restart, render, rec);
+  const bool rendered = presented && render;
   loop.owedRestart = restart && !rendered;
+  if (rendered) loop.drawn = choice;
   if (rendered && loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
   if (rendered) s.lastFrameTime = now;
   loop.lastRendered = rendered;
   if (rendered) reportFrameTimes(s, loop, t, now);
+  if (presented) {
+    const double at = timeNow();
+    rec.timeMs = at * 1000.0;
+    rec.intervalMs = loop.lastPresent >= 0.0 ? (at - loop.lastPresent) * 1000.0 : 0.0;
+    loop.lastPresent = at;
+    rec.width = t.width;
+    rec.height = t.height;
+    rec.method =
+        choice.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer) ? DE_METHOD_FILTERED : choice.method;
+    rec.samples = choice.samples;
+    rec.accumulated = s.renderer.accumulated + (rendered ? 1 : 0);
+    rec.interactive = choice.interactive;
+    rec.restart = rendered && restart;
+    rec.rendered = rendered;
+    rec.overlayRedrawn = true;
+    loop.pending = rec;
+    loop.pendingInputAt = now;
+  }
   const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
-  loop.idle =
-      !render && !pendingShot && !busy(s.loaders, true) && !busy(s.loaders, false) && now - s.window.lastEvent > 0.5;
+  loop.idle = !render && !pendingShot && !s.bench && !busy(s.loaders, true) && !busy(s.loaders, false) &&
+              now - s.window.lastEvent > 0.5;
+}
+
+// After the fence of the frame presented last: its GPU times complete its record, which the frame
+// budget learns from (rendered frames only) and the benchmark writes.
+void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
+  if (!loop.pending) return;
+  FrameRecord f = *loop.pending;
+  loop.pending.reset();
+  f.gpu = gpu;
+  if (f.rendered && gpu.render > 0.0) {
+    RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,
+                       f.interactive};
+    budgetObserve(s.budget, drawn, double(f.width) * double(f.height) * 1e-6, gpu.render, f.intervalMs);
+  }
+  if (s.bench) benchRecord(*s.bench, f, f.timeMs * 1e-3, loop.pendingInputAt);
 }
 
 }  // namespace
@@ -281,21 +370,37 @@ void runFrameLoop(ViewerSession& s) {
   FrameLoop loop;
   loop.requested = s.presenter.swapchain.extent;
   while (!shouldClose(s.window)) {
+    double t = timeNow();
     waitFrame(s.ctx, s.presenter);
-    double gpu = gpuTimerRead(s.ctx, s.timer);
-    if (gpu >= 0.0) s.status.gpuMs = float(gpu);
+    FrameRecord& rec = loop.rec;
+    rec = FrameRecord{};
+    rec.waitMs = (timeNow() - t) * 1000.0;
+    GpuTimes gpu = gpuTimerRead(s.ctx, s.timer);
+    if (gpu.render >= 0.0) s.status.gpuMs = float(gpu.total());
+    finishRecord(s, loop, gpu);
+    if (s.bench) {
+      if (benchBetweenFrames(*s.bench, s, timeNow())) loop.lastPresent = -1.0;  // no interval across the mirror
+    }
     screenshots(s);
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);
-    if (loop.idle) glfwWaitEventsTimeout(0.25);
-    else glfwPollEvents();
+    if (s.bench) benchInject(*s.bench, s, timeNow());
+    t = timeNow();
+    if (loop.idle) {
+      glfwWaitEventsTimeout(0.25);
+      loop.lastPresent = -1.0;  // a pause is no frame interval
+    } else {
+      glfwPollEvents();
+    }
     const double now = timeNow();
+    rec.eventsMs = (now - t) * 1000.0;
 
     int fw = 0, fh = 0;
     framebufferSize(s.window, fw, fh);
     if (fw <= 0 || fh <= 0 || iconified(s.window)) {  // minimised: no swapchain of zero size, just wait
       takeInput(s.window);
       glfwWaitEventsTimeout(0.5);
+      loop.lastPresent = -1.0;
       continue;
     }
     WindowInput input = takeInput(s.window);
@@ -305,11 +410,17 @@ void runFrameLoop(ViewerSession& s) {
     hotReload(s, now);
     if (!keepSwapchainCurrent(s, loop, VkExtent2D{uint32_t(fw), uint32_t(fh)})) {
       glfwWaitEventsTimeout(0.1);  // the surface is 0x0 right now: wait for it
+      loop.lastPresent = -1.0;
       continue;
     }
+    t = timeNow();
     const bool uiActive = drawUi(s);
+    rec.uiMs = (timeNow() - t) * 1000.0;
     drawAndPresent(s, loop, input, now, uiActive);
   }
+  // The last frame's times (the benchmark's last row).
+  waitFrame(s.ctx, s.presenter);
+  finishRecord(s, loop, gpuTimerRead(s.ctx, s.timer));
 }
 
 std::string windowTitle(const ViewerSession& s) { return "diffenv - " + s.status.modelName + " - " + s.status.envName; }

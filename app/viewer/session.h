@@ -5,7 +5,9 @@
 #include <string>
 
 #include "app/demo/player.h"
+#include "app/viewer/budget.h"
 #include "app/viewer/imgui_backend.h"
+#include "app/viewer/interaction_bench.h"
 #include "app/viewer/loader.h"
 #include "app/viewer/presenter.h"
 #include "app/viewer/reload.h"
@@ -47,8 +49,10 @@ struct ViewerSession {
   double lastFrameTime = 0.0;
   bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
   bool flagShotDone = false;
-  std::string title;                 // the window's title now
-  std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
+  std::string title;                        // the window's title now
+  std::shared_ptr<DemoPlayer> demo;         // --demo: drives camera, shading and environment (app/demo/player.h)
+  BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
+  std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

@@ -84,6 +84,9 @@ json settingsToJson(const ViewerSettings& s) {
               {"luminanceClamp", tidy(sh.luminanceClamp)},
               {"accumulate", s.accumulate},
               {"previewScale", tidy(s.previewScale)},
+              {"frameBudget", s.budget.enabled},
+              {"frameTargetMs", tidy(s.budget.targetMs)},
+              {"pinEstimator", s.budget.pinEstimator},
               {"exposure", tidy(s.display.exposureEv)},
               {"tonemap", tonemapName(s.display.tonemap)},
               {"showPanel", s.showPanel},
@@ -115,6 +118,10 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "accumulate", s.accumulate, problems, any);
   field(j, "previewScale", s.previewScale, problems,
         [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
+  field(j, "frameBudget", s.budget.enabled, problems, any);
+  field(j, "frameTargetMs", s.budget.targetMs, problems,
+        [](float v) { return std::isfinite(v) && v >= kMinTargetMs && v <= kMaxTargetMs; });
+  field(j, "pinEstimator", s.budget.pinEstimator, problems, any);
   field(j, "exposure", s.display.exposureEv, problems,
         [](float v) { return std::isfinite(v) && std::fabs(v) <= 40.0f; });
   std::string tonemap = tonemapName(s.display.tonemap);
@@ -197,7 +204,10 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
     sh.checkerB = fs.checkerB;
   }
   if (has("--checker-scale")) sh.checkerScale = fs.checkerScale;
-  if (has("--method")) sh.method = fs.method;
+  if (has("--method")) {
+    sh.method = fs.method;
+    s.budget.pinEstimator = true;  // an estimator asked for by name is the one drawn, moving or still
+  }
   if (has("--samples")) sh.samples = fs.samples;
   if (has("--seed")) sh.seed = fs.seed;
   if (has("--no-background")) sh.background = fs.background;

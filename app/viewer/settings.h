@@ -7,6 +7,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "app/cli/scene_options.h"
+#include "app/viewer/budget.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
@@ -15,7 +16,8 @@ struct ViewerSettings {
   ShadingSettings shading;
   DisplaySettings display;
   bool accumulate = true;
-  float previewScale = 0.5f;  // internal resolution while dragging; 1 = off
+  float previewScale = 0.5f;  // internal resolution while dragging with the frame budget off; 1 = off
+  FrameBudget budget;         // the frame-budget controller (app/viewer/budget.h)
   bool showPanel = true;
   std::string model = "sphere";  // last model: path or "sphere"
   std::string env;               // last environment: path, installed name, or "" (built-in)
@@ -38,7 +40,8 @@ std::optional<ViewerSettings> loadSettingsFile(const std::string& path, std::str
 std::string saveSettingsFile(const std::string& path, const ViewerSettings& s);
 
 // The flags on the command line override the saved settings: `given` holds the names of the flags the
-// user gave ("scene", "--roughness", ...). Throws InputError for a bad flag value.
+// user gave ("scene", "--roughness", ...); --method also pins that estimator for the frame budget.
+// Throws InputError for a bad flag value.
 ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags, const std::set<std::string>& given);
 
 }  // namespace diffenv

@@ -40,6 +40,7 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   s.display.tonemap = DE_TONEMAP_CLAMP;
   s.accumulate = false;
   s.previewScale = 0.75f;
+  s.budget = FrameBudget{false, 50.0f, true};
   s.showPanel = false;
   s.model = "/m.glb";
   s.env = "/e.hdr";
@@ -52,6 +53,20 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   EXPECT_EQ(r.shading.roughnessMode, RoughnessMode::Checker);
   EXPECT_EQ(r.shading.checkerB, 0.9f);
   EXPECT_EQ(r.display.tonemap, DE_TONEMAP_CLAMP);
+  EXPECT_EQ(r.budget, s.budget);
+}
+
+TEST(ViewerSettings, FrameBudgetFieldsAreCheckedAndMethodPins) {
+  std::string problems;
+  ViewerSettings r = settingsFromJson(nlohmann::json::parse(R"({"frameTargetMs": 1, "frameBudget": "yes"})"),
+                                      ViewerSettings{}, &problems);
+  EXPECT_NE(problems.find("frameTargetMs"), std::string::npos);
+  EXPECT_NE(problems.find("frameBudget"), std::string::npos);
+  EXPECT_EQ(r.budget, FrameBudget{});
+  SceneOptions flags;
+  flags.method = "stratified";
+  EXPECT_FALSE(applyFlags(ViewerSettings{}, flags, {}).budget.pinEstimator);
+  EXPECT_TRUE(applyFlags(ViewerSettings{}, flags, {"--method"}).budget.pinEstimator) << "--method pins the estimator";
 }
 
 TEST(ViewerSettings, FloatsAreWrittenShort) {

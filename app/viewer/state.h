@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "app/viewer/budget.h"
+
 namespace diffenv {
 
 struct ViewerStatus {
@@ -23,6 +25,8 @@ struct ViewerStatus {
   std::vector<float> frameMs;  // recent loop times of rendered frames, oldest first
   float gpuMs = 0.0f;          // GPU time of the last rendered frame (0: unknown)
   std::string device, presentMode;
+  RenderChoice choice;       // what the frame budget chose for the last frame
+  float predictedMs = 0.0f;  // its predicted interval (< 0: nothing measured yet)
 };
 
 struct UiRequests {

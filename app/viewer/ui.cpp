@@ -40,9 +40,9 @@ void shadingSection(ViewerSettings& s) {
   ShadingSettings& sh = s.shading;
   int source = int(sh.roughnessMode);
   if (ImGui::Combo("roughness source", &source, kRoughnessSourceNames.data(), int(kRoughnessSourceNames.size())))
-    sh.roughnessMode = RoughnessMode(source);
-  if (ImGui::SliderFloat("roughness", &sh.uniformRoughness, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp))
-    sh.roughnessMode = RoughnessMode::Uniform;
+    setRoughnessSource(sh, RoughnessMode(source));
+  float t = sh.uniformRoughness;
+  if (ImGui::SliderFloat("roughness", &t, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp)) setSliderRoughness(sh, t);
   if (sh.roughnessMode == RoughnessMode::Checker) {
     ImGui::SliderFloat("checker A", &sh.checkerA, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
     ImGui::SliderFloat("checker B", &sh.checkerB, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
@@ -65,7 +65,8 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
                      "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
   if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
   ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("internal resolution while dragging with the frame budget off (1 = off)");
 }
 
 void displaySection(ViewerSettings& s) {
@@ -121,7 +122,36 @@ void messagesSection(const ViewerStatus& st) {
   }
 }
 
+// The controller's row: on/off, the target, pinning, and what it chose for the last frame.
+void budgetSection(ViewerSettings& s, const ViewerStatus& st) {
+  FrameBudget& b = s.budget;
+  ImGui::Checkbox("frame budget", &b.enabled);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("while the view moves, pick size, samples and estimator to hold the target interval");
+  ImGui::SliderFloat("target (ms)", &b.targetMs, kMinTargetMs, 200.0f, "%.0f",
+                     ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
+  ImGui::Checkbox("pin estimator", &b.pinEstimator);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("keep the chosen estimator while moving (--method pins it too)");
+  const RenderChoice& c = st.choice;
+  ImGui::PushStyleColor(ImGuiCol_Text, kDim);
+  if (!b.enabled) ImGui::TextWrapped("off: preview scale while dragging");
+  else if (c.interactive)
+    ImGui::TextWrapped("moving: %s %u spp at %ux%u (%.0f%%), predicted %.0f ms", methodName(c.method), c.samples,
+                       st.targetWidth, st.targetHeight, c.scale * 100.0f, st.predictedMs);
+  else
+    ImGui::TextWrapped("still: refining %s %u spp at %ux%u", methodName(c.method), c.samples, st.targetWidth,
+                       st.targetHeight);
+  ImGui::PopStyleColor();
+}
+
 }  // namespace
+
+void setSliderRoughness(ShadingSettings& sh, float roughness) {
+  sh.uniformRoughness = std::clamp(roughness, 0.0f, 1.0f);
+  sh.roughnessMode = RoughnessMode::Uniform;
+}
+
+void setRoughnessSource(ShadingSettings& sh, RoughnessMode mode) { sh.roughnessMode = mode; }
 
 UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
   UiRequests req;
@@ -163,6 +193,8 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
       ImGui::PopStyleColor();
     }
   }
+  // Last, so that the widgets above keep their places (the window tests click at them).
+  if (ImGui::CollapsingHeader("frame budget", ImGuiTreeNodeFlags_DefaultOpen)) budgetSection(s, st);
   ImGui::PopItemWidth();
   const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
   req.panelMin[0] = pos.x, req.panelMin[1] = pos.y;

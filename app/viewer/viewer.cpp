@@ -135,11 +135,43 @@ OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std:
   return cameraFrom(sceneOptionsFor(s.options->scene, name), scene, double(e.width) / double(std::max(e.height, 1u)));
 }
 
-int runViewer(const ViewerOptions& o) {
+namespace {
+
+// --frame-target MS|mirror, --no-frame-budget, --pin-estimator over the saved frame budget.
+void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
+  if (!o.frameTargetText.empty()) {
+    if (o.frameTargetText == "mirror") {
+      if (!o.benchmark) throw InputError{"--frame-target mirror needs --benchmark-interaction"};
+      o.frameTargetMirror = true;
+    } else {
+      char* end = nullptr;
+      const double v = std::strtod(o.frameTargetText.c_str(), &end);
+      if (end == o.frameTargetText.c_str() || *end || !(v >= kMinTargetMs && v <= kMaxTargetMs))
+        throw InputError{"--frame-target: want a time in ms in [" + std::to_string(int(kMinTargetMs)) + ", " +
+                         std::to_string(int(kMaxTargetMs)) + "] or `mirror`, got " + o.frameTargetText};
+      o.frameTargetMs = float(v);
+    }
+  }
+  if (o.noFrameBudget && (o.frameTargetMs || o.frameTargetMirror))
+    throw InputError{"--no-frame-budget and --frame-target cannot be combined"};
+  if (o.frameTargetMs) b.targetMs = *o.frameTargetMs;
+  if (o.frameTargetMs || o.frameTargetMirror) b.enabled = true;
+  if (o.noFrameBudget) b.enabled = false;
+  if (o.pinEstimator) b.pinEstimator = true;
+}
+
+}  // namespace
+
+int runViewer(const ViewerOptions& given0) {
+  ViewerOptions o = given0;
   checkDemoOptions(o.demo);
-  // The demo neither reads nor writes the settings file: it starts from the defaults and leaves no trace.
-  std::string path =
-      o.noSettings || o.demo.enabled ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
+  if (o.benchmarkQuick && !o.benchmark) throw InputError{"--quick needs --benchmark-interaction"};
+  std::shared_ptr<InteractionBench> bench = o.benchmark ? createInteractionBench(o) : nullptr;
+  // The demo and the benchmark neither read nor write the settings file: they start from the
+  // defaults and leave no trace.
+  std::string path = o.noSettings || o.demo.enabled || o.benchmark
+                         ? ""
+                         : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
   ViewerSettings saved;
   if (!path.empty()) {
     std::string warning;
@@ -149,6 +181,7 @@ int runViewer(const ViewerOptions& o) {
   std::set<std::string> given = o.given;  // and what a named scene (--scene figure5) chose for the flags not given
   given.insert(o.scene.implied.begin(), o.scene.implied.end());
   ViewerSettings settings = applyFlags(saved, o.scene, given);
+  applyBudgetFlags(o, settings.budget);
   if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
     settings.shading.roughnessMode = *o.scene.roughnessSource;
   if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
@@ -181,6 +214,7 @@ int runViewer(const ViewerOptions& o) {
   s.settings = settings;
   s.settingsPath = path;
   s.demo = demo;
+  s.bench = bench;
   Scene scene = loadInitial<Scene>(
       settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); }, s.status.modelError);
   Environment env = loadInitial<Environment>(
@@ -192,6 +226,7 @@ int runViewer(const ViewerOptions& o) {
   s.status.envName = env.name.empty() ? "builtin" : env.name;
   setup(s, scene, env);
   runFrameLoop(s);
+  if (bench) writeBenchResults(*bench, s);
   rememberWindowSize(s);
   persistSettings(s);
   return 0;

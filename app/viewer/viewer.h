@@ -2,6 +2,7 @@
 // presentation loop in it (or headless, app/demo/demo.h).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -25,7 +26,18 @@ struct ViewerOptions {
   bool vsync = false;  // FIFO instead of MAILBOX/IMMEDIATE
   bool hidePanel = false;
   bool verbose = false;  // status lines on stderr (start, swapchain changes, loads)
-  DemoOptions demo;      // --demo: the presentation loop (headless: frames instead of a window)
+  // The frame budget (app/viewer/budget.h); unset: the settings file's.
+  std::string frameTargetText;         // --frame-target MS|mirror, parsed by runViewer
+  std::optional<float> frameTargetMs;  // --frame-target MS
+  bool noFrameBudget = false;          // --no-frame-budget
+  bool pinEstimator = false;           // --pin-estimator: keep the estimator while moving
+  // --benchmark-interaction -o DIR: plays a fixed input script in the window and writes DIR/frames.csv
+  // and DIR/summary.json (app/viewer/interaction_bench.h); never reads or writes the settings file.
+  bool benchmark = false;
+  std::string benchmarkDir;
+  bool benchmarkQuick = false;     // --quick: the script at a fifth of its length (CI smoke test)
+  bool frameTargetMirror = false;  // --frame-target mirror: the target is the mirror frame measured first
+  DemoOptions demo;                // --demo: the presentation loop (headless: frames instead of a window)
 };
 
 inline constexpr uint32_t kDefaultFrameLimit = 4096;

@@ -41,35 +41,13 @@ void onCursorEnter(GLFWwindow* h, int entered) {
 }
 
 void onMouseButton(GLFWwindow* h, int button, int action, int mods) {
-  Window& w = self(h);
-  w.lastEvent = glfwGetTime();
   if (imguiReady()) ImGui_ImplGlfw_MouseButtonCallback(h, button, action, mods);
-  if (action == GLFW_PRESS && w.dragButton < 0 && button <= GLFW_MOUSE_BUTTON_MIDDLE && !uiHasMouse(h)) {
-    w.dragButton = button;
-    glfwGetCursorPos(h, &w.lastX, &w.lastY);
-  } else if (action == GLFW_RELEASE && button == w.dragButton) {
-    w.dragButton = -1;
-  }
+  double x, y;
+  glfwGetCursorPos(h, &x, &y);
+  pointerButton(self(h), button, action == GLFW_PRESS, action == GLFW_PRESS && uiHasMouse(h), x, y);
 }
 
-void onCursor(GLFWwindow* h, double x, double y) {
-  Window& w = self(h);
-  w.lastEvent = glfwGetTime();
-  if (w.dragButton < 0) return;
-  double dx = x - w.lastX, dy = y - w.lastY;
-  w.lastX = x;
-  w.lastY = y;
-  if (w.dragButton == GLFW_MOUSE_BUTTON_LEFT) {
-    w.input.orbitDx += dx;
-    w.input.orbitDy += dy;
-  } else {
-    int ww, wh, fw, fh;
-    glfwGetWindowSize(h, &ww, &wh);
-    glfwGetFramebufferSize(h, &fw, &fh);
-    w.input.panDx += ww > 0 ? dx * fw / ww : dx;
-    w.input.panDy += wh > 0 ? dy * fh / wh : dy;
-  }
-}
+void onCursor(GLFWwindow* h, double x, double y) { pointerMoved(self(h), x, y); }
 
 void onScroll(GLFWwindow* h, double dx, double dy) {
   self(h).lastEvent = glfwGetTime();
@@ -146,6 +124,35 @@ void createWindow(Window& w, int width, int height, const std::string& title) {
 void destroyWindow(Window& w) {
   if (w.handle) glfwDestroyWindow(w.handle);
   w.handle = nullptr;
+}
+
+void pointerButton(Window& w, int button, bool pressed, bool overPanel, double x, double y) {
+  w.lastEvent = glfwGetTime();
+  if (pressed && w.dragButton < 0 && button <= GLFW_MOUSE_BUTTON_MIDDLE && !overPanel) {
+    w.dragButton = button;
+    w.lastX = x;
+    w.lastY = y;
+  } else if (!pressed && button == w.dragButton) {
+    w.dragButton = -1;
+  }
+}
+
+void pointerMoved(Window& w, double x, double y) {
+  w.lastEvent = glfwGetTime();
+  if (w.dragButton < 0) return;
+  double dx = x - w.lastX, dy = y - w.lastY;
+  w.lastX = x;
+  w.lastY = y;
+  if (w.dragButton == GLFW_MOUSE_BUTTON_LEFT) {
+    w.input.orbitDx += dx;
+    w.input.orbitDy += dy;
+  } else {
+    int ww, wh, fw, fh;
+    glfwGetWindowSize(w.handle, &ww, &wh);
+    glfwGetFramebufferSize(w.handle, &fw, &fh);
+    w.input.panDx += ww > 0 ? dx * fw / ww : dx;
+    w.input.panDy += wh > 0 ? dy * fh / wh : dy;
+  }
 }
 
 void releaseHeldKeys(Window& w) {

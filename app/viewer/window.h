@@ -55,6 +55,12 @@ std::vector<const char*> requiredInstanceExtensions();
 void createWindow(Window& w, int width, int height, const std::string& title);
 void destroyWindow(Window& w);
 
+// The input layer's pointer entry points: the GLFW callbacks call them, and so does scripted input
+// (the interaction benchmark), so both take the same path into WindowInput. Positions in window pixels.
+// A press starts a camera drag unless the panel has the pointer (`overPanel`).
+void pointerButton(Window& w, int button, bool pressed, bool overPanel, double x, double y);
+void pointerMoved(Window& w, double x, double y);
+
 // Before polling events: hands ImGui the key releases held back since the last frame.
 void releaseHeldKeys(Window& w);
 WindowInput takeInput(Window& w);

@@ -204,6 +204,8 @@ bool ensurePyramid(Renderer& r, double budgetMs) {
   return true;
 }
 
+bool prefilteredReady(const Renderer& r) { return r.pyramid.complete; }
+
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = in.shading.method;
   if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;

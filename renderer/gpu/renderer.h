@@ -72,6 +72,9 @@ struct FrameInputs {
 // r.pyramidBudgetMs when the method is prefiltered; until it is complete those frames use the
 // filtered estimator, and completion restarts accumulation.
 bool ensurePyramid(Renderer& r, double budgetMs = -1.0);
+// Every pyramid level the current shading needs is built: the prefiltered estimator draws itself
+// (not its filtered stand-in) from the next frame on.
+bool prefilteredReady(const Renderer& r);
 
 // Writes FrameParams for `in` (call before recording, with no frame in flight).
 void updateFrameParams(Renderer& r, const FrameInputs& in);

@@ -21,3 +21,5 @@ diffenv_window_test(identity identity_test.sh 300)
 diffenv_window_test(reload reload_test.sh 300 ${CMAKE_SOURCE_DIR}/shaders)
 diffenv_window_test(files files_test.sh 300)
 diffenv_window_test(settings settings_test.sh 240)
+# The interaction benchmark's smoke test (--quick: a 3 s script at 320x180; never timed).
+diffenv_window_test(benchmark benchmark_test.sh 150)

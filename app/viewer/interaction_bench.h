@@ -1,0 +1,51 @@
+// interaction_bench.h — `diffenv --benchmark-interaction -o DIR`: a fixed input script played into the real
+// window through the input layer (app/viewer/window.h's pointer entry points) and the panel's own setters
+// (app/viewer/ui.h), timing every presented frame.
+//
+// The script, after a warm-up and a measurement of the headless mirror frame at the window's size:
+// orbit 5 s (a steady left drag), the roughness slider 0 -> 1 -> 0 over 4 s, 3 s still, the checker
+// switched on, 2 s still; then the mirror frame again, and the viewer exits 0. DIR/frames.csv has one
+// row per presented frame, DIR/summary.json the percentiles per phase (benchmark figures, never a test).
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/viewer/timing.h"
+
+namespace diffenv {
+
+struct ViewerSession;
+struct ViewerOptions;
+
+struct BenchPhase {
+  const char* name;
+  double seconds;
+};
+
+struct InteractionBench;
+
+// Checks and creates DIR (InputError: exit 2) before any window opens.
+std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o);
+
+// At the top of a frame-loop iteration, with no frame in flight: measures the mirror frame when it is
+// due (after the warm-up, and after the script), and closes the window once done. True when it drew
+// the mirror frames (the running mean restarted; no frame interval spans that).
+bool benchBetweenFrames(InteractionBench& b, ViewerSession& s, double now);
+// Before the events are polled: this moment's input of the script.
+void benchInject(InteractionBench& b, ViewerSession& s, double now);
+// Each presented frame, once its GPU times are known.
+void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt, double inputAt);
+// After the window closed: frames.csv and summary.json. Throws InputError when they cannot be written.
+void writeBenchResults(const InteractionBench& b, const ViewerSession& s);
+
+// The phases of the script in order, at full length (quick: a fifth of each).
+std::vector<BenchPhase> benchScript(bool quick);
+// The phase at `t` seconds into the script ("" before it starts, "done" after it).
+std::string benchPhaseAt(const std::vector<BenchPhase>& script, double t);
+// The slider's position `t` seconds into a sweep of `seconds`: 0 -> 1 -> 0.
+float sliderSweep(double t, double seconds);
+// Nearest-rank percentile (p in [0, 100]) of `v`; 0 for an empty one.
+double percentile(std::vector<double> v, double p);
+
+}  // namespace diffenv
