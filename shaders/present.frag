@@ -15,15 +15,20 @@ layout(push_constant) uniform PresentBlock {
   uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
 } pc;
 
+// Specialised per pipeline, not branched on the push constant: lavapipe runs both sides of every
+// branch, and a full-size pass of every tone curve, both fetches and the sRGB encode was most of a
+// window frame (docs/performance.md, "Window frame").
+layout(constant_id = 0) const bool kStretch = false;   // the target is smaller than the swapchain (preview)
+layout(constant_id = 1) const bool kEncodeSrgb = true; // UNORM swapchain: encode here
+layout(constant_id = 2) const uint kTonemap = DE_TONEMAP_ACES;
+
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
 
 void main() {
   // Same size (the usual case): the exact texel, as a headless render would write it. Else (preview
   // scale, resizing): a bilinear stretch.
-  ivec2 size = textureSize(hdrTarget, 0);
-  vec3 c = size == ivec2(pc.mode.zw) ? texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb
-                                     : textureLod(hdrTarget, inUv, 0.0).rgb;
-  vec3 d = pc.mode.y != 0u ? displayColor(c, pc.display.x, pc.mode.x) : tonemap(c * pc.display.x, pc.mode.x);
+  vec3 c = kStretch ? textureLod(hdrTarget, inUv, 0.0).rgb : texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb;
+  vec3 d = kEncodeSrgb ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
   outColor = vec4(d, 1.0);
 }

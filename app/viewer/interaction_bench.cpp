@@ -55,6 +55,11 @@ struct InteractionBench {
   double dragX = 0.0, dragY = 0.0, dragStart = 0.0;
   bool checkerOn = false;
   bool firstScriptRow = true;
+  size_t phase = 0;          // the script's phase now (script.size(): done)
+  double phaseStart = 0.0;   // seconds since t0
+  uint32_t phaseFrames = 0;  // frames presented with this phase's input
+  uint32_t minFrames = 1;    // a phase lasts its time and at least this many frames
+  size_t injectedPhase = 0;  // the phase of the last injected input (the frame in flight)
   std::vector<Row> rows;
 };
 
@@ -63,13 +68,10 @@ std::vector<BenchPhase> benchScript(bool quick) {
   return {{"orbit", 5.0 * k}, {"slider", 4.0 * k}, {"still", 3.0 * k}, {"checker", 2.0 * k}};
 }
 
-std::string benchPhaseAt(const std::vector<BenchPhase>& script, double t) {
-  if (t < 0.0) return "";
-  for (const BenchPhase& p : script) {
-    if (t < p.seconds) return p.name;
-    t -= p.seconds;
-  }
-  return "done";
+size_t benchAdvance(const std::vector<BenchPhase>& script, size_t phase, double inPhase, uint32_t frames,
+                    uint32_t minFrames) {
+  if (phase < script.size() && inPhase >= script[phase].seconds && frames >= minFrames) return phase + 1;
+  return phase;
 }
 
 float sliderSweep(double t, double seconds) {
@@ -101,6 +103,7 @@ std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o)
   b->script = benchScript(o.benchmarkQuick);
   for (const BenchPhase& p : b->script) b->total += p.seconds;
   b->mirrorFrames = o.benchmarkQuick ? 8 : 40;
+  b->minFrames = o.benchmarkQuick ? 3 : 1;  // a loaded CI machine still sees every phase
   return b;
 }
 
@@ -137,7 +140,7 @@ bool benchBetweenFrames(InteractionBench& b, ViewerSession& s, double now) {
     b.stage = Stage::Script;
     b.t0 = timeNow();
     return true;
-  } else if (b.stage == Stage::Script && now - b.t0 >= b.total) {
+  } else if (b.stage == Stage::Script && b.phase >= b.script.size()) {
     if (b.dragging) pointerButton(s.window, GLFW_MOUSE_BUTTON_LEFT, false, false, b.dragX, b.dragY);
     b.dragging = false;
     b.mirrorAfterMs = measureMirror(b, s);
@@ -151,42 +154,48 @@ bool benchBetweenFrames(InteractionBench& b, ViewerSession& s, double now) {
 void benchInject(InteractionBench& b, ViewerSession& s, double now) {
   if (b.stage != Stage::Script) return;
   const double t = now - b.t0;
-  const std::string phase = benchPhaseAt(b.script, t);
-  const double sliderStart = b.script[0].seconds;
+  const size_t next = benchAdvance(b.script, b.phase, t - b.phaseStart, b.phaseFrames, b.minFrames);
+  if (next != b.phase) {
+    b.phase = next;
+    b.phaseStart = t;
+    b.phaseFrames = 0;
+  }
+  b.injectedPhase = b.phase;
+  if (b.phase >= b.script.size()) return;
+  const std::string phase = b.script[b.phase].name;
+  const double inPhase = t - b.phaseStart;
   if (phase == "orbit") {
     if (!b.dragging) {  // the left button goes down over the view, right of the panel
       int w = 0, h = 0;
       glfwGetWindowSize(s.window.handle, &w, &h);
       b.dragX = 0.6 * w;
       b.dragY = 0.5 * h;
-      b.dragStart = t;
       pointerButton(s.window, GLFW_MOUSE_BUTTON_LEFT, true, false, b.dragX, b.dragY);
       b.dragging = true;
     }
-    pointerMoved(s.window, b.dragX + kDragPixelsPerSecond * (t - b.dragStart), b.dragY);
+    pointerMoved(s.window, b.dragX + kDragPixelsPerSecond * inPhase, b.dragY);
     return;
   }
   if (b.dragging) {
     pointerButton(s.window, GLFW_MOUSE_BUTTON_LEFT, false, false, b.dragX, b.dragY);
     b.dragging = false;
   }
-  if (phase == "slider") setSliderRoughness(s.settings.shading, sliderSweep(t - sliderStart, b.script[1].seconds));
+  if (phase == "slider") setSliderRoughness(s.settings.shading, sliderSweep(inPhase, b.script[b.phase].seconds));
   if (phase == "checker" && !b.checkerOn) {
     setRoughnessSource(s.settings.shading, RoughnessMode::Checker);
     b.checkerOn = true;
   }
 }
 
-void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt, double inputAt) {
+void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt) {
   if (b.stage == Stage::Warmup) {
     if (b.firstPresent < 0.0) b.firstPresent = presentedAt;
     b.presented++;
     return;
   }
-  if (b.t0 < 0.0 || inputAt < b.t0) return;
-  std::string phase = benchPhaseAt(b.script, inputAt - b.t0);
-  if (phase.empty() || phase == "done") return;
-  Row r{f, phase};
+  if (b.t0 < 0.0 || b.injectedPhase >= b.script.size()) return;
+  if (b.injectedPhase == b.phase) b.phaseFrames++;
+  Row r{f, b.script[b.injectedPhase].name};
   r.f.timeMs = (presentedAt - b.t0) * 1000.0;
   if (b.firstScriptRow) r.f.intervalMs = (presentedAt - b.t0) * 1000.0;  // not across the mirror measurement
   b.firstScriptRow = false;
@@ -289,6 +298,7 @@ void writeBenchResults(const InteractionBench& b, const ViewerSession& s) {
                {"lp_num_threads", lp ? lp : ""},
                {"quick", b.quick},
                {"script_s", b.total},
+               {"min_frames_per_phase", b.minFrames},
                {"mirror_ms", round2(mirror)},
                {"mirror_before_ms", round2(b.mirrorBeforeMs)},
                {"mirror_after_ms", round2(b.mirrorAfterMs)},

@@ -4,7 +4,7 @@
 //
 // The script, after a warm-up and a measurement of the headless mirror frame at the window's size:
 // orbit 5 s (a steady left drag), the roughness slider 0 -> 1 -> 0 over 4 s, 3 s still, the checker
-// switched on, 2 s still; then the mirror frame again, and the viewer exits 0. DIR/frames.csv has one
+// switched on, 2 s still (each phase at least one frame, three with --quick); then the mirror frame again, and the viewer exits 0. DIR/frames.csv has one
 // row per presented frame, DIR/summary.json the percentiles per phase (benchmark figures, never a test).
 #pragma once
 #include <memory>
@@ -34,15 +34,19 @@ std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o)
 bool benchBetweenFrames(InteractionBench& b, ViewerSession& s, double now);
 // Before the events are polled: this moment's input of the script.
 void benchInject(InteractionBench& b, ViewerSession& s, double now);
-// Each presented frame, once its GPU times are known.
-void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt, double inputAt);
+// Each presented frame, once its GPU times are known (before the next input is injected: the frame
+// belongs to the phase of the input it showed).
+void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt);
 // After the window closed: frames.csv and summary.json. Throws InputError when they cannot be written.
 void writeBenchResults(const InteractionBench& b, const ViewerSession& s);
 
 // The phases of the script in order, at full length (quick: a fifth of each).
 std::vector<BenchPhase> benchScript(bool quick);
-// The phase at `t` seconds into the script ("" before it starts, "done" after it).
-std::string benchPhaseAt(const std::vector<BenchPhase>& script, double t);
+// The phase after `phase` has run `inPhase` seconds and `frames` frames: the next one once both its
+// time and minFrames are reached (script.size(): done). Quick runs ask for a few frames per phase, so
+// that a loaded machine still shows every phase.
+size_t benchAdvance(const std::vector<BenchPhase>& script, size_t phase, double inPhase, uint32_t frames,
+                    uint32_t minFrames);
 // The slider's position `t` seconds into a sweep of `seconds`: 0 -> 1 -> 0.
 float sliderSweep(double t, double seconds);
 // Nearest-rank percentile (p in [0, 100]) of `v`; 0 for an empty one.

@@ -19,13 +19,12 @@ TEST(InteractionBench, ScriptIsTheIssuesInOrder) {
   EXPECT_STREQ(s[3].name, "checker");
   EXPECT_EQ(s[3].seconds, 2.0);
   EXPECT_NEAR(benchScript(true)[1].seconds, 0.8, 1e-12);
-  EXPECT_EQ(benchPhaseAt(s, -0.1), "");
-  EXPECT_EQ(benchPhaseAt(s, 0.0), "orbit");
-  EXPECT_EQ(benchPhaseAt(s, 4.999), "orbit");
-  EXPECT_EQ(benchPhaseAt(s, 5.0), "slider");
-  EXPECT_EQ(benchPhaseAt(s, 11.5), "still");
-  EXPECT_EQ(benchPhaseAt(s, 13.9), "checker");
-  EXPECT_EQ(benchPhaseAt(s, 14.0), "done");
+  EXPECT_EQ(benchAdvance(s, 0, 4.999, 100, 1), 0u);
+  EXPECT_EQ(benchAdvance(s, 0, 5.0, 1, 1), 1u);
+  EXPECT_EQ(benchAdvance(s, 0, 5.0, 0, 1), 0u) << "every phase shows at least one frame";
+  EXPECT_EQ(benchAdvance(s, 2, 9.0, 2, 3), 2u) << "--quick: three";
+  EXPECT_EQ(benchAdvance(s, 3, 2.0, 3, 3), 4u);
+  EXPECT_EQ(benchAdvance(s, 4, 100.0, 100, 1), 4u) << "done stays done";
 }
 
 TEST(InteractionBench, SliderSweepsUpAndBack) {

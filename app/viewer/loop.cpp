@@ -212,7 +212,6 @@ struct FrameLoop {
   std::optional<RenderChoice> drawn;   // what the running mean holds (size, estimator, samples)
   FrameRecord rec;                     // this iteration's frame, step by step
   std::optional<FrameRecord> pending;  // the presented frame whose GPU times the next fence brings
-  double pendingInputAt = 0.0;         // when that frame's input was taken
   double lastPresent = -1.0;           // when the last frame was presented (< 0: after a pause)
 };
 
@@ -342,7 +341,6 @@ void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
     rec.rendered = rendered;
     rec.overlayRedrawn = true;
     loop.pending = rec;
-    loop.pendingInputAt = now;
   }
   const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
   loop.idle = !render && !pendingShot && !s.bench && !busy(s.loaders, true) && !busy(s.loaders, false) &&
@@ -356,12 +354,14 @@ void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   FrameRecord f = *loop.pending;
   loop.pending.reset();
   f.gpu = gpu;
+  // The panel's GPU figure: the renderer's part of the last rendered frame (a panel-only frame leaves it).
+  if (f.rendered && gpu.render >= 0.0) s.status.gpuMs = float(gpu.render);
   if (f.rendered && gpu.render > 0.0) {
     RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,
                        f.interactive};
     budgetObserve(s.budget, drawn, double(f.width) * double(f.height) * 1e-6, gpu.render, f.intervalMs);
   }
-  if (s.bench) benchRecord(*s.bench, f, f.timeMs * 1e-3, loop.pendingInputAt);
+  if (s.bench) benchRecord(*s.bench, f, f.timeMs * 1e-3);
 }
 
 }  // namespace
@@ -375,9 +375,7 @@ void runFrameLoop(ViewerSession& s) {
     FrameRecord& rec = loop.rec;
     rec = FrameRecord{};
     rec.waitMs = (timeNow() - t) * 1000.0;
-    GpuTimes gpu = gpuTimerRead(s.ctx, s.timer);
-    if (gpu.render >= 0.0) s.status.gpuMs = float(gpu.total());
-    finishRecord(s, loop, gpu);
+    finishRecord(s, loop, gpuTimerRead(s.ctx, s.timer));
     if (s.bench) {
       if (benchBetweenFrames(*s.bench, s, timeNow())) loop.lastPresent = -1.0;  // no interval across the mirror
     }

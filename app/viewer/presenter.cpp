@@ -1,6 +1,7 @@
 // presenter.cpp — present render pass, tone-map pipeline, per-frame sync and the acquire/submit/present cycle.
 #include "app/viewer/presenter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 
@@ -24,7 +25,7 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   VkAttachmentDescription att{};
   att.format = format;
   att.samples = VK_SAMPLE_COUNT_1_BIT;
-  att.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  att.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // the full-screen triangle writes every pixel: no clear
   att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
   att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
   att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
@@ -55,14 +56,36 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   return pass;
 }
 
-VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders) {
+size_t variantIndex(bool stretch, uint32_t tonemap) {
+  return size_t(stretch) * DE_TONEMAP_COUNT + std::min(tonemap, DE_TONEMAP_COUNT - 1);
+}
+
+VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders, bool stretch,
+                        uint32_t tonemap) {
   const ShaderModule vert = shaderModule(ctx, shaders.vert), frag = shaderModule(ctx, shaders.frag);
+  const uint32_t values[3] = {stretch ? 1u : 0u, p.swapchain.srgbFormat ? 0u : 1u,
+                              std::min(tonemap, DE_TONEMAP_COUNT - 1)};
+  const VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
+  const VkSpecializationInfo spec{3, entries, sizeof(values), values};
   GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
   d.layout = p.layout;
   d.renderPass = p.pass;
   d.vertex = *vert;
   d.fragment = *frag;
+  d.fragmentConstants = &spec;
   return createGraphicsPipeline(ctx, d);
+}
+
+void destroyVariants(const VulkanContext& ctx, Presenter& p) {
+  for (VkPipeline& v : p.variants)
+    if (v) vkDestroyPipeline(ctx.device, v, nullptr);
+  p.variants.assign(2 * DE_TONEMAP_COUNT, VK_NULL_HANDLE);
+}
+
+VkPipeline variant(const VulkanContext& ctx, Presenter& p, bool stretch, uint32_t tonemap) {
+  VkPipeline& v = p.variants[variantIndex(stretch, tonemap)];
+  if (!v) v = makePipeline(ctx, p, p.shaders, stretch, tonemap);
+  return v;
 }
 
 void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
@@ -144,8 +167,10 @@ Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, Presen
   p.pass = makePass(ctx, format.format);
   makeFramebuffers(ctx, p);
   makeDescriptors(ctx, p);
-  p.pipeline = makePipeline(ctx, p, embeddedPresentShaders());
-  p.frame = createCommandSlot(ctx, true);  // signalled: the first waitFrame returns at once
+  p.shaders = embeddedPresentShaders();
+  destroyVariants(ctx, p);
+  variant(ctx, p, false, DE_TONEMAP_ACES);  // the usual one now; a bad shader fails here, not mid-frame
+  p.frame = createCommandSlot(ctx, true);   // signalled: the first waitFrame returns at once
   VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
   VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
   return p;
@@ -156,7 +181,7 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p) {
   vkDeviceWaitIdle(ctx.device);
   if (p.imageReady) vkDestroySemaphore(ctx.device, p.imageReady, nullptr);
   destroyCommandSlot(ctx, p.frame);
-  if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+  destroyVariants(ctx, p);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
   if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
@@ -181,10 +206,11 @@ bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D frameb
 }
 
 void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders) {
-  VkPipeline next = makePipeline(ctx, p, shaders);
+  VkPipeline next = makePipeline(ctx, p, shaders, false, DE_TONEMAP_ACES);  // throws: the old ones stay
   VK_CHECK(vkDeviceWaitIdle(ctx.device));
-  vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
-  p.pipeline = next;
+  destroyVariants(ctx, p);
+  p.shaders = shaders;
+  p.variants[variantIndex(false, DE_TONEMAP_ACES)] = next;
 }
 
 void waitFrame(const VulkanContext& ctx, Presenter& p) {
@@ -236,7 +262,8 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
   VkRect2D sc{{0, 0}, ext};
   vkCmdSetViewport(cmd, 0, 1, &vp);
   vkCmdSetScissor(cmd, 0, 1, &sc);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+  const bool stretch = target.width != ext.width || target.height != ext.height;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, variant(ctx, p, stretch, display.tonemap));
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &p.set, 0, nullptr);
   PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
                    {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, ext.width, ext.height}};

@@ -29,7 +29,10 @@ struct Presenter {
   std::vector<VkFramebuffer> framebuffers;
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline pipeline = VK_NULL_HANDLE;
+  // The tone-map pipeline per specialisation (stretch x tone curve; the sRGB encode follows the
+  // swapchain), built on first use from `shaders`.
+  std::vector<VkPipeline> variants;
+  PresentShaders shaders;
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
