@@ -21,6 +21,9 @@ layout(push_constant) uniform PresentBlock {
 layout(constant_id = 0) const bool kStretch = false;   // the target is smaller than the swapchain (preview)
 layout(constant_id = 1) const bool kEncodeSrgb = true; // UNORM swapchain: encode here
 layout(constant_id = 2) const uint kTonemap = DE_TONEMAP_ACES;
+// The preview's second half: the target was tone-mapped at its own size into an 8-bit image of the
+// swapchain's kind (encoded values for a UNORM one, linear for an sRGB one): only stretch it.
+layout(constant_id = 3) const bool kStretchDisplay = false;
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
@@ -29,6 +32,10 @@ void main() {
   // Same size (the usual case): the exact texel, as a headless render would write it. Else (preview
   // scale, resizing): a bilinear stretch.
   vec3 c = kStretch ? textureLod(hdrTarget, inUv, 0.0).rgb : texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb;
+  if (kStretchDisplay) {
+    outColor = vec4(c, 1.0);
+    return;
+  }
   vec3 d = kEncodeSrgb ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
   outColor = vec4(d, 1.0);
 }

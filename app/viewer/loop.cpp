@@ -58,7 +58,7 @@ void screenshots(ViewerSession& s) {
   const ViewerOptions& o = *s.options;
   if (o.screenshot.empty() || s.flagShotDone || !s.shown) return;
   uint32_t need = std::min(o.frames ? o.frames : 1u, frameLimit(s));
-  if (s.renderer.accumulated < need) return;
+  if (s.renderer.accumulated < need || s.status.choice.interactive) return;  // the user's settings, not a preview
   // Prefiltered draws with the filtered estimator while its pyramid is still being built: wait for it.
   if (s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete) return;
   takeScreenshot(s, o.screenshot, "");
@@ -295,8 +295,8 @@ void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   const VkExtent2D full = s.presenter.swapchain.extent;
   FrameInputs k{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
   const bool changed = !loop.key || !sameInputs(k, *loop.key);
+  if (changed && loop.key) s.lastChange = now;  // the first frame is no motion
   loop.key = k;
-  if (changed) s.lastChange = now;
   const bool gesture = input.dragging || now - s.lastScroll < 0.3 || uiActive;
   const RenderChoice choice = chooseFrame(s, full, gesture, now);
   buildPyramidWhenStill(s, choice);

@@ -16,6 +16,13 @@ namespace diffenv {
 
 namespace {
 
+// The preview's display image: like the swapchain, encoded (UNORM: the shader encodes, the stretch
+// filters encoded values) or sRGB (the format encodes and decodes). Both are required colour
+// attachments with linear filtering.
+VkFormat displayFormat(const Presenter& p) {
+  return p.swapchain.srgbFormat ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
+}
+
 struct PresentPush {
   float display[4];  // x: exposure scale
   uint32_t mode[4];  // x: tone map, y: encode sRGB, zw: output size
@@ -56,20 +63,26 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   return pass;
 }
 
-size_t variantIndex(bool stretch, uint32_t tonemap) {
-  return size_t(stretch) * DE_TONEMAP_COUNT + std::min(tonemap, DE_TONEMAP_COUNT - 1);
+// Direct: the target at the swapchain's size, tone-mapped into it. ToDisplay: tone-mapped at its own
+// size into p.display. FromDisplay: p.display stretched into the swapchain.
+enum class PresentKind : uint32_t { Direct, ToDisplay, FromDisplay, Count };
+
+size_t variantIndex(PresentKind kind, uint32_t tonemap) {
+  if (kind == PresentKind::FromDisplay) tonemap = 0;  // already tone-mapped
+  return size_t(kind) * DE_TONEMAP_COUNT + std::min(tonemap, DE_TONEMAP_COUNT - 1);
 }
 
-VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders, bool stretch,
+VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const PresentShaders& shaders, PresentKind kind,
                         uint32_t tonemap) {
   const ShaderModule vert = shaderModule(ctx, shaders.vert), frag = shaderModule(ctx, shaders.frag);
-  const uint32_t values[3] = {stretch ? 1u : 0u, p.swapchain.srgbFormat ? 0u : 1u,
-                              std::min(tonemap, DE_TONEMAP_COUNT - 1)};
-  const VkSpecializationMapEntry entries[3] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}};
-  const VkSpecializationInfo spec{3, entries, sizeof(values), values};
+  const bool from = kind == PresentKind::FromDisplay, to = kind == PresentKind::ToDisplay;
+  const uint32_t values[4] = {from ? 1u : 0u, from || p.swapchain.srgbFormat ? 0u : 1u,
+                              std::min(tonemap, DE_TONEMAP_COUNT - 1), from ? 1u : 0u};
+  const VkSpecializationMapEntry entries[4] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}};
+  const VkSpecializationInfo spec{4, entries, sizeof(values), values};
   GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
   d.layout = p.layout;
-  d.renderPass = p.pass;
+  d.renderPass = to ? p.displayPass : p.pass;
   d.vertex = *vert;
   d.fragment = *frag;
   d.fragmentConstants = &spec;
@@ -79,13 +92,101 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const Pres
 void destroyVariants(const VulkanContext& ctx, Presenter& p) {
   for (VkPipeline& v : p.variants)
     if (v) vkDestroyPipeline(ctx.device, v, nullptr);
-  p.variants.assign(2 * DE_TONEMAP_COUNT, VK_NULL_HANDLE);
+  p.variants.assign(size_t(PresentKind::Count) * DE_TONEMAP_COUNT, VK_NULL_HANDLE);
 }
 
-VkPipeline variant(const VulkanContext& ctx, Presenter& p, bool stretch, uint32_t tonemap) {
-  VkPipeline& v = p.variants[variantIndex(stretch, tonemap)];
-  if (!v) v = makePipeline(ctx, p, p.shaders, stretch, tonemap);
+VkPipeline variant(const VulkanContext& ctx, Presenter& p, PresentKind kind, uint32_t tonemap) {
+  VkPipeline& v = p.variants[variantIndex(kind, tonemap)];
+  if (!v) v = makePipeline(ctx, p, p.shaders, kind, tonemap);
   return v;
+}
+
+// The display pass: written whole (no load), then read by the swapchain pass's fragment shader.
+VkRenderPass makeDisplayPass(const VulkanContext& ctx, VkFormat format) {
+  VkAttachmentDescription att{};
+  att.format = format;
+  att.samples = VK_SAMPLE_COUNT_1_BIT;
+  att.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  att.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription sub{};
+  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  sub.colorAttachmentCount = 1;
+  sub.pColorAttachments = &ref;
+  VkSubpassDependency deps[2]{};
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;  // the last frame's read, before this write
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].srcSubpass = 0;  // this write, before the swapchain pass samples it
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  ci.attachmentCount = 1;
+  ci.pAttachments = &att;
+  ci.subpassCount = 1;
+  ci.pSubpasses = &sub;
+  ci.dependencyCount = 2;
+  ci.pDependencies = deps;
+  VkRenderPass pass;
+  VK_CHECK(vkCreateRenderPass(ctx.device, &ci, nullptr, &pass));
+  return pass;
+}
+
+void destroyDisplayImage(const VulkanContext& ctx, Presenter& p) {
+  if (p.displayFramebuffer) vkDestroyFramebuffer(ctx.device, p.displayFramebuffer, nullptr);
+  p.displayFramebuffer = VK_NULL_HANDLE;
+  destroyImage(ctx, p.display);
+}
+
+// After waitFrame (nothing in flight uses the old one): p.display at the target's size.
+void ensureDisplayImage(const VulkanContext& ctx, Presenter& p, uint32_t width, uint32_t height) {
+  if (p.display.image && p.display.width == width && p.display.height == height) return;
+  destroyDisplayImage(ctx, p);
+  p.display = createImage(ctx, ImageDesc{displayFormat(p), width, height, 1, 1,
+                                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT});
+  VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fi.renderPass = p.displayPass;
+  fi.attachmentCount = 1;
+  fi.pAttachments = &p.display.view;
+  fi.width = width;
+  fi.height = height;
+  fi.layers = 1;
+  VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &p.displayFramebuffer));
+}
+
+void writeImageDescriptor(const VulkanContext& ctx, VkDescriptorSet set, VkSampler sampler, VkImageView view) {
+  VkDescriptorImageInfo info{sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set;
+  w.dstBinding = 0;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = &info;
+  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+}
+
+// A full-screen triangle over `extent` in the pass begun last.
+void drawFullScreen(VkCommandBuffer cmd, const Presenter& p, VkPipeline pipe, VkDescriptorSet set, VkExtent2D extent,
+                    const DisplaySettings& display) {
+  VkViewport vp{0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
+  VkRect2D sc{{0, 0}, extent};
+  vkCmdSetViewport(cmd, 0, 1, &vp);
+  vkCmdSetScissor(cmd, 0, 1, &sc);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &set, 0, nullptr);
+  PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
+                   {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, extent.width, extent.height}};
+  vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
+  vkCmdDraw(cmd, 3, 1, 0, 0);
 }
 
 void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
@@ -117,9 +218,12 @@ void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
   VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
   VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PresentPush)};
   p.layout = createPipelineLayout(ctx, &p.setLayout, 1, push);
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
-  p.pool = createDescriptorPool(ctx, 1, &size, 1);
-  allocateDescriptorSets(ctx, p.pool, p.setLayout, 1, &p.set);
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2};
+  p.pool = createDescriptorPool(ctx, 2, &size, 1);
+  VkDescriptorSet sets[2];
+  allocateDescriptorSets(ctx, p.pool, p.setLayout, 2, sets);
+  p.set = sets[0];
+  p.displaySet = sets[1];
   // Bilinear only matters for the preview stretch; RGBA32F linear filtering is optional on some GPUs.
   SamplerDesc sd;
   sd.filter = formatSupports(ctx, kColorFormat, VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR
@@ -165,12 +269,13 @@ Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, Presen
   VkSurfaceFormatKHR format = chooseSurfaceFormat(ctx, surface);
   p.swapchain = createSwapchain(ctx, surface, format, pref, framebuffer, VK_NULL_HANDLE);
   p.pass = makePass(ctx, format.format);
+  p.displayPass = makeDisplayPass(ctx, displayFormat(p));
   makeFramebuffers(ctx, p);
   makeDescriptors(ctx, p);
   p.shaders = embeddedPresentShaders();
   destroyVariants(ctx, p);
-  variant(ctx, p, false, DE_TONEMAP_ACES);  // the usual one now; a bad shader fails here, not mid-frame
-  p.frame = createCommandSlot(ctx, true);   // signalled: the first waitFrame returns at once
+  variant(ctx, p, PresentKind::Direct, DE_TONEMAP_ACES);  // the usual one now; a bad shader fails here
+  p.frame = createCommandSlot(ctx, true);                 // signalled: the first waitFrame returns at once
   VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
   VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &p.imageReady));
   return p;
@@ -182,6 +287,8 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p) {
   if (p.imageReady) vkDestroySemaphore(ctx.device, p.imageReady, nullptr);
   destroyCommandSlot(ctx, p.frame);
   destroyVariants(ctx, p);
+  destroyDisplayImage(ctx, p);
+  if (p.displayPass) vkDestroyRenderPass(ctx.device, p.displayPass, nullptr);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
   if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
@@ -206,11 +313,11 @@ bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D frameb
 }
 
 void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders) {
-  VkPipeline next = makePipeline(ctx, p, shaders, false, DE_TONEMAP_ACES);  // throws: the old ones stay
+  VkPipeline next = makePipeline(ctx, p, shaders, PresentKind::Direct, DE_TONEMAP_ACES);  // throws: old ones stay
   VK_CHECK(vkDeviceWaitIdle(ctx.device));
   destroyVariants(ctx, p);
   p.shaders = shaders;
-  p.variants[variantIndex(false, DE_TONEMAP_ACES)] = next;
+  p.variants[variantIndex(PresentKind::Direct, DE_TONEMAP_ACES)] = next;
 }
 
 void waitFrame(const VulkanContext& ctx, Presenter& p) {
@@ -238,37 +345,30 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
   VkCommandBuffer cmd = p.frame.cmd;
   // Written every frame (the previous one is done: waitFrame): a resized target may even reuse the
   // old view's handle value, so comparing handles would not be enough.
-  VkDescriptorImageInfo info{p.sampler, target.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = p.set;
-  w.dstBinding = 0;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w.pImageInfo = &info;
-  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  writeImageDescriptor(ctx, p.set, p.sampler, target.view);
   imageBarrier(cmd, target.image, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   const VkExtent2D ext = p.swapchain.extent;
-  VkClearValue clear{};
+  const bool stretch = target.width != ext.width || target.height != ext.height;
   VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  if (stretch) {  // tone map at the target's size first
+    ensureDisplayImage(ctx, p, target.width, target.height);
+    writeImageDescriptor(ctx, p.displaySet, p.sampler, p.display.view);
+    bi.renderPass = p.displayPass;
+    bi.framebuffer = p.displayFramebuffer;
+    bi.renderArea = {{0, 0}, {target.width, target.height}};
+    vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+    drawFullScreen(cmd, p, variant(ctx, p, PresentKind::ToDisplay, display.tonemap), p.set,
+                   {target.width, target.height}, display);
+    vkCmdEndRenderPass(cmd);
+  }
   bi.renderPass = p.pass;
   bi.framebuffer = p.framebuffers[image];
   bi.renderArea = {{0, 0}, ext};
-  bi.clearValueCount = 1;
-  bi.pClearValues = &clear;
   vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
-  VkViewport vp{0.0f, 0.0f, float(ext.width), float(ext.height), 0.0f, 1.0f};
-  VkRect2D sc{{0, 0}, ext};
-  vkCmdSetViewport(cmd, 0, 1, &vp);
-  vkCmdSetScissor(cmd, 0, 1, &sc);
-  const bool stretch = target.width != ext.width || target.height != ext.height;
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, variant(ctx, p, stretch, display.tonemap));
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &p.set, 0, nullptr);
-  PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
-                   {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, ext.width, ext.height}};
-  vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
-  vkCmdDraw(cmd, 3, 1, 0, 0);
+  if (stretch) drawFullScreen(cmd, p, variant(ctx, p, PresentKind::FromDisplay, 0), p.displaySet, ext, display);
+  else drawFullScreen(cmd, p, variant(ctx, p, PresentKind::Direct, display.tonemap), p.set, ext, display);
   if (overlay) overlay(cmd);
   vkCmdEndRenderPass(cmd);
   imageBarrier(cmd, target.image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,

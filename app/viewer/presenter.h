@@ -29,12 +29,19 @@ struct Presenter {
   std::vector<VkFramebuffer> framebuffers;
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  // The tone-map pipeline per specialisation (stretch x tone curve; the sRGB encode follows the
+  // The present pipelines per specialisation (PresentKind x tone curve; the sRGB encode follows the
   // swapchain), built on first use from `shaders`.
   std::vector<VkPipeline> variants;
   PresentShaders shaders;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet set = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;  // the renderer's HDR target
+  // A target smaller than the window (the frame budget's preview) is tone-mapped at its own size into
+  // `display` (sRGB, 8 bits), which the swapchain pass only stretches: the tone curve runs on the
+  // render's pixels, not the window's.
+  VkRenderPass displayPass = VK_NULL_HANDLE;
+  Image display;
+  VkFramebuffer displayFramebuffer = VK_NULL_HANDLE;
+  VkDescriptorSet displaySet = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
   CommandSlot frame;  // its fence is signalled when the last submitted frame finished
   VkSemaphore imageReady = VK_NULL_HANDLE;

@@ -154,6 +154,8 @@ void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
   }
   if (o.noFrameBudget && (o.frameTargetMs || o.frameTargetMirror))
     throw InputError{"--no-frame-budget and --frame-target cannot be combined"};
+  // The demo's captions name the estimator and samples each segment draws: no budget there unless asked.
+  if (o.demo.enabled) b.enabled = false;
   if (o.frameTargetMs) b.targetMs = *o.frameTargetMs;
   if (o.frameTargetMs || o.frameTargetMirror) b.enabled = true;
   if (o.noFrameBudget) b.enabled = false;
