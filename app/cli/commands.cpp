@@ -64,9 +64,9 @@ int runRender(const RenderOptions& o) {
   Size size = parseSize(o.scene.size);
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
-  Scene scene = loadSceneOption(o.scene.scene);
+  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
+  OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
   PyramidConfig pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
@@ -100,7 +100,7 @@ int runReference(const ReferenceCommandOptions& o) {
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
   if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
-  Scene scene = loadSceneOption(o.scene.scene);
+  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
 

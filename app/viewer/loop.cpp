@@ -7,6 +7,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include "app/cli/recipe.h"
 #include "app/viewer/gestures.h"
 #include "app/viewer/screenshot.h"
 #include "app/viewer/session.h"
@@ -43,10 +44,30 @@ std::string absoluteOr(const std::string& p) {
   return ec ? p : a.lexically_normal().string();
 }
 
+// What made the image on screen: the settings with the shading actually drawn, the camera, the size.
+ShotRecipe recipeOf(const ViewerSession& s, const std::string& image) {
+  ShotRecipe rc;
+  rc.settings = s.settings;
+  if (s.shown) rc.settings.shading = s.shown->shading;
+  rc.camera = s.camera;
+  rc.width = s.renderer.target.width;
+  rc.height = s.renderer.target.height;
+  rc.frames = s.renderer.accumulated;
+  rc.image = std::filesystem::path(image).filename().string();
+  rc.device = s.ctx.properties.deviceName;
+  return rc;
+}
+
+// The image, and beside it its recipe (x.png -> x.json): `diffenv render --settings x.json` renders it again.
 void takeScreenshot(ViewerSession& s, const std::string& path, const std::string& ext) {
   Result<std::string> r = writeScreenshot(s.renderer, path, ext, s.settings.display);
+  if (r) {
+    const std::string json = recipePathFor(*r);
+    if (std::string err = saveRecipe(json, recipeOf(s, *r)); !err.empty())
+      std::fprintf(stderr, "diffenv: warning: %s\n", err.c_str());
+  }
   s.status.screenshotFailed = !r;
-  s.status.screenshotMessage = r ? "saved " + *r : r.error();
+  s.status.screenshotMessage = r ? "saved " + *r + " (+ .json)" : r.error();
   std::fprintf(stderr, "diffenv: %s%s\n",
                r ? "screenshot: " : "screenshot failed: ", r ? r->c_str() : r.error().c_str());
 }
@@ -95,14 +116,32 @@ void handleInput(ViewerSession& s, const WindowInput& in, int fw, int fh, double
   }
 }
 
+// Normal maps or the tint switched on for a model loaded without what they need: load it again, with it
+// (once per request: a model whose normal map cannot be read keeps its error and is not retried).
+void reloadForContent(ViewerSession& s) {
+  const SceneContent want = contentFrom(s.settings.shading);
+  s.loaders.content = want;
+  const std::string ext = fs::path(s.settings.model).extension().string();
+  const bool file = ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB";
+  if (!file || s.sceneContent.covers(want) || busy(s.loaders, true)) return;
+  if (s.contentAsked && s.contentAsked->normalMaps == want.normalMaps && s.contentAsked->baseColor == want.baseColor)
+    return;
+  s.contentAsked = want;
+  requestModel(s.loaders, s.settings.model);
+}
+
 void finishLoads(ViewerSession& s) {
+  reloadForContent(s);
   if (auto m = takeModel(s.loaders)) {
     std::string error = m->error;
     if (m->value) {
       try {
         setScene(s.renderer, *m->value);
+        s.sceneContent = m->value->content;
+        s.contentAsked.reset();
+        const bool same = m->name == s.settings.model;  // the same file again (more content): same view
         s.home = homeCameraFor(s, *m->value, m->name);
-        s.camera = s.home;
+        if (!same) s.camera = s.home;
         s.lastChange = timeNow();  // a new model counts as motion for the frame budget
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);

@@ -53,6 +53,9 @@ struct ViewerSession {
   std::shared_ptr<DemoPlayer> demo;         // --demo: drives camera, shading and environment (app/demo/player.h)
   BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
   std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
+
+  SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
+  std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

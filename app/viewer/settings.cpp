@@ -82,6 +82,8 @@ json settingsToJson(const ViewerSettings& s) {
               {"seed", sh.seed},
               {"background", sh.background},
               {"luminanceClamp", tidy(sh.luminanceClamp)},
+              {"normalMaps", sh.normalMaps},
+              {"tint", tintName(sh.tint)},
               {"accumulate", s.accumulate},
               {"previewScale", tidy(s.previewScale)},
               {"frameBudget", s.budget.enabled},
@@ -115,6 +117,10 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "seed", sh.seed, problems, any);
   field(j, "background", sh.background, problems, any);
   field(j, "luminanceClamp", sh.luminanceClamp, problems, [](float v) { return std::isfinite(v) && v >= 0.0f; });
+  field(j, "normalMaps", sh.normalMaps, problems, any);
+  std::string tint = tintName(sh.tint);
+  field(j, "tint", tint, problems, [](const std::string& v) { return tintFromName(v).has_value(); });
+  sh.tint = *tintFromName(tint);
   field(j, "accumulate", s.accumulate, problems, any);
   field(j, "previewScale", s.previewScale, problems,
         [](float v) { return std::isfinite(v) && v >= 0.1f && v <= 1.0f; });
@@ -212,6 +218,8 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
   if (has("--seed")) sh.seed = fs.seed;
   if (has("--no-background")) sh.background = fs.background;
   if (has("--luminance-clamp")) sh.luminanceClamp = fs.luminanceClamp;
+  if (has("--no-normal-maps")) sh.normalMaps = fs.normalMaps;
+  if (has("--tint")) sh.tint = fs.tint;
   if (has("--exposure")) s.display.exposureEv = fd.exposureEv;
   if (has("--tonemap")) s.display.tonemap = fd.tonemap;
   return s;
