@@ -72,8 +72,7 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
                      "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
   if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
   ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("internal resolution while dragging with the frame budget off (1 = off)");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");  // budget off
 }
 
 void displaySection(ViewerSettings& s) {
