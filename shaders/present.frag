@@ -9,15 +9,21 @@ vec3 envLookup(vec3 dir, real lod) { return vec3(0.0); }
 vec3 pyramidLookup(vec3 axis, real t) { return vec3(0.0); }
 #include "kernel.glsl"
 
-// The tone curve, DE_TONEMAP_*, fixed per pipeline (app/viewer/presenter.cpp) as shade.frag's estimator is:
-// lavapipe runs every side of a branch, so a uniform choice would cost all five curves per pixel.
-layout(constant_id = 0) const uint kTonemap = DE_TONEMAP_ACES;
-
 layout(set = 0, binding = 0) uniform sampler2D hdrTarget;
 layout(push_constant) uniform PresentBlock {
   vec4 display;  // x: exposure scale (2^EV)
-  uvec4 mode;    // x: DE_TONEMAP_* (kTonemap is the one drawn), y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
+  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
 } pc;
+
+// Specialised per pipeline, not branched on the push constant: lavapipe runs both sides of every
+// branch, and a full-size pass of every tone curve, both fetches and the sRGB encode was most of a
+// window frame (docs/performance.md, "Window frame").
+layout(constant_id = 0) const bool kStretch = false;   // the target is smaller than the swapchain (preview)
+layout(constant_id = 1) const bool kEncodeSrgb = true; // UNORM swapchain: encode here
+layout(constant_id = 2) const uint kTonemap = DE_TONEMAP_ACES;
+// The preview's second half: the target was tone-mapped at its own size into an 8-bit image of the
+// swapchain's kind (encoded values for a UNORM one, linear for an sRGB one): only stretch it.
+layout(constant_id = 3) const bool kStretchDisplay = false;
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
@@ -25,9 +31,11 @@ layout(location = 0) out vec4 outColor;
 void main() {
   // Same size (the usual case): the exact texel, as a headless render would write it. Else (preview
   // scale, resizing): a bilinear stretch.
-  ivec2 size = textureSize(hdrTarget, 0);
-  vec3 c = size == ivec2(pc.mode.zw) ? texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb
-                                     : textureLod(hdrTarget, inUv, 0.0).rgb;
-  vec3 d = pc.mode.y != 0u ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
+  vec3 c = kStretch ? textureLod(hdrTarget, inUv, 0.0).rgb : texelFetch(hdrTarget, ivec2(gl_FragCoord.xy), 0).rgb;
+  if (kStretchDisplay) {
+    outColor = vec4(c, 1.0);
+    return;
+  }
+  vec3 d = kEncodeSrgb ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
   outColor = vec4(d, 1.0);
 }

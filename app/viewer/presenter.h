@@ -13,7 +13,6 @@
 #include "renderer/core/settings.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/resources.h"
-#include "shading_params.h"
 
 namespace diffenv {
 
@@ -30,9 +29,19 @@ struct Presenter {
   std::vector<VkFramebuffer> framebuffers;
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline pipelines[DE_TONEMAP_COUNT] = {};  // present.frag with kTonemap specialised to DE_TONEMAP_*
+  // The present pipelines per specialisation (PresentKind x tone curve; the sRGB encode follows the
+  // swapchain), built on first use from `shaders`.
+  std::vector<VkPipeline> variants;
+  PresentShaders shaders;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet set = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;  // the renderer's HDR target
+  // A target smaller than the window (the frame budget's preview) is tone-mapped at its own size into
+  // `display` (sRGB, 8 bits), which the swapchain pass only stretches: the tone curve runs on the
+  // render's pixels, not the window's.
+  VkRenderPass displayPass = VK_NULL_HANDLE;
+  Image display;
+  VkFramebuffer displayFramebuffer = VK_NULL_HANDLE;
+  VkDescriptorSet displaySet = VK_NULL_HANDLE;
   VkSampler sampler = VK_NULL_HANDLE;
   CommandSlot frame;  // its fence is signalled when the last submitted frame finished
   VkSemaphore imageReady = VK_NULL_HANDLE;
@@ -46,7 +55,7 @@ void destroyPresenter(const VulkanContext& ctx, Presenter& p);
 // Waits for the device, then replaces the swapchain and its framebuffers (same format, same pass).
 // False, with nothing changed, when the surface has zero size now (minimised).
 bool recreateSwapchain(const VulkanContext& ctx, Presenter& p, VkExtent2D framebuffer);
-// Hot reload of present.vert/.frag; throws VulkanError and keeps the old pipelines.
+// Hot reload of present.vert/.frag; throws VulkanError and keeps the old pipeline.
 void replacePresentShaders(const VulkanContext& ctx, Presenter& p, const PresentShaders& shaders);
 
 void waitFrame(const VulkanContext& ctx, Presenter& p);

@@ -43,6 +43,7 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   s.display.tonemap = DE_TONEMAP_AGX;
   s.accumulate = false;
   s.previewScale = 0.75f;
+  s.budget = FrameBudget{false, 50.0f, true};
   s.showPanel = false;
   s.model = "/m.glb";
   s.env = "/e.hdr";
@@ -56,6 +57,7 @@ TEST(ViewerSettings, RoundTripsEveryField) {
   EXPECT_EQ(r.shading.checkerB, 0.9f);
   EXPECT_EQ(r.display.tonemap, DE_TONEMAP_AGX);
   EXPECT_EQ(r.shading.envRotationDeg, -37.5f);
+  EXPECT_EQ(r.budget, s.budget);
   EXPECT_FALSE(r.shading.normalMaps);
   EXPECT_EQ(r.shading.tint, DE_TINT_BASECOLOR);
   EXPECT_EQ(settingsToJson(s)["tint"], "basecolor");
@@ -80,6 +82,19 @@ TEST(ViewerSettings, EnvironmentRotationIsWrappedAndChecked) {
   EXPECT_EQ(applyFlags(saved, flags, {"--env-rotation"}).shading.envRotationDeg, 90.0f);
   flags.envRotation = std::nan("");
   EXPECT_THROW(applyFlags(saved, flags, {"--env-rotation"}), InputError);
+}
+
+TEST(ViewerSettings, FrameBudgetFieldsAreCheckedAndMethodPins) {
+  std::string problems;
+  ViewerSettings r = settingsFromJson(nlohmann::json::parse(R"({"frameTargetMs": 1, "frameBudget": "yes"})"),
+                                      ViewerSettings{}, &problems);
+  EXPECT_NE(problems.find("frameTargetMs"), std::string::npos);
+  EXPECT_NE(problems.find("frameBudget"), std::string::npos);
+  EXPECT_EQ(r.budget, FrameBudget{});
+  SceneOptions flags;
+  flags.method = "stratified";
+  EXPECT_FALSE(applyFlags(ViewerSettings{}, flags, {}).budget.pinEstimator);
+  EXPECT_TRUE(applyFlags(ViewerSettings{}, flags, {"--method"}).budget.pinEstimator) << "--method pins the estimator";
 }
 
 // The panel's "normal maps" checkbox and tint choice: defaults, bad values skipped and named, flags override.
