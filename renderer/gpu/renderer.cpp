@@ -208,6 +208,10 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = in.shading.method;
   if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
   r.method = std::min(method, DE_METHOD_COUNT - 1);
+  uint32_t split = r.splitMethod;
+  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs))
+    split = DE_METHOD_FILTERED;
+  r.splitShading = std::min(split, DE_METHOD_COUNT - 1);
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -267,7 +271,20 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   };
   // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once.
   drawAll(r.pipelines.depth, false);
-  drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
+  const uint32_t splitX =
+      r.splitAt < 0.0f ? r.target.width
+                       : std::min(r.target.width, uint32_t(std::lround(std::min(r.splitAt, 1.0f) * r.target.width)));
+  if (splitX > 0) {
+    const VkRect2D left{{0, 0}, {splitX, r.target.height}};
+    vkCmdSetScissor(cmd, 0, 1, &left);
+    drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
+  }
+  if (splitX < r.target.width) {  // the split view's right side: the other estimator, same samples
+    const VkRect2D right{{int32_t(splitX), 0}, {r.target.width - splitX, r.target.height}};
+    vkCmdSetScissor(cmd, 0, 1, &right);
+    drawAll(r.pipelines.shade[r.splitShading], true);
+  }
+  vkCmdSetScissor(cmd, 0, 1, &sc);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);

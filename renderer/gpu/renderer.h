@@ -49,6 +49,11 @@ struct Renderer {
   uint32_t timestampCapacity = 0;  // frames per batch that the pool holds
   uint32_t accumulated = 0;        // frames in the running mean
   uint32_t method = 0;             // DE_METHOD_* of the frames recorded now (picks the shade pipeline)
+  // Split view: columns from splitAt x width on are shaded by splitMethod (same camera, same pixel seeds and
+  // frame indices); splitAt < 0: off. The caller restarts accumulation when it changes these.
+  float splitAt = -1.0f;
+  uint32_t splitMethod = 0;
+  uint32_t splitShading = 0;  // splitMethod as recorded now (prefiltered: filtered until the pyramid is built)
 };
 
 Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height);
