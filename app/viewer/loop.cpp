@@ -120,6 +120,7 @@ void finishLoads(ViewerSession& s) {
     if (m->value) {
       try {
         setScene(s.renderer, *m->value);
+        kernelViewsSetScene(s.views, *m->value);
         s.home = homeCameraFor(s, *m->value, m->name);
         s.camera = s.home;
         s.settings.model = absoluteOr(m->name);
@@ -136,6 +137,7 @@ void finishLoads(ViewerSession& s) {
     if (e->value) {
       try {
         setEnvironment(s.renderer, *e->value);
+        kernelViewsSetEnvironment(s.views, *e->value);
         s.settings.env = e->name == "builtin" ? "" : absoluteOr(e->name);
         s.status.envName = nameOf(s.settings.env);
         persistSettings(s);
@@ -237,6 +239,7 @@ bool drawUi(ViewerSession& s) {
   imguiNewFrame();
   UiRequests req;
   if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
+  drawKernelViews(s);  // split, cone and error views: their panel section and overlays
   for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
   drawViewerOverlays(s);  // demo captions, figure labels
   const bool uiActive = ImGui::IsAnyItemActive();
@@ -305,6 +308,7 @@ void runFrameLoop(ViewerSession& s) {
     waitFrame(s.ctx, s.presenter);
     double gpu = gpuTimerRead(s.ctx, s.timer);
     if (gpu >= 0.0) s.status.gpuMs = float(gpu);
+    updateKernelViews(s, timeNow());  // no frame in flight: the error view may read the target back
     screenshots(s);
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);

@@ -6,6 +6,7 @@
 
 #include "app/demo/player.h"
 #include "app/viewer/imgui_backend.h"
+#include "app/viewer/kernel_views.h"
 #include "app/viewer/loader.h"
 #include "app/viewer/presenter.h"
 #include "app/viewer/reload.h"
@@ -49,6 +50,7 @@ struct ViewerSession {
   bool flagShotDone = false;
   std::string title;                 // the window's title now
   std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
+  KernelViews views;                 // split, cone and error views (app/viewer/kernel_views.h)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

@@ -67,7 +67,8 @@ std::string defaultSettingsPath() {
   return {};
 }
 
-json settingsToJson(const ViewerSettings& s) {
+// Every field but the kernel views' (view_settings.cpp adds those).
+static json baseSettingsJson(const ViewerSettings& s) {
   const ShadingSettings& sh = s.shading;
   return json{{"version", 1},
               {"model", s.model},
@@ -89,6 +90,12 @@ json settingsToJson(const ViewerSettings& s) {
               {"showPanel", s.showPanel},
               {"windowWidth", s.windowWidth},
               {"windowHeight", s.windowHeight}};
+}
+
+json settingsToJson(const ViewerSettings& s) {
+  json j = baseSettingsJson(s);
+  viewSettingsToJson(s.views, j);
+  return j;
 }
 
 ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::string* problems) {
@@ -123,6 +130,7 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "showPanel", s.showPanel, problems, any);
   field(j, "windowWidth", s.windowWidth, problems, [](int v) { return v >= 64 && v <= 16384; });
   field(j, "windowHeight", s.windowHeight, problems, [](int v) { return v >= 64 && v <= 16384; });
+  viewSettingsFromJson(j, s.views, problems);
   return s;
 }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "app/cli/scene_options.h"
+#include "app/viewer/view_settings.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
@@ -20,6 +21,7 @@ struct ViewerSettings {
   std::string model = "sphere";  // last model: path or "sphere"
   std::string env;               // last environment: path, installed name, or "" (built-in)
   int windowWidth = 1280, windowHeight = 720;
+  ViewSettings views;  // split, cone and error views (app/viewer/view_settings.h)
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

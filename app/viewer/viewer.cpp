@@ -68,6 +68,8 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.renderer.pyramidBudgetMs = 30.0;
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
+  kernelViewsSetEnvironment(s.views, env);
+  kernelViewsSetScene(s.views, scene);
   s.home = homeCameraFor(s, scene, s.settings.model);
   s.camera = s.home;
   s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
