@@ -347,9 +347,13 @@ void coneWindow(ViewerSession& s) {
           kReflectionColor);
   // At most 40% of the window's width: the view stays visible (and clickable) beside it.
   const float iw = std::min(ImGui::GetFontSize() * 26.0f, io.DisplaySize.x * 0.4f), ih = iw * 0.5f;
-  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 8.0f, io.DisplaySize.y - 8.0f), ImGuiCond_FirstUseEver,
+  // Pinned to the bottom right corner: it sizes itself to its contents, so a position fixed once would let it
+  // grow off the window.
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - 8.0f, io.DisplaySize.y - 8.0f), ImGuiCond_Always,
                           ImVec2(1.0f, 1.0f));
-  if (!ImGui::Begin("cone view", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing)) {
+  if (!ImGui::Begin(
+          "cone view", nullptr,
+          ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoMove)) {
     ImGui::End();
     return;
   }
@@ -392,8 +396,8 @@ void coneWindow(ViewerSession& s) {
   } else if (!p.hit) {
     ImGui::Text("pixel (%u, %u): the ray sees the environment", c.px, c.py);
   } else {
-    ImGui::Text("pixel (%u, %u)   t = %.3f   cone half-angle %.2f deg", c.px, c.py, p.roughness,
-                p.halfAngle * 180.0 / DE_PI);
+    ImGui::Text("pixel (%u, %u)   t = %.3f", c.px, c.py, p.roughness);
+    ImGui::Text("cone half-angle %.2f deg", p.halfAngle * 180.0 / DE_PI);
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kReflectionColor), "+ r = (%.3f, %.3f, %.3f)", p.reflection.x,
                        p.reflection.y, p.reflection.z);
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kAxisColor), "o b = (%.3f, %.3f, %.3f)", p.axis.x, p.axis.y,
@@ -410,13 +414,13 @@ void coneWindow(ViewerSession& s) {
 
 }  // namespace
 
-void kernelViewsSetScene(KernelViews& k, const Scene& scene) {
-  k.scene = std::make_shared<const Scene>(scene);
+void kernelViewsSetScene(KernelViews& k, Scene scene) {
+  k.scene = std::make_shared<const Scene>(std::move(scene));
   ++k.sceneGen;
 }
 
-void kernelViewsSetEnvironment(KernelViews& k, const Environment& env) {
-  k.env = std::make_shared<const Environment>(env);
+void kernelViewsSetEnvironment(KernelViews& k, Environment env) {
+  k.env = std::make_shared<const Environment>(std::move(env));
   ++k.envGen;
 }
 

@@ -25,9 +25,9 @@ struct KernelViews {
   ErrorView error;
 };
 
-// After the renderer took a new scene / environment.
-void kernelViewsSetScene(KernelViews& k, const Scene& scene);
-void kernelViewsSetEnvironment(KernelViews& k, const Environment& env);
+// After the renderer took a new scene / environment: keeps it (moved in, so no second copy).
+void kernelViewsSetScene(KernelViews& k, Scene scene);
+void kernelViewsSetEnvironment(KernelViews& k, Environment env);
 
 // After waitFrame (no frame in flight): starts, cancels and collects the reference; reads the target back
 // when the error view needs it (at most once a second while accumulating). Nothing when both views are off.

@@ -120,9 +120,9 @@ void finishLoads(ViewerSession& s) {
     if (m->value) {
       try {
         setScene(s.renderer, *m->value);
-        kernelViewsSetScene(s.views, *m->value);
         s.home = homeCameraFor(s, *m->value, m->name);
         s.camera = s.home;
+        kernelViewsSetScene(s.views, std::move(*m->value));
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
         persistSettings(s);
@@ -137,7 +137,7 @@ void finishLoads(ViewerSession& s) {
     if (e->value) {
       try {
         setEnvironment(s.renderer, *e->value);
-        kernelViewsSetEnvironment(s.views, *e->value);
+        kernelViewsSetEnvironment(s.views, std::move(*e->value));
         s.settings.env = e->name == "builtin" ? "" : absoluteOr(e->name);
         s.status.envName = nameOf(s.settings.env);
         persistSettings(s);

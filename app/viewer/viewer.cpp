@@ -68,8 +68,6 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.renderer.pyramidBudgetMs = 30.0;
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
-  kernelViewsSetEnvironment(s.views, env);
-  kernelViewsSetScene(s.views, scene);
   s.home = homeCameraFor(s, scene, s.settings.model);
   s.camera = s.home;
   s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
@@ -193,6 +191,8 @@ int runViewer(const ViewerOptions& o) {
   s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
   s.status.envName = env.name.empty() ? "builtin" : env.name;
   setup(s, scene, env);
+  kernelViewsSetScene(s.views, std::move(scene));  // the split, cone and error views keep them
+  kernelViewsSetEnvironment(s.views, std::move(env));
   runFrameLoop(s);
   rememberWindowSize(s);
   persistSettings(s);
