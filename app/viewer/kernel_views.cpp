@@ -391,24 +391,31 @@ void coneWindow(ViewerSession& s) {
     dl->AddCircle(b, 5.0f, kAxisColor, 16, 1.5f);
   }
   ImGui::Dummy(ImVec2(iw, ih));
+  // The text wraps at the inset's width: the window stays in its corner, off the view's middle.
+  ImGui::PushTextWrapPos(ImGui::GetCursorPos().x + iw);
+  auto line = [](const ImVec4& colour, const char* fmt, auto... args) {
+    ImGui::PushStyleColor(ImGuiCol_Text, colour);
+    ImGui::TextWrapped(fmt, args...);
+    ImGui::PopStyleColor();
+  };
+  const ImVec4 text = ImGui::GetStyleColorVec4(ImGuiCol_Text);
   if (!c.picked) {
-    ImGui::TextColored(kDim, "click a pixel of the model");
+    line(kDim, "click a pixel of the model");
   } else if (!p.hit) {
-    ImGui::Text("pixel (%u, %u): the ray sees the environment", c.px, c.py);
+    line(text, "pixel (%u, %u): the ray sees the environment", c.px, c.py);
   } else {
-    ImGui::Text("pixel (%u, %u)   t = %.3f", c.px, c.py, p.roughness);
-    ImGui::Text("cone half-angle %.2f deg", p.halfAngle * 180.0 / DE_PI);
-    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kReflectionColor), "+ r = (%.3f, %.3f, %.3f)", p.reflection.x,
-                       p.reflection.y, p.reflection.z);
-    ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kAxisColor), "o b = (%.3f, %.3f, %.3f)", p.axis.x, p.axis.y,
-                       p.axis.z);
-    if (p.roughness <= 0.0) ImGui::TextColored(kDim, "t = 0: one lookup along r");
-    else if (c.samples.lookupOnly)
-      ImGui::TextColored(kDim, "prefiltered: one pyramid lookup along b of the kernel over the cone");
+    line(text, "pixel (%u, %u)  t = %.3f  cone half-angle %.2f deg", c.px, c.py, p.roughness,
+         p.halfAngle * 180.0 / DE_PI);
+    line(ImGui::ColorConvertU32ToFloat4(kReflectionColor), "+ r = (%.3f, %.3f, %.3f)", p.reflection.x, p.reflection.y,
+         p.reflection.z);
+    line(ImGui::ColorConvertU32ToFloat4(kAxisColor), "o b = (%.3f, %.3f, %.3f)", p.axis.x, p.axis.y, p.axis.z);
+    if (p.roughness <= 0.0) line(kDim, "t = 0: one lookup along r");
+    else if (c.samples.lookupOnly) line(kDim, "prefiltered: one pyramid lookup along b of the kernel over the cone");
     else
-      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kSampleColor), "%s: %u samples x %u frame%s shown",
-                         methodName(c.method), c.samples.perFrame, c.samples.frames, c.samples.frames == 1 ? "" : "s");
+      line(text, "dots: %s, %u samples x %u frame%s", methodName(c.method), c.samples.perFrame, c.samples.frames,
+           c.samples.frames == 1 ? "" : "s");
   }
+  ImGui::PopTextWrapPos();
   ImGui::End();
 }
 

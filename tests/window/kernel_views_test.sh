@@ -34,9 +34,9 @@ if start_viewer views --settings "$S" --size 480x360 --frames 4 --roughness 0.1 
   dots=$(count_of "$OUT/views.png" 255 70 200 40)
   gt "$dots" 3 && pass "sample dots drawn on the inset ($dots px)" || fail "no sample dots ($dots)"
   # Drag the divider's grip (middle of the window) to the right: the split moves, the camera does not (ImGui
-  # 1.86 sees one mouse state per frame: the press must reach a frame before the motion does).
+  # 1.86 sees one mouse state per frame: the hover and the press must each reach a frame of their own).
   refs=$(grep -c "error view: reference" "$E")
-  xdotool mousemove --window "$WID" 240 180 sleep 0.3 mousedown 1 sleep 0.3 mousemove --window "$WID" 270 180 sleep 0.2 \
+  xdotool mousemove --window "$WID" 241 180 sleep 0.5 mousemove --window "$WID" 240 180 sleep 1 mousedown 1 sleep 0.5 mousemove --window "$WID" 270 180 sleep 0.2 \
     mousemove --window "$WID" 312 180 sleep 0.3 mouseup 1
   sleep 1
   # An orbit (a drag away from the grip) changes the view: the reference starts again.
