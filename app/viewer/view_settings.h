@@ -15,7 +15,7 @@ struct ViewSettings {
   bool errorView = false;      // heat map of the error against the exact expectation, PSNR in the panel
   float errorOpacity = 0.85f;  // of the heat map over the image, 0..1
   float errorScale = 0.0f;     // display error at the top of the colour bar; 0: the largest in the map
-  int errorReduction = 4;      // the reference is computed at 1/k of the window's size per side, 2..16
+  int errorReduction = 8;      // the reference is computed at 1/k of the window's size per side, 2..16
 
   bool operator==(const ViewSettings&) const = default;
 };
