@@ -250,7 +250,7 @@ HeadlessPlan planHeadlessDemo(const HeadlessDemoOptions& o, EnvCache& envs) {
   p.base = shadingFrom(p.scene);
   p.display = displayFrom(p.scene);
   if (!d.video.empty()) p.ffmpeg = checkVideoOutput(d.video);
-  p.model = loadSceneOption(p.scene.scene);
+  p.model = loadSceneOption(p.scene.scene, contentFrom(p.base));
   p.home = cameraFrom(p.scene, p.model, double(p.size.width) / double(p.size.height));
   p.envs = knownEnvironments(p.scene.env);
   const std::string& userEnv = p.scene.env;

@@ -51,6 +51,9 @@ struct ViewerSession {
   std::string title;                 // the window's title now
   std::shared_ptr<DemoPlayer> demo;  // --demo: drives camera, shading and environment (app/demo/player.h)
   KernelViews views;                 // split, cone and error views (app/viewer/kernel_views.h)
+
+  SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
+  std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
 };
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).

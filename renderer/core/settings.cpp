@@ -1,4 +1,4 @@
-// settings.cpp — the names of estimators, tone curves and roughness sources, both ways.
+// settings.cpp — the names of estimators, tone curves, roughness sources and tints, both ways.
 #include "renderer/core/settings.h"
 
 #include "renderer/core/strings.h"
@@ -30,7 +30,11 @@ const char* roughnessSourceName(RoughnessMode mode) {
   return m < kRoughnessSourceNames.size() ? kRoughnessSourceNames[m] : kRoughnessSourceNames[0];
 }
 
+const char* tintName(uint32_t tint) { return tint < kTintNames.size() ? kTintNames[tint] : kTintNames[0]; }
+
 std::optional<uint32_t> methodFromName(const std::string& name) { return indexOf(kMethodNames, name); }
+
+std::optional<uint32_t> tintFromName(const std::string& name) { return indexOf(kTintNames, name); }
 
 std::optional<uint32_t> tonemapFromName(const std::string& name) {
   if (asciiLower(name) == "none") return DE_TONEMAP_CLAMP;

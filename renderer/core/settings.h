@@ -26,6 +26,10 @@ struct ShadingSettings {
   uint32_t seed = 1;
   bool background = true;
   float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
+  // Perturb normals with the materials' normal maps (where the scene has them).
+  bool normalMaps = true;
+  // DE_TINT_BASECOLOR: the reflection times the material's base colour (not the paper's model).
+  uint32_t tint = DE_TINT_NONE;
 
   bool operator==(const ShadingSettings&) const = default;  // every member: a change restarts accumulation
 };
@@ -43,6 +47,7 @@ inline constexpr std::array<const char*, DE_METHOD_COUNT> kMethodNames = {"paper
                                                                           "prefiltered"};
 inline constexpr std::array<const char*, DE_TONEMAP_COUNT> kTonemapNames = {"aces", "reinhard", "clamp"};
 inline constexpr std::array<const char*, 3> kRoughnessSourceNames = {"material", "uniform", "checker"};
+inline constexpr std::array<const char*, 2> kTintNames = {"none", "basecolor"};  // DE_TINT_*
 
 // "paper, stratified, filtered, prefiltered": for messages.
 template <size_t N>
@@ -56,9 +61,11 @@ std::string joinNames(const std::array<const char*, N>& names) {
 const char* methodName(uint32_t method);
 const char* tonemapName(uint32_t tonemap);  // "aces" for a value out of range
 const char* roughnessSourceName(RoughnessMode mode);
+const char* tintName(uint32_t tint);  // "none" for a value out of range
 // The value a name stands for, ignoring case; nullopt for an unknown name. "none" is clamp too.
 std::optional<uint32_t> methodFromName(const std::string& name);
 std::optional<uint32_t> tonemapFromName(const std::string& name);
 std::optional<RoughnessMode> roughnessSourceFromName(const std::string& name);
+std::optional<uint32_t> tintFromName(const std::string& name);
 
 }  // namespace diffenv

@@ -23,17 +23,14 @@ PixelShading shadePixel(const Scene& scene, const Bvh& bvh, const CameraMatrices
   if (!hit.hit()) return out;
   const Primitive& prim = scene.primitives[hit.primitive];
   const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
-  glm::dvec2 uv = sp.uv;
-  // shade.frag, line for line (as PixelTracer::trace in reference.cpp).
+  // What PixelTracer::trace in reference.cpp does, with the same shadingPoint (normal maps included).
   const glm::dvec3 v = glm::normalize(sp.position - eye);
-  glm::dvec3 n = sh::safeNormalize(sp.normal, -v);
-  if (!hit.frontFace) n = -n;
-  if (!prim.hasUv) uv = sh::fallbackUv(sp.position, glm::dvec3(prim.bounds.center()));
+  const ShadingPoint p = shadingPoint(scene, prim, sp, hit.frontFace, v, shading);
   out.hit = true;
   out.position = sp.position;
   out.view = v;
-  out.roughness = hitRoughness(scene, prim, uv, shading);
-  out.normal = sh::faceViewer(n, v);
+  out.roughness = p.t;
+  out.normal = sh::faceViewer(p.n, v);
   out.reflection = sh::reflectRay(v, out.normal);
   out.axis = out.roughness <= 0.0 ? out.reflection : sh::coneAxis(out.normal, out.reflection, out.roughness);
   out.halfAngle = sh::coneHalfAngle(out.roughness);
