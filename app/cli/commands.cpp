@@ -78,8 +78,9 @@ int runRender(const RenderOptions& o) {
   r.pyramidConfig = pyramid;
   setEnvironment(r, env);
   setScene(r, scene);
+  if (o.scene.split) r.splitAt = o.scene.split->second, r.splitMethod = o.scene.split->first;  // a recipe's split view
   FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
-  if (shading.method == DE_METHOD_PREFILTERED) {
+  if (shading.method == DE_METHOD_PREFILTERED || (o.scene.split && o.scene.split->first == DE_METHOD_PREFILTERED)) {
     ensurePyramid(r);
     if (o.time)
       std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",

@@ -207,6 +207,9 @@ void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneO
   if (!has("--tonemap")) scene.tonemap = tonemapName(s.display.tonemap);
   if (!has("--frames") && r.frames) frames = r.frames;
   if (!has("--camera") && r.camera) camera = r.camera;
+  // The split view, unless --method asks for one estimator.
+  scene.split.reset();
+  if (s.views.splitView && !has("--method")) scene.split = std::pair{s.views.splitMethod, s.views.splitPosition};
 }
 
 }  // namespace diffenv

@@ -172,6 +172,27 @@ TEST(Recipe, FlagsGivenOverrideTheFile) {
   EXPECT_FALSE(p.roughness);
 }
 
+// A screenshot of the split view renders with its split (both estimators), unless --method picks one.
+TEST(Recipe, SplitViewRendersSplit) {
+  ShotRecipe r = sample();
+  SceneOptions o;
+  uint32_t frames = 1;
+  std::optional<OrbitCamera> cam;
+  applyRecipe(r, {}, o, frames, cam);
+  EXPECT_FALSE(o.split);
+  r.settings.views.splitView = true;
+  r.settings.views.splitMethod = DE_METHOD_PREFILTERED;
+  r.settings.views.splitPosition = 0.3f;
+  TempFile f(recipeToJson(r).dump(2));  // through the file, as render --settings reads it
+  const ShotRecipe back = loadRecipe(f.path.string());
+  applyRecipe(back, {}, o, frames, cam);
+  ASSERT_TRUE(o.split);
+  EXPECT_EQ(o.split->first, uint32_t(DE_METHOD_PREFILTERED));
+  EXPECT_EQ(o.split->second, 0.3f);
+  applyRecipe(back, {"--method"}, o, frames, cam);
+  EXPECT_FALSE(o.split);
+}
+
 TEST(Recipe, PathBesideTheImage) {
   EXPECT_EQ(recipePathFor("dir/diffenv-20261218-101010-1.png"), "dir/diffenv-20261218-101010-1.json");
   EXPECT_EQ(recipePathFor("shot.exr"), "shot.json");

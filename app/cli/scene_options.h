@@ -3,6 +3,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -41,6 +42,9 @@ struct SceneOptions {
   double fovYDeg = 0.0;                          // vertical field of view in degrees; 0: the camera's default
   double targetOffsetY = 0.0;                    // the camera looks at the bounds centre raised by this (world units)
   glm::dvec2 fitExtent{0.0};                     // half width, half height about the target that "frame the model" fits
+  // Set by a recipe (applyRecipe), never by a flag: a viewer screenshot's split view, the right side's method
+  // and the divider as a fraction of the width; render draws it too.
+  std::optional<std::pair<uint32_t, float>> split;
 };
 
 inline constexpr const char* kSceneFlagGroup = "Scene";
