@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # kernel_views_test.sh — split, cone and error views: the background reference gives a live PSNR (per side of
 # the split), a click picks a pixel and reports its r, b, cone and the estimator of its side, a camera change
-# restarts the reference, the divider drags without orbiting, and the controls persist.
+# restarts the reference, the divider drags without orbiting, the controls persist, and render --settings of a
+# split-view screenshot draws it again.
 source "$(dirname "$0")/lib.sh"
 S="$OUT/viewer.json"
 printf '{"splitView": true, "splitMethod": "paper", "splitPosition": 0.5, "coneView": true, "errorView": true,
@@ -55,4 +56,12 @@ assert s["errorReduction"] == 16, s
 assert 0.6 < s["splitPosition"] < 0.7, s["splitPosition"]  # the grip moved 72 px of 480
 PY
 fi
+# A screenshot of the split view: render --settings of its recipe draws both estimators, the same samples.
+printf '{"splitView": true, "splitMethod": "paper", "splitPosition": 0.4, "showPanel": false}' >"$OUT/split.json.in"
+"$DIFFENV" --settings "$OUT/split.json.in" --no-hot-reload --size 200x150 --frames 2 --roughness 0.3 --method stratified \
+  --samples 4 --camera 30,15,3 --screenshot "$OUT/split.png" --quit-after-screenshot 2>"$OUT/split.err" &&
+  "$DIFFENV" render --settings "$OUT/split.json" -o "$OUT/again.png" 2>>"$OUT/split.err" &&
+  "$DIFFENV" compare "$OUT/split.png" "$OUT/again.png" --min-psnr 200 >"$OUT/split.cmp" 2>&1 &&
+  pass "render --settings repeats the split view: $(cat "$OUT/split.cmp")" ||
+  fail "split screenshot: $(cat "$OUT/split.err" "$OUT/split.cmp" 2>/dev/null | tail -2)"
 finish
