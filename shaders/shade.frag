@@ -39,7 +39,7 @@ void main() {
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
   vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
-                         frame.env.x, frame.env.y);
+                         frame.env.x, frame.env.y, frame.envRotation.xy);
   if (kTint) {
     vec4 texel = textureLod(baseColorTex, transformUv(material.baseColorUv[0], material.baseColorUv[1], uv), 0.0);
     c = tintReflection(c, material.baseColor, texel);
