@@ -53,7 +53,8 @@ TEST(ConeView, SamplesAreTheEstimatorsLookups) {
     sh::ScopedLookup scope(ctx);
     const uint32_t pixel = sh::pixelSeed(px, py, s.seed);
     for (uint32_t k = 0; k < frames; ++k)
-      sh::shadeDiffused(p.normal, p.view, p.roughness, method, pixel, k, s.samples, 0.0, 2.0 * envH, envH);
+      sh::shadeDiffused(p.normal, p.view, p.roughness, method, pixel, k, s.samples, 0.0, 2.0 * envH, envH,
+                        glm::dvec2(1.0, 0.0));
     gRecorded = nullptr;
     ASSERT_EQ(seen.size(), c.dirs.size()) << methodName(method);
     for (size_t i = 0; i < seen.size(); ++i) EXPECT_LT(glm::length(seen[i] - c.dirs[i]), 1e-12) << methodName(method);

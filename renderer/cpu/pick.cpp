@@ -26,12 +26,14 @@ PixelShading shadePixel(const Scene& scene, const Bvh& bvh, const CameraMatrices
   // What PixelTracer::trace in reference.cpp does, with the same shadingPoint (normal maps included).
   const glm::dvec3 v = glm::normalize(sp.position - eye);
   const ShadingPoint p = shadingPoint(scene, prim, sp, hit.frontFace, v, shading);
+  // shadeDiffused's first lines: n and v into the map's frame (envFromWorld), then the reflection.
+  const glm::dvec2 rot = envRotationCosSin(shading.envRotationDeg);
   out.hit = true;
   out.position = sp.position;
-  out.view = v;
+  out.view = sh::envFromWorld(v, rot);
   out.roughness = p.t;
-  out.normal = sh::faceViewer(p.n, v);
-  out.reflection = sh::reflectRay(v, out.normal);
+  out.normal = sh::faceViewer(sh::envFromWorld(p.n, rot), out.view);
+  out.reflection = sh::reflectRay(out.view, out.normal);
   out.axis = out.roughness <= 0.0 ? out.reflection : sh::coneAxis(out.normal, out.reflection, out.roughness);
   out.halfAngle = sh::coneHalfAngle(out.roughness);
   return out;

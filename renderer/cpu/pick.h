@@ -10,9 +10,11 @@
 namespace diffenv {
 
 struct PixelShading {
-  bool hit = false;            // false: the ray sees the environment (background)
-  glm::dvec3 ray{0.0};         // unit direction through the pixel centre
-  glm::dvec3 position{0.0};    // the hit
+  bool hit = false;          // false: the ray sees the environment (background)
+  glm::dvec3 ray{0.0};       // unit direction through the pixel centre
+  glm::dvec3 position{0.0};  // the hit (world space)
+  // The directions below are in the environment map's frame (kernel.glsl envFromWorld: world space turned
+  // by --env-rotation), as shadeDiffused computes them, so they index the lat-long map directly.
   glm::dvec3 normal{0.0};      // the viewer-facing shading normal (faceViewer)
   glm::dvec3 view{0.0};        // unit view ray, eye -> point
   glm::dvec3 reflection{0.0};  // eq 1

@@ -67,5 +67,24 @@ TEST(ShadePixel, AgreesWithTheReference) {
   EXPECT_GT(hits, 20);
 }
 
+// With --env-rotation the directions are in the map's frame: r and b turn by -rho about +Y, t does not.
+TEST(ShadePixel, DirectionsInTheMapsFrame) {
+  const Scene scene = makeSphereScene(24, 12);
+  const Bvh bvh(scene);
+  const CameraMatrices cam = cameraMatrices(defaultCamera(scene), 40, 30);
+  ShadingSettings s;
+  s.roughnessMode = RoughnessMode::Uniform;
+  s.uniformRoughness = 0.3f;
+  const PixelShading a = shadePixel(scene, bvh, cam, 40, 30, 23, 11, s);
+  s.envRotationDeg = 90.0f;
+  const PixelShading b = shadePixel(scene, bvh, cam, 40, 30, 23, 11, s);
+  ASSERT_TRUE(a.hit && b.hit);
+  const glm::dvec2 rot = envRotationCosSin(90.0);
+  EXPECT_LT(glm::length(sh::envFromWorld(a.reflection, rot) - b.reflection), 1e-12);
+  EXPECT_LT(glm::length(sh::envFromWorld(a.axis, rot) - b.axis), 1e-12);
+  EXPECT_EQ(a.roughness, b.roughness);
+  EXPECT_LT(glm::length(a.position - b.position), 1e-15);
+}
+
 }  // namespace
 }  // namespace diffenv
