@@ -145,6 +145,7 @@ void finishLoads(ViewerSession& s) {
         s.home = homeCameraFor(s, *m->value, m->name);
         if (!same) s.camera = s.home;
         s.lastChange = timeNow();  // a new model counts as motion for the frame budget
+        kernelViewsSetScene(s.views, std::move(*m->value));
         s.settings.model = absoluteOr(m->name);
         s.status.modelName = nameOf(m->name);
         persistSettings(s);
@@ -160,6 +161,7 @@ void finishLoads(ViewerSession& s) {
       try {
         setEnvironment(s.renderer, *e->value);
         s.lastChange = timeNow();
+        kernelViewsSetEnvironment(s.views, std::move(*e->value));
         s.settings.env = e->name == "builtin" ? "" : absoluteOr(e->name);
         s.status.envName = nameOf(s.settings.env);
         persistSettings(s);
@@ -277,6 +279,7 @@ bool drawUi(ViewerSession& s) {
   imguiNewFrame();
   UiRequests req;
   if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
+  drawKernelViews(s);  // split, cone and error views: their panel section and overlays
   for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
   drawViewerOverlays(s);  // demo captions, figure labels
   const bool uiActive = ImGui::IsAnyItemActive();
@@ -420,6 +423,7 @@ void runFrameLoop(ViewerSession& s) {
     if (s.bench) {
       if (benchBetweenFrames(*s.bench, s, timeNow())) loop.lastPresent = -1.0;  // no interval across the mirror
     }
+    updateKernelViews(s, timeNow());  // no frame in flight: the error view may read the target back
     screenshots(s);
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);

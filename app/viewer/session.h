@@ -8,6 +8,7 @@
 #include "app/viewer/budget.h"
 #include "app/viewer/imgui_backend.h"
 #include "app/viewer/interaction_bench.h"
+#include "app/viewer/kernel_views.h"
 #include "app/viewer/loader.h"
 #include "app/viewer/presenter.h"
 #include "app/viewer/reload.h"
@@ -53,6 +54,7 @@ struct ViewerSession {
   std::shared_ptr<DemoPlayer> demo;         // --demo: drives camera, shading and environment (app/demo/player.h)
   BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
   std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
+  KernelViews views;                        // split, cone and error views (app/viewer/kernel_views.h)
 
   SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
   std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)

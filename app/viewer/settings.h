@@ -8,6 +8,7 @@
 
 #include "app/cli/scene_options.h"
 #include "app/viewer/budget.h"
+#include "app/viewer/view_settings.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
@@ -22,6 +23,7 @@ struct ViewerSettings {
   std::string model = "sphere";  // last model: path or "sphere"
   std::string env;               // last environment: path, installed name, or "" (built-in)
   int windowWidth = 1280, windowHeight = 720;
+  ViewSettings views;  // split, cone and error views (app/viewer/view_settings.h)
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

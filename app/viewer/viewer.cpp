@@ -231,6 +231,8 @@ int runViewer(const ViewerOptions& given0) {
   s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
   s.status.envName = env.name.empty() ? "builtin" : env.name;
   setup(s, scene, env);
+  kernelViewsSetScene(s.views, std::move(scene));  // the split, cone and error views keep them
+  kernelViewsSetEnvironment(s.views, std::move(env));
   runFrameLoop(s);
   if (bench) writeBenchResults(*bench, s);
   rememberWindowSize(s);

@@ -212,6 +212,10 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   r.method = std::min(method, DE_METHOD_COUNT - 1);
   r.normalMaps = in.shading.normalMaps;
   r.tint = in.shading.tint == DE_TINT_BASECOLOR;
+  uint32_t split = r.splitMethod;
+  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs))
+    split = DE_METHOD_FILTERED;
+  r.splitShading = std::min(split, DE_METHOD_COUNT - 1);
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -253,10 +257,26 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   recordDraws(
       cmd, r.scene, r.layouts.pipeline, r.normalMaps,
       [&](bool nm, bool sided) { return depthPipeline(ctx, r.layouts, r.pipelines, nm, sided); }, false, k);
-  recordDraws(
-      cmd, r.scene, r.layouts.pipeline, r.normalMaps,
-      [&](bool nm, bool sided) { return shadePipeline(ctx, r.layouts, r.pipelines, r.method, nm, r.tint, sided); },
-      true, k);
+  auto shade = [&](uint32_t method) {
+    recordDraws(
+        cmd, r.scene, r.layouts.pipeline, r.normalMaps,
+        [&](bool nm, bool sided) { return shadePipeline(ctx, r.layouts, r.pipelines, method, nm, r.tint, sided); },
+        true, k);
+  };
+  const uint32_t splitX =
+      r.splitAt < 0.0f ? r.target.width
+                       : std::min(r.target.width, uint32_t(std::lround(std::min(r.splitAt, 1.0f) * r.target.width)));
+  if (splitX > 0) {
+    const VkRect2D left{{0, 0}, {splitX, r.target.height}};
+    vkCmdSetScissor(cmd, 0, 1, &left);
+    shade(r.method);
+  }
+  if (splitX < r.target.width) {  // the split view's right side: the other estimator, same samples
+    const VkRect2D right{{int32_t(splitX), 0}, {r.target.width - splitX, r.target.height}};
+    vkCmdSetScissor(cmd, 0, 1, &right);
+    shade(r.splitShading);
+  }
+  vkCmdSetScissor(cmd, 0, 1, &sc);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);
