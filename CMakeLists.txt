@@ -29,6 +29,7 @@ find_package(PkgConfig REQUIRED)
 # Debian's OpenImageIO CMake config names a missing opencv4 include dir: use pkg-config.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)  # the CPU pyramid build (renderer/cpu/pyramid_build.cpp)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
@@ -55,7 +56,7 @@ add_custom_target(diffenv_shaders DEPENDS ${SHADER_HEADERS})
 # ---- renderer: one static library per folder; the link lines are the layering rule (README, "Layout").
 #   core  the scene model, camera, settings and the shared kernel in C++ (glm only)
 #   io    loaders and image files (OIIO, tinygltf): never Vulkan
-#   cpu   the CPU ground truth: BVH, reference, the pyramid's plan and CPU build: never Vulkan
+#   cpu   the CPU ground truth: BVH, reference, the pyramid's plan and CPU build (FFTW): never Vulkan
 #   vk    Vulkan plumbing: context, checks, buffers/images, driver quirks
 #   gpu   the renderer: scene/environment/pyramid on the GPU, pipelines, the frame, runtime shader compiler
 # Nothing under renderer/ includes GLFW or ImGui; tests/layering_test.py checks every include against this.
@@ -70,7 +71,7 @@ diffenv_layer(core glm::glm)
 target_compile_definitions(diffenv_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS
   DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" DIFFENV_SHADER_DIR="${SHADER_DIR}")
 diffenv_layer(io diffenv_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OIIO)
-diffenv_layer(cpu diffenv_core diffenv_io Threads::Threads)
+diffenv_layer(cpu diffenv_core diffenv_io Threads::Threads PkgConfig::FFTW)
 diffenv_layer(vk Vulkan::Vulkan)
 diffenv_layer(gpu diffenv_vk diffenv_cpu diffenv_io diffenv_core Vulkan::Vulkan
   glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits)

@@ -6,7 +6,11 @@
 // kernel.glsl asks its includer for the environment lookups; the presenter only uses its display part.
 #define real float
 vec3 envLookup(vec3 dir, real lod) { return vec3(0.0); }
-vec3 pyramidLookup(vec3 axis, real t) { return vec3(0.0); }
+uint pyramidLevels() { return 1u; }
+real pyramidT(uint k) { return 0.0; }
+vec4 pyramidGrid(uint k) { return vec4(1.0); }
+vec3 pyramidSample(vec2 uv, uint k) { return vec3(0.0); }
+vec3 pyramidNode(uint k, int j, int i) { return vec3(0.0); }
 #include "kernel.glsl"
 
 layout(set = 0, binding = 0) uniform sampler2D hdrTarget;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/bench/gpu.h"
+#include "app/bench/pyramid_bench.h"
 #include "app/bench/refs.h"
 #include "app/bench/report.h"
 #include "app/bench/system.h"
@@ -209,12 +210,18 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
   }
 }
 
+void logPyramid(const BenchInfo::PyramidInfo& p) {
+  std::fprintf(stderr, "pyramid for %s / %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall; %s\n",
+               p.scene.c_str(), p.env.c_str(), p.levels, p.atlasW, p.atlasH, p.mb, p.wallMs, p.detail.c_str());
+}
+
 }  // namespace
 
 int runBench(const BenchOptions& o) {
   auto wallStart = std::chrono::steady_clock::now();
   if (o.outDir.empty()) throw InputError{"-o: the output folder is required"};
   Plan plan = makePlan(o);
+  const PyramidQuality pyramidQuality = parsePyramidQuality(o.pyramid);
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
@@ -279,7 +286,9 @@ int runBench(const BenchOptions& o) {
       "one of them, model against black, outweighs every estimator error.");
   info.notes.push_back(
       "Frame times include the background pass; the pyramid build is not in any frame time. build_ms is "
-      "the wall time of the build (ensurePyramid: plan, allocate, dispatch, wait).");
+      "the wall time of building the scene's levels from scratch (stepPyramid to the end). Prefiltered: "
+      "median_ms is its first frame (the pyramid's lookup), corrected_ms the frames after it (the pyramid "
+      "plus an unbiased estimate of its error, at the row's spp), and the checkpoints count frames so.");
 
   const uint32_t sizes[2][2] = {{info.primaryW, info.primaryH}, {info.secondaryW, info.secondaryH}};
   size_t totalRuns = 0;
@@ -301,10 +310,20 @@ int runBench(const BenchOptions& o) {
   auto runStart = std::chrono::steady_clock::now();
   try {
     Renderer r = createRenderer(ctx, info.primaryW, info.primaryH);
+    r.pyramidQuality = pyramidQuality;
     try {
       for (BenchEnv& e : envs) {
         setEnvironment(r, e.env);
         double buildMs = 0;
+        if (info.mirrorMs == 0) info.mirrorMs = mirrorFrameMs(r, info.primaryW, info.primaryH, o.quick ? 10 : 40);
+        if (std::find(plan.methods.begin(), plan.methods.end(), DE_METHOD_PREFILTERED) != plan.methods.end()) {
+          info.pyramids.push_back(benchDefaultPyramid(r, e.name));
+          logPyramid(info.pyramids.back());
+          if (!o.quick) {
+            info.pyramids.push_back(benchAllRoughness(r, e.name));
+            logPyramid(info.pyramids.back());
+          }
+        }
         for (BenchScene& s : scenes) {
           setScene(r, s.scene);
           ShadingSettings refShading = s.shading;
@@ -315,22 +334,10 @@ int runBench(const BenchOptions& o) {
           const double coverage = fractionCovered(ref);
           for (uint32_t method : plan.methods) {
             std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{1} : plan.spp;
-            if (method == DE_METHOD_PREFILTERED && !r.pyramid.atlas.view) {
-              auto b0 = std::chrono::steady_clock::now();
-              ensurePyramid(r);
-              double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count();
-              // The wall time of ensurePyramid is what a user waits for (and lavapipe's timestamps do not
-              // bracket compute dispatches); the renderer's own GPU figure goes into the report beside it.
-              buildMs = wall;
-              info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height,
-                                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
-                                       r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs,
-                                       wall, r.pyramid.layout.lookupCount()});
-              std::fprintf(
-                  stderr,
-                  "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
-                  e.name.c_str(), r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth,
-                  r.pyramid.layout.atlasHeight, r.pyramid.bytes / 1048576.0, wall, r.pyramid.buildMs);
+            if (method == DE_METHOD_PREFILTERED) {  // this scene's levels, from scratch (pyramid_bench.h)
+              info.pyramids.push_back(benchScenePyramid(r, e.name, s.name, s.shading));
+              buildMs = info.pyramids.back().wallMs;
+              logPyramid(info.pyramids.back());
             }
             for (uint32_t spp : spps) {
               ShadingSettings sh = s.shading;
@@ -351,6 +358,12 @@ int runBench(const BenchOptions& o) {
                 ensureTargetSize(r, sizes[k][0], sizes[k][1]);
                 FrameInputs in{cameraMatrices(s.camera, int(sizes[k][0]), int(sizes[k][1])), sh};
                 FrameTiming t = timeFrames(r, in, plan.warmup, plan.minFrames, plan.maxFrames, plan.budgetMs);
+                if (method == DE_METHOD_PREFILTERED) {  // the first frame alone, and the corrected ones after it
+                  res[k].correctedMs = medianOf(t.ms);
+                  FrameTiming first = timeFirstFrames(r, in, plan.warmup, std::max(plan.minFrames, 5u));
+                  t.ms = first.ms;
+                  t.wallMsPerFrame = first.wallMsPerFrame;
+                }
                 res[k].width = sizes[k][0];
                 res[k].height = sizes[k][1];
                 res[k].framesTimed = uint32_t(t.ms.size());
@@ -362,7 +375,10 @@ int runBench(const BenchOptions& o) {
                 res[k].memoryMb = frameMemoryBytes(r, method) / 1048576.0;
                 res[k].frames[0] = 1;
                 for (int c = 1; c < kCheckpoints; ++c)
-                  res[k].frames[c] = framesWithin(kCheckpointMs[c], res[k].medianMs, plan.frameCap);
+                  res[k].frames[c] = method == DE_METHOD_PREFILTERED
+                                         ? prefilteredFramesWithin(kCheckpointMs[c], res[k].medianMs,
+                                                                   res[k].correctedMs, plan.frameCap)
+                                         : framesWithin(kCheckpointMs[c], res[k].medianMs, plan.frameCap);
               }
               // Error: one running mean at the reference size, read back at every checkpoint of both rows.
               std::vector<uint32_t> checkpoints;

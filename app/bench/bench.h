@@ -23,6 +23,7 @@ struct BenchOptions {
   double refDensity = 0.0;        // --ref-density: reference quadrature density (0: 1, quick 0.5)
   std::string scenes;             // --scenes a,b: subset of sphere-checker, fig6, textured
   int device = -1;                // --device
+  std::string pyramid;            // --pyramid: the prefiltered estimator's quality (renderer/cpu/pyramid.h)
   bool force = false;             // --force: replace an existing DIR/results.csv
   std::string commandLine;        // for the report
 };

@@ -41,7 +41,7 @@ FrameTiming timeFrames(Renderer& r, const FrameInputs& in, uint32_t warmup, uint
 uint64_t frameMemoryBytes(const Renderer& r, uint32_t method) {
   uint64_t b = r.target.color.bytes + r.target.depth.bytes + r.env.image.bytes + r.scene.bytes + r.frameUbo.size +
                r.pyramidUbo.size + r.white.bytes + r.noPyramid.bytes;
-  if (method == DE_METHOD_PREFILTERED) b += r.pyramid.bytes;
+  if (method == DE_METHOD_PREFILTERED) b += gpuPyramidBytes(r.pyramid);
   return b;
 }
 

@@ -49,7 +49,7 @@ const char* kMethods[] = {"paper", "stratified", "filtered", "prefiltered"};
 
 std::string csvHeader() {
   return "timestamp,machine,device,driver,threads,version,mode,scene,env,method,spp,width,height,frames_timed,"
-         "median_ms,p10_ms,p90_ms,wall_ms,cpu_ms,fps,memory_mb,build_ms,ref_width,ref_height,ref_density,coverage,rmse,psnr,"
+         "median_ms,p10_ms,p90_ms,wall_ms,cpu_ms,fps,memory_mb,build_ms,corrected_ms,ref_width,ref_height,ref_density,coverage,rmse,psnr,"
          "frames_1s,psnr_1s,frames_2s,psnr_2s,frames_4s,psnr_4s,frames_8s,psnr_8s";
 }
 
@@ -76,6 +76,7 @@ std::string csvLine(const BenchRow& r, const BenchInfo& info) {
                                 num(r.fps(), "%.2f"),
                                 num(r.memoryMb, "%.2f"),
                                 num(r.buildMs, "%.1f"),
+                                num(r.correctedMs, "%.3f"),
                                 std::to_string(r.refWidth),
                                 std::to_string(r.refHeight),
                                 num(r.refDensity, "%g"),
@@ -129,7 +130,9 @@ double timeToReachPsnr(const std::vector<BenchRow>& rows, const std::string& sce
     for (int k = 0; k < kCheckpoints; ++k) {
       uint32_t n = std::max(1u, r.frames[k]);
       if (k > 0 && n <= last) continue;  // capped or too slow: the same image as the previous checkpoint
-      curve.push_back({double(n) * r.medianMs, r.psnr[k]});
+      // Prefiltered: the first frame, then corrected frames at their own cost.
+      const double t = r.correctedMs > 0 ? r.medianMs + double(n - 1) * r.correctedMs : double(n) * r.medianMs;
+      curve.push_back({t, r.psnr[k]});
       last = n;
     }
     best = std::min(best, timeToReach(curve, psnr));
@@ -156,7 +159,9 @@ TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo&
     if (r.method == "prefiltered") {
       t.havePrefiltered = true;
       t.preFps = r.fps();
+      t.preMs = r.medianMs;
       t.prePsnr = r.psnr[0];
+      t.prePsnr2s = r.psnr[2];
       t.preBuildMs = r.buildMs;
       continue;
     }
@@ -176,6 +181,19 @@ TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo&
     t.otfSpp = pick->spp;
     t.otfFps = pick->fps();
     t.otfPsnr2s = pick->psnr[2];
+  }
+  // Every scene x environment: the worst first prefiltered frame and the worst running mean after 2 s.
+  t.prePsnrMin = t.prePsnr2sMin = std::numeric_limits<double>::infinity();
+  for (const BenchRow& r : rows) {
+    if (r.method != "prefiltered" || r.width != W || r.height != H) continue;
+    if (r.psnr[0] < t.prePsnrMin) t.prePsnrMin = r.psnr[0], t.prePsnrMinAt = r.scene + " / " + r.env;
+    if (r.psnr[2] < t.prePsnr2sMin) t.prePsnr2sMin = r.psnr[2], t.prePsnr2sMinAt = r.scene + " / " + r.env;
+  }
+  t.mirrorMs = info.mirrorMs;
+  for (const auto& p : info.pyramids) {
+    if (p.env != t.env) continue;
+    if (p.scene == "default") t.defaultBuildMs = p.wallMs;
+    if (p.scene == "all t in [0, 1]") t.allBuildMs = p.wallMs;
   }
   for (double p : levels) {
     EqualErrorLevel e;
@@ -227,10 +245,24 @@ void targetsSection(std::ostringstream& md, const std::vector<BenchRow>& rows, c
      << info.primaryH << ". PSNR is over the model's pixels, against the CPU ground truth at the reference size.\n\n";
   md << "| target | measured | verdict |\n|---|---|---|\n";
   if (t.havePrefiltered) {
+    const double m = t.mirrorMs;
+    auto ratio = [&](double x) { return m > 0 ? num(x / m, "%.1f") + "x the mirror frame" : std::string("-"); };
     md << "| prefiltered >= 60 fps | " << num(t.preFps, "%.1f") << " fps | " << verdict(t.preFps >= 60) << " |\n";
-    md << "| prefiltered PSNR >= 45 dB | " << num(t.prePsnr, "%.2f") << " dB | " << verdict(t.prePsnr >= 45) << " |\n";
-    md << "| pyramid build <= 1 s (" << t.preEnvW << "x" << t.preEnvH << ") | " << ms(t.preBuildMs) << " | "
-       << verdict(t.preBuildMs <= 1000) << " |\n";
+    md << "| prefiltered first frame <= 1.1x the mirror frame (" << ms(m) << ") | " << ms(t.preMs) << ", "
+       << ratio(t.preMs) << " | " << verdict(m > 0 && t.preMs <= 1.1 * m) << " |\n";
+    md << "| prefiltered PSNR >= 45 dB, first frame | " << num(t.prePsnr, "%.2f") << " dB; worst of every scene and "
+       << "environment " << num(t.prePsnrMin, "%.2f") << " dB (" << t.prePsnrMinAt << ") | "
+       << verdict(t.prePsnrMin >= 45) << " |\n";
+    md << "| prefiltered running mean >= 50 dB within 2 s | " << num(t.prePsnr2s, "%.2f") << " dB; worst "
+       << num(t.prePsnr2sMin, "%.2f") << " dB (" << t.prePsnr2sMinAt << ") | " << verdict(t.prePsnr2sMin >= 50)
+       << " |\n";
+    if (t.defaultBuildMs > 0)
+      md << "| pyramid of the default scene (" << t.preEnvW << "x" << t.preEnvH << ") <= 25x the mirror frame | "
+         << ms(t.defaultBuildMs) << ", " << ratio(t.defaultBuildMs) << " | "
+         << verdict(m > 0 && t.defaultBuildMs <= 25 * m) << " |\n";
+    if (t.allBuildMs > 0)
+      md << "| pyramid of all t in [0, 1] <= 100x the mirror frame | " << ms(t.allBuildMs) << ", "
+         << ratio(t.allBuildMs) << " | " << verdict(m > 0 && t.allBuildMs <= 100 * m) << " |\n";
   }
   if (t.haveOnTheFly) {
     md << "| best on-the-fly >= 30 fps orbiting | " << t.otfMethod << " " << t.otfSpp
@@ -302,12 +334,17 @@ std::string reportMarkdown(const std::vector<BenchRow>& rows, const BenchInfo& i
   md << "\n";
   targetsSection(md, rows, info);
   if (!info.pyramids.empty()) {
-    md << "## Pyramid builds (prefiltered)\n\n| environment | size | levels | atlas | MB | lookups | GPU timestamps | wall "
-          "(build_ms) | lookups/s |\n|---|---|---:|---|---:|---:|---:|---:|---:|\n";
+    md << "## Pyramid builds (prefiltered)\n\nEach from scratch: the levels the scene shows (one per roughness value, "
+          "a few spaced by their error for a roughness texture), wall time of the whole build (spectra, plan, levels, "
+          "upload) and as a multiple of the mirror frame ("
+       << ms(info.mirrorMs) << " at " << info.primaryW << "x" << info.primaryH
+       << ", measured in this run).\n\n| scene | environment | size | levels | atlas | MB | nodes | "
+          "levels' own ms | wall | x mirror | the levels |\n|---|---|---|---:|---|---:|---:|---:|---:|---:|---|\n";
     for (const auto& p : info.pyramids)
-      md << "| " << p.env << " | " << p.envW << "x" << p.envH << " | " << p.levels << " | " << p.atlasW << "x"
-         << p.atlasH << " | " << num(p.mb, "%.1f") << " | " << num(p.lookups / 1e6, "%.1f") << " M | " << ms(p.buildMs)
-         << " | " << ms(p.wallMs) << " | " << (p.wallMs > 0 ? num(p.lookups / (p.wallMs * 1e3), "%.1f") + " M" : "-")
+      md << "| " << p.scene << " | " << p.env << " | " << p.envW << "x" << p.envH << " | " << p.levels << " | "
+         << p.atlasW << "x" << p.atlasH << " | " << num(p.mb, "%.1f") << " | " << num(p.nodes / 1e3, "%.1f") << " k | "
+         << ms(p.buildMs) << " | " << ms(p.wallMs) << " | "
+         << (info.mirrorMs > 0 ? num(p.wallMs / info.mirrorMs, "%.1f") : std::string("-")) << " | " << p.detail
          << " |\n";
     md << "\n";
   }
@@ -353,9 +390,15 @@ std::string summaryText(const std::vector<BenchRow>& rows, const BenchInfo& info
   s << "bench: " << rows.size() << " rows in " << num(info.durationS, "%.0f") << " s on " << info.device << " ("
     << info.threads << " threads)\n";
   s << "default scene " << t.scene << " / " << t.env << " at " << info.primaryW << "x" << info.primaryH << ":\n";
-  if (t.havePrefiltered)
-    s << "  prefiltered: " << num(t.preFps, "%.1f") << " fps (target 60), " << num(t.prePsnr, "%.2f")
-      << " dB (target 45), pyramid " << ms(t.preBuildMs) << " (target 1 s)\n";
+  if (t.havePrefiltered) {
+    s << "  prefiltered: " << num(t.preFps, "%.1f") << " fps (target 60), first frame " << num(t.prePsnr, "%.2f")
+      << " dB (target 45; worst " << num(t.prePsnrMin, "%.2f") << " dB), 2 s " << num(t.prePsnr2s, "%.2f")
+      << " dB (target 50), scene's pyramid " << ms(t.preBuildMs) << "\n";
+    if (t.mirrorMs > 0)
+      s << "  mirror frame " << ms(t.mirrorMs) << ": prefiltered frame " << num(t.preMs / t.mirrorMs, "%.2f")
+        << "x (target 1.1x), default scene's pyramid " << num(t.defaultBuildMs / t.mirrorMs, "%.1f") << "x (target 25x)"
+        << (t.allBuildMs > 0 ? ", all t " + num(t.allBuildMs / t.mirrorMs, "%.1f") + "x (target 100x)" : "") << "\n";
+  }
   if (t.haveOnTheFly)
     s << "  best on-the-fly: " << t.otfMethod << " " << t.otfSpp << " spp, " << num(t.otfFps, "%.1f")
       << " fps (target 30), " << num(t.otfPsnr2s, "%.2f") << " dB after 2 s (target 40)\n";

@@ -22,6 +22,7 @@ struct BenchRow {
   double cpuMs = 0;                           // process CPU time per frame of the timed batch (all threads)
   double memoryMb = 0;                        // device memory: target, environment, scene, pyramid if used
   double buildMs = 0;                         // pyramid build (prefiltered), else 0
+  double correctedMs = 0;                     // prefiltered: GPU time of the frames after the first, else 0
   uint32_t refWidth = 0, refHeight = 0;
   double refDensity = 0;
   double coverage = 0;                 // fraction of reference pixels on the model (the error is over those)
@@ -49,15 +50,20 @@ struct BenchInfo {
     int width = 0, height = 0;
   };
   std::vector<EnvInfo> envs;
+  // A pyramid built from scratch for one scene (or the default scene's, or all of t in [0, 1]).
   struct PyramidInfo {
-    std::string env;
+    std::string env, scene;
     int envW = 0, envH = 0;
     size_t levels = 0;
     uint32_t atlasW = 0, atlasH = 0;
-    double mb = 0, buildMs = 0, wallMs = 0;
-    uint64_t lookups = 0;  // environment lookups the build performs (PyramidLayout::lookupCount, an upper bound)
+    double mb = 0;
+    double buildMs = 0;  // the levels' own build times
+    double wallMs = 0;   // what a user waits for: spectra, plan, builds, uploads
+    uint64_t nodes = 0;  // grid nodes of all levels
+    std::string detail;  // the levels: t, grid, ms, builder
   };
   std::vector<PyramidInfo> pyramids;
+  double mirrorMs = 0;  // the headless mirror frame at the primary size (every ratio's denominator)
   // The optional luminance clamp on the default scene: its bias (the clamped expectation against the
   // unclamped ground truth, exact, on the CPU) and what it buys (the clamped estimator's error against
   // the unclamped ground truth, beside the same estimator unclamped). PSNR over the model's pixels.
@@ -96,7 +102,10 @@ struct EqualErrorLevel {
 struct TargetReport {
   std::string scene, env;
   bool havePrefiltered = false;
-  double preFps = 0, prePsnr = 0, preBuildMs = 0;
+  double preFps = 0, preMs = 0, prePsnr = 0, prePsnr2s = 0, preBuildMs = 0;
+  double prePsnrMin = 0, prePsnr2sMin = 0;   // over every scene and environment
+  std::string prePsnrMinAt, prePsnr2sMinAt;  // "scene / env"
+  double mirrorMs = 0, defaultBuildMs = 0, allBuildMs = 0;
   int preEnvW = 0, preEnvH = 0;
   bool haveOnTheFly = false;
   std::string otfMethod;  // the best config at >= 30 fps by 2 s PSNR (or the fastest config if none is that fast)

@@ -94,6 +94,7 @@ int runCli(int argc, char** argv) {
   benchCmd->add_option("--ref-size", bench.refSize, "reference size WxH (default 320x180; quick 160x90)");
   benchCmd->add_option("--ref-density", bench.refDensity, "reference quadrature density (default 1; quick 0.5)");
   benchCmd->add_option("--device", bench.device, "Vulkan device index (see `diffenv devices`)");
+  benchCmd->add_option("--pyramid", bench.pyramid, "prefiltered: the pyramid's quality, as for render (nodes=N,...)");
   benchCmd->add_flag("--force", bench.force, "replace an existing results.csv in the output folder");
 
   // No subcommand: the interactive viewer, with the same scene flags (they override the settings file).

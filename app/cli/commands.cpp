@@ -70,7 +70,7 @@ int runRender(const RenderOptions& o) {
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = cameraFrom(o.scene, scene);
-  PyramidConfig pyramid = pyramidFrom(o.scene);
+  PyramidQuality pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
   co.deviceIndex = o.device;
@@ -80,16 +80,14 @@ int runRender(const RenderOptions& o) {
   try {
     Renderer r = createRenderer(ctx, size.width, size.height);
     try {
-      r.pyramidConfig = pyramid;
+      r.pyramidQuality = pyramid;
       setEnvironment(r, env);
       setScene(r, scene);
       FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
-      if (shading.method == DE_METHOD_PREFILTERED) {
-        ensurePyramid(r);
-        if (o.time)
-          std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
-                       r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
-                       r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+      if (shading.method == DE_METHOD_PREFILTERED) {  // the levels this shading shows, before the first frame
+        requestPyramid(r, pyramidNeedsFor(r, shading));
+        stepPyramid(r, -1.0);
+        if (o.time) std::fprintf(stderr, "%s\n", pyramidReport(r).c_str());
       }
       std::vector<double> times = renderFrames(r, in, o.frames);
       ImageRGBA img = readbackTarget(r);

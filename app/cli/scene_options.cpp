@@ -66,7 +66,9 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
   app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment");
   app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)");
   app.add_option("--pyramid", o.pyramid,
-                 "prefiltered method: LEVELS,TEXELS_PER_CONE,RINGS[,LOD_BIAS] (default 32,96,8,-1)");
+                 "prefiltered method's pyramid: nodes=N,density=D,tolerance=E,build=auto|cpu|gpu "
+                 "(grid nodes per cone half-angle, quadrature nodes per texel, level spacing error; default "
+                 "nodes=12,density=1,tolerance=0.0025,build=auto)");
   app.add_option("--scene", o.sceneFlag,
                  "figure5 or figure6 (the paper's figures, with their own defaults that flags "
                  "override), or what SCENE takes");
@@ -188,24 +190,7 @@ DisplaySettings displayFrom(const SceneOptions& o) {
   return d;
 }
 
-PyramidConfig pyramidFrom(const SceneOptions& o) {
-  PyramidConfig c;
-  if (o.pyramid.empty()) return c;
-  std::string spec = o.pyramid;
-  if (std::count(spec.begin(), spec.end(), ',') == 2) spec += ",0";
-  auto v = parseNumbers("--pyramid", spec, 4);
-  if (v[0] < 2 || v[0] > DE_PYRAMID_MAX_LEVELS || v[0] != std::floor(v[0]))
-    throw InputError{"--pyramid: LEVELS must be an integer in 2 .. " + std::to_string(DE_PYRAMID_MAX_LEVELS)};
-  if (v[1] < 1 || v[1] > 1024) throw InputError{"--pyramid: TEXELS_PER_CONE must be in 1 .. 1024"};
-  if (v[2] < 1 || v[2] > 64 || v[2] != std::floor(v[2]))
-    throw InputError{"--pyramid: RINGS must be an integer in 1 .. 64"};
-  c.levels = uint32_t(v[0]);
-  c.texelsPerCone = v[1];
-  c.maxRings = uint32_t(v[2]);
-  if (v[3] < -4 || v[3] > 4) throw InputError{"--pyramid: LOD_BIAS must be in -4 .. 4"};
-  c.lodBias = v[3];
-  return c;
-}
+PyramidQuality pyramidFrom(const SceneOptions& o) { return parsePyramidQuality(o.pyramid); }
 
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene) {
   OrbitCamera cam = defaultCamera(scene);

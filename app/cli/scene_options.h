@@ -29,7 +29,7 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
-  std::string pyramid;    // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string pyramid;    // "nodes=N,density=D,tolerance=E,build=..." for the prefiltered method
   std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   // Set by a named scene (applyNamedSceneDefaults in app/cli/figures.h), never by a flag:
@@ -55,7 +55,7 @@ Environment loadEnvironmentOption(const std::string& env);
 ShadingSettings shadingFrom(const SceneOptions& o);
 DisplaySettings displayFrom(const SceneOptions& o);
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene);
-PyramidConfig pyramidFrom(const SceneOptions& o);
+PyramidQuality pyramidFrom(const SceneOptions& o);
 uint32_t methodFromName(const std::string& name);
 const char* methodName(uint32_t method);
 

@@ -246,7 +246,7 @@ int runDemoHeadless(const ViewerOptions& o) {
   try {
     Renderer r = createRenderer(ctx, size.width, size.height);
     try {
-      r.pyramidConfig = pyramidFrom(so);
+      r.pyramidQuality = pyramidFrom(so);
       setScene(r, scene);
       std::string shownEnv;
       const bool tty = isatty(fileno(stderr));
@@ -262,6 +262,10 @@ int runDemoHeadless(const ViewerOptions& o) {
         OrbitCamera cam = home;
         cam.yawDeg = home.yawDeg + f.yawDeg;
         FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), sh};
+        if (sh.method == DE_METHOD_PREFILTERED) {  // every frame exact: its levels built first
+          requestPyramid(r, pyramidNeedsFor(r, sh));
+          stepPyramid(r, -1.0);
+        }
         renderFrames(r, in, accumulate);
         ImageRGBA img = readbackTarget(r);
         drawDemoCaptions(img, display, demoCaption(f, fps, accumulate));

@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr double kPyramidSliceMs = 30.0;  // the prefiltered pyramid's build per frame loop iteration
+
 bool sameShading(const ShadingSettings& a, const ShadingSettings& b) {
   return a.roughnessMode == b.roughnessMode && a.uniformRoughness == b.uniformRoughness && a.checkerA == b.checkerA &&
          a.checkerB == b.checkerB && a.checkerScale == b.checkerScale && a.method == b.method &&
@@ -64,8 +66,8 @@ void screenshots(ViewerSession& s) {
   if (o.screenshot.empty() || s.flagShotDone || !s.shown) return;
   uint32_t need = std::min(o.frames ? o.frames : 1u, frameLimit(s));
   if (s.renderer.accumulated < need) return;
-  // Prefiltered draws with the filtered estimator while its pyramid is still being built: wait for it.
-  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete) return;
+  // Prefiltered draws with neighbouring levels or the filtered estimator until its levels are built: wait.
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer)) return;
   takeScreenshot(s, o.screenshot, "");
   s.flagShotDone = true;
   if (o.quitAfterScreenshot) requestClose(s.window);
@@ -266,9 +268,14 @@ void runFrameLoop(ViewerSession& s) {
     s.status.targetHeight = th;
 
     FrameInputs in{cameraMatrices(s.camera, int(tw), int(th)), s.settings.shading};
+    // The prefiltered estimator's levels for this shading: asked for, and built in a slice of about 30 ms
+    // between frames (the GPU is idle here); meanwhile frames draw with neighbouring levels or filtered.
+    bool building = false;
+    if (s.settings.shading.method == DE_METHOD_PREFILTERED) {
+      requestPyramid(s.renderer, pyramidNeedsFor(s.renderer, s.settings.shading));
+      building = !stepPyramid(s.renderer, kPyramidSliceMs);
+    }
     bool restart = changed || owedRestart || s.renderer.accumulated == 0 || !s.shown;
-    // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
-    const bool building = s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete;
     bool render = restart || building || s.renderer.accumulated < frameLimit(s);
     bool rendered = drawFrame(s, in, restart, render);
     owedRestart = restart && !rendered;

@@ -62,9 +62,7 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.presenter =
       createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
-  // The prefiltered pyramid takes seconds on lavapipe: build it in slices between frames (the filtered
-  // estimator draws meanwhile) so that the window stays responsive.
-  s.renderer.pyramidBudgetMs = 30.0;
+  s.renderer.pyramidQuality = pyramidFrom(o.scene);  // --pyramid (its levels are built between frames)
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
   s.home = homeCameraFor(s, scene, s.settings.model);

@@ -17,9 +17,17 @@ vec3 envLookup(vec3 dir, real lod) {
   return g_context->env(g_context->user, dir, lod);
 }
 
-vec3 pyramidLookup(vec3 axis, real t) {
-  if (!g_context || !g_context->pyramid) throw std::logic_error("pyramidLookup without a LookupContext");
-  return g_context->pyramid(g_context->user, axis, t);
+namespace {
+const PyramidAccess& pyramid() {
+  if (!g_context || !g_context->pyramid) throw std::logic_error("a pyramid lookup without a LookupContext pyramid");
+  return *g_context->pyramid;
 }
+}  // namespace
+
+uint pyramidLevels() { return pyramid().levels(); }
+real pyramidT(uint k) { return pyramid().levelT(k); }
+vec4 pyramidGrid(uint k) { return pyramid().grid(k); }
+vec3 pyramidSample(vec2 uv, uint k) { return pyramid().sample(uv, k); }
+vec3 pyramidNode(uint k, int j, int i) { return pyramid().node(k, j, i); }
 
 }  // namespace diffenv::shading

@@ -17,11 +17,22 @@ using vec4 = glm::dvec4;
 using uint = std::uint32_t;
 using namespace glm;
 
-// What envLookup / pyramidLookup read on this thread.
+// What kernel.glsl's pyramid functions read (lookups.glsl on the GPU; renderer/cpu/pyramid.h: CpuPyramid).
+class PyramidAccess {
+ public:
+  virtual ~PyramidAccess() = default;
+  virtual uint levels() const = 0;
+  virtual real levelT(uint k) const = 0;
+  virtual vec4 grid(uint k) const = 0;
+  virtual vec3 sample(vec2 uv, uint k) const = 0;
+  virtual vec3 node(uint k, int j, int i) const = 0;
+};
+
+// What envLookup and the pyramid functions read on this thread.
 struct LookupContext {
   vec3 (*env)(const void* user, vec3 dir, real lod) = nullptr;
-  vec3 (*pyramid)(const void* user, vec3 axis, real t) = nullptr;
   const void* user = nullptr;
+  const PyramidAccess* pyramid = nullptr;
 };
 
 // Installs a context for the current thread for the lifetime of the object.
@@ -37,7 +48,11 @@ class ScopedLookup {
 };
 
 vec3 envLookup(vec3 dir, real lod);
-vec3 pyramidLookup(vec3 axis, real t);
+uint pyramidLevels();
+real pyramidT(uint k);
+vec4 pyramidGrid(uint k);
+vec3 pyramidSample(vec2 uv, uint k);
+vec3 pyramidNode(uint k, int j, int i);
 
 // Internal linkage: every translation unit gets its own copy, as every shader does.
 namespace {

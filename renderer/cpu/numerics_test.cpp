@@ -174,7 +174,6 @@ const Environment& testEnv() {
 dvec3 envLookupCb(const void* user, dvec3 dir, double lod) {
   return sampleEnvironment(*static_cast<const Environment*>(user), sh::dirToLatLong(dir), lod);
 }
-dvec3 noPyramid(const void*, dvec3, double) { return dvec3(0.0); }
 
 double relDiff(dvec3 a, dvec3 b) { return glm::length(a - b) / std::max(glm::length(b), 1e-30); }
 
@@ -195,7 +194,6 @@ TEST(Numerics, TinyRoughnessConvergesToTheMirrorContinuously) {
   // arithmetic underflows (the filtered estimator's pdf 0 must mean level 0, not the coarsest level).
   sh::LookupContext lc;
   lc.env = envLookupCb;
-  lc.pyramid = noPyramid;
   lc.user = &env;
   sh::ScopedLookup scoped(lc);
   const double w = env.levels[0].width, h = env.levels[0].height;

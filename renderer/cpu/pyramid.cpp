@@ -1,125 +1,429 @@
-// pyramid.cpp — planning the roughness pyramid, and its CPU build and lookup (mirrors of the GPU ones).
+// pyramid.cpp — the pyramid's plan (levels a scene needs, their grids, the atlas) and the CPU mirror of its lookups.
 #include "renderer/cpu/pyramid.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
-#include "renderer/core/shading.h"
+#include "renderer/core/result.h"
 
 namespace diffenv {
 
 namespace sh = shading;
 
-uint64_t PyramidLayout::texelCount() const {
-  uint64_t n = 0;
-  for (size_t k = 1; k < levels.size(); ++k) n += uint64_t(levels[k].width + 2) * (levels[k].height + 2);
-  return n;
-}
+// ---- quality --------------------------------------------------------------------------------------------
 
-uint64_t PyramidLayout::lookupCount() const {
-  uint64_t n = 0;
-  for (size_t k = 1; k < levels.size(); ++k)
-    n += uint64_t(levels[k].width + 2) * (levels[k].height + 2) * levels[k].rings * levels[k].ringPoints;
-  return n;
-}
-
-PyramidLayout planPyramid(int envW, int envH, const PyramidConfig& config) {
-  PyramidLayout p;
-  p.lodBias = config.lodBias;
-  uint32_t n = std::clamp<uint32_t>(config.levels, 2, DE_PYRAMID_MAX_LEVELS);
-  p.levels.resize(n);
-  const double texel = DE_PI / std::max(envH, 1);
-  for (uint32_t k = 1; k < n; ++k) {
-    PyramidLevel& l = p.levels[k];
-    l.t = sh::pyramidRoughness(double(k), double(n));
-    double want = config.texelsPerCone / l.t;
-    uint32_t w = config.minWidth;
-    while (w < want && w < uint32_t(envW)) w *= 2;
-    l.width = std::min<uint32_t>(w, std::max(envW, 1));
-    l.height = std::max(1u, l.width / 2);
-    double rings = std::ceil(2.0 * sh::coneHalfAngle(l.t) / texel);
-    l.rings = uint32_t(std::clamp(rings, 2.0, double(config.maxRings)));
-    l.ringPoints = 4 * l.rings;
-  }
-  // Shelf packing, widest levels first: rows as wide as the widest level.
-  std::vector<uint32_t> order;
-  for (uint32_t k = 1; k < n; ++k) order.push_back(k);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](uint32_t a, uint32_t b) { return p.levels[a].width > p.levels[b].width; });
-  p.atlasWidth = p.levels[order.front()].width + 2;
-  uint32_t x = 0, y = 0, rowHeight = 0;
-  for (uint32_t k : order) {
-    PyramidLevel& l = p.levels[k];
-    if (x + l.width + 2 > p.atlasWidth) {
-      y += rowHeight;
-      x = 0;
-      rowHeight = 0;
+PyramidQuality parsePyramidQuality(const std::string& spec) {
+  PyramidQuality q;
+  auto fail = [&](const std::string& why) {
+    throw InputError{"--pyramid: " + why + " (use nodes=N,density=D,tolerance=E,build=auto|cpu|gpu)"};
+  };
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    size_t eq = item.find('=');
+    if (eq == std::string::npos) fail("'" + item + "' is not KEY=VALUE");
+    std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (key == "build") {
+      if (value == "auto") q.builder = PyramidBuilder::Auto;
+      else if (value == "cpu") q.builder = PyramidBuilder::Cpu;
+      else if (value == "gpu") q.builder = PyramidBuilder::Gpu;
+      else fail("build must be auto, cpu or gpu, not '" + value + "'");
+      continue;
     }
-    l.x0 = x + 1;
-    l.y0 = y + 1;
-    x += l.width + 2;
-    rowHeight = std::max(rowHeight, l.height + 2);
+    double x = 0.0;
+    size_t used = 0;
+    try {
+      x = std::stod(value, &used);
+    } catch (...) { used = 0; }
+    if (used == 0 || used != value.size() || !std::isfinite(x)) fail(key + ": '" + value + "' is not a number");
+    if (key == "nodes") {
+      if (!(x >= 2.0 && x <= 256.0)) fail("nodes must be in 2 .. 256");
+      q.nodesPerCone = x;
+    } else if (key == "density") {
+      if (!(x >= 0.25 && x <= 16.0)) fail("density must be in 0.25 .. 16");
+      q.density = x;
+    } else if (key == "tolerance") {
+      if (!(x >= 1e-5 && x <= 0.5)) fail("tolerance must be in 1e-5 .. 0.5");
+      q.tolerance = x;
+    } else {
+      fail("unknown key '" + key + "'");
+    }
   }
-  p.atlasHeight = y + rowHeight;
-  return p;
+  return q;
+}
+
+std::string describePyramidQuality(const PyramidQuality& q) {
+  char buf[128];
+  const char* b = q.builder == PyramidBuilder::Cpu ? "cpu" : q.builder == PyramidBuilder::Gpu ? "gpu" : "auto";
+  std::snprintf(buf, sizeof buf, "nodes=%g,density=%g,tolerance=%g,build=%s", q.nodesPerCone, q.density, q.tolerance,
+                b);
+  return buf;
+}
+
+// ---- grids ----------------------------------------------------------------------------------------------
+
+PyramidGrid pyramidGridFor(double t, int envW, int envH, const PyramidQuality& q) {
+  (void)envH;
+  const int n = std::max(envW, 2);
+  const double alpha = sh::coneHalfAngle(std::clamp(t, 1e-6, 1.0));
+  const double want = DE_TWO_PI * q.nodesPerCone / alpha;
+  int width = n;
+  for (int s = n; s >= 1; --s)  // the coarsest whole-number divisor that is fine enough
+    if (n % s == 0 && n / s >= want && n / s >= 8) {
+      width = n / s;
+      break;
+    }
+  PyramidGrid g;
+  g.width = uint32_t(width);
+  g.height = uint32_t(std::max(2, (width + 1) / 2));
+  return g;
+}
+
+// ---- what a scene needs ---------------------------------------------------------------------------------
+
+RoughnessSummary summarizeRoughness(const Scene& scene) {
+  RoughnessSummary s;
+  std::vector<bool> seen(scene.materials.size() + 1, false);
+  std::vector<std::pair<double, double>> counts;  // (t, texels)
+  double texels = 0.0;
+  for (const Primitive& p : scene.primitives) {
+    if (p.indices.empty()) continue;
+    const bool valid = p.material >= 0 && p.material < int(scene.materials.size());
+    const size_t slot = valid ? size_t(p.material) : scene.materials.size();
+    if (seen[slot]) continue;
+    seen[slot] = true;
+    const Material m = valid ? scene.materials[p.material] : Material{};
+    const float factor = m.roughnessFactor;
+    if (m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size()) &&
+        !scene.textures[m.roughnessTexture].texels.empty()) {
+      const auto& tx = scene.textures[m.roughnessTexture].texels;
+      double histogram[256] = {};
+      for (uint8_t v : tx) histogram[v] += 1.0;
+      for (int v = 0; v < 256; ++v)
+        if (histogram[v] > 0.0) {
+          // As shade.frag: float factor x (texel / 255), clamped by surfaceRoughness.
+          counts.push_back({std::clamp(double(factor * float(v / 255.0)), 0.0, 1.0), histogram[v]});
+          texels += histogram[v];
+        }
+    } else {
+      s.values.push_back(std::clamp(double(factor), 0.0, 1.0));
+    }
+  }
+  std::sort(counts.begin(), counts.end());
+  RoughnessDistribution& d = s.textured;
+  for (const auto& c : counts) {
+    if (!d.values.empty() && d.values.back().first == c.first) d.values.back().second += c.second / texels;
+    else d.values.push_back({c.first, c.second / texels});
+  }
+  if (!d.values.empty()) {
+    d.lo = d.values.front().first;
+    d.hi = d.values.back().first;
+    if (d.values.size() == 1) {  // one value: a level of its own
+      s.values.push_back(d.lo);
+      d = RoughnessDistribution{};
+    }
+  }
+  return s;
+}
+
+PyramidNeeds pyramidNeeds(const RoughnessSummary& scene, const ShadingSettings& shading) {
+  PyramidNeeds n;
+  auto unit = [](double t) { return std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.0; };
+  switch (shading.roughnessMode) {
+    case RoughnessMode::Uniform: n.values.push_back(unit(shading.uniformRoughness)); break;
+    case RoughnessMode::Checker:
+      n.values.push_back(unit(shading.checkerA));
+      n.values.push_back(unit(shading.checkerB));
+      break;
+    case RoughnessMode::Material:
+      n.values = scene.values;
+      n.textured = scene.textured;
+      break;
+  }
+  n.values.erase(std::remove_if(n.values.begin(), n.values.end(), [](double t) { return !(t > 0.0); }), n.values.end());
+  std::sort(n.values.begin(), n.values.end());
+  n.values.erase(std::unique(n.values.begin(), n.values.end()), n.values.end());
+  if (!(n.textured.hi > 0.0)) n.textured = RoughnessDistribution{};  // all texels 0: the mirror
+  return n;
 }
 
 namespace {
 
-struct CpuEnv {
-  const Environment* env;
-};
+// Display value of a radiance as the bench measures error (ACES, sRGB, exposure 0).
+glm::dvec3 display(glm::dvec3 c) { return sh::displayColor(c, 1.0, DE_TONEMAP_ACES); }
 
-sh::vec3 cpuEnvLookup(const void* user, sh::vec3 dir, double lod) {
-  return sampleEnvironment(*static_cast<const CpuEnv*>(user)->env, sh::dirToLatLong(dir), lod);
+// Spherical Fibonacci points: `n` well-spread axes.
+std::vector<glm::dvec3> probeAxes(int n) {
+  std::vector<glm::dvec3> axes;
+  const double golden = DE_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double y = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1.0 - y * y));
+    axes.push_back(glm::dvec3(r * std::cos(golden * i), y, r * std::sin(golden * i)));
+  }
+  return axes;
 }
 
 }  // namespace
 
-std::vector<EnvLevel> buildPyramidCpu(const Environment& env, const PyramidLayout& layout, int threads) {
-  std::vector<EnvLevel> out(layout.levels.size());
-  const double envH = env.levels.at(0).height;
-  int nThreads = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  for (size_t k = 1; k < layout.levels.size(); ++k) {
-    const PyramidLevel& l = layout.levels[k];
-    EnvLevel& dst = out[k];
-    dst.width = int(l.width);
-    dst.height = int(l.height);
-    dst.rgba.assign(size_t(l.width) * l.height * 4, 0.0f);
-    auto work = [&](int first) {
-      CpuEnv user{&env};
-      sh::LookupContext ctx;
-      ctx.env = cpuEnvLookup;
-      ctx.user = &user;
-      sh::ScopedLookup scope(ctx);
-      for (int y = first; y < dst.height; y += nThreads)
-        for (int x = 0; x < dst.width; ++x) {
-          sh::vec3 axis = sh::latLongToDir(sh::vec2((x + 0.5) / dst.width, (y + 0.5) / dst.height));
-          sh::vec3 c = sh::prefilterKernel(axis, l.t, l.rings, l.ringPoints, envH, layout.lodBias);
-          float* q = &dst.rgba[(size_t(y) * dst.width + x) * 4];
-          q[0] = float(c.x), q[1] = float(c.y), q[2] = float(c.z), q[3] = 1.0f;
-        }
-    };
+std::vector<double> levelsForDistribution(const Environment& env, const RoughnessDistribution& dist,
+                                          const PyramidQuality& q, int probes, int threads) {
+  if (dist.empty() || !(dist.hi > 0.0)) return {};
+  const double lo = std::clamp(dist.lo, 0.0, 1.0), hi = std::clamp(dist.hi, 0.0, 1.0);
+  if (!(hi > lo)) return {hi};
+  // The probes' environment: the mip level whose texels are about a sixth of the narrowest cone (the
+  // error of interpolating in t is a property of the cone's scale), 64 .. 256 rows.
+  size_t mip = 0;
+  const double wantH = DE_PI / (std::max(sh::coneHalfAngle(lo), 1e-3) / 6.0);
+  while (mip + 1 < env.levels.size() && env.levels[mip + 1].height >= std::min(256.0, std::max(64.0, wantH))) ++mip;
+  const EnvLevel& top = env.levels[mip];
+  const double envW = top.width, envH = top.height;
+  // Ring means R(b, a) at midpoints of steps `da`: F at half-angle m * da is the mean of the first m.
+  const int rings = int(sh::prefilterRings(hi, envH, 1.0));
+  const double da = sh::coneHalfAngle(hi) / rings;
+  const std::vector<glm::dvec3> axes = probeAxes(probes > 0 ? probes : 48);
+  const int nProbe = int(axes.size()), stride = rings + 1;
+  std::vector<glm::dvec3> cum(size_t(nProbe) * stride);  // m = 0: L(b) itself
+  auto probe = [&](int p) {
+    const sh::Frame f = sh::frameFromAxis(axes[p]);
+    glm::dvec3 sum(0.0);
+    cum[size_t(p) * stride] = sampleLevel(top, sh::dirToLatLong(axes[p]));
+    for (int m = 0; m < rings; ++m) {
+      const double a = (m + 0.5) * da, sa = std::sin(a), ca = std::cos(a);
+      const uint32_t n = sh::prefilterRingNodes(f, sa, ca, envW, envH, 1.0);
+      glm::dvec3 ring(0.0);
+      for (uint32_t j = 0; j < n; ++j)
+        ring += sampleLevel(top, sh::dirToLatLong(sh::frameToWorld(f, sa, ca, sh::prefilterNodeAngle(j, n))));
+      sum += ring / double(n);
+      cum[size_t(p) * stride + m + 1] = sum / double(m + 1);
+    }
+  };
+  const int nThreads = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  {
     std::vector<std::thread> pool;
-    for (int i = 0; i < nThreads; ++i) pool.emplace_back(work, i);
+    for (int w = 0; w < nThreads; ++w)
+      pool.emplace_back([&, w] {
+        for (int p = w; p < nProbe; p += nThreads) probe(p);
+      });
     for (auto& th : pool) th.join();
+  }
+  std::vector<glm::dvec3> disp(cum.size());
+  for (size_t i = 0; i < cum.size(); ++i) disp[i] = display(cum[i]);
+
+  // The texels' share at each grid step (nearest step), and the steps the range spans.
+  auto tOf = [&](int m) { return m * da / (0.5 * DE_PI); };
+  const int mLo = std::clamp(int(std::lround(sh::coneHalfAngle(lo) / da)), 0, rings);
+  std::vector<double> share(stride, 0.0);
+  for (const auto& v : dist.values)
+    share[std::clamp(int(std::lround(sh::coneHalfAngle(v.first) / da)), mLo, rings)] += v.second;
+  // Error mass of a segment [m0, m1] (sum over the steps inside of share x mean square over the probes),
+  // or infinity when a step inside errs by more than 3 x tolerance.
+  const double cap2 = 9.0 * q.tolerance * q.tolerance;
+  auto segment = [&](int m0, int m1) {
+    double mass = 0.0;
+    for (int m = m0 + 1; m < m1; ++m) {
+      const double w = sh::pyramidWeight(tOf(m), tOf(m0), tOf(m1));
+      double e2 = 0.0;
+      for (int p = 0; p < nProbe; ++p) {
+        const glm::dvec3* c = &cum[size_t(p) * stride];
+        const glm::dvec3 d = display(c[m0] * (1.0 - w) + c[m1] * w) - disp[size_t(p) * stride + m];
+        e2 += glm::dot(d, d) / 3.0;
+      }
+      e2 /= nProbe;
+      if (e2 > cap2) return std::numeric_limits<double>::infinity();
+      mass += share[m] * e2;
+    }
+    return mass;
+  };
+  const int span = rings - mLo;
+  std::vector<double> cost(size_t(span + 1) * (span + 1), std::numeric_limits<double>::infinity());
+  for (int a = 0; a <= span; ++a)
+    for (int b = a + 1; b <= span; ++b) {
+      double c = segment(mLo + a, mLo + b);
+      cost[size_t(a) * (span + 1) + b] = c;
+      if (!std::isfinite(c)) break;  // longer segments from a only err more
+    }
+  // The fewest segments from mLo to rings whose error mass is within tolerance^2 (dynamic programming:
+  // best[k][b] = least mass of k segments ending at b).
+  const double budget = q.tolerance * q.tolerance;
+  std::vector<double> best(span + 1), next(span + 1);
+  std::vector<std::vector<int>> from;
+  best.assign(span + 1, std::numeric_limits<double>::infinity());
+  best[0] = 0.0;
+  for (int k = 1; k <= span; ++k) {
+    next.assign(span + 1, std::numeric_limits<double>::infinity());
+    std::vector<int> arg(span + 1, -1);
+    for (int b = 1; b <= span; ++b)
+      for (int a = 0; a < b; ++a) {
+        const double c = best[a] + cost[size_t(a) * (span + 1) + b];
+        if (c < next[b]) next[b] = c, arg[b] = a;
+      }
+    from.push_back(arg);
+    best.swap(next);
+    if (best[span] <= budget) break;
+  }
+  std::vector<double> levels;
+  for (int b = span, k = int(from.size()) - 1; k >= 0 && b > 0; --k) {
+    levels.push_back(tOf(mLo + b));
+    b = from[k][b];
+  }
+  if (mLo > 0) levels.push_back(lo);  // the bottom step is lo itself (its grid step only measured it)
+  if (!levels.empty()) levels.front() = hi;
+  for (double& t : levels) t = double(float(t));  // as the shader compares them
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  levels.erase(std::remove_if(levels.begin(), levels.end(), [](double t) { return !(t > 0.0); }), levels.end());
+  return levels;
+}
+
+// ---- the atlas ------------------------------------------------------------------------------------------
+
+AtlasRect environmentRectSize(int envW, int envH) {
+  AtlasRect r;
+  r.width = uint32_t(envW) + 2;
+  r.height = uint32_t(envH) + 2;
+  return r;
+}
+
+AtlasRect levelRectSize(PyramidGrid g) {
+  AtlasRect r;
+  r.width = g.width + 3;
+  r.height = g.height + 3;
+  return r;
+}
+
+AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes) {
+  AtlasLayout a;
+  a.rects = sizes;
+  if (sizes.empty()) return a;
+  std::vector<size_t> order(sizes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    return sizes[x].height != sizes[y].height ? sizes[x].height > sizes[y].height : sizes[x].width > sizes[y].width;
+  });
+  for (const AtlasRect& r : sizes) a.width = std::max(a.width, r.width);
+  uint32_t x = 0, y = 0, shelf = 0;
+  for (size_t i : order) {
+    AtlasRect& r = a.rects[i];
+    if (x + r.width > a.width) {
+      y += shelf;
+      x = 0;
+      shelf = 0;
+    }
+    r.x = x;
+    r.y = y;
+    x += r.width;
+    shelf = std::max(shelf, r.height);
+  }
+  a.height = y + shelf;
+  return a;
+}
+
+// ---- levels on the CPU ----------------------------------------------------------------------------------
+
+glm::dvec3 PyramidLevelData::node(int j, int i) const {
+  const int w = int(grid.width);
+  const int x = ((j % w) + w) % w, y = std::clamp(i, 0, int(grid.height));
+  const float* p = &rgb[(size_t(y) * w + x) * 3];
+  return glm::dvec3(p[0], p[1], p[2]);
+}
+
+std::vector<float> levelTexels(const PyramidLevelData& level) {
+  const AtlasRect r = levelRectSize(level.grid);
+  std::vector<float> out(size_t(r.width) * r.height * 4);
+  for (uint32_t y = 0; y < r.height; ++y)
+    for (uint32_t x = 0; x < r.width; ++x) {
+      const glm::dvec3 c = level.node(int(x) - 1, int(y) - 1);
+      float* q = &out[(size_t(y) * r.width + x) * 4];
+      q[0] = float(c.x), q[1] = float(c.y), q[2] = float(c.z), q[3] = 1.0f;
+    }
+  return out;
+}
+
+std::vector<float> environmentTexels(const EnvLevel& env) {
+  const AtlasRect r = environmentRectSize(env.width, env.height);
+  std::vector<float> out(size_t(r.width) * r.height * 4);
+  for (uint32_t y = 0; y < r.height; ++y) {
+    const int sy = std::clamp(int(y) - 1, 0, env.height - 1);
+    for (uint32_t x = 0; x < r.width; ++x) {
+      const int sx = ((int(x) - 1) % env.width + env.width) % env.width;
+      const float* p = &env.rgba[(size_t(sy) * env.width + sx) * 4];
+      float* q = &out[(size_t(y) * r.width + x) * 4];
+      q[0] = p[0], q[1] = p[1], q[2] = p[2], q[3] = 1.0f;
+    }
   }
   return out;
 }
 
-glm::dvec3 pyramidLookupCpu(const Environment& env, const PyramidLayout& layout, const std::vector<EnvLevel>& levels,
-                            glm::dvec3 axis, double t) {
-  const double n = double(layout.levels.size());
-  glm::dvec2 uv = sh::dirToLatLong(axis);
-  double level = std::min(sh::pyramidLevel(t, n), n - 1.0);
-  uint32_t k0 = uint32_t(std::floor(level));
-  uint32_t k1 = std::min<uint32_t>(k0 + 1, uint32_t(n) - 1);
-  double t0 = sh::pyramidRoughness(k0, n), t1 = sh::pyramidRoughness(k1, n);
-  double w = t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
-  glm::dvec3 a = k0 == 0 ? sampleLevel(env.levels[0], uv) : sampleLevel(levels[k0], uv);
-  glm::dvec3 b = sampleLevel(levels[k1], uv);
-  return a * (1.0 - w) + b * w;
+namespace {
+
+// Bilinear lookup of a rect's texels at local texel coordinate (x, y) (texel centres at +0.5), clamped to
+// the rect as the atlas's neighbours would never be reached (the margins).
+glm::dvec3 bilinear(const std::vector<float>& texels, uint32_t w, uint32_t h, double x, double y) {
+  x -= 0.5, y -= 0.5;
+  if (!(std::abs(x) < 1e15 && std::abs(y) < 1e15)) return glm::dvec3(0.0);
+  const double fx = std::floor(x), fy = std::floor(y);
+  const double ax = x - fx, ay = y - fy;
+  auto at = [&](long tx, long ty) {
+    tx = std::clamp<long>(tx, 0, long(w) - 1);
+    ty = std::clamp<long>(ty, 0, long(h) - 1);
+    const float* p = &texels[(size_t(ty) * w + size_t(tx)) * 4];
+    return glm::dvec3(p[0], p[1], p[2]);
+  };
+  const long ix = long(fx), iy = long(fy);
+  const glm::dvec3 top = at(ix, iy) * (1.0 - ax) + at(ix + 1, iy) * ax;
+  const glm::dvec3 bottom = at(ix, iy + 1) * (1.0 - ax) + at(ix + 1, iy + 1) * ax;
+  return top * (1.0 - ay) + bottom * ay;
+}
+
+}  // namespace
+
+CpuPyramid::CpuPyramid(const Environment& env, std::vector<PyramidLevelData> levels)
+    : env_(&env), levels_(std::move(levels)) {
+  std::stable_sort(levels_.begin(), levels_.end(),
+                   [](const PyramidLevelData& a, const PyramidLevelData& b) { return a.t < b.t; });
+  if (levels_.size() + 1 > DE_PYRAMID_MAX_LEVELS) throw std::invalid_argument("CpuPyramid: too many levels");
+  texels_.push_back(environmentTexels(env.levels.at(0)));
+  for (const PyramidLevelData& l : levels_) texels_.push_back(levelTexels(l));
+}
+
+uint32_t CpuPyramid::levels() const { return uint32_t(levels_.size() + 1); }
+
+double CpuPyramid::levelT(uint32_t k) const { return k == 0 ? 0.0 : double(float(levels_.at(k - 1).t)); }
+
+glm::dvec4 CpuPyramid::grid(uint32_t k) const {
+  if (k == 0) return glm::dvec4(env_->levels[0].width, env_->levels[0].height, 0.0, 0.0);
+  const PyramidGrid& g = levels_.at(k - 1).grid;
+  return glm::dvec4(g.width, g.height, 0.0, 0.0);
+}
+
+glm::dvec3 CpuPyramid::sample(glm::dvec2 uv, uint32_t k) const {
+  if (k == 0) {
+    const EnvLevel& e = env_->levels[0];
+    const AtlasRect r = environmentRectSize(e.width, e.height);
+    return bilinear(texels_[0], r.width, r.height, 1.0 + uv.x * e.width, 1.0 + uv.y * e.height);
+  }
+  const PyramidGrid& g = levels_.at(k - 1).grid;
+  const AtlasRect r = levelRectSize(g);
+  return bilinear(texels_[k], r.width, r.height, 1.5 + uv.x * g.width, 1.5 + uv.y * g.height);
+}
+
+glm::dvec3 CpuPyramid::node(uint32_t k, int j, int i) const { return levels_.at(k - 1).node(j, i); }
+
+shading::LookupContext cpuLookupContext(const Environment& env, const shading::PyramidAccess* pyramid) {
+  shading::LookupContext lc;
+  lc.env = [](const void* user, sh::vec3 dir, double lod) {
+    return sampleEnvironment(*static_cast<const Environment*>(user), sh::dirToLatLong(dir), lod);
+  };
+  lc.user = &env;
+  lc.pyramid = pyramid;
+  return lc;
 }
 
 }  // namespace diffenv

@@ -222,7 +222,7 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
     modules[3] = makeModule(ctx, shaders.backgroundFrag);
     for (int s = 0; s < 2; ++s) {
       p.depth[s] = makePipeline(ctx, layouts, Kind::Depth, s == 1, modules[0], modules[1]);
-      for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m)
+      for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m)
         p.shade[m][s] = makePipeline(ctx, layouts, Kind::Shade, s == 1, modules[0], modules[1], m);
     }
     p.background = makePipeline(ctx, layouts, Kind::Background, false, modules[2], modules[3]);

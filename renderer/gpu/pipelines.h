@@ -31,12 +31,12 @@ Layouts createLayouts(const VulkanContext& ctx);
 void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 
 // Index [2]: 0 back faces culled (single-sided materials), 1 no culling (double-sided).
-// shade[method]: shade.frag with its constant_id 0 (kMethod) specialised to DE_METHOD_*, so the compiler
-// drops the other estimators. That matters on lavapipe, which runs both sides of a branch under a lane
+// shade[method]: shade.frag with its constant_id 0 (kMethod) specialised to DE_METHOD_* (and the prefiltered
+// estimator's corrected frames, DE_METHOD_PREFILTERED_CORRECTED), so the compiler drops the other estimators. That matters on lavapipe, which runs both sides of a branch under a lane
 // mask: with the method a uniform, every pixel paid for all four estimators (docs/performance.md).
 struct Pipelines {
   VkPipeline depth[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // prepass: depth only, no fragment shader
-  VkPipeline shade[DE_METHOD_COUNT][2] = {};               // EQUAL depth, blended into the running mean
+  VkPipeline shade[DE_SHADE_PIPELINES][2] = {};            // EQUAL depth, blended into the running mean
   VkPipeline background = VK_NULL_HANDLE;                  // far plane, EQUAL depth, blended
 };
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders);

@@ -1,50 +1,101 @@
-// pyramid.cpp — the prefilter compute pipeline, the banded dispatches of each level and their timing.
+// pyramid.cpp — the pyramid's atlas, its requests and its builds: CPU (FFT, uploaded) or GPU (prefilter.comp).
 #include "renderer/gpu/pyramid.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <iterator>
 
 #include "prefilter.comp.h"
+#include "renderer/core/result.h"
+#include "renderer/gpu/pipelines.h"
+#include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
-#include "shading_params.h"
 
 namespace diffenv {
 
+// prefilter.comp's objects: made on the first GPU build.
+struct GpuPyramidCompute {
+  VkDescriptorSetLayout atlasLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorSet atlasSet = VK_NULL_HANDLE;
+  VkImageView boundView = VK_NULL_HANDLE;  // the atlas view atlasSet points at
+};
+
+struct GpuPyramidWork {
+  std::shared_ptr<const PyramidSpectra> spectra;  // the environment's rows along u, for CPU builds
+  std::unique_ptr<CpuLevelBuild> cpu;
+  double cpuT = 0.0;
+  PyramidGrid cpuGrid;
+  int gpuLevel = -1;  // index in levels of the level prefilter.comp is writing
+  uint32_t gpuRow = 0;
+  double gpuMs = 0.0;
+  RoughnessDistribution cachedDistribution;  // levelsForDistribution's last answer
+  std::vector<double> cachedLevels;
+};
+
 namespace {
 
-void releaseBuilder(const VulkanContext& ctx, PyramidBuilder& c) {
-  if (c.timestamps) vkDestroyQueryPool(ctx.device, c.timestamps, nullptr);
+constexpr uint32_t kMaxLevels = DE_PYRAMID_MAX_LEVELS - 1;  // level 0 is the environment
+constexpr double kMaxAtlasBytes = 256.0 * 1048576.0;        // levels not asked for are dropped beyond this
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+bool isWanted(const GpuPyramid& p, double t) {
+  return std::find(p.wanted.begin(), p.wanted.end(), t) != p.wanted.end();
+}
+
+int findLevel(const GpuPyramid& p, double t) {
+  for (size_t i = 0; i < p.levels.size(); ++i)
+    if (p.levels[i].t == t) return int(i);
+  return -1;
+}
+
+void releaseCompute(const VulkanContext& ctx, GpuPyramidCompute& c) {
   if (c.pool) vkDestroyDescriptorPool(ctx.device, c.pool, nullptr);
   if (c.pipeline) vkDestroyPipeline(ctx.device, c.pipeline, nullptr);
   if (c.layout) vkDestroyPipelineLayout(ctx.device, c.layout, nullptr);
   if (c.atlasLayout) vkDestroyDescriptorSetLayout(ctx.device, c.atlasLayout, nullptr);
-  c = PyramidBuilder{};
+  c = GpuPyramidCompute{};
 }
 
-void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, const Image& atlas, PyramidBuilder& c) {
-  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  li.bindingCount = 1;
-  li.pBindings = &b;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
-  VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
-  c.layout = createPipelineLayout(ctx, sets, 2, push);
+GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout) {
+  if (p.compute && p.compute->pipeline) return *p.compute;
+  p.compute = std::shared_ptr<GpuPyramidCompute>(new GpuPyramidCompute);
+  GpuPyramidCompute& c = *p.compute;
+  try {
+    VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = 1;
+    li.pBindings = &b;
+    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
+    VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
+    c.layout = createPipelineLayout(ctx, sets, 2, push);
+    VkShaderModule module = createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp));
+    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    ci.stage = {
+        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+    ci.layout = c.layout;
+    VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
+    vkDestroyShaderModule(ctx.device, module, nullptr);
+    VK_CHECK(r);
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
+    c.pool = createDescriptorPool(ctx, 1, &size, 1);
+    allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
+  } catch (...) {
+    releaseCompute(ctx, c);
+    throw;
+  }
+  return c;
+}
 
-  VkShaderModule module = createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp));
-  VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  ci.stage = {
-      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
-  ci.layout = c.layout;
-  VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
-  vkDestroyShaderModule(ctx.device, module, nullptr);
-  VK_CHECK(r);
-
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
-  c.pool = createDescriptorPool(ctx, 1, &size, 1);
-  allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
+void bindAtlas(const VulkanContext& ctx, GpuPyramidCompute& c, const Image& atlas) {
+  if (c.boundView == atlas.view) return;
   VkDescriptorImageInfo ii{VK_NULL_HANDLE, atlas.view, VK_IMAGE_LAYOUT_GENERAL};
   VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
   w.dstSet = c.atlasSet;
@@ -52,140 +103,391 @@ void createBuilder(const VulkanContext& ctx, VkDescriptorSetLayout frameLayout, 
   w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
   w.pImageInfo = &ii;
   vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
-  if (ctx.properties.limits.timestampComputeAndGraphics) {
-    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qi.queryCount = 2;
-    VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &c.timestamps));
-  }
+  c.boundView = atlas.view;
 }
 
-// Rows of one band: about 2^18 environment lookups, so a band takes milliseconds, not seconds.
-uint32_t bandRows(const PyramidLevel& l) {
-  uint64_t perRow = uint64_t(l.width + 2) * l.rings * l.ringPoints;
-  uint64_t rows = std::max<uint64_t>(8, (uint64_t(1) << 18) / std::max<uint64_t>(perRow, 1));
-  return uint32_t(std::min<uint64_t>((rows + 7) / 8 * 8, l.height + 2));
+VkFormat atlasFormat(const VulkanContext& ctx, bool storage) {
+  VkFormatFeatureFlags need = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT |
+                              VK_FORMAT_FEATURE_TRANSFER_SRC_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
+  if (storage) need |= VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+  return formatSupports(ctx, VK_FORMAT_R32G32B32A32_SFLOAT, need) ? VK_FORMAT_R32G32B32A32_SFLOAT
+                                                                  : VK_FORMAT_R16G16B16A16_SFLOAT;
+}
+
+// Copies RGBA float texels into `rect` of the atlas, converting to half if the atlas is.
+void uploadRect(const VulkanContext& ctx, const Image& atlas, const AtlasRect& rect, const std::vector<float>& rgba) {
+  const bool half = atlas.format == VK_FORMAT_R16G16B16A16_SFLOAT;
+  const VkDeviceSize bytes = VkDeviceSize(rgba.size()) * (half ? 2 : 4);
+  Buffer staging = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible);
+  try {
+    if (half) {
+      uint16_t* h = static_cast<uint16_t*>(staging.mapped);
+      for (size_t i = 0; i < rgba.size(); ++i) h[i] = floatToHalf(rgba[i]);
+    } else {
+      std::memcpy(staging.mapped, rgba.data(), size_t(bytes));
+    }
+    submitNow(ctx, [&](VkCommandBuffer cmd) {
+      transitionImage(cmd, atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+      VkBufferImageCopy copy{};
+      copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      copy.imageOffset = {int32_t(rect.x), int32_t(rect.y), 0};
+      copy.imageExtent = {rect.width, rect.height, 1};
+      vkCmdCopyBufferToImage(cmd, staging.buffer, atlas.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+      transitionImage(cmd, atlas, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    });
+  } catch (...) {
+    destroyBuffer(ctx, staging);
+    throw;
+  }
+  destroyBuffer(ctx, staging);
+}
+
+// A new atlas for the environment, the resident levels worth keeping and `extra` (not ready yet, last in
+// p.levels): old rects copied on the GPU. Waits for the device (frames may read the old atlas).
+void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extra) {
+  // Keep: every wanted level, then the most recently wanted others while they fit.
+  std::vector<GpuPyramidLevel> keep;
+  for (const GpuPyramidLevel& l : p.levels)
+    if (l.ready && isWanted(p, l.t)) keep.push_back(l);
+  std::vector<GpuPyramidLevel> others;
+  for (const GpuPyramidLevel& l : p.levels)
+    if (l.ready && !isWanted(p, l.t)) others.push_back(l);
+  std::sort(others.begin(), others.end(),
+            [](const GpuPyramidLevel& a, const GpuPyramidLevel& b) { return a.lastWanted > b.lastWanted; });
+  const double texelBytes = p.atlas.format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8.0 : 16.0;
+  auto bytesOf = [&](const AtlasRect& r) { return double(r.width) * r.height * texelBytes; };
+  double total = bytesOf(p.envRect) + (extra ? bytesOf(levelRectSize(extra->grid)) : 0.0);
+  for (const GpuPyramidLevel& l : keep) total += bytesOf(l.rect);
+  for (const GpuPyramidLevel& l : others) {
+    if (keep.size() + (extra ? 1 : 0) >= kMaxLevels || total + bytesOf(l.rect) > kMaxAtlasBytes) break;
+    keep.push_back(l);
+    total += bytesOf(l.rect);
+  }
+  while (keep.size() + (extra ? 1 : 0) > kMaxLevels) keep.pop_back();  // more wanted than the table holds
+  std::vector<AtlasRect> sizes = {environmentRectSize(int(p.envRect.width) - 2, int(p.envRect.height) - 2)};
+  for (const GpuPyramidLevel& l : keep) sizes.push_back(levelRectSize(l.grid));
+  if (extra) sizes.push_back(levelRectSize(extra->grid));
+  AtlasLayout layout = packAtlas(sizes);
+  const uint32_t maxDim = ctx.properties.limits.maxImageDimension2D;
+  if (layout.width > maxDim || layout.height > maxDim)
+    throw InputError{"the roughness pyramid's atlas (" + std::to_string(layout.width) + "x" +
+                     std::to_string(layout.height) + ") is larger than this device's maxImageDimension2D (" +
+                     std::to_string(maxDim) + "); use a smaller environment"};
+
+  vkDeviceWaitIdle(ctx.device);
+  Image next =
+      createImage(ctx, {p.atlas.format, layout.width, layout.height, 1, 1,
+                        VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                            (p.builder == PyramidBuilder::Gpu ? VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT) : 0u)});
+  try {
+    submitNow(ctx, [&](VkCommandBuffer cmd) {
+      transitionImage(cmd, next, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+      VkClearColorValue zero{};
+      VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+      vkCmdClearColorImage(cmd, next.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &all);
+      transitionImage(cmd, next, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+      std::vector<VkImageCopy> copies;
+      auto copy = [&](const AtlasRect& from, const AtlasRect& to) {
+        VkImageCopy c{};
+        c.srcSubresource = c.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        c.srcOffset = {int32_t(from.x), int32_t(from.y), 0};
+        c.dstOffset = {int32_t(to.x), int32_t(to.y), 0};
+        c.extent = {from.width, from.height, 1};
+        copies.push_back(c);
+      };
+      if (p.atlas.image) copy(p.envRect, layout.rects[0]);
+      for (size_t i = 0; i < keep.size(); ++i) copy(keep[i].rect, layout.rects[i + 1]);
+      if (!copies.empty()) {
+        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+        vkCmdCopyImage(cmd, p.atlas.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, next.image,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, uint32_t(copies.size()), copies.data());
+      }
+      transitionImage(cmd, next, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    });
+  } catch (...) {
+    destroyImage(ctx, next);
+    throw;
+  }
+  const bool fresh = !p.atlas.image;
+  destroyImage(ctx, p.atlas);
+  p.atlas = next;
+  p.envRect = layout.rects[0];
+  for (size_t i = 0; i < keep.size(); ++i) keep[i].rect = layout.rects[i + 1];
+  if (extra) {
+    keep.push_back(*extra);
+    keep.back().rect = layout.rects.back();
+  }
+  // Levels dropped here lose their place; a GPU build in progress keeps its index only if it is `extra`.
+  p.levels = keep;
+  if (fresh) uploadRect(ctx, p.atlas, p.envRect, environmentTexels(p.env->levels.at(0)));
+  ++p.tableVersion;
+}
+
+void finishLevel(GpuPyramid& p, GpuPyramidLevel& l, double ms) {
+  l.ready = true;
+  l.buildMs = ms;
+  p.built.push_back({l.t, l.grid, l.builtBy, ms});
+  ++p.tableVersion;
+}
+
+// The next wanted level that is not resident, or < 0.
+double nextMissing(const GpuPyramid& p) {
+  for (double t : p.wanted)
+    if (findLevel(p, t) < 0) return t;
+  return -1.0;
+}
+
+// Rows of one GPU band: about 2^20 environment lookups (milliseconds on lavapipe, less on a GPU).
+uint32_t bandRows(const GpuPyramid& p, const GpuPyramidLevel& l) {
+  const EnvLevel& top = p.env->levels[0];
+  const double perNode =
+      std::max(1.0, DE_PI * std::pow(shading::coneHalfAngle(l.t) * top.height * p.quality.density / DE_PI, 2.0));
+  const double perRow = perNode * (l.grid.width + 3);
+  uint32_t rows = uint32_t(std::clamp(double(1 << 20) / perRow, 1.0, double(l.grid.height + 3)));
+  return std::max(1u, rows);
 }
 
 }  // namespace
 
-GpuPyramid beginGpuPyramid(const VulkanContext& ctx, const PyramidLayout& layout, VkDescriptorSetLayout frameLayout) {
+GpuPyramid createGpuPyramid(const VulkanContext& ctx, const Environment& env, const PyramidQuality& quality) {
   GpuPyramid p;
-  p.layout = layout;
-  uint32_t maxDim = ctx.properties.limits.maxImageDimension2D;
-  if (layout.atlasWidth > maxDim || layout.atlasHeight > maxDim)
-    throw VulkanError("roughness pyramid atlas " + std::to_string(layout.atlasWidth) + "x" +
-                          std::to_string(layout.atlasHeight) + " exceeds maxImageDimension2D",
-                      VK_ERROR_FORMAT_NOT_SUPPORTED);
-  try {
-    p.atlas = createImage(ctx, {VK_FORMAT_R16G16B16A16_SFLOAT, layout.atlasWidth, layout.atlasHeight, 1, 1,
-                                VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
-                                    VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
-    p.bytes = p.atlas.bytes;
-    SamplerDesc sd;
-    sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    sd.maxLod = 0.0f;
-    p.sampler = createSampler(ctx, sd);
-    createBuilder(ctx, frameLayout, p.atlas, p.builder);
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
-      VkClearColorValue zero{};
-      VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      vkCmdClearColorImage(cmd, p.atlas.image, VK_IMAGE_LAYOUT_GENERAL, &zero, 1, &all);
-    });
-  } catch (...) {
-    destroyGpuPyramid(ctx, p);
-    throw;
-  }
+  p.env = &env;
+  p.quality = quality;
+  p.builder = quality.builder;
+  if (p.builder == PyramidBuilder::Auto)
+    p.builder = ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? PyramidBuilder::Cpu : PyramidBuilder::Gpu;
+  p.atlas.format = atlasFormat(ctx, p.builder == PyramidBuilder::Gpu);
+  p.envRect = environmentRectSize(env.levels.at(0).width, env.levels.at(0).height);
+  SamplerDesc sd;
+  sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  sd.maxLod = 0.0f;
+  p.sampler = createSampler(ctx, sd);
+  p.work = std::make_shared<GpuPyramidWork>();
   return p;
 }
 
-bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, const GpuEnvironment& env, VkDescriptorSet frameSet,
-                    double budgetMs) {
-  PyramidBuilder& c = p.builder;
-  auto start = std::chrono::steady_clock::now();
-  while (!p.complete) {
-    if (c.level >= p.layout.levels.size()) {
-      submitNow(ctx, [&](VkCommandBuffer cmd) {
-        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-      });
-      releaseBuilder(ctx, c);
-      p.complete = true;
-      break;
-    }
-    if (budgetMs >= 0.0 &&
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() >= budgetMs)
-      break;
-    const PyramidLevel& l = p.layout.levels[c.level];
-    uint32_t rows = std::min(bandRows(l), l.height + 2 - c.row);
-    auto t0 = std::chrono::steady_clock::now();
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      if (c.timestamps) {
-        vkCmdResetQueryPool(cmd, c.timestamps, 0, 2);
-        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, c.timestamps, 0);
-      }
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.pipeline);
-      VkDescriptorSet sets[2] = {frameSet, c.atlasSet};
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
-      gpu::PrefilterParams pp{};
-      pp.rect = glm::vec4(float(l.x0 - 1), float(l.y0 - 1), float(l.width), float(l.height));
-      pp.kernel = glm::vec4(float(l.t), float(l.rings), float(l.ringPoints), float(p.layout.lodBias));
-      pp.source = glm::vec4(float(env.width), float(env.height), float(c.row), 0.0f);
-      vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
-      vkCmdDispatch(cmd, (l.width + 2 + 7) / 8, (rows + 7) / 8, 1);
-      if (c.timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, c.timestamps, 1);
-    });
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (c.timestamps) {
-      uint64_t ts[2];
-      VK_CHECK(vkGetQueryPoolResults(ctx.device, c.timestamps, 0, 2, sizeof(ts), ts, 8,
-                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-      ms = double(ts[1] - ts[0]) * ctx.properties.limits.timestampPeriod * 1e-6;
-    }
-    p.buildMs += ms;
-    c.row += rows;
-    if (c.row >= l.height + 2) {
-      c.row = 0;
-      c.level++;
-    }
-  }
-  return p.complete;
-}
-
 void destroyGpuPyramid(const VulkanContext& ctx, GpuPyramid& p) {
-  releaseBuilder(ctx, p.builder);
+  if (p.compute) releaseCompute(ctx, *p.compute);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   destroyImage(ctx, p.atlas);
   p = GpuPyramid{};
 }
 
-EnvLevel readbackPyramidLevel(const VulkanContext& ctx, const GpuPyramid& p, uint32_t k) {
-  const PyramidLevel& l = p.layout.levels.at(k);
-  EnvLevel out;
-  out.width = int(l.width);
-  out.height = int(l.height);
-  VkDeviceSize bytes = VkDeviceSize(l.width) * l.height * 8;
-  Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-      VkBufferImageCopy copy{};
-      copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-      copy.imageOffset = {int32_t(l.x0), int32_t(l.y0), 0};
-      copy.imageExtent = {l.width, l.height, 1};
-      vkCmdCopyImageToBuffer(cmd, p.atlas.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf.buffer, 1, &copy);
-      transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-    });
-    const uint16_t* h = static_cast<const uint16_t*>(buf.mapped);
-    out.rgba.resize(size_t(l.width) * l.height * 4);
-    for (size_t i = 0; i < out.rgba.size(); ++i) out.rgba[i] = halfToFloat(h[i]);
-  } catch (...) {
-    destroyBuffer(ctx, buf);
-    throw;
+void requestGpuPyramid(GpuPyramid& p, const PyramidNeeds& needs) {
+  if (p.resolved && needs == p.needs) return;
+  p.needs = needs;
+  p.resolved = false;
+  ++p.generation;
+  // What is known now; the textured distribution's levels come with the next step.
+  p.wanted = needs.values;
+  if (needs.textured.empty() || needs.textured == p.work->cachedDistribution) {
+    if (!needs.textured.empty())
+      p.wanted.insert(p.wanted.end(), p.work->cachedLevels.begin(), p.work->cachedLevels.end());
+    p.resolved = true;
   }
-  destroyBuffer(ctx, buf);
-  return out;
+  for (double& t : p.wanted) t = double(float(t));
+  std::sort(p.wanted.begin(), p.wanted.end());
+  p.wanted.erase(std::unique(p.wanted.begin(), p.wanted.end()), p.wanted.end());
+  if (p.wanted.size() > kMaxLevels) p.wanted.resize(kMaxLevels);
+  for (GpuPyramidLevel& l : p.levels)
+    if (isWanted(p, l.t)) l.lastWanted = p.generation;
+}
+
+bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout,
+                    VkDescriptorSet frameSet, double budgetMs) {
+  const auto start = Clock::now();
+  const bool bounded = budgetMs >= 0.0;
+  auto left = [&] { return bounded ? std::max(0.0, budgetMs - msSince(start)) : -1.0; };
+  auto out = [&] { return bounded && msSince(start) >= budgetMs; };
+  GpuPyramidWork& w = *p.work;
+  bool atlasChanged = false;
+  if (!p.resolved) {
+    w.cachedLevels = levelsForDistribution(*p.env, p.needs.textured, p.quality);
+    w.cachedDistribution = p.needs.textured;
+    PyramidNeeds needs = p.needs;
+    p.resolved = false;
+    p.needs = PyramidNeeds{};
+    requestGpuPyramid(p, needs);  // now resolved from the cache
+  }
+  if (!p.atlas.image) {
+    repack(ctx, p, nullptr);
+    atlasChanged = true;
+  }
+  while (!out()) {
+    if (w.cpu) {
+      if (!isWanted(p, w.cpuT)) {
+        w.cpu.reset();
+        continue;
+      }
+      if (!w.cpu->step(left())) break;
+      PyramidLevelData d = w.cpu->take();
+      w.cpu.reset();
+      GpuPyramidLevel l;
+      l.t = d.t;
+      l.grid = d.grid;
+      l.builtBy = PyramidBuilder::Cpu;
+      l.lastWanted = p.generation;
+      repack(ctx, p, &l);
+      atlasChanged = true;
+      GpuPyramidLevel& placed = p.levels.back();
+      placed.interpolationMse = d.interpolationMse;
+      placed.correctionVariance = d.correctionVariance;
+      uploadRect(ctx, p.atlas, placed.rect, levelTexels(d));
+      finishLevel(p, placed, d.buildMs);
+      continue;
+    }
+    if (w.gpuLevel >= 0) {
+      if (w.gpuLevel >= int(p.levels.size()) || !isWanted(p, p.levels[w.gpuLevel].t)) {
+        if (w.gpuLevel < int(p.levels.size())) p.levels.erase(p.levels.begin() + w.gpuLevel);
+        w.gpuLevel = -1;
+        continue;
+      }
+      GpuPyramidLevel& l = p.levels[w.gpuLevel];
+      GpuPyramidCompute& c = computeFor(ctx, p, frameLayout);
+      bindAtlas(ctx, c, p.atlas);
+      const uint32_t total = l.grid.height + 3;
+      const uint32_t rows = std::min(bandRows(p, l), total - w.gpuRow);
+      const auto t0 = Clock::now();
+      submitNow(ctx, [&](VkCommandBuffer cmd) {
+        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.pipeline);
+        VkDescriptorSet sets[2] = {frameSet, c.atlasSet};
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
+        gpu::PrefilterParams pp{};
+        pp.rect = glm::vec4(float(l.rect.x + 1), float(l.rect.y + 1), float(l.grid.width), float(l.grid.height));
+        pp.kernel = glm::vec4(float(l.t), float(p.quality.density), float(w.gpuRow), 0.0f);
+        pp.source = glm::vec4(float(p.env->levels[0].width), float(p.env->levels[0].height), 0.0f, 0.0f);
+        vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
+        vkCmdDispatch(cmd, (l.grid.width + 3 + 7) / 8, (rows + 7) / 8, 1);
+        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+      });
+      w.gpuMs += msSince(t0);
+      w.gpuRow += rows;
+      if (w.gpuRow >= total) {
+        finishLevel(p, l, w.gpuMs);
+        w.gpuLevel = -1;
+      }
+      continue;
+    }
+    const double t = nextMissing(p);
+    if (t < 0.0) break;
+    const EnvLevel& top = p.env->levels[0];
+    const PyramidGrid grid = pyramidGridFor(t, top.width, top.height, p.quality);
+    if (p.builder == PyramidBuilder::Cpu) {
+      const auto t0 = Clock::now();
+      if (!w.spectra) w.spectra = makePyramidSpectra(*p.env);
+      w.cpu = std::make_unique<CpuLevelBuild>(w.spectra, t, grid, p.quality.density);
+      w.cpuT = t;
+      w.cpuGrid = grid;
+      (void)t0;
+    } else {
+      GpuPyramidLevel l;
+      l.t = t;
+      l.grid = grid;
+      l.builtBy = PyramidBuilder::Gpu;
+      l.lastWanted = p.generation;
+      repack(ctx, p, &l);
+      atlasChanged = true;
+      w.gpuLevel = int(p.levels.size()) - 1;
+      w.gpuRow = 0;
+      w.gpuMs = 0.0;
+    }
+  }
+  return atlasChanged;
+}
+
+bool gpuPyramidReady(const GpuPyramid& p) {
+  if (!p.resolved || !p.atlas.image) return false;
+  for (double t : p.wanted) {
+    int i = findLevel(p, t);
+    if (i < 0 || !p.levels[i].ready) return false;
+  }
+  return true;
+}
+
+bool gpuPyramidUsable(const GpuPyramid& p) {
+  if (!p.atlas.image) return false;
+  double top = 0.0;
+  for (const GpuPyramidLevel& l : p.levels)
+    if (l.ready) top = std::max(top, l.t);
+  double highest = p.needs.values.empty() ? 0.0 : p.needs.values.back();
+  if (!p.needs.textured.empty()) highest = std::max(highest, p.needs.textured.hi);
+  return highest <= top;
+}
+
+gpu::PyramidParams gpuPyramidParams(const GpuPyramid& p) {
+  gpu::PyramidParams q{};
+  if (!p.atlas.image) return q;
+  std::vector<const GpuPyramidLevel*> ready;
+  for (const GpuPyramidLevel& l : p.levels)
+    if (l.ready) ready.push_back(&l);
+  std::sort(ready.begin(), ready.end(), [](const GpuPyramidLevel* a, const GpuPyramidLevel* b) { return a->t < b->t; });
+  q.info = glm::vec4(float(ready.size() + 1), float(p.atlas.width), float(p.atlas.height), 0.0f);
+  const EnvLevel& top = p.env->levels[0];
+  q.rect[0] = glm::vec4(float(p.envRect.x + 1), float(p.envRect.y + 1), float(top.width), float(top.height));
+  q.level[0] = glm::vec4(0.0f, float(top.width), float(top.height), 0.0f);
+  for (size_t k = 0; k < ready.size(); ++k) {
+    const GpuPyramidLevel& l = *ready[k];
+    q.rect[k + 1] =
+        glm::vec4(float(l.rect.x) + 1.5f, float(l.rect.y) + 1.5f, float(l.grid.width), float(l.grid.height));
+    q.level[k + 1] = glm::vec4(float(l.t), float(l.grid.width), float(l.grid.height), 0.0f);
+  }
+  return q;
+}
+
+VkDeviceSize gpuPyramidBytes(const GpuPyramid& p) { return p.atlas.bytes; }
+
+double gpuPyramidFirstFrameSamples(const GpuPyramid& p) {
+  double worth = 1.0;
+  for (double t : p.wanted) {
+    const int i = findLevel(p, t);
+    if (i < 0 || !p.levels[i].ready) continue;
+    const GpuPyramidLevel& l = p.levels[i];
+    const double w = l.interpolationMse > 0.0 ? l.correctionVariance / (2.0 * l.interpolationMse) : 1e4;
+    worth = std::max(worth, std::min(w, 1e7));
+  }
+  return worth;
+}
+
+std::string describeGpuPyramid(const GpuPyramid& p) {
+  std::string s;
+  for (double t : p.wanted) {
+    int i = findLevel(p, t);
+    char buf[160];
+    if (i < 0 || !p.levels[i].ready) {
+      std::snprintf(buf, sizeof buf, "t=%g (not built)", t);
+    } else {
+      const GpuPyramidLevel& l = p.levels[i];
+      char err[48] = "";
+      if (l.interpolationMse > 0.0)
+        std::snprintf(err, sizeof err, ", ~%.1f dB", -10.0 * std::log10(l.interpolationMse));
+      std::snprintf(buf, sizeof buf, "t=%g %ux%u nodes (%.1f k texels%s) %.1f ms %s", t, l.grid.width,
+                    l.grid.height + 1, double(l.rect.width) * l.rect.height / 1000.0, err, l.buildMs,
+                    l.builtBy == PyramidBuilder::Gpu ? "gpu" : "cpu");
+    }
+    if (!s.empty()) s += "; ";
+    s += buf;
+  }
+  return s.empty() ? "no levels (t = 0 is the environment itself)" : s;
+}
+
+PyramidLevelData readbackPyramidLevel(const VulkanContext& ctx, const GpuPyramid& p, double t) {
+  const int i = findLevel(p, double(float(t)));
+  if (i < 0 || !p.levels[i].ready)
+    throw std::invalid_argument("readbackPyramidLevel: no level at t = " + std::to_string(t));
+  const GpuPyramidLevel& l = p.levels[i];
+  std::vector<float> rgba =
+      readbackImage(ctx, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                    {int32_t(l.rect.x + 1), int32_t(l.rect.y + 1)}, {l.grid.width, l.grid.height + 1});
+  PyramidLevelData d;
+  d.t = l.t;
+  d.grid = l.grid;
+  d.buildMs = l.buildMs;
+  d.rgb.resize(size_t(l.grid.nodes()) * 3);
+  for (size_t k = 0; k < size_t(l.grid.nodes()); ++k)
+    for (int c = 0; c < 3; ++c) d.rgb[3 * k + c] = rgba[4 * k + c];
+  return d;
 }
 
 }  // namespace diffenv

@@ -1,49 +1,91 @@
-// pyramid.h — builds the roughness pyramid on the GPU, band by band of compute dispatches, into an atlas.
+// pyramid.h — the roughness pyramid on the GPU: one atlas holding the environment (level 0) and the levels
+// built so far, the levels a shading asks for, and their builds in slices (the CPU's FFT build, uploaded,
+// or prefilter.comp on the GPU), so that a frame loop can build between frames and never stall.
 #pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
 #include <vulkan/vulkan.h>
 
 #include "renderer/cpu/pyramid.h"
 #include "renderer/gpu/environment.h"
-#include "renderer/gpu/pipelines.h"
 #include "renderer/vk/resources.h"
+#include "shading_params.h"
 
 namespace diffenv {
 
-// The compute objects of a build in progress.
-struct PyramidBuilder {
-  VkDescriptorSetLayout atlasLayout = VK_NULL_HANDLE;
-  VkPipelineLayout layout = VK_NULL_HANDLE;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkDescriptorSet atlasSet = VK_NULL_HANDLE;
-  VkQueryPool timestamps = VK_NULL_HANDLE;
-  uint32_t level = 1;  // next level to build
-  uint32_t row = 0;    // next row of that level (border included)
+struct GpuPyramidLevel {
+  double t = 0.0;  // as a float: what the shader compares
+  PyramidGrid grid;
+  AtlasRect rect;      // in the atlas, margins included
+  bool ready = false;  // built (a GPU build writes into its rect before it is ready)
+  PyramidBuilder builtBy = PyramidBuilder::Cpu;
+  double buildMs = 0.0;
+  uint64_t lastWanted = 0;  // request generation that last asked for it (eviction keeps the recent ones)
+  // From the CPU build (PyramidLevelData): display-space error between nodes, and one corrected
+  // sample's variance; 0 when not estimated (GPU builds).
+  double interpolationMse = 0.0, correctionVariance = 0.0;
 };
+
+// What one finished level cost (the log line and the bench).
+struct PyramidBuildRecord {
+  double t = 0.0;
+  PyramidGrid grid;
+  PyramidBuilder builtBy = PyramidBuilder::Cpu;
+  double ms = 0.0;
+};
+
+struct GpuPyramidCompute;  // prefilter.comp's pipeline (pyramid.cpp)
+struct GpuPyramidWork;     // the level being built and the queue (pyramid.cpp)
 
 struct GpuPyramid {
-  PyramidLayout layout;
-  Image atlas;  // RGBA16F, sampled bilinearly (levels carry their own borders)
+  const Environment* env = nullptr;  // the host copy the renderer keeps (level 0 and mips)
+  PyramidQuality quality;
+  PyramidBuilder builder = PyramidBuilder::Cpu;  // Auto resolved for this device
+  Image atlas;                                   // in SHADER_READ_ONLY_OPTIMAL between builds
   VkSampler sampler = VK_NULL_HANDLE;
-  double buildMs = 0.0;    // GPU time of the build so far (timestamps), or wall time without them
-  VkDeviceSize bytes = 0;  // device memory of the atlas
-  bool complete = false;
-  PyramidBuilder builder;  // released when complete
+  AtlasRect envRect;
+  std::vector<GpuPyramidLevel> levels;    // resident, any order
+  std::vector<double> wanted;             // what the last request resolved to, ascending
+  PyramidNeeds needs;                     // the last request
+  bool resolved = false;                  // `wanted` is up to date with `needs`
+  uint64_t generation = 0;                // bumps with every new request
+  uint64_t tableVersion = 0;              // bumps whenever the levels the shader sees change
+  std::vector<PyramidBuildRecord> built;  // every level finished since the environment was set
+  std::shared_ptr<GpuPyramidWork> work;
+  std::shared_ptr<GpuPyramidCompute> compute;
 };
 
-// Starts a build: allocates the atlas and the compute pipeline. `frameLayout` is set 0 of the frame
-// (the compute shader reads the environment through it); `frameSet` is a set of that layout whose
-// environment binding points at the environment being prefiltered.
-GpuPyramid beginGpuPyramid(const VulkanContext& ctx, const PyramidLayout& layout, VkDescriptorSetLayout frameLayout);
-
-// Runs bands of rows until the pyramid is complete or about `budgetMs` of work was submitted (a
-// negative budget builds everything). Returns true when complete.
-bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, const GpuEnvironment& env, VkDescriptorSet frameSet,
-                    double budgetMs);
-
+// Starts an empty pyramid for `env` (nothing on the GPU until the first request needs it).
+GpuPyramid createGpuPyramid(const VulkanContext& ctx, const Environment& env, const PyramidQuality& quality);
 void destroyGpuPyramid(const VulkanContext& ctx, GpuPyramid& p);
 
-// Host copy of the atlas interior of level k (for tests): RGBA float, width x height.
-EnvLevel readbackPyramidLevel(const VulkanContext& ctx, const GpuPyramid& p, uint32_t k);
+// Asks for the levels `needs` shows (cheap when nothing changed; the textured distribution's levels are
+// resolved by the next step).
+void requestGpuPyramid(GpuPyramid& p, const PyramidNeeds& needs);
+
+// Builds for about budgetMs (< 0: everything asked for). `frameLayout`/`frameSet`: set 0 of the frame (the
+// GPU build reads the environment through it). May recreate the atlas (waits for the device first);
+// returns true when the atlas changed, so that the caller rewrites its descriptors.
+bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout,
+                    VkDescriptorSet frameSet, double budgetMs);
+
+// Every level asked for is built.
+bool gpuPyramidReady(const GpuPyramid& p);
+// The shader can interpolate every asked-for t between resident levels (possibly not the exact ones yet).
+bool gpuPyramidUsable(const GpuPyramid& p);
+// Ready levels in the table the shader reads (PyramidParams), level 0 included.
+gpu::PyramidParams gpuPyramidParams(const GpuPyramid& p);
+VkDeviceSize gpuPyramidBytes(const GpuPyramid& p);
+// How many corrected samples per pixel the first (pyramid) frame is worth, for the levels asked for: the
+// largest over them of variance / (2 x error) (at least that, the running mean is never worse than the
+// first frame; docs/performance.md). Levels without an estimate count 1e4.
+double gpuPyramidFirstFrameSamples(const GpuPyramid& p);
+// "t=0.25 256x129 nodes 33.0 k 12.3 ms cpu; ..." for the levels asked for.
+std::string describeGpuPyramid(const GpuPyramid& p);
+
+// Host copy of a resident level's nodes (tests): (H + 1) rows of W, RGB.
+PyramidLevelData readbackPyramidLevel(const VulkanContext& ctx, const GpuPyramid& p, double t);
 
 }  // namespace diffenv

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
+#include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
 #include "shading_params.h"
 
@@ -69,21 +71,15 @@ Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t la
 }
 
 void writePyramidParams(Renderer& r) {
-  gpu::PyramidParams p{};
-  const PyramidLayout& l = r.pyramid.layout;
-  if (r.pyramid.complete) {
-    p.info = glm::vec4(float(l.levels.size()), float(l.atlasWidth), float(l.atlasHeight), 0.0f);
-    for (size_t k = 1; k < l.levels.size(); ++k)
-      p.rect[k] =
-          glm::vec4(float(l.levels[k].x0), float(l.levels[k].y0), float(l.levels[k].width), float(l.levels[k].height));
-  }
+  gpu::PyramidParams p = gpuPyramidParams(r.pyramid);
   std::memcpy(r.pyramidUbo.mapped, &p, sizeof(p));
+  r.pyramidTable = r.pyramid.tableVersion;
 }
 
 void writeFrameDescriptors(Renderer& r) {
   VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
   VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  bool built = r.pyramid.complete;
+  const bool built = r.pyramid.atlas.view != VK_NULL_HANDLE;
   VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler,
                             built ? r.pyramid.atlas.view : r.noPyramid.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
@@ -174,14 +170,33 @@ void destroyRenderer(Renderer& r) {
   r = Renderer{};
 }
 
+namespace {
+
+void resetPyramid(Renderer& r) {
+  vkDeviceWaitIdle(r.ctx->device);
+  destroyGpuPyramid(*r.ctx, r.pyramid);
+  if (r.hostEnv) r.pyramid = createGpuPyramid(*r.ctx, *r.hostEnv, r.pyramidQuality);
+  writeFrameDescriptors(r);
+  r.accumulated = 0;
+}
+
+}  // namespace
+
 void setEnvironment(Renderer& r, const Environment& env) {
   GpuEnvironment next = createGpuEnvironment(*r.ctx, env);  // throws before the old one is touched
+  std::shared_ptr<const Environment> host;
+  try {
+    host = std::make_shared<const Environment>(env);
+  } catch (...) {
+    destroyGpuEnvironment(*r.ctx, next);
+    throw;
+  }
   vkDeviceWaitIdle(r.ctx->device);
   destroyGpuPyramid(*r.ctx, r.pyramid);
   destroyGpuEnvironment(*r.ctx, r.env);
   r.env = next;
-  writeFrameDescriptors(r);
-  r.accumulated = 0;
+  r.hostEnv = std::move(host);
+  resetPyramid(r);
 }
 
 void setScene(Renderer& r, const Scene& scene) {
@@ -189,7 +204,13 @@ void setScene(Renderer& r, const Scene& scene) {
   vkDeviceWaitIdle(r.ctx->device);
   destroyGpuScene(*r.ctx, r.scene);
   r.scene = std::move(next);
+  r.roughness = summarizeRoughness(scene);
   r.accumulated = 0;
+}
+
+void setPyramidQuality(Renderer& r, const PyramidQuality& quality) {
+  r.pyramidQuality = quality;
+  resetPyramid(r);
 }
 
 void resizeTarget(Renderer& r, uint32_t width, uint32_t height) {
@@ -207,22 +228,64 @@ void replaceShaders(Renderer& r, const ShaderSet& shaders) {
   r.accumulated = 0;
 }
 
-bool ensurePyramid(Renderer& r, double budgetMs) {
-  if (r.pyramid.complete) return true;
-  if (!r.env.image.view) return false;
-  vkDeviceWaitIdle(r.ctx->device);
-  if (!r.pyramid.atlas.view)
-    r.pyramid = beginGpuPyramid(*r.ctx, planPyramid(r.env.width, r.env.height, r.pyramidConfig), r.layouts.frame);
-  if (!stepGpuPyramid(*r.ctx, r.pyramid, r.env, r.frameSet, budgetMs)) return false;
-  writeFrameDescriptors(r);
-  r.accumulated = 0;
-  return true;
+PyramidNeeds pyramidNeedsFor(const Renderer& r, const ShadingSettings& shading) {
+  return pyramidNeeds(r.roughness, shading);
+}
+
+void requestPyramid(Renderer& r, const PyramidNeeds& needs) {
+  if (r.hostEnv) requestGpuPyramid(r.pyramid, needs);
+}
+
+void requestPyramidLevels(Renderer& r, const std::vector<double>& ts) {
+  PyramidNeeds n;
+  for (double t : ts)
+    if (t > 0.0) n.values.push_back(std::min(t, 1.0));
+  std::sort(n.values.begin(), n.values.end());
+  n.values.erase(std::unique(n.values.begin(), n.values.end()), n.values.end());
+  requestPyramid(r, n);
+}
+
+bool stepPyramid(Renderer& r, double budgetMs) {
+  if (!r.hostEnv) return false;
+  if (stepGpuPyramid(*r.ctx, r.pyramid, r.layouts.frame, r.frameSet, budgetMs)) writeFrameDescriptors(r);
+  if (r.pyramidTable != r.pyramid.tableVersion) {
+    writePyramidParams(r);
+    r.accumulated = 0;  // what prefiltered frames show has changed
+  }
+  return gpuPyramidReady(r.pyramid);
+}
+
+bool prefilteredReady(const Renderer& r) { return r.hostEnv && gpuPyramidReady(r.pyramid); }
+
+double pyramidBuildMs(const Renderer& r) {
+  double ms = 0.0;
+  for (const PyramidBuildRecord& b : r.pyramid.built)
+    if (std::find(r.pyramid.wanted.begin(), r.pyramid.wanted.end(), b.t) != r.pyramid.wanted.end()) ms += b.ms;
+  return ms;
+}
+
+std::string pyramidReport(const Renderer& r) {
+  const GpuPyramid& p = r.pyramid;
+  char head[256];
+  std::snprintf(head, sizeof head, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms (%s)", p.wanted.size(),
+                p.atlas.width, p.atlas.height, double(gpuPyramidBytes(p)) / 1048576.0, pyramidBuildMs(r),
+                describePyramidQuality(p.quality).c_str());
+  return std::string(head) + "\npyramid levels: " + describeGpuPyramid(p);
 }
 
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
-  uint32_t method = in.shading.method;
-  if (method == DE_METHOD_PREFILTERED && !ensurePyramid(r, r.pyramidBudgetMs)) method = DE_METHOD_FILTERED;
-  r.method = std::min(method, DE_METHOD_COUNT - 1);
+  uint32_t method = std::min(in.shading.method, DE_METHOD_COUNT - 1);
+  r.pyramidExact = false;
+  if (method == DE_METHOD_PREFILTERED) {
+    requestPyramid(r, pyramidNeedsFor(r, in.shading));
+    r.pyramidExact = prefilteredReady(r);
+    r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
+    // Not every level built yet: the neighbouring levels if they bracket every t shown, else filtered.
+    if (!r.pyramidExact && !gpuPyramidUsable(r.pyramid)) method = DE_METHOD_FILTERED;
+    if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);
+  }
+  r.method = method;
+  r.samples = std::max(1u, in.shading.samples);
   gpu::FrameParams p{};
   p.viewProj = in.camera.viewProj;
   p.invViewProj = in.camera.invViewProj;
@@ -252,7 +315,11 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   VkRect2D sc{{0, 0}, {r.target.width, r.target.height}};
   vkCmdSetViewport(cmd, 0, 1, &vp);
   vkCmdSetScissor(cmd, 0, 1, &sc);
-  float w = 1.0f / float(k + 1);
+  // Prefiltered: frame 0 the pyramid's lookup, later frames the corrected estimator; the first frame counts
+  // as pyramidFrameWeight of them when its levels are the exact ones.
+  const bool prefiltered = r.method == DE_METHOD_PREFILTERED;
+  const double first = prefiltered && r.pyramidExact ? r.pyramidFrameWeight : 1.0;
+  float w = k == 0 ? 1.0f : float(1.0 / (double(k) + first));
   float constants[4] = {w, w, w, w};
   vkCmdSetBlendConstants(cmd, constants);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 0, 1, &r.frameSet, 0, nullptr);
@@ -282,7 +349,9 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   };
   // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once.
   drawAll(r.pipelines.depth, false);
-  drawAll(r.pipelines.shade[std::min(r.method, DE_METHOD_COUNT - 1)], true);
+  const uint32_t shade =
+      prefiltered && k > 0 ? DE_METHOD_PREFILTERED_CORRECTED : std::min(r.method, DE_METHOD_COUNT - 1);
+  drawAll(r.pipelines.shade[shade], true);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);
@@ -353,30 +422,11 @@ std::vector<double> renderFrames(Renderer& r, const FrameInputs& in, uint32_t fr
 }
 
 ImageRGBA readbackTarget(Renderer& r) {
-  const VulkanContext& ctx = *r.ctx;
   ImageRGBA out;
   out.width = int(r.target.width);
   out.height = int(r.target.height);
-  VkDeviceSize bytes = VkDeviceSize(out.width) * out.height * 16;
-  Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
-  try {
-    submitNow(ctx, [&](VkCommandBuffer cmd) {
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-      VkBufferImageCopy copy{};
-      copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-      copy.imageExtent = {r.target.width, r.target.height, 1};
-      vkCmdCopyImageToBuffer(cmd, r.target.color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buf.buffer, 1, &copy);
-      transitionImage(cmd, r.target.color, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
-    });
-    out.rgba.resize(size_t(out.width) * out.height * 4);
-    std::memcpy(out.rgba.data(), buf.mapped, size_t(bytes));
-  } catch (...) {
-    destroyBuffer(ctx, buf);
-    throw;
-  }
-  destroyBuffer(ctx, buf);
+  out.rgba = readbackImage(*r.ctx, r.target.color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, {0, 0},
+                           {r.target.width, r.target.height});
   return out;
 }
 

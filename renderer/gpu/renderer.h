@@ -3,6 +3,8 @@
 // Headless capture reads the target back; a presenter (app/) samples it and blits to a swapchain.
 #pragma once
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -40,15 +42,23 @@ struct Renderer {
   VkSampler pyramidSampler = VK_NULL_HANDLE;
   Buffer pyramidUbo;  // gpu::PyramidParams, host visible
   GpuEnvironment env;
-  PyramidConfig pyramidConfig;
-  GpuPyramid pyramid;             // built on first use of DE_METHOD_PREFILTERED, dropped with its environment
-  double pyramidBudgetMs = -1.0;  // per updateFrameParams; < 0: build it whole before the first frame
+  std::shared_ptr<const Environment> hostEnv;  // the environment's host copy: the pyramid's CPU builds read it
+  PyramidQuality pyramidQuality;               // setPyramidQuality
+  GpuPyramid pyramid;                          // levels asked for by prefiltered frames, dropped with the environment
+  uint64_t pyramidTable = 0;                   // pyramid.tableVersion last written to pyramidUbo
+  bool pyramidExact = false;                   // the frames use every level they need (not neighbours)
+  // The prefiltered first frame's weight in the running mean, in frames of the corrected estimator that
+  // follows it: what the build estimated it is worth (docs/performance.md: the mean stays at least as
+  // good as the first frame and converges to the exact expectation). Set by updateFrameParams.
+  double pyramidFrameWeight = 1.0;
+  RoughnessSummary roughness;  // of the scene: which levels a shading needs
   GpuScene scene;
   RenderTarget target;
   VkQueryPool timestamps = VK_NULL_HANDLE;
   uint32_t timestampCapacity = 0;  // frames per batch that the pool holds
   uint32_t accumulated = 0;        // frames in the running mean
   uint32_t method = 0;             // DE_METHOD_* of the frames recorded now (picks the shade pipeline)
+  uint32_t samples = 1;            // samples per pixel of those frames
 };
 
 Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t height);
@@ -67,17 +77,37 @@ struct FrameInputs {
   ShadingSettings shading;
 };
 
-// Builds (or continues building, for about budgetMs; < 0: to the end) the roughness pyramid of the
-// current environment. Returns true once it is complete. updateFrameParams calls it with
-// r.pyramidBudgetMs when the method is prefiltered; until it is complete those frames use the
-// filtered estimator, and completion restarts accumulation.
-bool ensurePyramid(Renderer& r, double budgetMs = -1.0);
+// ---- the prefiltered estimator's pyramid ------------------------------------------------------------------
+//
+// Levels exist for the roughness values a shading shows (renderer/cpu/pyramid.h: pyramidNeeds): one per
+// uniform t, two for a checker, a few spaced by their error for a roughness texture; t = 0 needs none.
+// updateFrameParams asks for the levels of prefiltered frames itself; a frame loop calls stepPyramid
+// between frames (it builds, never draws). Until every level is built, prefiltered frames draw with the
+// neighbouring levels if they bracket every t shown, else with the filtered estimator.
+
+// Replaces the pyramid's quality knobs (drops the levels built so far).
+void setPyramidQuality(Renderer& r, const PyramidQuality& quality);
+// The levels `shading` needs with the current scene.
+PyramidNeeds pyramidNeedsFor(const Renderer& r, const ShadingSettings& shading);
+// Asks for those levels (cheap when nothing changed).
+void requestPyramid(Renderer& r, const PyramidNeeds& needs);
+// Asks for exactly these roughness values (t > 0; 0 is the environment itself).
+void requestPyramidLevels(Renderer& r, const std::vector<double>& ts);
+// Builds for about budgetMs (< 0: everything asked for). Returns true when every level asked for is built.
+bool stepPyramid(Renderer& r, double budgetMs);
+// Every level the current prefiltered shading needs is built: a prefiltered frame now is exact.
+bool prefilteredReady(const Renderer& r);
+// "pyramid: N levels, WxH atlas, X MB, built in Y ms" and the levels (t, nodes, texels, ms, builder).
+std::string pyramidReport(const Renderer& r);
+// Milliseconds spent building the levels asked for now.
+double pyramidBuildMs(const Renderer& r);
 
 // Writes FrameParams for `in` (call before recording, with no frame in flight).
 void updateFrameParams(Renderer& r, const FrameInputs& in);
 
 // Records one frame into the running mean: frame index r.accumulated, blend weight 1/(k+1); restart
-// (or accumulated == 0) starts a new mean. The target ends in COLOR_ATTACHMENT_OPTIMAL.
+// (or accumulated == 0) starts a new mean. Prefiltered: frame 0 is the pyramid's lookup, the frames after
+// it the corrected estimator, weighted 1/(k + pyramidFrameWeight). The target ends in COLOR_ATTACHMENT_OPTIMAL.
 void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart);
 
 // Renders `frames` frames headless (restarting the mean) and returns each frame's GPU time in ms

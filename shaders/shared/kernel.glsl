@@ -3,8 +3,12 @@
 // Written in the common subset of GLSL 4.60 and C++20 with glm: no swizzles, no out/inout parameters,
 // no struct constructors, float literals without suffix (float in GLSL, double on the CPU, where
 // renderer/core/shading.h includes this file with real = double). The includer defines
-//   vec3 envLookup(vec3 dir, real lod)       bilinear lookup of the lat-long environment at a mip level
-//   vec3 pyramidLookup(vec3 axis, real t)    lookup into the roughness pyramid (prefiltered kernel)
+//   vec3 envLookup(vec3 dir, real lod)        bilinear lookup of the lat-long environment at a mip level
+//   uint pyramidLevels()                      levels of the roughness pyramid, level 0 (t = 0) included
+//   real pyramidT(uint k)                     roughness of level k (ascending; level 0: 0)
+//   vec4 pyramidGrid(uint k)                  x, y: node grid W, H of level k >= 1
+//   vec3 pyramidSample(vec2 uv, uint k)       bilinear lookup of level k (level 0: the environment)
+//   vec3 pyramidNode(uint k, int j, int i)    node (j mod W, i) of level k >= 1
 // before including this file.
 #ifndef DE_KERNEL_GLSL
 #define DE_KERNEL_GLSL
@@ -269,45 +273,187 @@ vec3 estimateFiltered(Frame f, real t, uint pixel, uint frame, uint n, real maxL
   return sum / real(n);
 }
 
-// ---- the roughness pyramid: the kernel prefiltered level by level (--method prefiltered) ---------------
+// ---- the roughness pyramid: the kernel prefiltered at the roughness values a scene shows ---------------
+//
+// A level of roughness t holds F_t(b) = E[L(d)] at the nodes of a lat-long grid, node (j, i) at
+// (u, v) = (j / W, i / H), i = 0 .. H (both poles are rows). Level 0 is the environment itself (t = 0).
+// Nodes are computed by one quadrature of the kernel, the same on the GPU (prefilterNode, prefilter.comp)
+// and on the CPU (renderer/cpu/pyramid_build.cpp, which splats it once per row and convolves along u).
 
-// Roughness of pyramid level k of n (level 0 is t = 0: the environment itself). Quadratic spacing puts
-// more levels at small t, where the prefiltered map changes fastest with t.
-real pyramidRoughness(real k, real n) {
-  real x = k / (n - 1.0);
-  return x * x;
+// The frame of the node at (u, v): t1 along the meridian (increasing v), t2 along increasing u. The
+// quadrature below is then mirror-symmetric about the node's meridian and the same at every u up to a
+// rotation about +Y, which is what lets the CPU build reuse one row's footprint for the whole row.
+Frame nodeFrame(vec2 uv) {
+  real phi = (uv.x - 0.5) * DE_TWO_PI;
+  real polar = uv.y * DE_PI;
+  real sp = sin(polar);
+  real cp = cos(polar);
+  real sf = sin(phi);
+  real cf = cos(phi);
+  Frame f;
+  f.b = vec3(sp * sf, cp, -sp * cf);
+  f.t1 = vec3(cp * sf, -sp, -cp * cf);
+  f.t2 = vec3(cf, 0.0, sf);
+  return f;
 }
 
-// The fractional level whose roughness is t (inverse of pyramidRoughness).
-real pyramidLevel(real t, real n) {
-  return sqrt(clamp(t, 0.0, 1.0)) * (n - 1.0);
+// Rings of the build's quadrature: midpoints of equal steps in the angle from b (the kernel's density is
+// uniform in it), `density` rings per level-0 texel of pi / envH radians, at least 16.
+uint prefilterRings(real t, real envH, real density) {
+  real step = DE_PI / (envH * density);
+  return uint(max(16.0, ceil(coneHalfAngle(t) / step - 0.01)));
 }
 
-// One texel of a pyramid level: the kernel's expectation at axis b by a product rule in (alpha, theta):
-// nAlpha rings at the midpoints of equal steps in alpha (the density is uniform in alpha), each with up to
-// nTheta points spaced by about the ring step, each lookup at the mip level whose texels match that
-// spacing (texels of level 0 are pi / envH radians tall).
-vec3 prefilterKernel(vec3 b, real t, uint nAlpha, uint nTheta, real envH, real lodBias) {
-  Frame f = frameFromAxis(b);
-  real halfAngle = coneHalfAngle(t);
-  real da = halfAngle / real(nAlpha);
-  real texel = DE_PI / envH;
-  vec3 sum = vec3(0.0);
-  for (uint i = 0u; i < nAlpha; ++i) {
-    real alpha = (real(i) + 0.5) * da;
-    real sa = sin(alpha);
-    real ca = cos(alpha);
-    uint nRing = uint(clamp(ceil(DE_TWO_PI * sa / da), 4.0, real(nTheta)));
-    real spacing = max(da, DE_TWO_PI * sa / real(nRing));
-    real lod = max(log2(spacing / texel) + lodBias, 0.0);
-    real phase = (i & 1u) != 0u ? 0.5 : 0.0;
-    vec3 ring = vec3(0.0);
-    for (uint j = 0u; j < nRing; ++j) {
-      ring += envLookup(frameToWorld(f, sa, ca, DE_TWO_PI * (real(j) + phase) / real(nRing)), lod);
-    }
-    sum += ring / real(nRing);
+// Length in level-0 texels of a ring (16 chords; u wraps; at a pole u is arbitrary, so no u distance).
+real ringTexelLength(Frame f, real sinA, real cosA, real envW, real envH) {
+  real len = 0.0;
+  vec2 prev = dirToLatLong(frameToWorld(f, sinA, cosA, 0.0));
+  for (uint j = 1u; j <= 16u; ++j) {
+    vec2 uv = dirToLatLong(frameToWorld(f, sinA, cosA, DE_TWO_PI * real(j) / 16.0));
+    real dx = abs(uv.x - prev.x) * envW;
+    dx = min(dx, envW - dx);
+    if (uv.y <= 0.0 || uv.y >= 1.0 || prev.y <= 0.0 || prev.y >= 1.0) dx = 0.0;
+    real dy = (uv.y - prev.y) * envH;
+    len += sqrt(dx * dx + dy * dy);
+    prev = uv;
   }
-  return sum / real(nAlpha);
+  return len;
+}
+
+// Nodes on a ring: `density` per texel of the ring's angular length and per texel it crosses (u-texels
+// narrow by sin(polar) toward a pole), even (mirror pairs about the meridian), at least 32.
+uint prefilterRingNodes(Frame f, real sinA, real cosA, real envW, real envH, real density) {
+  real step = DE_PI / (envH * density);
+  // (- 0.01: a count a rounding error above a whole number, as on the ring around a pole, must not round
+  // up on one side of the seam and not on the other, nor in float on the GPU and not in double.)
+  real n = ceil(max(DE_TWO_PI * sinA / step, density * ringTexelLength(f, sinA, cosA, envW, envH)) - 0.01);
+  n = clamp(n, 32.0, 1048576.0);
+  return 2u * uint(ceil(0.5 * n));
+}
+
+// Ring i of nRings, node j of nNodes: the angle from the axis and the angle around it (phase 1/2, so
+// that node j and node nNodes - 1 - j mirror each other about the meridian).
+real prefilterRingAngle(real t, uint i, uint nRings) {
+  return coneHalfAngle(t) * (real(i) + 0.5) / real(nRings);
+}
+real prefilterNodeAngle(uint j, uint nNodes) {
+  return DE_TWO_PI * (real(j) + 0.5) / real(nNodes);
+}
+
+// The kernel's expectation at node uv of a level of roughness t, by the build's quadrature on level-0
+// bilinear lookups (the GPU build; the CPU build computes the same sums by convolution).
+vec3 prefilterNode(vec2 uv, real t, real envW, real envH, real density) {
+  Frame f = nodeFrame(uv);
+  uint rings = prefilterRings(t, envH, density);
+  vec3 sum = vec3(0.0);
+  for (uint i = 0u; i < rings; ++i) {
+    real a = prefilterRingAngle(t, i, rings);
+    real sa = sin(a);
+    real ca = cos(a);
+    uint n = prefilterRingNodes(f, sa, ca, envW, envH, density);
+    vec3 ring = vec3(0.0);
+    for (uint j = 0u; j < n; ++j) ring += envLookup(frameToWorld(f, sa, ca, prefilterNodeAngle(j, n)), 0.0);
+    sum += ring / real(n);
+  }
+  return sum / real(rings);
+}
+
+// Weight of the upper level t1 for roughness t in [t0, t1] (PYRAMID_LERP: see docs/performance.md).
+real pyramidWeight(real t, real t0, real t1) {
+  if (!(t1 > t0)) return 0.0;
+  real a = t * t, a0 = t0 * t0, a1 = t1 * t1;
+  return clamp((a - a0) / (a1 - a0), 0.0, 1.0);
+}
+
+// The last level whose roughness is <= t (levels ascend; level 0 is t = 0).
+uint pyramidBracket(real t) {
+  uint k0 = 0u;
+  uint n = pyramidLevels();
+  for (uint k = 1u; k < n; ++k) {
+    if (pyramidT(k) <= t) k0 = k;
+  }
+  return k0;
+}
+
+// The prefiltered kernel at axis b: the two levels around t, blended (bilinear lookups: one frame's estimate).
+vec3 pyramidLookup(vec3 b, real t) {
+  vec2 uv = dirToLatLong(b);
+  uint k0 = pyramidBracket(t);
+  uint k1 = min(k0 + 1u, pyramidLevels() - 1u);
+  real w = pyramidWeight(t, pyramidT(k0), pyramidT(k1));
+  return mix(pyramidSample(uv, k0), pyramidSample(uv, k1), w);
+}
+
+// The frame at a node direction bn next to the pixel's axis: f's tangents projected and orthonormalised
+// (the kernel is zonal, so any frame gives the node's expectation; this one keeps the node's samples
+// next to the pixel's, which is what makes their difference small).
+Frame transportFrame(Frame f, vec3 bn) {
+  vec3 t1 = normalize(f.t1 - dot(f.t1, bn) * bn);
+  vec3 t2 = f.t2 - dot(f.t2, bn) * bn;
+  t2 = normalize(t2 - dot(t2, t1) * t1);
+  Frame g;
+  g.t1 = t1;
+  g.t2 = t2;
+  g.b = bn;
+  return g;
+}
+
+// An unbiased estimate of the kernel's expectation F_t(b) that uses the pyramid as a control variate:
+// P(b) = sum_m w_m F_s(b_m) over the 4 nodes around b of the level s nearest to t (exact bilinear weights,
+// node values fetched), plus the mean over n stratified samples u of
+//   L(d(b, t, u)) - sum_m w_m L(d(b_m, s, u)),
+// whose expectation is F_t(b) - P(b) whatever the pyramid's error: the node samples reuse u in frames
+// parallel to b's, so where L is smooth the difference nearly cancels. Level 0 (the environment) is its
+// own expectation. The running mean of these frames converges to F_t(b) (docs/performance.md).
+vec3 estimatePrefilteredCorrected(vec3 b, real t, uint pixel, uint frame, uint n) {
+  Frame f = frameFromAxis(b);
+  vec2 uv = dirToLatLong(b);
+  uint k0 = pyramidBracket(t);
+  uint k1 = min(k0 + 1u, pyramidLevels() - 1u);
+  real w = pyramidWeight(t, pyramidT(k0), pyramidT(k1));
+  uint k = w > 0.5 ? k1 : k0;
+  vec3 p = vec3(0.0);
+  Frame nf[4];
+  real nw[4];
+  real halfAngleS = 0.0;
+  if (k == 0u) {
+    p = envLookup(b, 0.0);
+    for (uint m = 0u; m < 4u; ++m) {
+      nf[m] = f;
+      nw[m] = 0.0;
+    }
+  } else {
+    vec4 grid = pyramidGrid(k);
+    real x = uv.x * grid.x;
+    real y = uv.y * grid.y;
+    real jf = floor(x);
+    real iF = min(floor(y), grid.y - 1.0);
+    real fx = x - jf;
+    real fy = y - iF;
+    for (uint m = 0u; m < 4u; ++m) {
+      real dj = real(m & 1u);
+      real di = real(m >> 1u);
+      nw[m] = (dj > 0.5 ? fx : 1.0 - fx) * (di > 0.5 ? fy : 1.0 - fy);
+      vec3 bn = latLongToDir(vec2((jf + dj) / grid.x, (iF + di) / grid.y));
+      nf[m] = transportFrame(f, bn);
+      p += nw[m] * pyramidNode(k, int(jf + dj), int(iF + di));
+    }
+    halfAngleS = coneHalfAngle(pyramidT(k));
+  }
+  real halfAngle = coneHalfAngle(t);
+  vec3 sum = vec3(0.0);
+  for (uint i = 0u; i < n; ++i) {
+    vec2 u = randStratified(pixel, frame * n + i);
+    real theta = DE_TWO_PI * u.x;
+    real a = halfAngle * u.y;
+    real as = halfAngleS * u.y;
+    real sas = sin(as);
+    real cas = cos(as);
+    vec3 c = envLookup(frameToWorld(f, sin(a), cos(a), theta), 0.0);
+    for (uint m = 0u; m < 4u; ++m) c -= nw[m] * envLookup(frameToWorld(nf[m], sas, cas, theta), 0.0);
+    sum += c;
+  }
+  return p + sum / real(n);
 }
 
 // Shades one point: n unit normal, v unit view ray (eye -> point), t roughness in [0, 1].
@@ -315,9 +461,17 @@ vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, 
                    real maxLum, real envW, real envH) {
   vec3 ns = faceViewer(n, v);
   vec3 r = reflectRay(v, ns);
+  if (method == DE_METHOD_PREFILTERED || method == DE_METHOD_PREFILTERED_CORRECTED) {
+    // Level 0 of the pyramid is the environment, so t = 0 (b = r) needs no branch of its own here.
+    vec3 axis = t > 0.0 ? coneAxis(ns, r, t) : r;
+    if (method == DE_METHOD_PREFILTERED || t <= 0.0) {
+      vec3 c = pyramidLookup(axis, t);
+      return t > 0.0 ? c : clampLuminance(c, maxLum);
+    }
+    return estimatePrefilteredCorrected(axis, t, pixel, frame, samplesForRoughness(t, nRequested, envH));
+  }
   if (t <= 0.0) return clampLuminance(envLookup(r, 0.0), maxLum);  // the mirror: one lookup along r
   vec3 b = coneAxis(ns, r, t);
-  if (method == DE_METHOD_PREFILTERED) return pyramidLookup(b, t);
   Frame f = frameFromAxis(b);
   uint count = samplesForRoughness(t, nRequested, envH);
   if (method == DE_METHOD_STRATIFIED) return estimateStratified(f, t, pixel, frame, count, maxLum);

@@ -15,30 +15,30 @@ vec3 envLookup(vec3 dir, real lod) {
   return textureLod(envTex, dirToLatLong(dir), lod).rgb;
 }
 
-real pyramidLevel(real t, real n);
-real pyramidRoughness(real k, real n);
-
-// Bilinear lookup of pyramid level k >= 1 in the atlas: the border makes u wrap and v clamp.
-vec3 pyramidLevelLookup(vec2 uv, uint k) {
-  vec4 r = pyramid.rect[k];
-  vec2 texel = vec2(r.x + 1.0 + uv.x * r.z, r.y + 1.0 + uv.y * r.w);
-  return textureLod(pyramidTex, texel / vec2(pyramid.info.y, pyramid.info.z), 0.0).rgb;
+uint pyramidLevels() {
+  return uint(pyramid.info.x);
 }
 
-// The prefiltered kernel at axis b and roughness t: linear in t between the two levels around it
-// (level 0 is the environment itself).
-vec3 pyramidLookup(vec3 axis, real t) {
-  real n = pyramid.info.x;
-  vec2 uv = dirToLatLong(axis);
-  real level = min(pyramidLevel(t, n), n - 1.0);
-  uint k0 = uint(floor(level));
-  uint k1 = min(k0 + 1u, uint(n) - 1u);
-  real t0 = pyramidRoughness(real(k0), n);
-  real t1 = pyramidRoughness(real(k1), n);
-  real w = t1 > t0 ? clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
-  vec3 a = k0 == 0u ? envLookup(axis, 0.0) : pyramidLevelLookup(uv, k0);
-  vec3 b = pyramidLevelLookup(uv, k1);
-  return mix(a, b, w);
+real pyramidT(uint k) {
+  return pyramid.level[k].x;
+}
+
+vec4 pyramidGrid(uint k) {
+  return vec4(pyramid.level[k].y, pyramid.level[k].z, 0.0, 0.0);
+}
+
+// Bilinear lookup of level k in the atlas: the margins make u wrap and v clamp (shading_params.h).
+vec3 pyramidSample(vec2 uv, uint k) {
+  vec4 r = pyramid.rect[k];
+  return textureLod(pyramidTex, (r.xy + uv * r.zw) / pyramid.info.yz, 0.0).rgb;
+}
+
+// Node (j mod W, i) of level k >= 1.
+vec3 pyramidNode(uint k, int j, int i) {
+  vec4 r = pyramid.rect[k];
+  int w = int(pyramid.level[k].y);
+  int x = j - w * int(floor(float(j) / float(w)));
+  return texelFetch(pyramidTex, ivec2(int(r.x - 0.5) + x, int(r.y - 0.5) + i), 0).rgb;
 }
 
 #endif  // DE_LOOKUPS_GLSL

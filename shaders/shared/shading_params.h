@@ -22,6 +22,10 @@ using mat4 = glm::mat4;
 #define DE_METHOD_FILTERED 2u     // filtered importance sampling: per-sample mip from solid angle
 #define DE_METHOD_PREFILTERED 3u  // lookup into the roughness pyramid prefiltered with the kernel
 #define DE_METHOD_COUNT 4u
+// Not a user's choice: the frames after a prefiltered one, the pyramid plus an unbiased estimate of its
+// error (kernel.glsl: estimatePrefilteredCorrected), so the running mean converges to the exact value.
+#define DE_METHOD_PREFILTERED_CORRECTED 4u
+#define DE_SHADE_PIPELINES 5u  // shade.frag specialised for each of the methods above
 
 // Where roughness t comes from (FrameParams.sampling.w).
 #define DE_ROUGH_MATERIAL 0u  // glTF roughnessFactor x metallicRoughness texture (G channel)
@@ -58,20 +62,22 @@ struct FrameParams {
   vec4 reserved;
 };
 
-// Where each pyramid level lies in the atlas: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS.
-// Level k (k >= 1) is rect[k] = (x0, y0, width, height) of its interior; a one-texel border around it
-// repeats the opposite column (u wraps) and the edge row (v clamps), so bilinear lookups need no code
-// for the seam.
+// The roughness pyramid's levels: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS. Level 0 is the
+// environment itself (t = 0), texel-centred like the environment; levels k >= 1 are node grids, node (j, i)
+// at (u, v) = (j / W, i / H), i = 0 .. H, stored at atlas texel (x0 + j, y0 + i) for j = 0 .. W (column W
+// repeats column 0). Every level has a one-texel margin that repeats the texels across the u wrap and the
+// edge rows, so bilinear lookups need no code for the seam or the poles (renderer/cpu/pyramid.h).
 struct PyramidParams {
-  vec4 info;  // x: level count n (0: not built), y: atlas width, z: atlas height (texels)
-  vec4 rect[DE_PYRAMID_MAX_LEVELS];
+  vec4 info;                          // x: levels n (level 0 included; 0: none), y: atlas width, z: height
+  vec4 rect[DE_PYRAMID_MAX_LEVELS];   // atlas texel coordinate of (u, v): xy + uv * zw (texel centres at +0.5)
+  vec4 level[DE_PYRAMID_MAX_LEVELS];  // x: roughness t (ascending), y: W, z: H (node grid; level 0: texels)
 };
 
-// Push constants of the prefilter compute shader: one dispatch per level.
+// Push constants of the prefilter compute shader (the GPU build): one band of rows of one level.
 struct PrefilterParams {
-  vec4 rect;     // the level's interior in the atlas (x0, y0, width, height)
-  vec4 kernel;   // x: roughness t, y: rings (nAlpha), z: points per ring at most (nTheta), w: lod bias
-  vec4 source;   // x: environment width, y: height of its level 0, z: first row of this dispatch (border included)
+  vec4 rect;    // xy: atlas texel of node (0, 0); zw: node grid W, H
+  vec4 kernel;  // x: roughness t, y: quadrature density (nodes per level-0 texel), z: first row of this band
+  vec4 source;  // x: environment width, y: height (level 0)
 };
 
 // Per-draw parameters: push constants.
@@ -97,6 +103,7 @@ DE_CHECK_MEMBER(FrameParams, flags);
 DE_CHECK_MEMBER(FrameParams, reserved);
 DE_CHECK_MEMBER(PyramidParams, info);
 DE_CHECK_MEMBER(PyramidParams, rect);
+DE_CHECK_MEMBER(PyramidParams, level);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);

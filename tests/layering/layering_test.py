@@ -21,6 +21,7 @@ ALLOWED = {
 # system headers by family, and the folders that may include them
 SYSTEM = {
     "Vulkan": (re.compile(r"^vulkan/"), {"renderer/vk", "renderer/gpu"}),
+    "FFTW": (re.compile(r"^fftw3\.h$"), {"renderer/cpu"}),
     "glslang": (re.compile(r"^(glslang|SPIRV)/"), {"renderer/gpu"}),
     "OpenImageIO": (re.compile(r"^OpenImageIO/"), {"renderer/io"}),
     "tinygltf": (re.compile(r"^tiny_gltf\.h$"), {"renderer/io"}),

@@ -95,7 +95,6 @@ sh::vec3 mirrorEnvLookup(const void* user, sh::vec3 dir, double lod) {
   const Environment& env = *static_cast<const Environment*>(user);
   return sampleEnvironment(env, sh::dirToLatLong(dir), lod);
 }
-sh::vec3 noPyramid(const void*, sh::vec3, double) { return sh::vec3(0.0); }
 
 // What shade.frag gets at one pixel centre.
 struct GPixel {
@@ -228,7 +227,6 @@ Mirror renderMirror(const Case& c, bool quadLod = false) {
   const std::vector<GPixel> g = gbuffer(c);
   sh::LookupContext lc;
   lc.env = mirrorEnvLookup;
-  lc.pyramid = noPyramid;
   lc.user = &env;
   sh::ScopedLookup scoped(lc);
   const double envW = env.levels[0].width, envH = env.levels[0].height;
