@@ -1,4 +1,4 @@
-// prefilter.comp — the GPU build of one pyramid level: the kernel's quadrature at every node (prefilterNode).
+// prefilter.comp — the GPU build of one pyramid level: the kernel's quadrature at every node (kernel.glsl).
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "shading_params.h"
@@ -8,6 +8,9 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 1, binding = 0, rgba32f) uniform writeonly image2D atlas;
+// Nodes per ring for every node row (rows x rings), from prefilterRingNodes on the CPU: a count is a
+// ceiling, and float and double must not round one differently (renderer/gpu/pyramid.cpp).
+layout(std430, set = 1, binding = 1) readonly buffer RingNodes { uint ringNodes[]; };
 layout(push_constant) uniform PrefilterBlock { PrefilterParams level; };
 
 void main() {
@@ -19,7 +22,13 @@ void main() {
   int j = g.x - 1;
   int i = clamp(g.y - 1, 0, h);
   int jn = j - w * int(floor(float(j) / float(w)));  // node column, 0 .. W - 1
-  vec3 c = prefilterNode(vec2(float(jn) / float(w), float(i) / float(h)), level.kernel.x, level.source.x,
-                         level.source.y, level.kernel.y);
-  imageStore(atlas, ivec2(level.rect.xy) + ivec2(j, g.y - 1), vec4(c, 1.0));
+  real t = level.kernel.x;
+  uint rings = uint(level.kernel.w);
+  Frame f = nodeFrame(vec2(float(jn) / float(w), float(i) / float(h)));
+  vec3 sum = vec3(0.0);
+  for (uint m = 0u; m < rings; ++m) {
+    real a = prefilterRingAngle(t, m, rings);
+    sum += prefilterRing(f, sin(a), cos(a), ringNodes[uint(i) * rings + m]);
+  }
+  imageStore(atlas, ivec2(level.rect.xy) + ivec2(j, g.y - 1), vec4(sum / real(rings), 1.0));
 }

@@ -385,6 +385,9 @@ void CpuLevelBuild::Impl::convolve(std::vector<Job>& jobs, Scratch& s) {
           const bool upper = idx >= bins;
           const int q = upper ? n - idx : idx;
           r = re[q], i = upper ? -im[q] : im[q];
+          // Above n / 2: conj of the bin below, and for a symmetric footprint also its sign (the DCT is odd
+          // about n / 2: A[n - k] = -A[k]; the phase below makes the product Hermitian again).
+          if (upper && j.symmetric) r = -r, i = -i;
           if (j.symmetric) {  // the common phase exp(+i pi idx (n - 1) / n) of conj(FFT(w))
             const double cr = phase[2 * size_t(idx)], ci = phase[2 * size_t(idx) + 1];
             const double tr = r * cr - i * ci;

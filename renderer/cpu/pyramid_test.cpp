@@ -87,7 +87,9 @@ TEST(Pyramid, FftBuildIsTheDirectSumAtEveryNode) {
     for (double t : {0.05, 0.3, 1.0}) {
       PyramidQuality q;
       PyramidGrid g = pyramidGridFor(t, w, w / 2, q);
-      for (PyramidGrid grid : {g, PyramidGrid{uint32_t(w), uint32_t(w / 2)}}) {
+      // Coarser grids than the map fold the spectrum (s = w / W texels per node): where a sun's energy is.
+      const uint32_t coarse = w % 4 == 0 ? uint32_t(w / 4) : uint32_t(w / 3);
+      for (PyramidGrid grid : {g, PyramidGrid{uint32_t(w), uint32_t(w / 2)}, PyramidGrid{coarse, (coarse + 1) / 2}}) {
         PyramidLevelData d = buildLevelCpu(env, t, grid, 1.0, 2);
         double worst = 0.0;
         for (uint32_t i = 0; i <= grid.height; i += std::max(1u, grid.height / 7))

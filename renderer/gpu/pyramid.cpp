@@ -23,6 +23,7 @@ struct GpuPyramidCompute {
   VkDescriptorPool pool = VK_NULL_HANDLE;
   VkDescriptorSet atlasSet = VK_NULL_HANDLE;
   VkImageView boundView = VK_NULL_HANDLE;  // the atlas view atlasSet points at
+  Buffer ringNodes;                        // the level being built: nodes per ring for every row
 };
 
 struct GpuPyramidWork {
@@ -32,6 +33,7 @@ struct GpuPyramidWork {
   PyramidGrid cpuGrid;
   int gpuLevel = -1;  // index in levels of the level prefilter.comp is writing
   uint32_t gpuRow = 0;
+  uint32_t gpuRings = 0;
   double gpuMs = 0.0;
   RoughnessDistribution cachedDistribution;  // levelsForDistribution's last answer
   std::vector<double> cachedLevels;
@@ -56,6 +58,7 @@ int findLevel(const GpuPyramid& p, double t) {
 }
 
 void releaseCompute(const VulkanContext& ctx, GpuPyramidCompute& c) {
+  destroyBuffer(ctx, c.ringNodes);
   if (c.pool) vkDestroyDescriptorPool(ctx.device, c.pool, nullptr);
   if (c.pipeline) vkDestroyPipeline(ctx.device, c.pipeline, nullptr);
   if (c.layout) vkDestroyPipelineLayout(ctx.device, c.layout, nullptr);
@@ -68,10 +71,12 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
   p.compute = std::shared_ptr<GpuPyramidCompute>(new GpuPyramidCompute);
   GpuPyramidCompute& c = *p.compute;
   try {
-    VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutBinding b[2] = {
+        {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
     VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = 1;
-    li.pBindings = &b;
+    li.bindingCount = 2;
+    li.pBindings = b;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
     VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
     VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
@@ -84,8 +89,8 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
     VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
     vkDestroyShaderModule(ctx.device, module, nullptr);
     VK_CHECK(r);
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
-    c.pool = createDescriptorPool(ctx, 1, &size, 1);
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+    c.pool = createDescriptorPool(ctx, 1, sizes, 2);
     allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
   } catch (...) {
     releaseCompute(ctx, c);
@@ -237,6 +242,33 @@ double nextMissing(const GpuPyramid& p) {
   return -1.0;
 }
 
+// prefilterRingNodes for every node row of a level (rotation about +Y leaves the counts alone), in a
+// buffer bound to prefilter.comp: the CPU's counts are the GPU's, whatever float rounds.
+void writeRingNodes(const VulkanContext& ctx, GpuPyramidCompute& c, const GpuPyramid& p, const GpuPyramidLevel& l,
+                    uint32_t rings) {
+  const EnvLevel& top = p.env->levels[0];
+  std::vector<uint32_t> counts(size_t(l.grid.height + 1) * rings);
+  for (uint32_t i = 0; i <= l.grid.height; ++i) {
+    const shading::Frame f = shading::nodeFrame(glm::dvec2(0.0, double(i) / l.grid.height));
+    for (uint32_t m = 0; m < rings; ++m) {
+      const double a = shading::prefilterRingAngle(l.t, m, rings);
+      counts[size_t(i) * rings + m] =
+          shading::prefilterRingNodes(f, std::sin(a), std::cos(a), top.width, top.height, p.quality.density);
+    }
+  }
+  destroyBuffer(ctx, c.ringNodes);
+  c.ringNodes = createBuffer(ctx, counts.size() * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryKind::HostVisible);
+  std::memcpy(c.ringNodes.mapped, counts.data(), counts.size() * 4);
+  VkDescriptorBufferInfo bi{c.ringNodes.buffer, 0, VK_WHOLE_SIZE};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = c.atlasSet;
+  w.dstBinding = 1;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  w.pBufferInfo = &bi;
+  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+}
+
 // Rows of one GPU band: about 2^20 environment lookups (milliseconds on lavapipe, less on a GPU).
 uint32_t bandRows(const GpuPyramid& p, const GpuPyramidLevel& l) {
   const EnvLevel& top = p.env->levels[0];
@@ -356,7 +388,7 @@ bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayo
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
         gpu::PrefilterParams pp{};
         pp.rect = glm::vec4(float(l.rect.x + 1), float(l.rect.y + 1), float(l.grid.width), float(l.grid.height));
-        pp.kernel = glm::vec4(float(l.t), float(p.quality.density), float(w.gpuRow), 0.0f);
+        pp.kernel = glm::vec4(float(l.t), float(p.quality.density), float(w.gpuRow), float(w.gpuRings));
         pp.source = glm::vec4(float(p.env->levels[0].width), float(p.env->levels[0].height), 0.0f, 0.0f);
         vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
         vkCmdDispatch(cmd, (l.grid.width + 3 + 7) / 8, (rows + 7) / 8, 1);
@@ -392,6 +424,8 @@ bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayo
       w.gpuLevel = int(p.levels.size()) - 1;
       w.gpuRow = 0;
       w.gpuMs = 0.0;
+      w.gpuRings = shading::prefilterRings(t, top.height, p.quality.density);
+      writeRingNodes(ctx, computeFor(ctx, p, frameLayout), p, p.levels.back(), w.gpuRings);
     }
   }
   return atlasChanged;
@@ -444,7 +478,9 @@ double gpuPyramidFirstFrameSamples(const GpuPyramid& p) {
     const int i = findLevel(p, t);
     if (i < 0 || !p.levels[i].ready) continue;
     const GpuPyramidLevel& l = p.levels[i];
-    const double w = l.interpolationMse > 0.0 ? l.correctionVariance / (2.0 * l.interpolationMse) : 1e4;
+    // sigma^2 / D^2 samples minimise the mean's error at every frame count; twice that keeps it below the
+    // first frame's even when the estimate is off by 2x (docs/performance.md).
+    const double w = l.interpolationMse > 0.0 ? 2.0 * l.correctionVariance / l.interpolationMse : 1e4;
     worth = std::max(worth, std::min(w, 1e7));
   }
   return worth;

@@ -79,8 +79,9 @@ bool gpuPyramidUsable(const GpuPyramid& p);
 gpu::PyramidParams gpuPyramidParams(const GpuPyramid& p);
 VkDeviceSize gpuPyramidBytes(const GpuPyramid& p);
 // How many corrected samples per pixel the first (pyramid) frame is worth, for the levels asked for: the
-// largest over them of variance / (2 x error) (at least that, the running mean is never worse than the
-// first frame; docs/performance.md). Levels without an estimate count 1e4.
+// largest over them of 2 x variance / error (variance / error is the optimal weight, the factor 2 a margin
+// that keeps the running mean below the first frame's error; docs/performance.md). Levels without an
+// estimate count 1e4.
 double gpuPyramidFirstFrameSamples(const GpuPyramid& p);
 // "t=0.25 256x129 nodes 33.0 k 12.3 ms cpu; ..." for the levels asked for.
 std::string describeGpuPyramid(const GpuPyramid& p);

@@ -340,8 +340,16 @@ real prefilterNodeAngle(uint j, uint nNodes) {
   return DE_TWO_PI * (real(j) + 0.5) / real(nNodes);
 }
 
+// One ring of the build's quadrature: the mean of n level-0 bilinear lookups.
+vec3 prefilterRing(Frame f, real sa, real ca, uint n) {
+  vec3 ring = vec3(0.0);
+  for (uint j = 0u; j < n; ++j) ring += envLookup(frameToWorld(f, sa, ca, prefilterNodeAngle(j, n)), 0.0);
+  return ring / real(n);
+}
+
 // The kernel's expectation at node uv of a level of roughness t, by the build's quadrature on level-0
-// bilinear lookups (the GPU build; the CPU build computes the same sums by convolution).
+// bilinear lookups (the CPU build computes the same sums by convolution; prefilter.comp takes the ring
+// and node counts from the CPU, so that float and double never round a count differently).
 vec3 prefilterNode(vec2 uv, real t, real envW, real envH, real density) {
   Frame f = nodeFrame(uv);
   uint rings = prefilterRings(t, envH, density);
@@ -350,10 +358,7 @@ vec3 prefilterNode(vec2 uv, real t, real envW, real envH, real density) {
     real a = prefilterRingAngle(t, i, rings);
     real sa = sin(a);
     real ca = cos(a);
-    uint n = prefilterRingNodes(f, sa, ca, envW, envH, density);
-    vec3 ring = vec3(0.0);
-    for (uint j = 0u; j < n; ++j) ring += envLookup(frameToWorld(f, sa, ca, prefilterNodeAngle(j, n)), 0.0);
-    sum += ring / real(n);
+    sum += prefilterRing(f, sa, ca, prefilterRingNodes(f, sa, ca, envW, envH, density));
   }
   return sum / real(rings);
 }

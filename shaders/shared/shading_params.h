@@ -76,7 +76,7 @@ struct PyramidParams {
 // Push constants of the prefilter compute shader (the GPU build): one band of rows of one level.
 struct PrefilterParams {
   vec4 rect;    // xy: atlas texel of node (0, 0); zw: node grid W, H
-  vec4 kernel;  // x: roughness t, y: quadrature density (nodes per level-0 texel), z: first row of this band
+  vec4 kernel;  // x: roughness t, y: quadrature density, z: first row of this band, w: rings
   vec4 source;  // x: environment width, y: height (level 0)
 };
 

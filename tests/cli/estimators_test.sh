@@ -26,8 +26,15 @@ done
 ps=$(psnr "$OUT/stratified64.exr" "$OUT/ref.exr"); pp=$(psnr "$OUT/paper64.exr" "$OUT/ref.exr")
 at_least "$ps" "$pp" && pass "stratified ($ps dB) >= paper ($pp dB) at 64 spp" || fail "stratified ($ps dB) < paper ($pp dB) at 64 spp"
 
-# Prefiltered: one frame, stated error 45 dB on the default scene (docs/performance.md).
+# Prefiltered: one frame, stated error 45 dB on the default scene (docs/performance.md); the running mean
+# that follows (the pyramid plus an unbiased estimate of its error) is never worse than that frame.
 expect_ok prefiltered "$DIFFENV" render --size $S --method prefiltered -o "$OUT/prefiltered.exr"
 p=$(psnr "$OUT/prefiltered.exr" "$OUT/ref.exr")
 at_least "$p" 45 && pass "prefiltered: $p dB >= 45" || fail "prefiltered: $p dB < 45"
+for k in 4 32; do
+  expect_ok "prefiltered_$k" "$DIFFENV" render --size $S --method prefiltered --frames $k -o "$OUT/prefiltered$k.exr"
+  pk=$(psnr "$OUT/prefiltered$k.exr" "$OUT/ref.exr")
+  at_least "$pk" "$(awk -v p="$p" 'BEGIN { print p - 0.05 }')" && pass "prefiltered, $k frames: $pk dB, not worse than 1 frame ($p dB)" ||
+    fail "prefiltered, $k frames: $pk dB, worse than 1 frame ($p dB)"
+done
 finish

@@ -61,10 +61,10 @@ done
   fail "device lost: still failing after 40 submits"
 echo "$sites" | grep -q renderer.cpp || fail "device lost: no loss during the frames (renderer.cpp)"
 rm -f "$OUT/lost.png"
-# The prefiltered pyramid is built by many compute submissions: lose the device in the middle of them.
+# The prefiltered pyramid's GPU build (real GPUs) is many compute submissions: lose the device in the middle of them.
 for n in 6 20; do
   expect_vulkan_error "device_lost_pyramid_$n" '^diffenv: Vulkan error: .*VK_ERROR_DEVICE_LOST' \
-    env LD_PRELOAD="$SHIM${LD_PRELOAD:+ $LD_PRELOAD}" DIFFENV_SHIM_LOSE_AFTER=$n "$DIFFENV" render --method prefiltered --size 16x16 -o "$OUT/x.png"
+    env LD_PRELOAD="$SHIM${LD_PRELOAD:+ $LD_PRELOAD}" DIFFENV_SHIM_LOSE_AFTER=$n "$DIFFENV" render --method prefiltered --pyramid build=gpu,nodes=4 --size 16x16 -o "$OUT/x.png"
 done
 # The shim itself forwards faithfully when told nothing.
 run_capture shim_passthrough env LD_PRELOAD="$SHIM${LD_PRELOAD:+ $LD_PRELOAD}" "$DIFFENV" render --size 16x16 -o "$OUT/x.png"

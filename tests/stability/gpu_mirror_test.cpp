@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "renderer/core/camera.h"
 #include "renderer/core/shading.h"
 #include "renderer/cpu/bvh.h"
+#include "renderer/cpu/pyramid.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/io/environment.h"
@@ -685,6 +687,249 @@ TEST_F(GpuMirror, CameraExtremes) {
     char name[80];
     std::snprintf(name, sizeof name, "camera yaw %g pitch %g dist %g %dx%d", k.yaw, k.pitch, k.dist, k.w, k.h);
     check(name, c, kRms, kP999, 0.05);
+  }
+}
+
+// ---- the prefiltered estimator (docs/numerics.md, "The roughness pyramid") -------------------------------
+
+namespace prefiltered {
+
+// The GPU's prefiltered frames and what the renderer decided (levels, the first frame's weight).
+struct Render {
+  ImageRGBA img;
+  double firstWeight = 1.0;
+  bool ready = false;
+};
+
+Render renderPrefiltered(const Case& c, const PyramidQuality& q = {}) {
+  const VulkanContext& ctx = gpu().ctx;
+  Renderer r = createRenderer(ctx, uint32_t(c.w), uint32_t(c.h));
+  Render out;
+  try {
+    r.pyramidQuality = q;
+    setEnvironment(r, *c.env);
+    setScene(r, *c.scene);
+    requestPyramid(r, pyramidNeedsFor(r, c.s));
+    stepPyramid(r, -1.0);
+    out.ready = prefilteredReady(r);
+    renderFrames(r, FrameInputs{cameraMatrices(c.cam, c.w, c.h), c.s}, c.frames);
+    out.firstWeight = r.pyramidFrameWeight;
+    out.img = readbackTarget(r);
+  } catch (...) {
+    destroyRenderer(r);
+    throw;
+  }
+  destroyRenderer(r);
+  return out;
+}
+
+// The same levels built on the CPU (the renderer uploads exactly these on a CPU device).
+CpuPyramid cpuLevels(const Case& c, const PyramidQuality& q = {}) {
+  const Environment& env = *c.env;
+  std::vector<PyramidLevelData> levels;
+  for (double t : pyramidNeeds(summarizeRoughness(*c.scene), c.s).values)
+    levels.push_back(buildLevelCpu(env, double(float(t)),
+                                   pyramidGridFor(t, env.levels[0].width, env.levels[0].height, q), q.density));
+  return CpuPyramid(env, std::move(levels));
+}
+
+// The CPU mirror: shade.frag with kernel.glsl in double on the CPU-built levels, frame 0 the pyramid's
+// lookup, frames k >= 1 the corrected estimator, weighted as recordFrame weighs them.
+Mirror mirror(const Case& c, const CpuPyramid& p, double firstWeight) {
+  const Environment& env = *c.env;
+  const std::vector<GPixel> g = gbuffer(c);
+  sh::LookupContext lc = cpuLookupContext(env, &p);
+  sh::ScopedLookup scoped(lc);
+  const double envW = env.levels[0].width, envH = env.levels[0].height;
+  Mirror m;
+  m.rgba.assign(g.size(), glm::dvec4(0.0));
+  m.ambiguous.assign(g.size(), 0);
+  for (int y = 0; y < c.h; ++y)
+    for (int x = 0; x < c.w; ++x) {
+      const size_t i = size_t(y) * c.w + x;
+      const GPixel& px = g[i];
+      // The corrected frames sample in frameFromAxis(b): on Duff's switch float and double may differ.
+      m.ambiguous[i] = px.ambiguous || (c.frames > 1 && px.eitherFrame);
+      if (!px.hit) continue;
+      const uint32_t pixel = sh::pixelSeed(uint32_t(x), uint32_t(y), c.s.seed);
+      glm::dvec3 mean =
+          sh::shadeDiffused(px.n, px.v, px.t, DE_METHOD_PREFILTERED, pixel, 0, c.s.samples, 0.0, envW, envH);
+      for (uint32_t k = 1; k < c.frames; ++k) {
+        const glm::dvec3 f = sh::shadeDiffused(px.n, px.v, px.t, DE_METHOD_PREFILTERED_CORRECTED, pixel, k, c.s.samples,
+                                               0.0, envW, envH);
+        const double w = 1.0 / (double(k) + firstWeight);
+        mean = mean * (1.0 - w) + f * w;
+      }
+      m.rgba[i] = glm::dvec4(mean, 1.0);
+    }
+  m.other = m.rgba;
+  return m;
+}
+
+// The cone axis shade.frag computes at a pixel.
+glm::dvec3 axisOf(const GPixel& px) {
+  const glm::dvec3 ns = sh::faceViewer(px.n, px.v), r = sh::reflectRay(px.v, ns);
+  return px.t > 0.0 ? sh::coneAxis(ns, r, px.t) : r;
+}
+
+// A map from a function of the texel centre's direction (level 0 and mips).
+Environment analytic(int w, const std::function<glm::dvec3(glm::dvec3)>& f) {
+  Environment env;
+  env.name = "analytic";
+  env.levels.resize(1);
+  EnvLevel& l = env.levels[0];
+  l.width = w;
+  l.height = w / 2;
+  l.rgba.resize(size_t(w) * (w / 2) * 4);
+  for (int y = 0; y < w / 2; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::dvec3 c = f(sh::latLongToDir(glm::dvec2((x + 0.5) / w, (y + 0.5) / (w / 2))));
+      float* p = &l.rgba[(size_t(y) * w + x) * 4];
+      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z), p[3] = 1.0f;
+    }
+  buildMips(env);
+  return env;
+}
+
+double firstMoment(double t) {
+  const double a = sh::coneHalfAngle(t);
+  return std::sin(a) / a;
+}
+
+}  // namespace prefiltered
+
+// The GPU's pyramid lookups and corrected frames against the CPU mirror on the same levels: a uniform t,
+// the checker (a level and the environment itself) and a roughness range's levels between which t is
+// interpolated, 1 and 4 frames.
+TEST_F(GpuMirror, PrefilteredIsItsCpuMirror) {
+  static const Environment env = makeBuiltinEnvironment(256);
+  Case u = uniform(base(sphere(), env), 0.25, DE_METHOD_PREFILTERED);
+  Case ch = base(sphere(), env);
+  ch.s.method = DE_METHOD_PREFILTERED;
+  ch.s.roughnessMode = RoughnessMode::Checker;
+  ch.s.checkerA = 0.0f;
+  ch.s.checkerB = 0.5f;
+  for (const Case* base : {&u, &ch})
+    for (uint32_t frames : {1u, 4u}) {
+      Case c = *base;
+      c.frames = frames;
+      const prefiltered::Render g = prefiltered::renderPrefiltered(c);
+      ASSERT_TRUE(g.ready);
+      const CpuPyramid p = prefiltered::cpuLevels(c);
+      const Diff d = compare(g.img, prefiltered::mirror(c, p, g.firstWeight));
+      char name[96];
+      std::snprintf(name, sizeof name, "prefiltered %s, %u frame%s (first weight %.0f)",
+                    c.s.roughnessMode == RoughnessMode::Checker ? "checker 0/0.5" : "t=0.25", frames,
+                    frames > 1 ? "s" : "", g.firstWeight);
+      print(name, d);
+      EXPECT_EQ(d.nonFinite, 0) << name;
+      EXPECT_LE(d.coverage + d.ambiguous, long(0.05 * d.pixels) + 2) << name;
+      EXPECT_LE(d.rmsRel, kRms) << name;
+      EXPECT_LE(d.p999Rel, kP999) << name;
+    }
+}
+
+// The seam (issue 11): in a map L = 1 + 0.5 x the kernel's expectation is 1 + 0.5 (sin a / a) b.x at
+// every axis b, so every pixel has its exact value. The pixels whose axis lies within 1.5 grid cells of
+// the u seam must be as close to it as the others (the old pyramid read about half the value there).
+TEST_F(GpuMirror, PrefilteredSeamMatchesTheClosedForm) {
+  static const Environment env = prefiltered::analytic(256, [](glm::dvec3 d) { return glm::dvec3(1.0 + 0.5 * d.x); });
+  for (double t : {0.05, 0.1, 0.25, 0.5, 1.0}) {
+    Case c = uniform(base(sphere(), env), t, DE_METHOD_PREFILTERED);
+    c.w = c.h = 96;
+    const prefiltered::Render g = prefiltered::renderPrefiltered(c);
+    const std::vector<GPixel> px = gbuffer(c);
+    const PyramidGrid grid = pyramidGridFor(t, 256, 128, PyramidQuality{});
+    const double m1 = prefiltered::firstMoment(float(t));
+    double seam = 0.0, other = 0.0;
+    long nSeam = 0;
+    for (size_t i = 0; i < px.size(); ++i) {
+      if (!px[i].hit || px[i].ambiguous || g.img.rgba[4 * i + 3] < 0.5f) continue;
+      const glm::dvec3 b = prefiltered::axisOf(px[i]);
+      const double u = sh::dirToLatLong(b).x, want = 1.0 + 0.5 * m1 * b.x;
+      const double e = std::abs(double(g.img.rgba[4 * i]) - want);
+      const bool onSeam = std::min(u, 1.0 - u) * grid.width < 1.5;
+      (onSeam ? seam : other) = std::max(onSeam ? seam : other, e);
+      nSeam += onSeam;
+    }
+    std::printf("seam t=%.2f (grid %u): %ld seam pixels, worst error %.2e; elsewhere %.2e\n", t, grid.width, nSeam,
+                seam, other);
+    EXPECT_GT(nSeam, 10) << t;  // the default view shows the seam
+    EXPECT_LE(seam, 1.5 * other + 1e-4) << t;
+    EXPECT_LT(seam, 2e-3) << t;
+  }
+}
+
+// The blur's shape (issue 11): second moments through the renderer. For L = 1 + (d.e)^2 the expectation
+// is 1 + l_perp + (l_b - l_perp)(b.e)^2 (BRIEF); per pixel the error relative to l_perp, the across-axis
+// moment, over pixels where e is mostly across the axis ((b.e)^2 < 1/2), for e = x, y, z.
+TEST_F(GpuMirror, PrefilteredMomentsMatchTheClosedForms) {
+  for (double t : {0.1, 0.5}) {
+    const int w = t < 0.2 ? 512 : 256;
+    const double a = sh::coneHalfAngle(float(t)), lb = 0.5 + std::sin(2.0 * a) / (4.0 * a), lp = 0.5 * (1.0 - lb);
+    for (int axis = 0; axis < 3; ++axis) {
+      const Environment env =
+          prefiltered::analytic(w, [axis](glm::dvec3 d) { return glm::dvec3(1.0 + d[axis] * d[axis]); });
+      Case c = uniform(base(sphere(), env), t, DE_METHOD_PREFILTERED);
+      c.w = c.h = 64;
+      const prefiltered::Render g = prefiltered::renderPrefiltered(c);
+      const std::vector<GPixel> px = gbuffer(c);
+      std::vector<double> rel;
+      for (size_t i = 0; i < px.size(); ++i) {
+        if (!px[i].hit || px[i].ambiguous || g.img.rgba[4 * i + 3] < 0.5f) continue;
+        const glm::dvec3 b = prefiltered::axisOf(px[i]);
+        if (b[axis] * b[axis] >= 0.5) continue;
+        const double want = 1.0 + lp + (lb - lp) * b[axis] * b[axis];
+        rel.push_back(std::abs(double(g.img.rgba[4 * i]) - want) / lp);
+      }
+      std::sort(rel.begin(), rel.end());
+      ASSERT_FALSE(rel.empty());
+      const double median = rel[rel.size() / 2], p95 = rel[size_t(0.95 * (rel.size() - 1))];
+      std::printf("moments t=%.1f e=%c (%zu px): |error| / l_perp median %.2f %%, p95 %.2f %%\n", t, "xyz"[axis],
+                  rel.size(), 100 * median, 100 * p95);
+      EXPECT_LT(median, 0.02) << t << " " << axis;
+      EXPECT_LT(p95, 0.05) << t << " " << axis;
+    }
+  }
+}
+
+// The GPU build (prefilter.comp, for real GPUs) computes the CPU build's sums: node for node in float.
+TEST_F(GpuMirror, PyramidGpuBuildIsTheCpuBuild) {
+  static const Environment env = makeBuiltinEnvironment(64);
+  for (double t : {0.1, 0.4, 1.0}) {
+    PyramidQuality q;
+    q.builder = PyramidBuilder::Gpu;
+    Renderer r = createRenderer(gpu().ctx, 8, 8);
+    PyramidLevelData fromGpu;
+    try {
+      r.pyramidQuality = q;
+      setEnvironment(r, env);
+      requestPyramidLevels(r, {t});
+      ASSERT_TRUE(stepPyramid(r, -1.0));
+      fromGpu = readbackPyramidLevel(gpu().ctx, r.pyramid, t);
+    } catch (...) {
+      destroyRenderer(r);
+      throw;
+    }
+    destroyRenderer(r);
+    const PyramidLevelData fromCpu = buildLevelCpu(env, double(float(t)), fromGpu.grid, q.density, 2);
+    double scale = 0.0;
+    for (uint32_t i = 0; i <= fromGpu.grid.height; ++i)
+      for (uint32_t j = 0; j < fromGpu.grid.width; ++j)
+        scale = std::max(scale, glm::length(fromCpu.node(int(j), int(i))));
+    std::vector<double> rel;
+    for (uint32_t i = 0; i <= fromGpu.grid.height; ++i)
+      for (uint32_t j = 0; j < fromGpu.grid.width; ++j) {
+        const glm::dvec3 a = fromGpu.node(int(j), int(i)), b = fromCpu.node(int(j), int(i));
+        rel.push_back(glm::length(a - b) / std::max(glm::length(b), 1e-3 * scale));
+      }
+    std::sort(rel.begin(), rel.end());
+    const double p99 = rel[size_t(0.99 * (rel.size() - 1))], worst = rel.back();
+    std::printf("GPU build t=%.1f grid %ux%u: relative difference to the CPU build p99 %.2e, worst %.2e\n", t,
+                fromGpu.grid.width, fromGpu.grid.height, p99, worst);
+    // Float rounding only: the ring and node counts are the CPU's (prefilter.comp).
+    EXPECT_LT(p99, 5e-5) << t;
+    EXPECT_LT(worst, 1e-4) << t;
   }
 }
 

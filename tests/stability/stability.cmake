@@ -24,7 +24,7 @@ set_tests_properties(stability_numerics stability_gpu_mirror PROPERTIES LABELS "
 set_tests_properties(stability_gpu_mirror_quad_lod PROPERTIES LABELS "stability" TIMEOUT 600
                      ENVIRONMENT "${DIFFENV_STABILITY_ENV};GALLIVM_PERF=none")
 
-foreach(case roughness grazing axes_poles quad_lod environment accumulation geometry camera)
+foreach(case roughness grazing axes_poles quad_lod environment accumulation geometry camera prefiltered)
   add_test(NAME stability_${case}
            COMMAND bash ${DIFFENV_STABILITY_DIR}/${case}_test.sh $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
                    ${DIFFENV_STABILITY_OUT}/${case})
