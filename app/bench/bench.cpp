@@ -277,7 +277,8 @@ int runBench(const BenchOptions& o) {
                          e.env.levels[0].width, e.env.levels[0].height});
   if (std::find(plan.methods.begin(), plan.methods.end(), DE_METHOD_PREFILTERED) != plan.methods.end())
     info.notes.push_back(
-        "prefiltered ignores the samples per pixel (one pyramid lookup per pixel): it runs once, as spp 1.");
+        "prefiltered runs once, at 16 spp: its first frame is one pyramid lookup per pixel, the frames after it "
+        "add an unbiased estimate of the pyramid's error with 16 samples per pixel (the viewer's default).");
   info.notes.push_back(
       "Error: the GPU image at the reference size (same camera and aspect) against the CPU ground truth, "
       "both without background, so the error is over the model's pixels only (the MSE divided by the "
@@ -333,7 +334,7 @@ int runBench(const BenchOptions& o) {
           LoadedImage refImg{ref, false};
           const double coverage = fractionCovered(ref);
           for (uint32_t method : plan.methods) {
-            std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{1} : plan.spp;
+            std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{16} : plan.spp;
             if (method == DE_METHOD_PREFILTERED) {  // this scene's levels, from scratch (pyramid_bench.h)
               info.pyramids.push_back(benchScenePyramid(r, e.name, s.name, s.shading));
               buildMs = info.pyramids.back().wallMs;

@@ -563,7 +563,7 @@ void CpuLevelBuild::Impl::estimateErrors() {
   sh::ScopedLookup scope(lc);
   auto disp = [](glm::dvec3 c) { return sh::displayColor(c, 1.0, DE_TONEMAP_ACES); };
   double e2 = 0.0, area = 0.0, var = 0.0, varArea = 0.0;
-  const int kSamples = 32, kPointsPerRow = 8;
+  const int kSamples = 48, kPointsPerRow = 16;
   for (int m = 0; m < kProbeRows; ++m) {
     const ProbeRow pr = probeRow(m, grid);
     for (int o = 0; o < 2; ++o) {

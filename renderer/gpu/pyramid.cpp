@@ -458,14 +458,22 @@ gpu::PyramidParams gpuPyramidParams(const GpuPyramid& p) {
     if (l.ready) ready.push_back(&l);
   std::sort(ready.begin(), ready.end(), [](const GpuPyramidLevel* a, const GpuPyramidLevel* b) { return a->t < b->t; });
   q.info = glm::vec4(float(ready.size() + 1), float(p.atlas.width), float(p.atlas.height), 0.0f);
+  // Rects in normalised atlas coordinates (computed in double, so the shader saves a division per lookup):
+  // level 0 is texel-centred (u = 0 at its first texel's left edge), a level k >= 1 has node (0, 0) at the
+  // centre of the texel after its margin.
+  const double aw = double(p.atlas.width), ah = double(p.atlas.height);
+  auto rect = [&](double x, double y, double w, double h) {
+    return glm::vec4(float(x / aw), float(y / ah), float(w / aw), float(h / ah));
+  };
   const EnvLevel& top = p.env->levels[0];
-  q.rect[0] = glm::vec4(float(p.envRect.x + 1), float(p.envRect.y + 1), float(top.width), float(top.height));
+  q.rect[0] = rect(p.envRect.x + 1.0, p.envRect.y + 1.0, top.width, top.height);
   q.level[0] = glm::vec4(0.0f, float(top.width), float(top.height), 0.0f);
+  q.node[0] = glm::vec4(float(p.envRect.x + 1), float(p.envRect.y + 1), 0.0f, 0.0f);
   for (size_t k = 0; k < ready.size(); ++k) {
     const GpuPyramidLevel& l = *ready[k];
-    q.rect[k + 1] =
-        glm::vec4(float(l.rect.x) + 1.5f, float(l.rect.y) + 1.5f, float(l.grid.width), float(l.grid.height));
+    q.rect[k + 1] = rect(l.rect.x + 1.5, l.rect.y + 1.5, l.grid.width, l.grid.height);
     q.level[k + 1] = glm::vec4(float(l.t), float(l.grid.width), float(l.grid.height), 0.0f);
+    q.node[k + 1] = glm::vec4(float(l.rect.x + 1), float(l.rect.y + 1), 0.0f, 0.0f);
   }
   return q;
 }
@@ -478,9 +486,10 @@ double gpuPyramidFirstFrameSamples(const GpuPyramid& p) {
     const int i = findLevel(p, t);
     if (i < 0 || !p.levels[i].ready) continue;
     const GpuPyramidLevel& l = p.levels[i];
-    // sigma^2 / D^2 samples minimise the mean's error at every frame count; twice that keeps it below the
-    // first frame's even when the estimate is off by 2x (docs/performance.md).
-    const double w = l.interpolationMse > 0.0 ? 2.0 * l.correctionVariance / l.interpolationMse : 1e4;
+    // sigma^2 / D^2 samples minimise the mean's error at every frame count; 4x that keeps it below the
+    // first frame's even when the variance is 8x the estimate (a sun the probes' samples rarely hit;
+    // docs/performance.md).
+    const double w = l.interpolationMse > 0.0 ? 4.0 * l.correctionVariance / l.interpolationMse : 1e4;
     worth = std::max(worth, std::min(w, 1e7));
   }
   return worth;

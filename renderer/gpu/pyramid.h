@@ -79,7 +79,7 @@ bool gpuPyramidUsable(const GpuPyramid& p);
 gpu::PyramidParams gpuPyramidParams(const GpuPyramid& p);
 VkDeviceSize gpuPyramidBytes(const GpuPyramid& p);
 // How many corrected samples per pixel the first (pyramid) frame is worth, for the levels asked for: the
-// largest over them of 2 x variance / error (variance / error is the optimal weight, the factor 2 a margin
+// largest over them of 4 x variance / error (variance / error is the optimal weight, the factor a margin
 // that keeps the running mean below the first frame's error; docs/performance.md). Levels without an
 // estimate count 1e4.
 double gpuPyramidFirstFrameSamples(const GpuPyramid& p);

@@ -305,7 +305,11 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
   clears[1].depthStencil = {1.0f, 0};
   VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  bi.renderPass = k == 0 ? r.layouts.clearPass : r.layouts.loadPass;
+  // A restart overwrites every pixel (the model's or the background's, each blended once with weight 1):
+  // only a new target, whose contents are undefined, needs its colour cleared. The clear is a pass over
+  // the whole RGBA32F target, some 10 % of a mirror frame on lavapipe.
+  bi.renderPass = k == 0 && !r.target.written ? r.layouts.clearPass : r.layouts.loadPass;
+  r.target.written = true;
   bi.framebuffer = r.target.framebuffer;
   bi.renderArea = {{0, 0}, {r.target.width, r.target.height}};
   bi.clearValueCount = 2;

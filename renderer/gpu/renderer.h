@@ -27,6 +27,7 @@ struct RenderTarget {
   Image depth;
   VkFramebuffer framebuffer = VK_NULL_HANDLE;
   uint32_t width = 0, height = 0;
+  bool written = false;  // a frame has been drawn into color (so a restart needs no clear)
 };
 
 struct Renderer {

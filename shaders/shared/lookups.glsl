@@ -30,15 +30,14 @@ vec4 pyramidGrid(uint k) {
 // Bilinear lookup of level k in the atlas: the margins make u wrap and v clamp (shading_params.h).
 vec3 pyramidSample(vec2 uv, uint k) {
   vec4 r = pyramid.rect[k];
-  return textureLod(pyramidTex, (r.xy + uv * r.zw) / pyramid.info.yz, 0.0).rgb;
+  return textureLod(pyramidTex, r.xy + uv * r.zw, 0.0).rgb;
 }
 
 // Node (j mod W, i) of level k >= 1.
 vec3 pyramidNode(uint k, int j, int i) {
-  vec4 r = pyramid.rect[k];
   int w = int(pyramid.level[k].y);
   int x = j - w * int(floor(float(j) / float(w)));
-  return texelFetch(pyramidTex, ivec2(int(r.x - 0.5) + x, int(r.y - 0.5) + i), 0).rgb;
+  return texelFetch(pyramidTex, ivec2(pyramid.node[k].xy) + ivec2(x, i), 0).rgb;
 }
 
 #endif  // DE_LOOKUPS_GLSL

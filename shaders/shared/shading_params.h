@@ -69,8 +69,9 @@ struct FrameParams {
 // edge rows, so bilinear lookups need no code for the seam or the poles (renderer/cpu/pyramid.h).
 struct PyramidParams {
   vec4 info;                          // x: levels n (level 0 included; 0: none), y: atlas width, z: height
-  vec4 rect[DE_PYRAMID_MAX_LEVELS];   // atlas texel coordinate of (u, v): xy + uv * zw (texel centres at +0.5)
+  vec4 rect[DE_PYRAMID_MAX_LEVELS];   // normalised atlas coordinate of (u, v): xy + uv * zw
   vec4 level[DE_PYRAMID_MAX_LEVELS];  // x: roughness t (ascending), y: W, z: H (node grid; level 0: texels)
+  vec4 node[DE_PYRAMID_MAX_LEVELS];   // xy: atlas texel of node (0, 0) (levels k >= 1)
 };
 
 // Push constants of the prefilter compute shader (the GPU build): one band of rows of one level.
@@ -90,7 +91,7 @@ struct DrawParams {
 #ifdef __cplusplus
 }  // namespace diffenv::gpu
 
-#define DE_CHECK_MEMBER(T, m)                                                                  \
+#define DE_CHECK_MEMBER(T, m)                                                                   \
   static_assert(offsetof(diffenv::gpu::T, m) % 16 == 0 && sizeof(diffenv::gpu::T::m) % 16 == 0, \
                 #T "." #m " breaks the std140 = C++ layout rule")
 DE_CHECK_MEMBER(FrameParams, viewProj);
@@ -104,6 +105,7 @@ DE_CHECK_MEMBER(FrameParams, reserved);
 DE_CHECK_MEMBER(PyramidParams, info);
 DE_CHECK_MEMBER(PyramidParams, rect);
 DE_CHECK_MEMBER(PyramidParams, level);
+DE_CHECK_MEMBER(PyramidParams, node);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);
@@ -111,7 +113,8 @@ DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);
 static_assert(sizeof(diffenv::gpu::DrawParams) <= 128, "push constants must fit the guaranteed 128 bytes");
-static_assert(sizeof(diffenv::gpu::FrameParams) == 2 * sizeof(glm::mat4) + 6 * sizeof(glm::vec4), "FrameParams has padding");
+static_assert(sizeof(diffenv::gpu::FrameParams) == 2 * sizeof(glm::mat4) + 6 * sizeof(glm::vec4),
+              "FrameParams has padding");
 #endif
 
 #endif  // DE_SHADING_PARAMS_H
