@@ -1,6 +1,8 @@
 // commands.cpp — render, reference, compare and devices.
 #include "app/cli/commands.h"
 
+#include "app/cli/compare.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,21 +14,17 @@
 
 #include "app/cli/figures.h"
 #include "renderer/core/result.h"
+#include "renderer/core/strings.h"
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/io/image_io.h"
 #include "renderer/vk/context.h"
+#include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
 namespace diffenv {
 
 namespace {
-
-std::string extensionOf(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower((unsigned char)c));
-  return e;
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -51,7 +49,7 @@ bool validationRequested() {
 }
 
 void checkOutputPath(const std::string& path, bool allowPng) {
-  std::string ext = extensionOf(path);
+  std::string ext = lowerExtension(path);
   if (ext != ".exr" && !(allowPng && ext == ".png"))
     throw InputError{path + ": unsupported output type '" + ext + "' (use .png or .exr)"};
   std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -66,45 +64,32 @@ int runRender(const RenderOptions& o) {
   Size size = parseSize(o.scene.size);
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
-  if (o.frames < 1 || o.frames > 10000000) throw InputError{"--frames: must be in 1 .. 10000000"};
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene);
+  OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
   PyramidQuality pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
   co.deviceIndex = o.device;
   co.validation = validationRequested();
-  VulkanContext ctx = createContext(co);
-  int code = 0;
-  try {
-    Renderer r = createRenderer(ctx, size.width, size.height);
-    try {
-      r.pyramidQuality = pyramid;
-      setEnvironment(r, env);
-      setScene(r, scene);
-      FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
-      if (shading.method == DE_METHOD_PREFILTERED) {  // the levels this shading shows, before the first frame
-        requestPyramid(r, pyramidNeedsFor(r, shading));
-        stepPyramid(r, -1.0);
-        if (o.time) std::fprintf(stderr, "%s\n", pyramidReport(r).c_str());
-      }
-      std::vector<double> times = renderFrames(r, in, o.frames);
-      ImageRGBA img = readbackTarget(r);
-      if (extensionOf(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
-      save(o.output, img, display, o.exrFloat);
-      if (o.time) std::printf("%.3f ms\n", median(times));
-    } catch (...) {
-      destroyRenderer(r);
-      throw;
-    }
-    destroyRenderer(r);
-  } catch (...) {
-    destroyContext(ctx);
-    throw;
+  Owned ctx{createContext(co), destroyContext};
+  Owned renderer{createRenderer(*ctx, size.width, size.height), destroyRenderer};
+  Renderer& r = *renderer;
+  r.pyramidQuality = pyramid;
+  setEnvironment(r, env);
+  setScene(r, scene);
+  FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
+  if (shading.method == DE_METHOD_PREFILTERED) {  // the levels this shading shows, before the first frame
+    requestPyramid(r, pyramidNeedsFor(r, shading));
+    stepPyramid(r, -1.0);
+    if (o.time) std::fprintf(stderr, "%s\n", pyramidReport(r).c_str());
   }
-  destroyContext(ctx);
-  return code;
+  std::vector<double> times = renderFrames(r, in, o.frames);
+  ImageRGBA img = readbackTarget(r);
+  if (lowerExtension(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
+  save(o.output, img, display, o.exrFloat);
+  if (o.time) std::printf("%.3f ms\n", median(times));
+  return 0;
 }
 
 int runReference(const ReferenceCommandOptions& o) {
@@ -113,10 +98,9 @@ int runReference(const ReferenceCommandOptions& o) {
   ShadingSettings shading = shadingFrom(o.scene);
   DisplaySettings display = displayFrom(o.scene);
   if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
-  if (o.threads < 0 || o.threads > 1024) throw InputError{"--threads: must be in 0 .. 1024"};
   Scene scene = loadSceneOption(o.scene.scene);
   Environment env = loadEnvironmentOption(o.scene.env);
-  OrbitCamera cam = cameraFrom(o.scene, scene);
+  OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
 
   ReferenceOptions ro;
   ro.width = int(size.width);
@@ -146,15 +130,32 @@ int runReference(const ReferenceCommandOptions& o) {
 }
 
 int runCompare(const CompareOptions& o) {
+  if (!o.diff.empty()) checkOutputPath(o.diff);
   DisplaySettings display = displayFrom(o.display);
   Result<LoadedImage> a = readImage(o.a);
   if (!a) throw InputError{a.error()};
   Result<LoadedImage> b = readImage(o.b);
   if (!b) throw InputError{b.error()};
   Result<CompareResult> c = compareImages(*a, *b, display);
-  if (!c) throw InputError{c.error()};
-  std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
-  return 0;
+  if (!c) throw InputError{o.a + " vs " + o.b + ": " + c.error()};
+  if (!o.diff.empty()) {
+    Result<std::vector<float>> err = displayErrorMap(*a, *b, display);
+    if (!err) throw InputError{o.a + " vs " + o.b + ": " + err.error()};
+    double scale = 0.0;
+    ImageRGBA map = errorHeatMap(*err, c->width, c->height, o.diffScale, &scale);
+    WriteOptions w;
+    w.display = heatMapDisplay();
+    w.overwrite = true;
+    if (Result<bool> wr = writeImage(o.diff, map, w); !wr) throw InputError{wr.error()};
+    std::fprintf(stderr, "diffenv: error map written to %s (colour bar 0 .. %.3g)\n", o.diff.c_str(), scale);
+  }
+  if (!o.minPsnr && !o.maxRmse) {
+    std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
+    return 0;
+  }
+  CompareVerdict v = judgeComparison(*c, CompareThresholds{o.minPsnr, o.maxRmse}, o.a, o.b);
+  std::printf("%s\n", v.line.c_str());
+  return v.pass ? 0 : 1;
 }
 
 int runDevices() {

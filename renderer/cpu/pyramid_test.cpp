@@ -317,35 +317,5 @@ TEST(Pyramid, QualityFlag) {
     EXPECT_THROW(parsePyramidQuality(bad), InputError) << bad;
 }
 
-// Speed and accuracy at full size (not in CI): build times, and nodes against the reference's quadrature.
-TEST(Pyramid, DISABLED_Experiment) {
-  const Environment env = makeBuiltinEnvironment(1024);
-  auto spectraStart = std::chrono::steady_clock::now();
-  auto spectra = makePyramidSpectra(env);
-  std::printf("spectra: %.1f ms\n",
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - spectraStart).count());
-  for (double t : {0.05, 0.1, 0.25, 0.5, 1.0}) {
-    PyramidGrid g = pyramidGridFor(t, 1024, 512, PyramidQuality{});
-    auto t0 = std::chrono::steady_clock::now();
-    CpuLevelBuild b(spectra, t, g, 1.0);
-    b.step(-1.0);
-    PyramidLevelData d = b.take();
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    double worst = 0.0, sum2 = 0.0;
-    int n = 0;
-    for (uint32_t i = 1; i < g.height; i += g.height / 9)
-      for (uint32_t j = 0; j < g.width; j += g.width / 7) {
-        dvec3 axis = sh::latLongToDir(glm::dvec2(double(j) / g.width, double(i) / g.height));
-        dvec3 ref = kernelExpectation(env, axis, t, 2.0);
-        double e = relErr(d.node(int(j), int(i)), ref);
-        worst = std::max(worst, e);
-        sum2 += e * e;
-        ++n;
-      }
-    std::printf("t %.2f grid %ux%u: %.1f ms; vs reference density 2: rms %.2e, worst %.2e\n", t, g.width, g.height, ms,
-                std::sqrt(sum2 / n), worst);
-  }
-}
-
 }  // namespace
 }  // namespace diffenv

@@ -12,6 +12,7 @@
 #include "renderer/gpu/pipelines.h"
 #include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -70,7 +71,8 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
   if (p.compute && p.compute->pipeline) return *p.compute;
   p.compute = std::shared_ptr<GpuPyramidCompute>(new GpuPyramidCompute);
   GpuPyramidCompute& c = *p.compute;
-  try {
+  OnFailure undo{[&] { releaseCompute(ctx, c); }};
+  {
     VkDescriptorSetLayoutBinding b[2] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
         {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
@@ -81,20 +83,16 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
     VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
     VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
     c.layout = createPipelineLayout(ctx, sets, 2, push);
-    VkShaderModule module = createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp));
+    Owned module{createShaderModule(ctx, spv_prefilter_comp, sizeof(spv_prefilter_comp)),
+                 [&ctx](VkShaderModule m) { vkDestroyShaderModule(ctx.device, m, nullptr); }};
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {
-        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main"};
+        VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, *module, "main"};
     ci.layout = c.layout;
-    VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline);
-    vkDestroyShaderModule(ctx.device, module, nullptr);
-    VK_CHECK(r);
+    VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline));
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
     c.pool = createDescriptorPool(ctx, 1, sizes, 2);
     allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
-  } catch (...) {
-    releaseCompute(ctx, c);
-    throw;
   }
   return c;
 }
@@ -123,13 +121,14 @@ VkFormat atlasFormat(const VulkanContext& ctx, bool storage) {
 void uploadRect(const VulkanContext& ctx, const Image& atlas, const AtlasRect& rect, const std::vector<float>& rgba) {
   const bool half = atlas.format == VK_FORMAT_R16G16B16A16_SFLOAT;
   const VkDeviceSize bytes = VkDeviceSize(rgba.size()) * (half ? 2 : 4);
-  Buffer staging = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible);
-  try {
+  Owned staging{createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::HostVisible),
+                [&ctx](Buffer& b) { destroyBuffer(ctx, b); }};
+  {
     if (half) {
-      uint16_t* h = static_cast<uint16_t*>(staging.mapped);
+      uint16_t* h = static_cast<uint16_t*>(staging->mapped);
       for (size_t i = 0; i < rgba.size(); ++i) h[i] = floatToHalf(rgba[i]);
     } else {
-      std::memcpy(staging.mapped, rgba.data(), size_t(bytes));
+      std::memcpy(staging->mapped, rgba.data(), size_t(bytes));
     }
     submitNow(ctx, [&](VkCommandBuffer cmd) {
       transitionImage(cmd, atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
@@ -137,14 +136,10 @@ void uploadRect(const VulkanContext& ctx, const Image& atlas, const AtlasRect& r
       copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       copy.imageOffset = {int32_t(rect.x), int32_t(rect.y), 0};
       copy.imageExtent = {rect.width, rect.height, 1};
-      vkCmdCopyBufferToImage(cmd, staging.buffer, atlas.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+      vkCmdCopyBufferToImage(cmd, staging->buffer, atlas.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
       transitionImage(cmd, atlas, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     });
-  } catch (...) {
-    destroyBuffer(ctx, staging);
-    throw;
   }
-  destroyBuffer(ctx, staging);
 }
 
 // A new atlas for the environment, the resident levels worth keeping and `extra` (not ready yet, last in
@@ -184,7 +179,8 @@ void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extr
       createImage(ctx, {p.atlas.format, layout.width, layout.height, 1, 1,
                         VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                             (p.builder == PyramidBuilder::Gpu ? VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT) : 0u)});
-  try {
+  {
+    OnFailure undo{[&] { destroyImage(ctx, next); }};
     submitNow(ctx, [&](VkCommandBuffer cmd) {
       transitionImage(cmd, next, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
       VkClearColorValue zero{};
@@ -209,9 +205,6 @@ void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extr
       }
       transitionImage(cmd, next, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
     });
-  } catch (...) {
-    destroyImage(ctx, next);
-    throw;
   }
   const bool fresh = !p.atlas.image;
   destroyImage(ctx, p.atlas);

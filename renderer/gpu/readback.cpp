@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "renderer/gpu/environment.h"
+#include "renderer/vk/lifetime.h"
 
 namespace diffenv {
 
@@ -17,8 +18,9 @@ std::vector<float> readbackImage(const VulkanContext& ctx, const Image& img, VkI
   const VkDeviceSize bytes = VkDeviceSize(texels) * (half ? 8 : 16);
   std::vector<float> out(texels * 4);
   if (texels == 0) return out;
-  Buffer buf = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible);
-  try {
+  Owned buf{createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible),
+            [&ctx](Buffer& b) { destroyBuffer(ctx, b); }};
+  {
     submitNow(ctx, [&](VkCommandBuffer cmd) {
       if (layout != VK_IMAGE_LAYOUT_GENERAL) transitionImage(cmd, img, layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
       else transitionImage(cmd, img, layout, layout);  // a barrier: earlier writes land first
@@ -27,20 +29,16 @@ std::vector<float> readbackImage(const VulkanContext& ctx, const Image& img, VkI
       copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       copy.imageOffset = {offset.x, offset.y, 0};
       copy.imageExtent = {extent.width, extent.height, 1};
-      vkCmdCopyImageToBuffer(cmd, img.image, src, buf.buffer, 1, &copy);
+      vkCmdCopyImageToBuffer(cmd, img.image, src, buf->buffer, 1, &copy);
       if (layout != VK_IMAGE_LAYOUT_GENERAL) transitionImage(cmd, img, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, layout);
     });
     if (half) {
-      const uint16_t* h = static_cast<const uint16_t*>(buf.mapped);
+      const uint16_t* h = static_cast<const uint16_t*>(buf->mapped);
       for (size_t i = 0; i < out.size(); ++i) out[i] = halfToFloat(h[i]);
     } else {
-      std::memcpy(out.data(), buf.mapped, size_t(bytes));
+      std::memcpy(out.data(), buf->mapped, size_t(bytes));
     }
-  } catch (...) {
-    destroyBuffer(ctx, buf);
-    throw;
   }
-  destroyBuffer(ctx, buf);
   return out;
 }
 
