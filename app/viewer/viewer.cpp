@@ -157,7 +157,8 @@ int runViewer(const ViewerOptions& o) {
     std::printf("%s\n", settingsToJson(settings).dump(2).c_str());
     return 0;
   }
-  shaderDirFor(o);  // a bad --shader-dir is a usage error, before any window opens
+  shaderDirFor(o);       // a bad --shader-dir is a usage error, before any window opens
+  pyramidFrom(o.scene);  // so is a bad --pyramid
   std::shared_ptr<DemoPlayer> demo = o.demo.enabled ? createDemoPlayer(o) : nullptr;  // so is a bad timeline
 
   std::string why = initGlfw();

@@ -33,6 +33,11 @@ expect_input_error missing_env "$DIFFENV" render --env "$OUT/none.hdr" -o "$OUT/
 expect_input_error unknown_env_name "$DIFFENV" render --env no-such-studio -o "$OUT/x.png"
 expect_input_error compare_missing "$DIFFENV" compare "$OUT/a.exr" "$OUT/b.exr"
 expect_input_error reference_density "$DIFFENV" reference --density 0 -o "$OUT/x.exr"
+# --pyramid is nodes=,density=,tolerance=,build= now: the old LEVELS,TEXELS,RINGS form is refused, by the
+# viewer too, before it looks for a display.
+expect_input_error pyramid_old_form "$DIFFENV" render --pyramid 32,96,8 -o "$OUT/x.png"
+expect_input_error pyramid_range "$DIFFENV" render --pyramid nodes=1 -o "$OUT/x.png"
+expect_input_error pyramid_viewer "$DIFFENV" --pyramid build=fast
 [ -e "$OUT/x.png" ] && fail "a refused command wrote its output"
 
 # A device index that does not exist is not the user's input error: exit 1 with a clear message.
