@@ -66,6 +66,7 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.renderer.pyramidQuality = pyramidFrom(o.scene);  // --pyramid (its levels are built between frames)
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
+  s.sceneContent = scene.content;
   s.home = homeCameraFor(s, scene, s.settings.model);
   s.camera = s.home;
   s.imgui = createImgui(s.ctx, s.window.handle, s.presenter);
@@ -180,8 +181,11 @@ int runViewer(const ViewerOptions& o) {
   s.settings = settings;
   s.settingsPath = path;
   s.demo = demo;
+  s.loaders.content = contentFrom(settings.shading);
   Scene scene = loadInitial<Scene>(
-      settings.model, given.count("scene") > 0, loadSceneOption, [] { return makeSphereScene(); }, s.status.modelError);
+      settings.model, given.count("scene") > 0,
+      [&](const std::string& name) { return loadSceneOption(name, s.loaders.content); },
+      [] { return makeSphereScene(); }, s.status.modelError);
   Environment env = loadInitial<Environment>(
       settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
       s.status.envError);

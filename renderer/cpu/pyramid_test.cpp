@@ -214,8 +214,15 @@ TEST(Pyramid, LevelsTheSceneNeeds) {
   p2.material = -1;  // the default material: roughness 1
   scene.primitives.push_back(p2);
   Primitive p3 = scene.primitives[0];
-  scene.materials.push_back(Material{0.8f, 0, false});
-  scene.textures.push_back(RoughnessTexture{2, 1, {51, 204}});  // 0.2 .. 0.8 of the factor
+  Material textured;
+  textured.roughnessFactor = 0.8f;
+  textured.roughnessTexture = 0;
+  scene.materials.push_back(textured);
+  Texture tex;
+  tex.width = 2;
+  tex.height = 1;
+  tex.texels = {51, 204};  // 0.2 .. 0.8 of the factor
+  scene.textures.push_back(tex);
   p3.material = 1;
   scene.primitives.push_back(p3);
   RoughnessSummary sum = summarizeRoughness(scene);
