@@ -27,6 +27,8 @@ struct BenchOptions {
   int device = -1;                   // --device
   std::string pyramid;               // --pyramid: the prefiltered estimator's quality (renderer/cpu/pyramid.h)
   bool force = false;                // --force: replace an existing DIR/results.csv
+  double envRotation = 0.0;          // --env-rotation DEG: every scene's environment turned about +Y
+  std::string tonemap = "aces";      // --tonemap: the display curve the PSNR is measured through
   std::string commandLine;           // for the report
 };
 

@@ -71,6 +71,14 @@ void addRender(CLI::App& app, Commands& c) {
   c.renderCmd->add_option("--settings", o.settingsFile,
                           "a viewer screenshot's .json (or the viewer's settings file): render that image again; "
                           "flags given override it");
+  c.renderCmd
+      ->add_option("--turntable", o.turntable,
+                   "N frames of one 360-degree orbit about the model (yaw +360/N each, from the camera's), -o a "
+                   "pattern such as 'frames/frame_{:04d}.png' (its folder is created)")
+      ->check(CLI::Range(1u, 100000u));
+  c.renderCmd->add_option("--video", o.video, "with --turntable: also an .mp4 (or any ffmpeg format) via ffmpeg");
+  c.renderCmd->add_option("--fps", o.fps, "with --video: frames per second (default 30)")
+      ->check(CLI::Range(1.0, 240.0));
 }
 
 // render --settings FILE: the file's values for every flag the user did not give.
@@ -98,7 +106,8 @@ void addCompare(CLI::App& app, Commands& c) {
   c.cmpCmd->add_option("a", o.a, "first image")->required();
   c.cmpCmd->add_option("b", o.b, "second image")->required();
   c.cmpCmd->add_option("--exposure", o.display.exposure, "exposure in EV for the tone mapping (default 0)");
-  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "aces (default), reinhard or clamp")->transform(tonemapNames());
+  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "tone curve: " + joinNames(kTonemapNames) + " (default aces)")
+      ->transform(tonemapNames());
   c.cmpCmd->add_option("--min-psnr", o.minPsnr, "fail (exit 1, a FAIL: line) when the PSNR in dB is below P")
       ->check(CLI::Range(0.0, 1000.0));
   c.cmpCmd->add_option("--max-rmse", o.maxRmse, "fail (exit 1, a FAIL: line) when the linear RMSE is above R")

@@ -29,8 +29,9 @@ struct SceneOptions {
   uint32_t seed = 1;
   bool noBackground = false;
   float luminanceClamp = 0.0f;
-  std::string pyramid;    // "nodes=N,density=D,tolerance=E,build=..." for the prefiltered method
-  std::string sceneFlag;  // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
+  double envRotation = 0.0;  // --env-rotation: degrees about +Y
+  std::string pyramid;       // "nodes=N,density=D,tolerance=E,build=..." for the prefiltered method
+  std::string sceneFlag;     // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   bool noNormalMaps = false;  // --no-normal-maps: neither open the normal maps nor perturb with them
   std::string tint = "none";  // --tint none|basecolor

@@ -82,6 +82,7 @@ json settingsToJson(const ViewerSettings& s) {
               {"seed", sh.seed},
               {"background", sh.background},
               {"luminanceClamp", tidy(sh.luminanceClamp)},
+              {"envRotation", tidy(float(wrapDegrees(sh.envRotationDeg)))},
               {"normalMaps", sh.normalMaps},
               {"tint", tintName(sh.tint)},
               {"accumulate", s.accumulate},
@@ -114,6 +115,9 @@ ViewerSettings settingsFromJson(const json& j, const ViewerSettings& base, std::
   field(j, "seed", sh.seed, problems, any);
   field(j, "background", sh.background, problems, any);
   field(j, "luminanceClamp", sh.luminanceClamp, problems, [](float v) { return std::isfinite(v) && v >= 0.0f; });
+  field(j, "envRotation", sh.envRotationDeg, problems,
+        [](float v) { return std::isfinite(v) && std::fabs(v) <= 1e6f; });
+  sh.envRotationDeg = float(wrapDegrees(sh.envRotationDeg));
   field(j, "normalMaps", sh.normalMaps, problems, any);
   std::string tint = tintName(sh.tint);
   field(j, "tint", tint, problems, [](const std::string& v) { return tintFromName(v).has_value(); });
@@ -208,6 +212,7 @@ ViewerSettings applyFlags(const ViewerSettings& saved, const SceneOptions& flags
   if (has("--seed")) sh.seed = fs.seed;
   if (has("--no-background")) sh.background = fs.background;
   if (has("--luminance-clamp")) sh.luminanceClamp = fs.luminanceClamp;
+  if (has("--env-rotation")) sh.envRotationDeg = fs.envRotationDeg;
   if (has("--no-normal-maps")) sh.normalMaps = fs.normalMaps;
   if (has("--tint")) sh.tint = fs.tint;
   if (has("--exposure")) s.display.exposureEv = fd.exposureEv;

@@ -92,7 +92,8 @@ sh::vec3 mirrorEnvLookup(const void* user, sh::vec3 dir, double lod) {
   return sampleEnvironment(env, sh::dirToLatLong(dir), lod);
 }
 
-// What shade.frag gets at one pixel centre.
+// What shade.frag gets at one pixel centre; n, v and the background's dir already in the environment map's
+// frame (kernel.glsl envFromWorld, which shadeDiffused then applies as the identity).
 struct GPixel {
   bool hit = false;
   bool ambiguous = false;    // a silhouette or checker edge within rounding of the centre: not compared
@@ -108,6 +109,7 @@ std::vector<GPixel> gbuffer(const Case& c) {
   const glm::dmat4 inv(cm.invViewProj);
   const glm::dvec3 eye(cm.eye);
   const Bvh bvh(scene);
+  const glm::dvec2 rot = envRotationCosSin(c.s.envRotationDeg);
   std::vector<GPixel> out(size_t(c.w) * c.h);
   for (int y = 0; y < c.h; ++y)
     for (int x = 0; x < c.w; ++x) {
@@ -128,7 +130,10 @@ std::vector<GPixel> gbuffer(const Case& c) {
           const BvhHit h2 = bvh.closestHit(RayQuery{eye, qd, glm::dot(qnP - eye, qd), glm::dot(qfP - eye, qd), true});
           if (h2.primitive != hit.primitive) px.ambiguous = true;
         }
-      if (!hit.hit()) continue;
+      if (!hit.hit()) {
+        px.dir = sh::envFromWorld(px.dir, rot);
+        continue;
+      }
       const Primitive& prim = scene.primitives[hit.primitive];
       const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
       px.hit = true;
@@ -141,6 +146,8 @@ std::vector<GPixel> gbuffer(const Case& c) {
       for (double du : {-1e-4, 1e-4})
         for (double dv : {-1e-4, 1e-4})
           if (hitRoughness(scene, prim, uv + glm::dvec2(du, dv), c.s) != px.t) px.ambiguous = true;
+      px.n = sh::envFromWorld(px.n, rot);
+      px.v = sh::envFromWorld(px.v, rot);
       const glm::dvec3 ns = sh::faceViewer(px.n, px.v);
       px.eitherFrame = px.t > 0.0 && std::abs(sh::coneAxis(ns, sh::reflectRay(px.v, ns), px.t).z) < 1e-4;
     }
@@ -162,7 +169,8 @@ sh::Frame frameWithSign(glm::dvec3 b, double s) {
 // shadeDiffused (kernel.glsl) with the frame's sign given (0: frameFromAxis's own choice).
 glm::dvec3 shadeWithSign(const GPixel& p, uint32_t method, uint32_t pixel, uint32_t frame, uint32_t nRequested,
                          double maxLum, double envW, double envH, double sign) {
-  if (sign == 0.0) return sh::shadeDiffused(p.n, p.v, p.t, method, pixel, frame, nRequested, maxLum, envW, envH);
+  if (sign == 0.0)
+    return sh::shadeDiffused(p.n, p.v, p.t, method, pixel, frame, nRequested, maxLum, envW, envH, glm::dvec2(1.0, 0.0));
   const glm::dvec3 ns = sh::faceViewer(p.n, p.v), r = sh::reflectRay(p.v, ns);
   if (p.t <= 0.0) return sh::clampLuminance(sh::envLookup(r, 0.0), maxLum);
   const sh::Frame f = frameWithSign(sh::coneAxis(ns, r, p.t), sign);
@@ -586,6 +594,125 @@ TEST_F(GpuMirror, AxesPolesAndSeam) {
   }
 }
 
+// The environment rotated about +Y (--env-rotation): every estimator and the background turn the map by the
+// same angle, on the GPU in float as on the CPU in double; 90 degrees with exact cosines, -123 without, the
+// seam and the poles included (a city HDRI with a sun, so a wrong angle is far off).
+TEST_F(GpuMirror, EnvironmentRotation) {
+  static const Environment city = [] {
+    Result<Environment> e = loadEnvironment(DIFFENV_ASSET_DIR "/hdri/city.exr");
+    return e ? e.take() : makeBuiltinEnvironment(512);
+  }();
+  for (double deg : {90.0, -123.0})
+    for (double t : {0.0, 0.4})
+      for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED}) {
+        Case c = uniform(base(sphere(), city), t, method);
+        c.s.envRotationDeg = float(deg);
+        c.s.background = true;
+        c.cam.pitchDeg = 50.0;  // the pole in view, behind the sphere's rim
+        char name[80];
+        std::snprintf(name, sizeof name, "env rotation %g t=%g %s", deg, t, methodName(method));
+        check(name, c);
+      }
+  // A wrong rotation is caught: the GPU at 37 degrees against the mirror at 38.
+  Case c = uniform(base(sphere(), city), 0.0, DE_METHOD_STRATIFIED);
+  c.s.envRotationDeg = 37.0f;
+  const ImageRGBA g = renderGpu(c);
+  c.s.envRotationDeg = 38.0f;
+  const Diff d = compare(g, renderMirror(c));
+  print("env rotation 37 (gpu) vs 38 (cpu)", d);
+  EXPECT_GT(d.rmsRel, 100.0 * kRms);
+}
+
+// The map turned by hand: columns shifted so that texel x holds the source's x + shift (mod W), then its
+// mips. With rotation rho the lookup reads the map at u + rho / 360, so this is the map turned by
+// rho = 360 shift / W.
+Environment turnedMap(const Environment& e, int shift) {
+  Environment out;
+  out.name = e.name + " turned";
+  out.levels.push_back(e.levels[0]);
+  const EnvLevel& src = e.levels[0];
+  EnvLevel& dst = out.levels[0];
+  for (int y = 0; y < src.height; ++y)
+    for (int x = 0; x < src.width; ++x)
+      for (int k = 0; k < 4; ++k)
+        dst.rgba[(size_t(y) * src.width + x) * 4 + k] =
+            src.rgba[(size_t(y) * src.width + (x + shift) % src.width) * 4 + k];
+  buildMips(out);
+  return out;
+}
+
+// RMS of the RGB difference over the RMS of b.
+double relRms(const ImageRGBA& a, const ImageRGBA& b) {
+  double num = 0.0, den = 0.0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    num += (double(a.rgba[i]) - b.rgba[i]) * (double(a.rgba[i]) - b.rgba[i]);
+    den += double(b.rgba[i]) * b.rgba[i];
+  }
+  return std::sqrt(num / std::max(den, 1e-30));
+}
+
+// The test: an image at --env-rotation 90 equals, within sampling noise, one of the map itself
+// turned a quarter (its columns shifted by W/4), for every GPU estimator (the background with them) and
+// for the CPU reference; -90 does not. The samples differ between the two (the sampling frame is built
+// about a different axis), so "noise" is the same image with another seed.
+TEST_F(GpuMirror, RotationEqualsTheMapTurned) {
+  static const Environment env = makeBuiltinEnvironment(256);
+  const Environment turned = turnedMap(env, env.levels[0].width / 4);
+  const Scene scene = makeSphereScene();
+  Case c = uniform(base(scene, env), 0.3, DE_METHOD_PAPER);
+  c.w = c.h = 40;
+  c.frames = 8;
+  c.s.samples = 64;
+  c.s.luminanceClamp = 20.0f;  // the sun's spikes capped (in both images alike): less noise to see through
+  c.s.background = true;
+  c.cam.pitchDeg = 20.0;
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  setScene(r, scene);
+  auto render = [&](const Environment& e, uint32_t method, double deg, uint32_t seed) {
+    ShadingSettings s = c.s;
+    s.method = method;
+    s.envRotationDeg = float(deg);
+    s.seed = seed;
+    if (method == DE_METHOD_PREFILTERED) {  // its level (t = 0.3) built for this map before the frames
+      requestPyramid(r, pyramidNeedsFor(r, s));
+      stepPyramid(r, -1.0);
+    }
+    renderFrames(r, FrameInputs{cameraMatrices(c.cam, c.w, c.h), s}, c.frames);
+    return readbackTarget(r);
+  };
+  for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED, DE_METHOD_PREFILTERED}) {
+    setEnvironment(r, turned);
+    const ImageRGBA ref = render(turned, method, 0.0, 1), other = render(turned, method, 0.0, 2);
+    setEnvironment(r, env);
+    const ImageRGBA rotated = render(env, method, 90.0, 1), wrong = render(env, method, -90.0, 1);
+    // The prefiltered pyramid is deterministic, but its levels are prefiltered on their own texel grids,
+    // which a quarter turn of the source does not move by whole texels: 1e-2 of slack for it.
+    const double floor = method == DE_METHOD_PREFILTERED ? 1e-2 : 2e-3;
+    const double noise = std::max(relRms(other, ref), floor), err = relRms(rotated, ref), off = relRms(wrong, ref);
+    std::printf("rotation 90 vs the map turned, %-12s rel rms %.2e (noise %.2e; -90: %.2e)\n", methodName(method), err,
+                noise, off);
+    EXPECT_LE(err, 1.5 * noise) << methodName(method);
+    EXPECT_GT(off, 5.0 * noise) << methodName(method);
+  }
+  // The CPU reference, exact up to its quadrature.
+  ReferenceOptions ro;
+  ro.width = ro.height = 20;
+  ro.samplesPerTexel = 1.0;
+  const CameraMatrices cm = cameraMatrices(c.cam, ro.width, ro.height);
+  ShadingSettings s = c.s;
+  const ImageRGBA ref = renderReference(scene, turned, cm, s, ro);
+  s.envRotationDeg = 90.0f;
+  const ImageRGBA rotated = renderReference(scene, env, cm, s, ro);
+  s.envRotationDeg = -90.0f;
+  const ImageRGBA wrong = renderReference(scene, env, cm, s, ro);
+  std::printf("reference: rotation 90 vs the map turned rel rms %.2e (-90: %.2e)\n", relRms(rotated, ref),
+              relRms(wrong, ref));
+  EXPECT_LE(relRms(rotated, ref), 2e-3);
+  EXPECT_GT(relRms(wrong, ref), 0.05);
+}
+
 // Environments with NaN, +-Inf, negative texels and a 6e4 sun (sanitised at load), a real HDRI with a
 // 3.4e4 sun; with the luminance clamp every pixel's luminance stays at or below it.
 TEST_F(GpuMirror, HardEnvironments) {
@@ -863,11 +990,11 @@ Mirror mirror(const Case& c, const CpuPyramid& p, double firstWeight) {
       m.ambiguous[i] = px.ambiguous || (c.frames > 1 && px.eitherFrame);
       if (!px.hit) continue;
       const uint32_t pixel = sh::pixelSeed(uint32_t(x), uint32_t(y), c.s.seed);
-      glm::dvec3 mean =
-          sh::shadeDiffused(px.n, px.v, px.t, DE_METHOD_PREFILTERED, pixel, 0, c.s.samples, 0.0, envW, envH);
+      glm::dvec3 mean = sh::shadeDiffused(px.n, px.v, px.t, DE_METHOD_PREFILTERED, pixel, 0, c.s.samples, 0.0, envW,
+                                          envH, glm::dvec2(1.0, 0.0));
       for (uint32_t k = 1; k < c.frames; ++k) {
         const glm::dvec3 f = sh::shadeDiffused(px.n, px.v, px.t, DE_METHOD_PREFILTERED_CORRECTED, pixel, k, c.s.samples,
-                                               0.0, envW, envH);
+                                               0.0, envW, envH, glm::dvec2(1.0, 0.0));
         const double w = 1.0 / (double(k) + firstWeight);
         mean = mean * (1.0 - w) + f * w;
       }
