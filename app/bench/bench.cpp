@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/bench/gpu.h"
+#include "app/bench/pyramid_bench.h"
 #include "app/bench/refs.h"
 #include "app/bench/report.h"
 #include "app/bench/system.h"
@@ -223,13 +224,15 @@ struct BenchSetup {
   std::string csvPath, pngPath, mdPath, refsDir;
   std::vector<BenchScene> scenes;
   std::vector<BenchEnv> envs;
-  std::string python, script;  // the plotter
+  std::string python, script;     // the plotter
+  PyramidQuality pyramidQuality;  // --pyramid
 };
 
 BenchSetup prepareBench(const BenchOptions& o) {
   if (o.outDir.empty()) throw InputError{"-o: the output folder is required"};
   BenchSetup b;
   b.plan = makePlan(o);
+  b.pyramidQuality = parsePyramidQuality(o.pyramid);
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
@@ -290,7 +293,8 @@ BenchInfo describeRun(const BenchOptions& o, const BenchSetup& b) {
   const std::vector<uint32_t>& methods = b.plan.methods;
   if (std::find(methods.begin(), methods.end(), DE_METHOD_PREFILTERED) != methods.end())
     info.notes.push_back(
-        "prefiltered ignores the samples per pixel (one pyramid lookup per pixel): it runs once, as spp 1.");
+        "prefiltered runs once, at 16 spp: its first frame is one pyramid lookup per pixel, the frames after it "
+        "add an unbiased estimate of the pyramid's error with 16 samples per pixel (the viewer's default).");
   info.notes.push_back(
       "Error: the GPU image at the reference size (same camera and aspect) against the CPU ground truth, "
       "both without background, so the error is over the model's pixels only (the MSE divided by the "
@@ -299,25 +303,15 @@ BenchInfo describeRun(const BenchOptions& o, const BenchSetup& b) {
       "one of them, model against black, outweighs every estimator error.");
   info.notes.push_back(
       "Frame times include the background pass; the pyramid build is not in any frame time. build_ms is "
-      "the wall time of the build (ensurePyramid: plan, allocate, dispatch, wait).");
+      "the wall time of building the scene's levels from scratch (stepPyramid to the end). Prefiltered: "
+      "median_ms is its first frame (the pyramid's lookup), corrected_ms the frames after it (the pyramid "
+      "plus an unbiased estimate of its error, at the row's spp), and the checkpoints count frames so.");
   return info;
 }
 
-// Builds the environment's pyramid (prefiltered) and records it; returns the wall time in ms.
-double buildPyramid(Renderer& r, const BenchEnv& e, BenchInfo& info) {
-  auto b0 = std::chrono::steady_clock::now();
-  ensurePyramid(r);
-  double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count();
-  // The wall time of ensurePyramid is what a user waits for (and lavapipe's timestamps do not
-  // bracket compute dispatches); the renderer's own GPU figure goes into the report beside it.
-  const PyramidLayout& l = r.pyramid.layout;
-  info.pyramids.push_back({e.name, e.env.levels[0].width, e.env.levels[0].height, l.levels.size(), l.atlasWidth,
-                           l.atlasHeight, r.pyramid.bytes / 1048576.0, r.pyramid.buildMs, wall, l.lookupCount()});
-  std::fprintf(stderr,
-               "pyramid for %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall (%.1f ms GPU timestamps)\n",
-               e.name.c_str(), l.levels.size(), l.atlasWidth, l.atlasHeight, r.pyramid.bytes / 1048576.0, wall,
-               r.pyramid.buildMs);
-  return wall;
+void logPyramid(const BenchInfo::PyramidInfo& p) {
+  std::fprintf(stderr, "pyramid for %s / %s: %zu levels, %ux%u atlas, %.1f MB, built in %.0f ms wall; %s\n",
+               p.scene.c_str(), p.env.c_str(), p.levels, p.atlasW, p.atlasH, p.mb, p.wallMs, p.detail.c_str());
 }
 
 // One configuration's reference image and the fraction of its pixels on the model.
@@ -332,6 +326,13 @@ void timeRow(Renderer& r, const BenchScene& s, const ShadingSettings& sh, const 
   ensureTargetSize(r, width, height);
   FrameInputs in{cameraMatrices(s.camera, int(width), int(height)), sh};
   FrameTiming t = timeFrames(r, in, plan.warmup, plan.minFrames, plan.maxFrames, plan.budgetMs);
+  const bool prefiltered = sh.method == DE_METHOD_PREFILTERED;
+  if (prefiltered) {  // the first frame alone, and the corrected ones after it
+    row.correctedMs = medianOf(t.ms);
+    FrameTiming first = timeFirstFrames(r, in, plan.warmup, std::max(plan.minFrames, 5u));
+    t.ms = first.ms;
+    t.wallMsPerFrame = first.wallMsPerFrame;
+  }
   row.width = width;
   row.height = height;
   row.framesTimed = uint32_t(t.ms.size());
@@ -342,7 +343,10 @@ void timeRow(Renderer& r, const BenchScene& s, const ShadingSettings& sh, const 
   row.cpuMs = t.cpuMsPerFrame;
   row.memoryMb = frameMemoryBytes(r, sh.method) / 1048576.0;
   row.frames[0] = 1;
-  for (int c = 1; c < kCheckpoints; ++c) row.frames[c] = framesWithin(kCheckpointMs[c], row.medianMs, plan.frameCap);
+  for (int c = 1; c < kCheckpoints; ++c)
+    row.frames[c] = prefiltered
+                        ? prefilteredFramesWithin(kCheckpointMs[c], row.medianMs, row.correctedMs, plan.frameCap)
+                        : framesWithin(kCheckpointMs[c], row.medianMs, plan.frameCap);
 }
 
 // The error of both rows: one running mean at the reference size, read back at every checkpoint of either.
@@ -388,12 +392,27 @@ class MatrixRun {
     for (const BenchEnv& e : b_.envs) {
       setEnvironment(r, e.env);
       double buildMs = 0;
+      if (info_.mirrorMs == 0) info_.mirrorMs = mirrorFrameMs(r, info_.primaryW, info_.primaryH, o.quick ? 10 : 40);
+      const std::vector<uint32_t>& methods = b_.plan.methods;
+      const bool prefiltered = std::find(methods.begin(), methods.end(), DE_METHOD_PREFILTERED) != methods.end();
+      if (prefiltered) {  // the default scene's levels and all of t, from scratch (pyramid_bench.h)
+        info_.pyramids.push_back(benchDefaultPyramid(r, e.name));
+        logPyramid(info_.pyramids.back());
+        if (!o.quick) {
+          info_.pyramids.push_back(benchAllRoughness(r, e.name));
+          logPyramid(info_.pyramids.back());
+        }
+      }
       for (const BenchScene& s : b_.scenes) {
         setScene(r, s.scene);
         const Reference ref = reference(s, e);
         for (uint32_t method : b_.plan.methods) {
-          if (method == DE_METHOD_PREFILTERED && !r.pyramid.atlas.view) buildMs = buildPyramid(r, e, info_);
-          std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{1} : b_.plan.spp;
+          if (method == DE_METHOD_PREFILTERED) {  // this scene's levels, from scratch
+            info_.pyramids.push_back(benchScenePyramid(r, e.name, s.name, s.shading));
+            buildMs = info_.pyramids.back().wallMs;
+            logPyramid(info_.pyramids.back());
+          }
+          std::vector<uint32_t> spps = method == DE_METHOD_PREFILTERED ? std::vector<uint32_t>{16} : b_.plan.spp;
           for (uint32_t spp : spps) runOne(r, s, e, ref, method, spp, method == DE_METHOD_PREFILTERED ? buildMs : 0.0);
         }
         writeCsv(b_.csvPath, rows_, info_);  // after every scene: a partial run leaves its rows
@@ -479,6 +498,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--ref-size", o.refSize, "reference size WxH (default 320x180; quick 160x90)");
   cmd->add_option("--ref-density", o.refDensity, "reference quadrature density (default 1; quick 0.5)");
   cmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
+  cmd->add_option("--pyramid", o.pyramid, "prefiltered: the pyramid's quality, as for render (nodes=N,...)");
   cmd->add_flag("--force", o.force, "replace an existing results.csv in the output folder");
   cmd->add_option("--env-rotation", o.envRotation, "turn every environment about +Y by DEG degrees (default 0)");
   cmd->add_option("--tonemap", o.tonemap, "the display curve the PSNR is measured through (default aces)")
@@ -503,6 +523,7 @@ int runBench(const BenchOptions& o) {
                  info.mode.c_str(), matrix.total(), info.device.c_str(), info.threads, b.scenes.size(), b.envs.size(),
                  b.plan.refW, b.plan.refH);
     Owned renderer{createRenderer(*ctx, info.primaryW, info.primaryH), destroyRenderer};
+    renderer->pyramidQuality = b.pyramidQuality;
     matrix.run(*renderer, o);
   }  // the renderer and the context go before the report is written
   info.durationS = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();

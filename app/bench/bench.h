@@ -25,6 +25,7 @@ struct BenchOptions {
   double refDensity = 0.0;           // --ref-density: reference quadrature density (0: 1, quick 0.5)
   std::vector<std::string> scenes;   // --scenes a,b: from kBenchScenes
   int device = -1;                   // --device
+  std::string pyramid;               // --pyramid: the prefiltered estimator's quality (renderer/cpu/pyramid.h)
   bool force = false;                // --force: replace an existing DIR/results.csv
   double envRotation = 0.0;          // --env-rotation DEG: every scene's environment turned about +Y
   std::string tonemap = "aces";      // --tonemap: the display curve the PSNR is measured through

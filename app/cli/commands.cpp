@@ -105,7 +105,7 @@ int runRender(const RenderOptions& o) {
   Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.env);
   OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
-  PyramidConfig pyramid = pyramidFrom(o.scene);
+  PyramidQuality pyramid = pyramidFrom(o.scene);
 
   ContextOptions co;
   co.deviceIndex = o.device;
@@ -113,17 +113,18 @@ int runRender(const RenderOptions& o) {
   Owned ctx{createContext(co), destroyContext};
   Owned renderer{createRenderer(*ctx, size.width, size.height), destroyRenderer};
   Renderer& r = *renderer;
-  r.pyramidConfig = pyramid;
+  r.pyramidQuality = pyramid;
   setEnvironment(r, env);
   setScene(r, scene);
   if (o.scene.split) r.splitAt = o.scene.split->second, r.splitMethod = o.scene.split->first;  // a recipe's split view
   FrameInputs in{cameraMatrices(cam, int(size.width), int(size.height)), shading};
-  if (shading.method == DE_METHOD_PREFILTERED || (o.scene.split && o.scene.split->first == DE_METHOD_PREFILTERED)) {
-    ensurePyramid(r);
-    if (o.time)
-      std::fprintf(stderr, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms\n",
-                   r.pyramid.layout.levels.size(), r.pyramid.layout.atlasWidth, r.pyramid.layout.atlasHeight,
-                   r.pyramid.bytes / 1048576.0, r.pyramid.buildMs);
+  const bool splitPrefiltered = o.scene.split && o.scene.split->first == DE_METHOD_PREFILTERED;
+  if (shading.method == DE_METHOD_PREFILTERED || splitPrefiltered) {  // the levels shown, before the first frame
+    ShadingSettings pre = shading;
+    pre.method = DE_METHOD_PREFILTERED;
+    requestPyramid(r, pyramidNeedsFor(r, pre));
+    stepPyramid(r, -1.0);
+    if (o.time) std::fprintf(stderr, "%s\n", pyramidReport(r).c_str());
   }
   if (o.turntable) {
     renderTurntable(o, r, cam, shading, display, size);

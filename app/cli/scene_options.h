@@ -31,7 +31,7 @@ struct SceneOptions {
   bool noBackground = false;
   float luminanceClamp = 0.0f;
   double envRotation = 0.0;  // --env-rotation: degrees about +Y
-  std::string pyramid;       // "LEVELS,TEXELS_PER_CONE,RINGS" for the prefiltered method
+  std::string pyramid;       // "nodes=N,density=D,tolerance=E,build=..." for the prefiltered method
   std::string sceneFlag;     // --scene NAME|PATH: the same as SCENE; figure5, figure6: app/cli/figures.h
 
   bool noNormalMaps = false;  // --no-normal-maps: neither open the normal maps nor perturb with them
@@ -78,6 +78,6 @@ DisplaySettings displayFrom(const SceneOptions& o);
 // `aspect`: width / height of the image the camera is for (a named scene that frames itself, figure6's
 // row, fits its distance to it).
 OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene, double aspect);
-PyramidConfig pyramidFrom(const SceneOptions& o);
+PyramidQuality pyramidFrom(const SceneOptions& o);
 
 }  // namespace diffenv

@@ -202,7 +202,7 @@ void renderHeadlessDemo(const HeadlessDemoOptions& o, const HeadlessPlan& p, Env
   Owned ctx{createContext(co), destroyContext};
   Owned renderer{createRenderer(*ctx, p.size.width, p.size.height), destroyRenderer};
   Renderer& r = *renderer;
-  r.pyramidConfig = pyramidFrom(p.scene);
+  r.pyramidQuality = pyramidFrom(p.scene);
   setScene(r, p.model);
   // Closed with ok = false on every early exit: a half-written video is removed, not left behind.
   Owned video{VideoPipe{}, [](VideoPipe& v) { closeVideo(v, false); }};
@@ -218,6 +218,10 @@ void renderHeadlessDemo(const HeadlessDemoOptions& o, const HeadlessPlan& p, Env
     OrbitCamera cam = p.home;
     cam.yawDeg = p.home.yawDeg + f.yawDeg;
     FrameInputs in{cameraMatrices(cam, int(p.size.width), int(p.size.height)), applyDemoShading(p.base, f.shading)};
+    if (in.shading.method == DE_METHOD_PREFILTERED) {  // every frame exact: its levels built first
+      requestPyramid(r, pyramidNeedsFor(r, in.shading));
+      stepPyramid(r, -1.0);
+    }
     renderFrames(r, in, p.accumulate);
     ImageRGBA img = readbackTarget(r);
     drawDemoCaptions(img, p.display, demoCaption(f, p.fps, p.accumulate));

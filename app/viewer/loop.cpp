@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kStillPyramidSliceMs = 10.0;
+constexpr double kPyramidSliceMs = 30.0;        // the prefiltered pyramid's build per frame loop iteration
+constexpr double kMovingPyramidSliceMs = 10.0;  // ... while the frame budget holds a moving view
 
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
   return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && a.shading == b.shading;
@@ -80,8 +81,8 @@ void screenshots(ViewerSession& s) {
   if (o.screenshot.empty() || s.flagShotDone || !s.shown) return;
   uint32_t need = std::min(o.frames ? o.frames : 1u, frameLimit(s));
   if (s.renderer.accumulated < need || s.status.choice.interactive) return;  // the user's settings, not a preview
-  // Prefiltered draws with the filtered estimator while its pyramid is still being built: wait for it.
-  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !s.renderer.pyramid.complete) return;
+  // Prefiltered draws with neighbouring levels or the filtered estimator until its levels are built: wait.
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer)) return;
   takeScreenshot(s, o.screenshot, "");
   s.flagShotDone = true;
   if (o.quitAfterScreenshot) requestClose(s.window);
@@ -316,9 +317,12 @@ RenderChoice chooseFrame(ViewerSession& s, VkExtent2D full, bool gesture, double
 // pyramid per frame, so that the next motion finds it ready (the viewer never waits for it whole).
 void buildPyramidWhenStill(ViewerSession& s, const RenderChoice& c) {
   const FrameBudget& b = s.settings.budget;
-  if (!b.enabled || b.pinEstimator || c.interactive || prefilteredReady(s.renderer)) return;
-  if (s.settings.shading.method == DE_METHOD_PREFILTERED) return;  // updateFrameParams builds it
-  ensurePyramid(s.renderer, kStillPyramidSliceMs);
+  if (!b.enabled || b.pinEstimator || c.interactive) return;
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED) return;  // drawAndPresent builds it
+  ShadingSettings pre = s.settings.shading;                        // the levels the user's shading would show
+  pre.method = DE_METHOD_PREFILTERED;
+  requestPyramid(s.renderer, pyramidNeedsFor(s.renderer, pre));
+  if (!prefilteredReady(s.renderer)) stepPyramid(s.renderer, kMovingPyramidSliceMs);
 }
 
 // --verbose: the median frame time every 5 s.
@@ -356,8 +360,17 @@ void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   FrameInputs in{cameraMatrices(s.camera, int(t.width), int(t.height)), shading};
   const bool newChoice = !loop.drawn || !(*loop.drawn == choice);
   const bool restart = changed || newChoice || loop.owedRestart || s.renderer.accumulated == 0 || !s.shown;
-  // While a prefiltered pyramid is still building, keep drawing: each frame builds the next slice.
-  const bool building = choice.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer);
+  // The prefiltered estimator's levels for this shading (or the split view's right side): asked for, and
+  // built in a slice between frames (the GPU is idle here); meanwhile frames draw with neighbouring levels
+  // or filtered.
+  bool building = false;
+  if (choice.method == DE_METHOD_PREFILTERED ||
+      (s.renderer.splitAt >= 0.0f && s.renderer.splitMethod == DE_METHOD_PREFILTERED)) {
+    ShadingSettings pre = shading;
+    pre.method = DE_METHOD_PREFILTERED;
+    requestPyramid(s.renderer, pyramidNeedsFor(s.renderer, pre));
+    building = !stepPyramid(s.renderer, choice.interactive ? kMovingPyramidSliceMs : kPyramidSliceMs);
+  }
   const bool render = restart || building || s.renderer.accumulated < frameLimit(s);
   FrameRecord& rec = loop.rec;
   rec.appMs += (timeNow() - now) * 1000.0 - rec.uiMs;  // the choice, the pyramid slice and a resize

@@ -63,9 +63,7 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.presenter =
       createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
-  // The prefiltered pyramid takes seconds on lavapipe: build it in slices between frames (the filtered
-  // estimator draws meanwhile) so that the window stays responsive.
-  s.renderer.pyramidBudgetMs = 30.0;
+  s.renderer.pyramidQuality = pyramidFrom(o.scene);  // --pyramid (its levels are built between frames)
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
   s.sceneContent = scene.content;
@@ -195,7 +193,8 @@ int runViewer(const ViewerOptions& given0) {
     std::printf("%s\n", settingsToJson(settings).dump(2).c_str());
     return 0;
   }
-  shaderDirFor(o);  // a bad --shader-dir is a usage error, before any window opens
+  shaderDirFor(o);       // a bad --shader-dir is a usage error, before any window opens
+  pyramidFrom(o.scene);  // so is a bad --pyramid
   std::shared_ptr<DemoPlayer> demo = o.demo.enabled ? createDemoPlayer(o) : nullptr;  // so is a bad timeline
 
   std::string why = initGlfw();

@@ -228,9 +228,18 @@ TEST(Shading, RotatingEverythingTogetherChangesNothing) {
   const vec2 rot = envRotationCosSin(-64.0);
   // World = R_y(+rho) of the map frame: R_y(-rho) = envFromWorld, so R_y(+rho) is envFromWorld(., (c, -s)).
   const vec2 inv(rot.x, -rot.y);
-  LookupContext ctx;  // a smooth map with no symmetry about +Y, and a pyramid that reports its axis
-  ctx.env = [](const void*, vec3 d, real lod) { return vec3(std::exp(3.0 * d.x), 1.0 + d.z, 0.5 + 0.5 * d.y + lod); };
-  ctx.pyramid = [](const void*, vec3 b, real t) { return vec3(b.x, b.z, t); };
+  // A smooth map with no symmetry about +Y, and a pyramid of three levels that are that map too.
+  struct Smooth final : PyramidAccess {
+    static vec3 at(vec3 d, real k) { return vec3(std::exp(3.0 * d.x), 1.0 + d.z, 0.5 + 0.5 * d.y + k); }
+    uint levels() const override { return 3u; }
+    real levelT(uint k) const override { return 0.5 * k; }
+    vec4 grid(uint) const override { return vec4(64.0, 32.0, 0.0, 0.0); }
+    vec3 sample(vec2 uv, uint k) const override { return at(latLongToDir(uv), k); }
+    vec3 node(uint k, int j, int i) const override { return at(latLongToDir(vec2(j / 64.0, i / 32.0)), k); }
+  } pyramid;
+  LookupContext ctx;
+  ctx.env = [](const void*, vec3 d, real lod) { return Smooth::at(d, lod); };
+  ctx.pyramid = &pyramid;
   const ScopedLookup scope(ctx);
   for (uint method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED, DE_METHOD_PREFILTERED})
     for (double t : {0.0, 0.3, 1.0}) {

@@ -183,7 +183,7 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
                      backgroundFrag = shaderModule(ctx, shaders.backgroundFrag);
   for (int s = 0; s < 2; ++s) {
     depthPipeline(ctx, layouts, p, false, s == 1);
-    for (uint32_t m = 0; m < DE_METHOD_COUNT; ++m) shadePipeline(ctx, layouts, p, m, false, false, s == 1);
+    for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, s == 1);
   }
   p.background = makePipeline(ctx, layouts, Kind::Background, false, *backgroundVert, *backgroundFrag);
   return p;
@@ -191,7 +191,7 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
 
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
                          bool normalMapped, bool tint, bool doubleSided) {
-  method = std::min(method, DE_METHOD_COUNT - 1);
+  method = std::min(method, DE_SHADE_PIPELINES - 1);
   VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0)][doubleSided ? 1 : 0];
   if (!slot)
     slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint);

@@ -33,14 +33,15 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 // Index [sided]: 0 back faces culled (single-sided materials), 1 no culling (double-sided). Index [nm]: 1 for
 // normal-mapped draws, whose tangents come from a vertex stream (0: a zero-stride constant).
 // shade[method][variant]: shade.frag with its specialisation constants (DE_SPEC_*) set to the estimator
-// DE_METHOD_*, and variant = normal map (bit 0) | tint (bit 1), so the compiler drops the code a draw does
+// DE_METHOD_* (and DE_METHOD_PREFILTERED_CORRECTED, the prefiltered
+// estimator's frames after the first), and variant = normal map (bit 0) | tint (bit 1), so the compiler drops the code a draw does
 // not use. That matters on lavapipe, which runs both sides of a branch under a lane mask: with the method a
 // uniform, every pixel paid for all four estimators (docs/performance.md). Variant 0 and the plain depth
 // pipelines are built up front; the others on first use (shadePipeline, depthPipeline).
 struct Pipelines {
-  VkPipeline depth[2][2] = {};                   // [nm][sided] prepass: depth only, no fragment shader
-  VkPipeline shade[DE_METHOD_COUNT][4][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
-  VkPipeline background = VK_NULL_HANDLE;        // far plane, EQUAL depth, blended
+  VkPipeline depth[2][2] = {};                      // [nm][sided] prepass: depth only, no fragment shader
+  VkPipeline shade[DE_SHADE_PIPELINES][4][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
+  VkPipeline background = VK_NULL_HANDLE;           // far plane, EQUAL depth, blended
   VkShaderModule sceneVert = VK_NULL_HANDLE, shadeFrag = VK_NULL_HANDLE;  // kept for the variants built later
 };
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders);

@@ -22,6 +22,10 @@ using mat4 = glm::mat4;
 #define DE_METHOD_FILTERED 2u     // filtered importance sampling: per-sample mip from solid angle
 #define DE_METHOD_PREFILTERED 3u  // lookup into the roughness pyramid prefiltered with the kernel
 #define DE_METHOD_COUNT 4u
+// Not a user's choice: the frames after a prefiltered one, the pyramid plus an unbiased estimate of its
+// error (kernel.glsl: estimatePrefilteredCorrected), so the running mean converges to the exact value.
+#define DE_METHOD_PREFILTERED_CORRECTED 4u
+#define DE_SHADE_PIPELINES 5u  // shade.frag specialised for each of the methods above
 
 // Where roughness t comes from (FrameParams.sampling.w).
 #define DE_ROUGH_MATERIAL 0u  // glTF roughnessFactor x metallicRoughness texture (G channel)
@@ -74,20 +78,23 @@ struct FrameParams {
   vec4 envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
 };
 
-// Where each pyramid level lies in the atlas: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS.
-// Level k (k >= 1) is rect[k] = (x0, y0, width, height) of its interior; a one-texel border around it
-// repeats the opposite column (u wraps) and the edge row (v clamps), so bilinear lookups need no code
-// for the seam.
+// The roughness pyramid's levels: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS. Level 0 is the
+// environment itself (t = 0), texel-centred like the environment; levels k >= 1 are node grids, node (j, i)
+// at (u, v) = (j / W, i / H), i = 0 .. H, stored at atlas texel (x0 + j, y0 + i) for j = 0 .. W (column W
+// repeats column 0). Every level has a one-texel margin that repeats the texels across the u wrap and the
+// edge rows, so bilinear lookups need no code for the seam or the poles (renderer/cpu/pyramid.h).
 struct PyramidParams {
-  vec4 info;  // x: level count n (0: not built), y: atlas width, z: atlas height (texels)
-  vec4 rect[DE_PYRAMID_MAX_LEVELS];
+  vec4 info;                          // x: levels n (level 0 included; 0: none), y: atlas width, z: height
+  vec4 rect[DE_PYRAMID_MAX_LEVELS];   // normalised atlas coordinate of (u, v): xy + uv * zw
+  vec4 level[DE_PYRAMID_MAX_LEVELS];  // x: roughness t (ascending), y: W, z: H (node grid; level 0: texels)
+  vec4 node[DE_PYRAMID_MAX_LEVELS];   // xy: atlas texel of node (0, 0) (levels k >= 1)
 };
 
-// Push constants of the prefilter compute shader: one dispatch per level.
+// Push constants of the prefilter compute shader (the GPU build): one band of rows of one level.
 struct PrefilterParams {
-  vec4 rect;     // the level's interior in the atlas (x0, y0, width, height)
-  vec4 kernel;   // x: roughness t, y: rings (nAlpha), z: points per ring at most (nTheta), w: lod bias
-  vec4 source;   // x: environment width, y: height of its level 0, z: first row of this dispatch (border included)
+  vec4 rect;    // xy: atlas texel of node (0, 0); zw: node grid W, H
+  vec4 kernel;  // x: roughness t, y: quadrature density, z: first row of this band, w: rings
+  vec4 source;  // x: environment width, y: height (level 0)
 };
 
 // Per-material parameters: uniform buffer at set 1, binding DE_BINDING_MATERIAL. Each texture slot's
@@ -110,7 +117,7 @@ struct DrawParams {
 #ifdef __cplusplus
 }  // namespace diffenv::gpu
 
-#define DE_CHECK_MEMBER(T, m)                                                                  \
+#define DE_CHECK_MEMBER(T, m)                                                                   \
   static_assert(offsetof(diffenv::gpu::T, m) % 16 == 0 && sizeof(diffenv::gpu::T::m) % 16 == 0, \
                 #T "." #m " breaks the std140 = C++ layout rule")
 DE_CHECK_MEMBER(FrameParams, viewProj);
@@ -123,6 +130,8 @@ DE_CHECK_MEMBER(FrameParams, flags);
 DE_CHECK_MEMBER(FrameParams, envRotation);
 DE_CHECK_MEMBER(PyramidParams, info);
 DE_CHECK_MEMBER(PyramidParams, rect);
+DE_CHECK_MEMBER(PyramidParams, level);
+DE_CHECK_MEMBER(PyramidParams, node);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);
@@ -135,7 +144,8 @@ DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);
 static_assert(sizeof(diffenv::gpu::DrawParams) <= 128, "push constants must fit the guaranteed 128 bytes");
-static_assert(sizeof(diffenv::gpu::FrameParams) == 2 * sizeof(glm::mat4) + 6 * sizeof(glm::vec4), "FrameParams has padding");
+static_assert(sizeof(diffenv::gpu::FrameParams) == 2 * sizeof(glm::mat4) + 6 * sizeof(glm::vec4),
+              "FrameParams has padding");
 #endif
 
 #endif  // DE_SHADING_PARAMS_H
