@@ -53,6 +53,9 @@ ShotRecipe recipeOf(const ViewerSession& s, const std::string& image) {
   rc.camera = s.camera;
   rc.width = s.renderer.target.width;
   rc.height = s.renderer.target.height;
+  // "Frame the model" (distance 0) written as the distance it framed at, so the recipe's camera is exact.
+  if (!(rc.camera->distance > 0.0))
+    rc.camera->distance = framingDistance(s.camera.fovYDeg, double(rc.width) / double(std::max(1u, rc.height)));
   rc.frames = s.renderer.accumulated;
   rc.image = std::filesystem::path(image).filename().string();
   rc.device = s.ctx.properties.deviceName;

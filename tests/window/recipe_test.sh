@@ -65,6 +65,15 @@ fi
 timeout 120 "$DIFFENV" --no-hot-reload --settings "$OUT/viewer.json" --size 200x150 --roughness 0.3 --frames 2 \
   --screenshot "$OUT/flag.png" --quit-after-screenshot >"$OUT/flag.out" 2>"$OUT/flag.err" || fail "viewer --screenshot: $(tail -2 "$OUT/flag.err")"
 [ -s "$OUT/flag.json" ] && pass "--screenshot flag.png wrote flag.json" || fail "no flag.json"
+# The viewer's own framing (no --camera: distance "frame the model") is written as the distance it framed
+# at, so the recipe renders again (it once said 0 and was refused).
+if [ -s "$OUT/flag.json" ]; then
+  "$DIFFENV" render --settings "$OUT/flag.json" -o "$OUT/flag-again.png" 2>"$OUT/flag-again.err" ||
+    fail "render --settings flag.json: $(tail -2 "$OUT/flag-again.err")"
+  r=$("$DIFFENV" compare "$OUT/flag.png" "$OUT/flag-again.png" 2>&1)
+  p=$(echo "$r" | value psnr)
+  if [ "$p" = "inf" ] || gt "$p" 40; then pass "a default-framed --screenshot renders again ($r)"; else fail "default framing: $r"; fi
+fi
 if [ -s "$OUT/viewer.json" ]; then
   "$DIFFENV" render --settings "$OUT/viewer.json" -o "$OUT/from-settings.png" 2>"$OUT/from-settings.err" &&
     [ "$(oiiotool --info "$OUT/from-settings.png" | grep -o '200 x *150')" != "" ] &&
