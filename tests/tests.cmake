@@ -50,3 +50,9 @@ add_test(NAME install
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/install_test.sh $<TARGET_FILE:diffenv> ${CMAKE_SOURCE_DIR}
                  ${DIFFENV_TEST_OUT}/install ${CMAKE_BINARY_DIR})
 set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=2")
+
+# CTest starts the tests of highest COST first. A clean clone has no timings of an earlier run, so without
+# these the longest tests would start last and leave a core idle at the end (seconds, roughly, on 2 cores).
+set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
+set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
+set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment PROPERTIES COST 45)

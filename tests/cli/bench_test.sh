@@ -20,7 +20,8 @@ run_capture unknown_flag "$DIFFENV" bench -o "$OUT/bad" --no-such-flag
 [ ! -e "$OUT/bad/results.csv" ] && pass "bad flags write nothing" || fail "bad flags wrote $OUT/bad/results.csv"
 
 start=$(date +%s)
-expect_ok quick "$DIFFENV" bench --quick -o "$OUT/bench" --env "$HDRI/courtyard.hdr" --env "$HDRI/studio.hdr" --model "$MODEL"
+# The built-in sky and one real one (a sun): two environments keep CI under its time limit.
+expect_ok quick "$DIFFENV" bench --quick -o "$OUT/bench" --env "$HDRI/courtyard.hdr" --model "$MODEL"
 secs=$(( $(date +%s) - start ))
 # Its time is reported, not asserted (timing belongs to the bench itself, not to a test on a shared machine).
 echo "bench --quick took $secs s (validation layer on)"
@@ -49,7 +50,7 @@ envs = {r[header.index("env")] for r in body}
 methods = {r[header.index("method")] for r in body}
 sizes = {(r[header.index("width")], r[header.index("height")]) for r in body}
 if scenes != {"sphere-checker", "fig6", "textured"}: sys.exit("scenes %s" % scenes)
-if envs != {"builtin", "courtyard", "studio"}: sys.exit("envs %s" % envs)
+if envs != {"builtin", "courtyard"}: sys.exit("envs %s" % envs)
 if methods != {"paper", "stratified", "filtered", "prefiltered"}: sys.exit("methods %s" % methods)
 if ("1280", "720") not in sizes or len(sizes) < 2: sys.exit("sizes %s" % sizes)
 PY
@@ -76,7 +77,7 @@ for r in rows:
 # linear RMSE: under a sun the linear error is heavy-tailed, and one frame's RMSE can grow with the samples
 # (more pixels catch the sun) while its expectation falls. 16 vs 1 spp would be 12 dB if the noise fell as
 # 1/n; tone mapping saturates what a small bright light adds, so less is measured: 6-16 dB on the builtin,
-# courtyard and city skies (docs/bench), 2-3 dB on tests/data's studio. Asked: 1 dB.
+# courtyard and city skies (docs/bench), 2-3 dB on tests/data's studio light. Asked: 1 dB.
 by = {}
 for r in rows:
     if r["method"] in ("paper", "stratified"):

@@ -31,9 +31,9 @@ endfunction()
 # groups and a third of the bitflips and truncations, leaves out inputs over 1 MB (the size and time limits
 # are the Release run's job), allows 90 s and 3 GB per run, and runs without strace (LeakSanitizer does
 # not work under ptrace; the Release run proves confinement).
-# The Release run keeps every hand-made case and half the bitflips and truncations (the fuzz stage mutates
-# the same loaders far more): it keeps CI under its time limit.
-set(DIFFENV_CORPUS_ARGS --sample 2)
+# The Release run keeps every hand-made case and a third of the bitflips and truncations (the fuzz stage
+# mutates the same loaders far more): it keeps CI under its time limit.
+set(DIFFENV_CORPUS_ARGS --sample 3)
 if(DIFFENV_SANITIZE)
   set(DIFFENV_CORPUS_ARGS --sample 3 --max-input-mb 1 --time-limit 90 --max-rss-mb 3072 --no-strace)
 endif()

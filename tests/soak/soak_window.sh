@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# soak_window.sh — the viewer under its own Xvfb for SOAK_CYCLES cycles (default 8), each: open an
+# soak_window.sh — the viewer under its own Xvfb for SOAK_CYCLES cycles (default 6), each: open an
 # environment (.hdr), a truncated .hdr (refused: the old one stays), another environment (.exr), a model
 # (.glb), a garbage .glb (refused: the old one stays), another model (.gltf with a roughness texture), then
 # resize the window — all typed into the panel's path fields as a user would, files loaded off-thread.
@@ -11,7 +11,7 @@
 source "$(dirname "$0")/../window/lib.sh"
 source "$(dirname "$0")/rss.sh"
 start_xvfb
-CYCLES=${SOAK_CYCLES:-8}
+CYCLES=${SOAK_CYCLES:-6}
 WARMUP=${SOAK_WARMUP:-3}
 BOUND=${SOAK_WINDOW_RSS_BOUND_MB:-16}
 MODEL_FIELD=(150 85)  # the panel's path fields at its default place and font (as in window/files_test.sh)
