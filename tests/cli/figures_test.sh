@@ -6,7 +6,7 @@ source "$(dirname "$0")/lib.sh"
 PNG=(python3 "$(dirname "$0")/png_tool.py")
 TIME_LIMIT=${TIME_LIMIT:-300}
 
-# fig 5: a checker sphere in the shipped courtyard HDRI (found without ../shared or Blender's files).
+# fig 5: a checker sphere in the shipped courtyard HDRI (found in the repository itself, nothing beside it).
 expect_ok fig5 env -u DIFFENV_HDRI_DIR "$DIFFENV" render --scene figure5 --size 200x150 --samples 16 -o "$OUT/fig5.png"
 [ "$("${PNG[@]}" size "$OUT/fig5.png")" = "200x150" ] && pass "fig5 is 200x150" || fail "fig5 size: $("${PNG[@]}" size "$OUT/fig5.png")"
 expect_ok fig5_explicit "$DIFFENV" render sphere --env courtyard --checker 0,0.55 --checker-scale 8 --camera 30,18,3.55 \
