@@ -172,24 +172,38 @@ std::vector<glm::dvec3> probeAxes(int n) {
 
 }  // namespace
 
-std::vector<double> levelsForDistribution(const Environment& env, const RoughnessDistribution& dist,
-                                          const PyramidQuality& q, int probes, int threads) {
-  if (dist.empty() || !(dist.hi > 0.0)) return {};
-  const double lo = std::clamp(dist.lo, 0.0, 1.0), hi = std::clamp(dist.hi, 0.0, 1.0);
-  if (!(hi > lo)) return {hi};
-  // The probes' environment: the mip level whose texels are about a sixth of the narrowest cone (the
-  // error of interpolating in t is a property of the cone's scale), 64 .. 256 rows.
+namespace {
+
+// The kernel's ring means on probe axes: F at half-angle m * da of axis p is cum[p * stride + m], the mean
+// of the first m ring means (m = 0: L(b) itself), and disp the same in display units.
+struct RingMeans {
+  int rings = 0, probes = 0, stride = 0;
+  double da = 0.0;  // the step in half-angle between rings
+  std::vector<glm::dvec3> cum, disp;
+};
+
+// The probes' environment: the mip level whose texels are about a sixth of the narrowest cone (the error
+// of interpolating in t is a property of the cone's scale), 64 .. 256 rows.
+const EnvLevel& probeLevel(const Environment& env, double lo) {
   size_t mip = 0;
   const double wantH = DE_PI / (std::max(sh::coneHalfAngle(lo), 1e-3) / 6.0);
   while (mip + 1 < env.levels.size() && env.levels[mip + 1].height >= std::min(256.0, std::max(64.0, wantH))) ++mip;
-  const EnvLevel& top = env.levels[mip];
+  return env.levels[mip];
+}
+
+RingMeans ringMeans(const Environment& env, double lo, double hi, int probes, int threads) {
+  const EnvLevel& top = probeLevel(env, lo);
   const double envW = top.width, envH = top.height;
-  // Ring means R(b, a) at midpoints of steps `da`: F at half-angle m * da is the mean of the first m.
-  const int rings = int(sh::prefilterRings(hi, envH, 1.0));
-  const double da = sh::coneHalfAngle(hi) / rings;
+  RingMeans r;
+  r.rings = int(sh::prefilterRings(hi, envH, 1.0));
+  r.da = sh::coneHalfAngle(hi) / r.rings;
   const std::vector<glm::dvec3> axes = probeAxes(probes > 0 ? probes : 48);
-  const int nProbe = int(axes.size()), stride = rings + 1;
-  std::vector<glm::dvec3> cum(size_t(nProbe) * stride);  // m = 0: L(b) itself
+  r.probes = int(axes.size());
+  r.stride = r.rings + 1;
+  const int rings = r.rings, stride = r.stride, nProbe = r.probes;
+  const double da = r.da;
+  std::vector<glm::dvec3>& cum = r.cum;
+  cum.resize(size_t(nProbe) * stride);
   auto probe = [&](int p) {
     const sh::Frame f = sh::frameFromAxis(axes[p]);
     glm::dvec3 sum(0.0);
@@ -213,48 +227,54 @@ std::vector<double> levelsForDistribution(const Environment& env, const Roughnes
       });
     for (auto& th : pool) th.join();
   }
-  std::vector<glm::dvec3> disp(cum.size());
-  for (size_t i = 0; i < cum.size(); ++i) disp[i] = display(cum[i]);
+  r.disp.resize(cum.size());
+  for (size_t i = 0; i < cum.size(); ++i) r.disp[i] = display(cum[i]);
+  return r;
+}
 
-  // The texels' share at each grid step (nearest step), and the steps the range spans.
-  auto tOf = [&](int m) { return m * da / (0.5 * DE_PI); };
-  const int mLo = std::clamp(int(std::lround(sh::coneHalfAngle(lo) / da)), 0, rings);
-  std::vector<double> share(stride, 0.0);
+double stepT(const RingMeans& r, int m) { return m * r.da / (0.5 * DE_PI); }
+
+// cost[a * (span + 1) + b]: the error mass of interpolating between steps mLo + a and mLo + b (the sum over
+// the steps inside of the texels' share x the mean square over the probes), infinity where a step inside
+// errs by more than 3 x tolerance.
+std::vector<double> segmentCosts(const RingMeans& r, const RoughnessDistribution& dist, const PyramidQuality& q,
+                                 int mLo) {
+  std::vector<double> share(r.stride, 0.0);  // the texels' share at each grid step (nearest step)
   for (const auto& v : dist.values)
-    share[std::clamp(int(std::lround(sh::coneHalfAngle(v.first) / da)), mLo, rings)] += v.second;
-  // Error mass of a segment [m0, m1] (sum over the steps inside of share x mean square over the probes),
-  // or infinity when a step inside errs by more than 3 x tolerance.
+    share[std::clamp(int(std::lround(sh::coneHalfAngle(v.first) / r.da)), mLo, r.rings)] += v.second;
   const double cap2 = 9.0 * q.tolerance * q.tolerance;
   auto segment = [&](int m0, int m1) {
     double mass = 0.0;
     for (int m = m0 + 1; m < m1; ++m) {
-      const double w = sh::pyramidWeight(tOf(m), tOf(m0), tOf(m1));
+      const double w = sh::pyramidWeight(stepT(r, m), stepT(r, m0), stepT(r, m1));
       double e2 = 0.0;
-      for (int p = 0; p < nProbe; ++p) {
-        const glm::dvec3* c = &cum[size_t(p) * stride];
-        const glm::dvec3 d = display(c[m0] * (1.0 - w) + c[m1] * w) - disp[size_t(p) * stride + m];
+      for (int p = 0; p < r.probes; ++p) {
+        const glm::dvec3* c = &r.cum[size_t(p) * r.stride];
+        const glm::dvec3 d = display(c[m0] * (1.0 - w) + c[m1] * w) - r.disp[size_t(p) * r.stride + m];
         e2 += glm::dot(d, d) / 3.0;
       }
-      e2 /= nProbe;
+      e2 /= r.probes;
       if (e2 > cap2) return std::numeric_limits<double>::infinity();
       mass += share[m] * e2;
     }
     return mass;
   };
-  const int span = rings - mLo;
+  const int span = r.rings - mLo;
   std::vector<double> cost(size_t(span + 1) * (span + 1), std::numeric_limits<double>::infinity());
   for (int a = 0; a <= span; ++a)
     for (int b = a + 1; b <= span; ++b) {
-      double c = segment(mLo + a, mLo + b);
+      const double c = segment(mLo + a, mLo + b);
       cost[size_t(a) * (span + 1) + b] = c;
       if (!std::isfinite(c)) break;  // longer segments from a only err more
     }
-  // The fewest segments from mLo to rings whose error mass is within tolerance^2 (dynamic programming:
-  // best[k][b] = least mass of k segments ending at b).
-  const double budget = q.tolerance * q.tolerance;
-  std::vector<double> best(span + 1), next(span + 1);
+  return cost;
+}
+
+// The fewest segments from step 0 to `span` whose error mass is within `budget` (dynamic programming:
+// best[k][b] = least mass of k segments ending at b); the segments' upper ends, from the top down.
+std::vector<int> fewestSegments(const std::vector<double>& cost, int span, double budget) {
+  std::vector<double> best(span + 1, std::numeric_limits<double>::infinity()), next(span + 1);
   std::vector<std::vector<int>> from;
-  best.assign(span + 1, std::numeric_limits<double>::infinity());
   best[0] = 0.0;
   for (int k = 1; k <= span; ++k) {
     next.assign(span + 1, std::numeric_limits<double>::infinity());
@@ -268,11 +288,27 @@ std::vector<double> levelsForDistribution(const Environment& env, const Roughnes
     best.swap(next);
     if (best[span] <= budget) break;
   }
-  std::vector<double> levels;
+  std::vector<int> ends;
   for (int b = span, k = int(from.size()) - 1; k >= 0 && b > 0; --k) {
-    levels.push_back(tOf(mLo + b));
+    ends.push_back(b);
     b = from[k][b];
   }
+  return ends;
+}
+
+}  // namespace
+
+std::vector<double> levelsForDistribution(const Environment& env, const RoughnessDistribution& dist,
+                                          const PyramidQuality& q, int probes, int threads) {
+  if (dist.empty() || !(dist.hi > 0.0)) return {};
+  const double lo = std::clamp(dist.lo, 0.0, 1.0), hi = std::clamp(dist.hi, 0.0, 1.0);
+  if (!(hi > lo)) return {hi};
+  const RingMeans r = ringMeans(env, lo, hi, probes, threads);
+  const int mLo = std::clamp(int(std::lround(sh::coneHalfAngle(lo) / r.da)), 0, r.rings);
+  const int span = r.rings - mLo;
+  std::vector<double> levels;
+  for (int b : fewestSegments(segmentCosts(r, dist, q, mLo), span, q.tolerance * q.tolerance))
+    levels.push_back(stepT(r, mLo + b));
   if (mLo > 0) levels.push_back(lo);  // the bottom step is lo itself (its grid step only measured it)
   if (!levels.empty()) levels.front() = hi;
   for (double& t : levels) t = double(float(t));  // as the shader compares them
@@ -280,6 +316,14 @@ std::vector<double> levelsForDistribution(const Environment& env, const Roughnes
   levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
   levels.erase(std::remove_if(levels.begin(), levels.end(), [](double t) { return !(t > 0.0); }), levels.end());
   return levels;
+}
+
+RoughnessDistribution everyRoughness() {
+  RoughnessDistribution all;
+  all.lo = 0.0;
+  all.hi = 1.0;
+  for (int i = 0; i <= 255; ++i) all.values.push_back({i / 255.0, 1.0 / 256.0});
+  return all;
 }
 
 // ---- the atlas ------------------------------------------------------------------------------------------
@@ -298,17 +342,14 @@ AtlasRect levelRectSize(PyramidGrid g) {
   return r;
 }
 
-AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes) {
+namespace {
+
+// Shelf packing at a given width, tallest first.
+AtlasLayout packShelves(const std::vector<AtlasRect>& sizes, const std::vector<size_t>& order, uint32_t width) {
   AtlasLayout a;
   a.rects = sizes;
-  if (sizes.empty()) return a;
-  std::vector<size_t> order(sizes.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
-    return sizes[x].height != sizes[y].height ? sizes[x].height > sizes[y].height : sizes[x].width > sizes[y].width;
-  });
-  for (const AtlasRect& r : sizes) a.width = std::max(a.width, r.width);
-  uint32_t x = 0, y = 0, shelf = 0;
+  a.width = width;
+  uint32_t x = 0, y = 0, shelf = 0, used = 0;
   for (size_t i : order) {
     AtlasRect& r = a.rects[i];
     if (x + r.width > a.width) {
@@ -319,10 +360,41 @@ AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes) {
     r.x = x;
     r.y = y;
     x += r.width;
+    used = std::max(used, x);
     shelf = std::max(shelf, r.height);
   }
+  a.width = used;
   a.height = y + shelf;
   return a;
+}
+
+}  // namespace
+
+AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes, uint32_t maxDim) {
+  AtlasLayout a;
+  a.rects = sizes;
+  if (sizes.empty()) return a;
+  std::vector<size_t> order(sizes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    return sizes[x].height != sizes[y].height ? sizes[x].height > sizes[y].height : sizes[x].width > sizes[y].width;
+  });
+  uint32_t widest = 0;
+  for (const AtlasRect& r : sizes) widest = std::max(widest, r.width);
+  // Widths from the widest rect up to 4x it: the squarest layout that fits maxDim (else the squarest).
+  auto worse = [&](const AtlasLayout& x, const AtlasLayout& y) {  // x is worse than y
+    const bool fitsX = !maxDim || (x.width <= maxDim && x.height <= maxDim);
+    const bool fitsY = !maxDim || (y.width <= maxDim && y.height <= maxDim);
+    if (fitsX != fitsY) return fitsY;
+    const uint32_t sx = std::max(x.width, x.height), sy = std::max(y.width, y.height);
+    return sx != sy ? sx > sy : uint64_t(x.width) * x.height > uint64_t(y.width) * y.height;
+  };
+  AtlasLayout best = packShelves(sizes, order, widest);
+  for (uint32_t k = 3; k <= 8; ++k) {
+    AtlasLayout c = packShelves(sizes, order, widest * k / 2);
+    if (worse(best, c)) best = std::move(c);
+  }
+  return best;
 }
 
 // ---- levels on the CPU ----------------------------------------------------------------------------------

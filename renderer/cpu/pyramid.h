@@ -81,6 +81,9 @@ PyramidNeeds pyramidNeeds(const RoughnessSummary& scene, const ShadingSettings& 
 // it is 0 (level 0). `probes` axes (0: the default, 48).
 std::vector<double> levelsForDistribution(const Environment& env, const RoughnessDistribution& d,
                                           const PyramidQuality& q, int probes = 0, int threads = 0);
+// Every t the panel can reach, in [0, 1], evenly (256 values of equal share): levelsForDistribution of it
+// is the set of levels from which prefiltered frames draw any t within the tolerance.
+RoughnessDistribution everyRoughness();
 
 // ---- the atlas -------------------------------------------------------------------------------------------
 
@@ -92,12 +95,13 @@ struct AtlasRect {
 // (H + 1) nodes + 2.
 AtlasRect environmentRectSize(int envW, int envH);
 AtlasRect levelRectSize(PyramidGrid g);
-// Shelf packing, tallest first; rects[i] keeps the order of `sizes`. Width: the widest rect.
+// Shelf packing, tallest first; rects[i] keeps the order of `sizes`. Width: from the widest rect up to 4x it,
+// whichever gives the squarest atlas that fits maxDim x maxDim (0: no limit).
 struct AtlasLayout {
   uint32_t width = 0, height = 0;
   std::vector<AtlasRect> rects;
 };
-AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes);
+AtlasLayout packAtlas(const std::vector<AtlasRect>& sizes, uint32_t maxDim = 0);
 
 // ---- a level built on the CPU, and the CPU mirror of lookups.glsl ------------------------------------------
 

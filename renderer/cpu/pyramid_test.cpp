@@ -313,6 +313,25 @@ TEST(Pyramid, AtlasPacksWithoutOverlap) {
   }
 }
 
+TEST(Pyramid, AtlasOfManyLevelsStaysSquareEnough) {
+  // The levels of every t of a 1024x512 map: several as wide as the map, many small ones. One shelf per
+  // wide level would make the atlas ten times taller than wide; a wider one fits a device's 8192.
+  std::vector<AtlasRect> sizes = {environmentRectSize(1024, 512)};
+  for (int i = 0; i < 8; ++i) sizes.push_back(levelRectSize({1024, 512}));
+  for (int i = 0; i < 12; ++i) sizes.push_back(levelRectSize({uint32_t(256 >> (i % 3)), uint32_t(128 >> (i % 3))}));
+  uint32_t column = 0;  // one shelf per wide level
+  for (size_t i = 0; i < 9; ++i) column += sizes[i].height;
+  const AtlasLayout fit = packAtlas(sizes, 4096);
+  EXPECT_LE(fit.width, 4096u);
+  EXPECT_LE(fit.height, 4096u);
+  EXPECT_LT(std::max(fit.width, fit.height), column * 2 / 3);
+  for (size_t i = 0; i < sizes.size(); ++i)
+    for (size_t k = 0; k < i; ++k) {
+      const AtlasRect &p = fit.rects[i], &o = fit.rects[k];
+      EXPECT_TRUE(p.x + p.width <= o.x || o.x + o.width <= p.x || p.y + p.height <= o.y || o.y + o.height <= p.y);
+    }
+}
+
 TEST(Pyramid, QualityFlag) {
   PyramidQuality q = parsePyramidQuality("nodes=20,density=2,tolerance=0.001,build=cpu");
   EXPECT_EQ(q.nodesPerCone, 20.0);

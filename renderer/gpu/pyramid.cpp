@@ -1,11 +1,17 @@
-// pyramid.cpp — the pyramid's atlas, its requests and its builds: CPU (FFT, uploaded) or GPU (prefilter.comp).
+// pyramid.cpp — the pyramid's atlas, its requests and its builds: CPU (FFT, on a worker thread, uploaded) or
+// GPU (prefilter.comp in slices).
 #include "renderer/gpu/pyramid.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <future>
+#include <optional>
 
 #include "prefilter.comp.h"
 #include "renderer/core/result.h"
@@ -27,35 +33,63 @@ struct GpuPyramidCompute {
   Buffer ringNodes;                        // the level being built: nodes per ring for every row
 };
 
+// What one background task is and what it gave.
+enum class TaskKind { Spectra, TexturePlan, RangePlan, Level };
+
+struct TaskResult {
+  std::shared_ptr<const PyramidSpectra> spectra;  // Spectra
+  std::vector<double> levels;                     // TexturePlan, RangePlan
+  std::optional<PyramidLevelData> level;          // Level (none when cancelled)
+};
+
+struct PyramidTask {
+  TaskKind kind = TaskKind::Spectra;
+  double t = 0.0;                      // Level
+  RoughnessDistribution distribution;  // TexturePlan
+  std::shared_ptr<std::atomic<bool>> cancel;
+  std::future<TaskResult> result;
+};
+
 struct GpuPyramidWork {
   std::shared_ptr<const PyramidSpectra> spectra;  // the environment's rows along u, for CPU builds
-  std::unique_ptr<CpuLevelBuild> cpu;
-  double cpuT = 0.0;
-  PyramidGrid cpuGrid;
-  int gpuLevel = -1;  // index in levels of the level prefilter.comp is writing
+  std::optional<PyramidTask> task;                // the worker's task (one at a time)
+  RoughnessDistribution cachedDistribution;       // levelsForDistribution's last answer
+  std::vector<double> cachedLevels;
+  // prefilter.comp's level in progress (the GPU builder): its t (< 0: none), rows done, rings, time.
+  double gpuT = -1.0;
   uint32_t gpuRow = 0;
   uint32_t gpuRings = 0;
   double gpuMs = 0.0;
-  RoughnessDistribution cachedDistribution;  // levelsForDistribution's last answer
-  std::vector<double> cachedLevels;
+  std::vector<std::pair<double, PyramidGrid>> grids;  // pyramidGridFor's answers (it walks the divisors)
+
+  ~GpuPyramidWork() {
+    if (task) {
+      task->cancel->store(true);
+      task->result.wait();  // a level stops within a slice of its build; a plan runs to its end
+    }
+  }
 };
 
 namespace {
 
 constexpr uint32_t kMaxLevels = DE_PYRAMID_MAX_LEVELS - 1;  // level 0 is the environment
 constexpr double kMaxAtlasBytes = 256.0 * 1048576.0;        // levels not asked for are dropped beyond this
+constexpr double kWorkerSliceMs = 50.0;  // how often a background level build looks at its cancel flag
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
-bool isWanted(const GpuPyramid& p, double t) {
-  return std::find(p.wanted.begin(), p.wanted.end(), t) != p.wanted.end();
-}
+bool contains(const std::vector<double>& v, double t) { return std::find(v.begin(), v.end(), t) != v.end(); }
 
 int findLevel(const GpuPyramid& p, double t) {
   for (size_t i = 0; i < p.levels.size(); ++i)
     if (p.levels[i].t == t) return int(i);
   return -1;
+}
+
+bool isReady(const GpuPyramid& p, double t) {
+  const int i = findLevel(p, t);
+  return i >= 0 && p.levels[i].ready;
 }
 
 void releaseCompute(const VulkanContext& ctx, GpuPyramidCompute& c) {
@@ -142,38 +176,119 @@ void uploadRect(const VulkanContext& ctx, const Image& atlas, const AtlasRect& r
   }
 }
 
-// A new atlas for the environment, the resident levels worth keeping and `extra` (not ready yet, last in
-// p.levels): old rects copied on the GPU. Waits for the device (frames may read the old atlas).
-void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extra) {
-  // Keep: every wanted level, then the most recently wanted others while they fit.
+double texelBytes(const GpuPyramid& p) { return p.atlas.format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8.0 : 16.0; }
+
+PyramidGrid gridOf(const GpuPyramid& p, double t) {
+  std::vector<std::pair<double, PyramidGrid>>& cache = p.work->grids;
+  for (const auto& [at, g] : cache)
+    if (at == t) return g;
+  const EnvLevel& top = p.env->levels[0];
+  cache.push_back({t, pyramidGridFor(t, top.width, top.height, p.quality)});
+  return cache.back().second;
+}
+
+// How far t is from what the last request shows (the range is built nearest first).
+double distanceToNeeds(const GpuPyramid& p, double t) {
+  double d = p.needs.values.empty() && p.needs.textured.empty() ? t : 2.0;
+  for (double v : p.needs.values) d = std::min(d, std::abs(t - v));
+  if (!p.needs.textured.empty()) d = std::min(d, std::max({0.0, p.needs.textured.lo - t, t - p.needs.textured.hi}));
+  return d;
+}
+
+// The levels the atlas holds a place for: every wanted level, then the range's levels nearest the request
+// first (a wider cone first where two are as near: it is the cheaper), while the table and kMaxAtlasBytes
+// allow. The range's levels beyond that are left out (those t then fall back as before the range).
+std::vector<double> residentSet(const GpuPyramid& p) {
+  std::vector<double> set = p.wanted;
+  if (!p.rangeWanted || !p.rangeResolved) return set;
+  std::vector<double> order;
+  for (double t : p.range)
+    if (!contains(set, t)) order.push_back(t);
+  std::stable_sort(order.begin(), order.end(), [&](double a, double b) {
+    const double da = distanceToNeeds(p, a), db = distanceToNeeds(p, b);
+    return da != db ? da < db : a > b;
+  });
+  auto bytesOf = [&](double t) {
+    const AtlasRect r = levelRectSize(gridOf(p, t));
+    return double(r.width) * r.height * texelBytes(p);
+  };
+  double bytes = double(p.envRect.width) * p.envRect.height * texelBytes(p);
+  for (double t : set) bytes += bytesOf(t);
+  for (double t : order) {
+    const double b = bytesOf(t);
+    if (set.size() >= kMaxLevels || bytes + b > kMaxAtlasBytes) break;
+    set.push_back(t);
+    bytes += b;
+  }
+  return set;
+}
+
+// A level of the resident set has no place in the atlas yet (or there is no atlas).
+bool needsRepack(const GpuPyramid& p) {
+  if (!p.atlas.image) return true;
+  for (double t : residentSet(p))
+    if (findLevel(p, t) < 0) return true;
+  return false;
+}
+
+// What a new atlas holds: the environment, then `keep` (ready levels are copied, the others get a place).
+struct Packing {
   std::vector<GpuPyramidLevel> keep;
-  for (const GpuPyramidLevel& l : p.levels)
-    if (l.ready && isWanted(p, l.t)) keep.push_back(l);
+  AtlasLayout layout;
+};
+
+Packing planPacking(const VulkanContext& ctx, const GpuPyramid& p) {
+  const std::vector<double> resident = residentSet(p);
+  Packing k;
+  for (double t : resident) {
+    const int i = findLevel(p, t);
+    if (i >= 0 && p.levels[i].ready) {
+      k.keep.push_back(p.levels[i]);
+    } else {
+      GpuPyramidLevel l;  // a place for it, filled when its build is done
+      l.t = t;
+      l.grid = gridOf(p, t);
+      k.keep.push_back(l);
+    }
+    k.keep.back().lastWanted = p.generation;
+  }
+  // Then the most recently wanted others while they fit.
   std::vector<GpuPyramidLevel> others;
   for (const GpuPyramidLevel& l : p.levels)
-    if (l.ready && !isWanted(p, l.t)) others.push_back(l);
+    if (l.ready && !contains(resident, l.t)) others.push_back(l);
   std::sort(others.begin(), others.end(),
             [](const GpuPyramidLevel& a, const GpuPyramidLevel& b) { return a.lastWanted > b.lastWanted; });
-  const double texelBytes = p.atlas.format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8.0 : 16.0;
-  auto bytesOf = [&](const AtlasRect& r) { return double(r.width) * r.height * texelBytes; };
-  double total = bytesOf(p.envRect) + (extra ? bytesOf(levelRectSize(extra->grid)) : 0.0);
-  for (const GpuPyramidLevel& l : keep) total += bytesOf(l.rect);
+  auto bytesOf = [&](const AtlasRect& r) { return double(r.width) * r.height * texelBytes(p); };
+  double total = bytesOf(p.envRect);
+  for (const GpuPyramidLevel& l : k.keep) total += bytesOf(levelRectSize(l.grid));
   for (const GpuPyramidLevel& l : others) {
-    if (keep.size() + (extra ? 1 : 0) >= kMaxLevels || total + bytesOf(l.rect) > kMaxAtlasBytes) break;
-    keep.push_back(l);
+    if (k.keep.size() >= kMaxLevels || total + bytesOf(l.rect) > kMaxAtlasBytes) break;
+    k.keep.push_back(l);
     total += bytesOf(l.rect);
   }
-  while (keep.size() + (extra ? 1 : 0) > kMaxLevels) keep.pop_back();  // more wanted than the table holds
-  std::vector<AtlasRect> sizes = {environmentRectSize(int(p.envRect.width) - 2, int(p.envRect.height) - 2)};
-  for (const GpuPyramidLevel& l : keep) sizes.push_back(levelRectSize(l.grid));
-  if (extra) sizes.push_back(levelRectSize(extra->grid));
-  AtlasLayout layout = packAtlas(sizes);
+  if (k.keep.size() > kMaxLevels) k.keep.resize(kMaxLevels);  // more wanted than the table holds
   const uint32_t maxDim = ctx.properties.limits.maxImageDimension2D;
-  if (layout.width > maxDim || layout.height > maxDim)
-    throw InputError{"the roughness pyramid's atlas (" + std::to_string(layout.width) + "x" +
-                     std::to_string(layout.height) + ") is larger than this device's maxImageDimension2D (" +
-                     std::to_string(maxDim) + "); use a smaller environment"};
+  for (;;) {
+    std::vector<AtlasRect> sizes = {environmentRectSize(int(p.envRect.width) - 2, int(p.envRect.height) - 2)};
+    for (const GpuPyramidLevel& l : k.keep) sizes.push_back(levelRectSize(l.grid));
+    k.layout = packAtlas(sizes, maxDim);
+    if (k.layout.width <= maxDim && k.layout.height <= maxDim) return k;
+    // Too large for the device: drop the last level that was not asked for, else refuse.
+    auto extra = std::find_if(k.keep.rbegin(), k.keep.rend(),
+                              [&](const GpuPyramidLevel& l) { return !contains(p.wanted, l.t); });
+    if (extra == k.keep.rend())
+      throw InputError{"the roughness pyramid's atlas (" + std::to_string(k.layout.width) + "x" +
+                       std::to_string(k.layout.height) + ") is larger than this device's maxImageDimension2D (" +
+                       std::to_string(maxDim) + "); use a smaller environment"};
+    k.keep.erase(std::next(extra).base());
+  }
+}
 
+// A new atlas for the environment and the resident set (rects of the ready levels copied on the GPU).
+// Waits for the device (frames may read the old atlas). A prefilter.comp level in progress starts again.
+void repack(const VulkanContext& ctx, GpuPyramid& p) {
+  Packing k = planPacking(ctx, p);
+  const AtlasLayout& layout = k.layout;
   vkDeviceWaitIdle(ctx.device);
   Image next =
       createImage(ctx, {p.atlas.format, layout.width, layout.height, 1, 1,
@@ -183,10 +298,6 @@ void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extr
     OnFailure undo{[&] { destroyImage(ctx, next); }};
     submitNow(ctx, [&](VkCommandBuffer cmd) {
       transitionImage(cmd, next, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-      VkClearColorValue zero{};
-      VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      vkCmdClearColorImage(cmd, next.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &zero, 1, &all);
-      transitionImage(cmd, next, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
       std::vector<VkImageCopy> copies;
       auto copy = [&](const AtlasRect& from, const AtlasRect& to) {
         VkImageCopy c{};
@@ -197,7 +308,8 @@ void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extr
         copies.push_back(c);
       };
       if (p.atlas.image) copy(p.envRect, layout.rects[0]);
-      for (size_t i = 0; i < keep.size(); ++i) copy(keep[i].rect, layout.rects[i + 1]);
+      for (size_t i = 0; i < k.keep.size(); ++i)
+        if (k.keep[i].ready) copy(k.keep[i].rect, layout.rects[i + 1]);
       if (!copies.empty()) {
         transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
         vkCmdCopyImage(cmd, p.atlas.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, next.image,
@@ -210,13 +322,9 @@ void repack(const VulkanContext& ctx, GpuPyramid& p, const GpuPyramidLevel* extr
   destroyImage(ctx, p.atlas);
   p.atlas = next;
   p.envRect = layout.rects[0];
-  for (size_t i = 0; i < keep.size(); ++i) keep[i].rect = layout.rects[i + 1];
-  if (extra) {
-    keep.push_back(*extra);
-    keep.back().rect = layout.rects.back();
-  }
-  // Levels dropped here lose their place; a GPU build in progress keeps its index only if it is `extra`.
-  p.levels = keep;
+  for (size_t i = 0; i < k.keep.size(); ++i) k.keep[i].rect = layout.rects[i + 1];
+  p.levels = std::move(k.keep);
+  p.work->gpuT = -1.0;  // its rows were not copied
   if (fresh) uploadRect(ctx, p.atlas, p.envRect, environmentTexels(p.env->levels.at(0)));
   ++p.tableVersion;
 }
@@ -228,11 +336,31 @@ void finishLevel(GpuPyramid& p, GpuPyramidLevel& l, double ms) {
   ++p.tableVersion;
 }
 
-// The next wanted level that is not resident, or < 0.
-double nextMissing(const GpuPyramid& p) {
+// The next level to build: a wanted one first, then the range's in residentSet's order; < 0: none.
+double nextToBuild(const GpuPyramid& p, bool rangeToo) {
   for (double t : p.wanted)
-    if (findLevel(p, t) < 0) return t;
+    if (!isReady(p, t)) return t;
+  if (!rangeToo) return -1.0;
+  for (double t : residentSet(p))
+    if (!isReady(p, t)) return t;
   return -1.0;
+}
+
+// A CPU-built level into its place (repacking first if it has none), ready for the shader.
+void placeLevel(const VulkanContext& ctx, GpuPyramid& p, PyramidLevelData d, bool& atlasChanged) {
+  if (findLevel(p, d.t) < 0 || needsRepack(p)) {
+    repack(ctx, p);
+    atlasChanged = true;
+  }
+  const int i = findLevel(p, d.t);
+  if (i < 0 || p.levels[i].ready) return;  // no longer held (the table is full of wanted levels)
+  GpuPyramidLevel& l = p.levels[i];
+  l.grid = d.grid;
+  l.builtBy = PyramidBuilder::Cpu;
+  l.interpolationMse = d.interpolationMse;
+  l.correctionVariance = d.correctionVariance;
+  uploadRect(ctx, p.atlas, l.rect, levelTexels(d));
+  finishLevel(p, l, d.buildMs);
 }
 
 // prefilterRingNodes for every node row of a level (rotation about +Y leaves the counts alone), in a
@@ -272,17 +400,208 @@ uint32_t bandRows(const GpuPyramid& p, const GpuPyramidLevel& l) {
   return std::max(1u, rows);
 }
 
+// ---- the worker's tasks ------------------------------------------------------------------------------
+
+// Nice 10: the frames' threads (lavapipe's, the window's) come first, but unlike SCHED_IDLE, which runs only
+// on a core nothing else wants, another program's load cannot starve the build (a compile beside the viewer
+// would stop it for good). The frame loop leaves the cores to it between still frames while it builds.
+// Only ever lowers the priority, which needs no privilege; the build's own threads inherit it.
+void lowPriority() { setpriority(PRIO_PROCESS, 0, 10); }
+
+struct TaskInput {
+  TaskKind kind = TaskKind::Spectra;
+  std::shared_ptr<const Environment> env;
+  std::shared_ptr<const PyramidSpectra> spectra;
+  PyramidQuality quality;
+  double t = 0.0;
+  RoughnessDistribution distribution;
+};
+
+// One task, on whichever thread runs it; `cancel` (may be null) stops a level between slices.
+TaskResult runTask(const TaskInput& in, const std::atomic<bool>* cancel) {
+  TaskResult r;
+  const Environment& env = *in.env;
+  switch (in.kind) {
+    case TaskKind::Spectra: r.spectra = makePyramidSpectra(env); break;
+    case TaskKind::TexturePlan: r.levels = levelsForDistribution(env, in.distribution, in.quality); break;
+    case TaskKind::RangePlan: r.levels = levelsForDistribution(env, everyRoughness(), in.quality); break;
+    case TaskKind::Level: {
+      const EnvLevel& top = env.levels[0];
+      CpuLevelBuild b(in.spectra, in.t, pyramidGridFor(in.t, top.width, top.height, in.quality), in.quality.density);
+      while (!b.step(cancel ? kWorkerSliceMs : -1.0))
+        if (cancel && cancel->load()) return r;
+      r.level = b.take();
+      break;
+    }
+  }
+  return r;
+}
+
+TaskInput inputFor(const GpuPyramid& p, TaskKind kind, double t) {
+  return TaskInput{kind, p.env, p.work->spectra, p.quality, t, p.needs.textured};
+}
+
+// Starts `kind` on a thread of its own at low priority: it gets the cores the frames leave.
+void startTask(GpuPyramid& p, TaskKind kind, double t) {
+  PyramidTask task;
+  task.kind = kind;
+  task.t = t;
+  task.distribution = p.needs.textured;
+  task.cancel = std::make_shared<std::atomic<bool>>(false);
+  const TaskInput in = inputFor(p, kind, t);
+  task.result = std::async(std::launch::async, [in, cancel = task.cancel, wake = p.onBackgroundDone] {
+    lowPriority();
+    struct WakeOnExit {
+      const std::function<void()>& f;
+      ~WakeOnExit() {
+        if (f) f();
+      }
+    } wakeOnExit{wake};
+    return runTask(in, cancel.get());
+  });
+  p.work->task = std::move(task);
+}
+
+// The texture plan's answer: `wanted` resolved from the cache.
+void resolveFromCache(GpuPyramid& p) {
+  PyramidNeeds needs = p.needs;
+  p.resolved = false;
+  p.needs = PyramidNeeds{};
+  requestGpuPyramid(p, needs);
+}
+
+// What a finished task gave, into the pyramid (levels no longer wanted are dropped).
+void applyTask(const VulkanContext& ctx, GpuPyramid& p, PyramidTask& task, bool& atlasChanged) {
+  GpuPyramidWork& w = *p.work;
+  TaskResult r = task.result.get();  // rethrows what the task threw
+  switch (task.kind) {
+    case TaskKind::Spectra: w.spectra = std::move(r.spectra); break;
+    case TaskKind::TexturePlan:
+      w.cachedDistribution = task.distribution;
+      w.cachedLevels = std::move(r.levels);
+      if (!p.resolved && p.needs.textured == task.distribution) resolveFromCache(p);
+      break;
+    case TaskKind::RangePlan:
+      p.range = std::move(r.levels);
+      p.rangeResolved = true;
+      break;
+    case TaskKind::Level:
+      if (r.level && contains(residentSet(p), r.level->t)) placeLevel(ctx, p, std::move(*r.level), atlasChanged);
+      break;
+  }
+}
+
+// Takes the worker's task if it is done (or waits for it); cancels a level no longer held.
+void collectTask(const VulkanContext& ctx, GpuPyramid& p, bool wait, bool& atlasChanged) {
+  GpuPyramidWork& w = *p.work;
+  if (!w.task) return;
+  if (w.task->kind == TaskKind::Level && !contains(residentSet(p), w.task->t)) w.task->cancel->store(true);
+  if (!wait && w.task->result.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  PyramidTask task = std::move(*w.task);
+  w.task.reset();
+  applyTask(ctx, p, task, atlasChanged);
+}
+
+// The worker's next task, if it is free: the texture plan, the spectra, a level, the range's plan.
+void scheduleTask(GpuPyramid& p) {
+  GpuPyramidWork& w = *p.work;
+  if (w.task) return;
+  if (!p.resolved) return startTask(p, TaskKind::TexturePlan, 0.0);
+  const double t = p.builder == PyramidBuilder::Cpu ? nextToBuild(p, true) : -1.0;
+  if (t >= 0.0) return startTask(p, w.spectra ? TaskKind::Level : TaskKind::Spectra, t);
+  if (p.rangeWanted && !p.rangeResolved && nextToBuild(p, false) < 0) startTask(p, TaskKind::RangePlan, 0.0);
+}
+
+// ---- prefilter.comp (the GPU builder) --------------------------------------------------------------------
+
+// One band of rows of the level in progress, starting the next level to build first; false: nothing to do.
+bool gpuBand(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout, VkDescriptorSet frameSet,
+             bool rangeToo, bool& atlasChanged) {
+  GpuPyramidWork& w = *p.work;
+  if (w.gpuT >= 0.0 && findLevel(p, w.gpuT) < 0) w.gpuT = -1.0;  // dropped
+  if (w.gpuT < 0.0) {
+    const double t = nextToBuild(p, rangeToo);
+    if (t < 0.0) return false;
+    if (findLevel(p, t) < 0) {
+      repack(ctx, p);
+      atlasChanged = true;
+    }
+    GpuPyramidLevel& l = p.levels[findLevel(p, t)];
+    l.builtBy = PyramidBuilder::Gpu;
+    w.gpuT = t;
+    w.gpuRow = 0;
+    w.gpuMs = 0.0;
+    w.gpuRings = shading::prefilterRings(t, p.env->levels[0].height, p.quality.density);
+    writeRingNodes(ctx, computeFor(ctx, p, frameLayout), p, l, w.gpuRings);
+  }
+  GpuPyramidLevel& l = p.levels[findLevel(p, w.gpuT)];
+  GpuPyramidCompute& c = computeFor(ctx, p, frameLayout);
+  bindAtlas(ctx, c, p.atlas);
+  const uint32_t total = l.grid.height + 3;
+  const uint32_t rows = std::min(bandRows(p, l), total - w.gpuRow);
+  const auto t0 = Clock::now();
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.pipeline);
+    VkDescriptorSet sets[2] = {frameSet, c.atlasSet};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
+    gpu::PrefilterParams pp{};
+    pp.rect = glm::vec4(float(l.rect.x + 1), float(l.rect.y + 1), float(l.grid.width), float(l.grid.height));
+    pp.kernel = glm::vec4(float(l.t), float(p.quality.density), float(w.gpuRow), float(w.gpuRings));
+    pp.source = glm::vec4(float(p.env->levels[0].width), float(p.env->levels[0].height), 0.0f, 0.0f);
+    vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
+    vkCmdDispatch(cmd, (l.grid.width + 3 + 7) / 8, (rows + 7) / 8, 1);
+    transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+  });
+  w.gpuMs += msSince(t0);
+  w.gpuRow += rows;
+  if (w.gpuRow >= total) {
+    finishLevel(p, l, w.gpuMs);
+    w.gpuT = -1.0;
+  }
+  return true;
+}
+
+// budgetMs < 0: every wanted level now, on this thread.
+bool buildWantedNow(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout,
+                    VkDescriptorSet frameSet) {
+  GpuPyramidWork& w = *p.work;
+  bool atlasChanged = false;
+  collectTask(ctx, p, true, atlasChanged);
+  if (!p.resolved) {
+    TaskResult r = runTask(inputFor(p, TaskKind::TexturePlan, 0.0), nullptr);
+    w.cachedDistribution = p.needs.textured;
+    w.cachedLevels = std::move(r.levels);
+    resolveFromCache(p);
+  }
+  if (needsRepack(p)) {
+    repack(ctx, p);
+    atlasChanged = true;
+  }
+  if (p.builder == PyramidBuilder::Gpu) {
+    while (gpuBand(ctx, p, frameLayout, frameSet, false, atlasChanged)) {}
+    return atlasChanged;
+  }
+  for (double t; (t = nextToBuild(p, false)) >= 0.0;) {
+    if (!w.spectra) w.spectra = runTask(inputFor(p, TaskKind::Spectra, t), nullptr).spectra;
+    TaskResult r = runTask(inputFor(p, TaskKind::Level, t), nullptr);
+    placeLevel(ctx, p, std::move(*r.level), atlasChanged);
+  }
+  return atlasChanged;
+}
+
 }  // namespace
 
-GpuPyramid createGpuPyramid(const VulkanContext& ctx, const Environment& env, const PyramidQuality& quality) {
+GpuPyramid createGpuPyramid(const VulkanContext& ctx, std::shared_ptr<const Environment> env,
+                            const PyramidQuality& quality) {
   GpuPyramid p;
-  p.env = &env;
+  p.env = std::move(env);
   p.quality = quality;
   p.builder = quality.builder;
   if (p.builder == PyramidBuilder::Auto)
     p.builder = ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? PyramidBuilder::Cpu : PyramidBuilder::Gpu;
   p.atlas.format = atlasFormat(ctx, p.builder == PyramidBuilder::Gpu);
-  p.envRect = environmentRectSize(env.levels.at(0).width, env.levels.at(0).height);
+  p.envRect = environmentRectSize(p.env->levels.at(0).width, p.env->levels.at(0).height);
   SamplerDesc sd;
   sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
   sd.u = sd.v = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
@@ -293,6 +612,7 @@ GpuPyramid createGpuPyramid(const VulkanContext& ctx, const Environment& env, co
 }
 
 void destroyGpuPyramid(const VulkanContext& ctx, GpuPyramid& p) {
+  p.work.reset();  // waits for the worker's task (cancelled)
   if (p.compute) releaseCompute(ctx, *p.compute);
   if (p.sampler) vkDestroySampler(ctx.device, p.sampler, nullptr);
   destroyImage(ctx, p.atlas);
@@ -304,7 +624,7 @@ void requestGpuPyramid(GpuPyramid& p, const PyramidNeeds& needs) {
   p.needs = needs;
   p.resolved = false;
   ++p.generation;
-  // What is known now; the textured distribution's levels come with the next step.
+  // What is known now; the textured distribution's levels come with a later step.
   p.wanted = needs.values;
   if (needs.textured.empty() || needs.textured == p.work->cachedDistribution) {
     if (!needs.textured.empty())
@@ -316,112 +636,58 @@ void requestGpuPyramid(GpuPyramid& p, const PyramidNeeds& needs) {
   p.wanted.erase(std::unique(p.wanted.begin(), p.wanted.end()), p.wanted.end());
   if (p.wanted.size() > kMaxLevels) p.wanted.resize(kMaxLevels);
   for (GpuPyramidLevel& l : p.levels)
-    if (isWanted(p, l.t)) l.lastWanted = p.generation;
+    if (contains(p.wanted, l.t)) l.lastWanted = p.generation;
 }
+
+void requestGpuPyramidRange(GpuPyramid& p, bool wanted) { p.rangeWanted = wanted; }
 
 bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout,
                     VkDescriptorSet frameSet, double budgetMs) {
+  if (budgetMs < 0.0) return buildWantedNow(ctx, p, frameLayout, frameSet);
   const auto start = Clock::now();
-  const bool bounded = budgetMs >= 0.0;
-  auto left = [&] { return bounded ? std::max(0.0, budgetMs - msSince(start)) : -1.0; };
-  auto out = [&] { return bounded && msSince(start) >= budgetMs; };
-  GpuPyramidWork& w = *p.work;
   bool atlasChanged = false;
-  if (!p.resolved) {
-    w.cachedLevels = levelsForDistribution(*p.env, p.needs.textured, p.quality);
-    w.cachedDistribution = p.needs.textured;
-    PyramidNeeds needs = p.needs;
-    p.resolved = false;
-    p.needs = PyramidNeeds{};
-    requestGpuPyramid(p, needs);  // now resolved from the cache
-  }
-  if (!p.atlas.image) {
-    repack(ctx, p, nullptr);
+  collectTask(ctx, p, false, atlasChanged);
+  if ((p.resolved || !p.atlas.image) && needsRepack(p)) {
+    repack(ctx, p);
     atlasChanged = true;
   }
-  while (!out()) {
-    if (w.cpu) {
-      if (!isWanted(p, w.cpuT)) {
-        w.cpu.reset();
-        continue;
-      }
-      if (!w.cpu->step(left())) break;
-      PyramidLevelData d = w.cpu->take();
-      w.cpu.reset();
-      GpuPyramidLevel l;
-      l.t = d.t;
-      l.grid = d.grid;
-      l.builtBy = PyramidBuilder::Cpu;
-      l.lastWanted = p.generation;
-      repack(ctx, p, &l);
-      atlasChanged = true;
-      GpuPyramidLevel& placed = p.levels.back();
-      placed.interpolationMse = d.interpolationMse;
-      placed.correctionVariance = d.correctionVariance;
-      uploadRect(ctx, p.atlas, placed.rect, levelTexels(d));
-      finishLevel(p, placed, d.buildMs);
-      continue;
-    }
-    if (w.gpuLevel >= 0) {
-      if (w.gpuLevel >= int(p.levels.size()) || !isWanted(p, p.levels[w.gpuLevel].t)) {
-        if (w.gpuLevel < int(p.levels.size())) p.levels.erase(p.levels.begin() + w.gpuLevel);
-        w.gpuLevel = -1;
-        continue;
-      }
-      GpuPyramidLevel& l = p.levels[w.gpuLevel];
-      GpuPyramidCompute& c = computeFor(ctx, p, frameLayout);
-      bindAtlas(ctx, c, p.atlas);
-      const uint32_t total = l.grid.height + 3;
-      const uint32_t rows = std::min(bandRows(p, l), total - w.gpuRow);
-      const auto t0 = Clock::now();
-      submitNow(ctx, [&](VkCommandBuffer cmd) {
-        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL);
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.pipeline);
-        VkDescriptorSet sets[2] = {frameSet, c.atlasSet};
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, c.layout, 0, 2, sets, 0, nullptr);
-        gpu::PrefilterParams pp{};
-        pp.rect = glm::vec4(float(l.rect.x + 1), float(l.rect.y + 1), float(l.grid.width), float(l.grid.height));
-        pp.kernel = glm::vec4(float(l.t), float(p.quality.density), float(w.gpuRow), float(w.gpuRings));
-        pp.source = glm::vec4(float(p.env->levels[0].width), float(p.env->levels[0].height), 0.0f, 0.0f);
-        vkCmdPushConstants(cmd, c.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(pp), &pp);
-        vkCmdDispatch(cmd, (l.grid.width + 3 + 7) / 8, (rows + 7) / 8, 1);
-        transitionImage(cmd, p.atlas, VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-      });
-      w.gpuMs += msSince(t0);
-      w.gpuRow += rows;
-      if (w.gpuRow >= total) {
-        finishLevel(p, l, w.gpuMs);
-        w.gpuLevel = -1;
-      }
-      continue;
-    }
-    const double t = nextMissing(p);
-    if (t < 0.0) break;
-    const EnvLevel& top = p.env->levels[0];
-    const PyramidGrid grid = pyramidGridFor(t, top.width, top.height, p.quality);
-    if (p.builder == PyramidBuilder::Cpu) {
-      const auto t0 = Clock::now();
-      if (!w.spectra) w.spectra = makePyramidSpectra(*p.env);
-      w.cpu = std::make_unique<CpuLevelBuild>(w.spectra, t, grid, p.quality.density);
-      w.cpuT = t;
-      w.cpuGrid = grid;
-      (void)t0;
-    } else {
-      GpuPyramidLevel l;
-      l.t = t;
-      l.grid = grid;
-      l.builtBy = PyramidBuilder::Gpu;
-      l.lastWanted = p.generation;
-      repack(ctx, p, &l);
-      atlasChanged = true;
-      w.gpuLevel = int(p.levels.size()) - 1;
-      w.gpuRow = 0;
-      w.gpuMs = 0.0;
-      w.gpuRings = shading::prefilterRings(t, top.height, p.quality.density);
-      writeRingNodes(ctx, computeFor(ctx, p, frameLayout), p, p.levels.back(), w.gpuRings);
-    }
-  }
+  scheduleTask(p);
+  if (p.builder == PyramidBuilder::Gpu && p.resolved)
+    while (msSince(start) < budgetMs && gpuBand(ctx, p, frameLayout, frameSet, true, atlasChanged)) {}
   return atlasChanged;
+}
+
+bool gpuPyramidBusy(const GpuPyramid& p) {
+  if (!p.env) return false;
+  if (p.work->task || !p.resolved || p.work->gpuT >= 0.0) return true;
+  if (p.rangeWanted && !p.rangeResolved) return true;
+  return nextToBuild(p, true) >= 0.0 || needsRepack(p);
+}
+
+bool gpuPyramidCovers(const GpuPyramid& p, const PyramidNeeds& needs) {
+  if (!p.atlas.image) return false;
+  std::vector<double> ready = {0.0};  // level 0: the environment
+  for (const GpuPyramidLevel& l : p.levels)
+    if (l.ready) ready.push_back(l.t);
+  std::sort(ready.begin(), ready.end());
+  // [lo, hi] is covered when a built level is at it, or the built levels around it have no level of the
+  // range between them (the range's spacing bounds the interpolation error).
+  auto covered = [&](double lo, double hi) {
+    lo = double(float(lo)), hi = double(float(hi));
+    auto above = std::lower_bound(ready.begin(), ready.end(), hi);
+    if (above == ready.end()) return false;
+    const double b = *above, a = *(std::upper_bound(ready.begin(), ready.end(), lo) - 1);
+    if (lo == hi && (a == lo || b == lo)) return true;
+    if (!p.rangeWanted || !p.rangeResolved) return false;
+    for (double t : p.range)
+      if (t > a && t < b && !isReady(p, t)) return false;
+    return true;
+  };
+  for (double v : needs.values)
+    if (!covered(v, v)) return false;
+  if (needs.textured.empty()) return true;
+  if (p.resolved && needs == p.needs && gpuPyramidReady(p)) return true;  // the texture's own levels
+  return covered(needs.textured.lo, needs.textured.hi);
 }
 
 bool gpuPyramidReady(const GpuPyramid& p) {
@@ -486,6 +752,17 @@ double gpuPyramidFirstFrameSamples(const GpuPyramid& p) {
     worth = std::max(worth, std::min(w, 1e7));
   }
   return worth;
+}
+
+bool gpuPyramidErrorEstimate(const GpuPyramid& p, double& rms, double& variance) {
+  rms = variance = 0.0;
+  for (double t : p.wanted) {
+    const int i = findLevel(p, t);
+    if (i < 0 || !p.levels[i].ready || !(p.levels[i].interpolationMse > 0.0)) return false;
+    rms = std::max(rms, std::sqrt(p.levels[i].interpolationMse));
+    variance = std::max(variance, p.levels[i].correctionVariance);
+  }
+  return true;
 }
 
 std::string describeGpuPyramid(const GpuPyramid& p) {

@@ -1,7 +1,9 @@
 // pyramid.h — the roughness pyramid on the GPU: one atlas holding the environment (level 0) and the levels
-// built so far, the levels a shading asks for, and their builds in slices (the CPU's FFT build, uploaded,
-// or prefilter.comp on the GPU), so that a frame loop can build between frames and never stall.
+// built so far, the levels a shading asks for (and, in the background, the levels for every t), and their
+// builds: the CPU's FFT build on a worker thread at low priority (nice 10), uploaded between frames, or
+// prefilter.comp on the GPU in slices, so that a frame loop never waits for a build.
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,16 +42,24 @@ struct GpuPyramidCompute;  // prefilter.comp's pipeline (pyramid.cpp)
 struct GpuPyramidWork;     // the level being built and the queue (pyramid.cpp)
 
 struct GpuPyramid {
-  const Environment* env = nullptr;  // the host copy the renderer keeps (level 0 and mips)
+  std::shared_ptr<const Environment> env;  // the host copy (level 0 and mips); the worker holds it too
   PyramidQuality quality;
   PyramidBuilder builder = PyramidBuilder::Cpu;  // Auto resolved for this device
   Image atlas;                                   // in SHADER_READ_ONLY_OPTIMAL between builds
   VkSampler sampler = VK_NULL_HANDLE;
   AtlasRect envRect;
-  std::vector<GpuPyramidLevel> levels;    // resident, any order
-  std::vector<double> wanted;             // what the last request resolved to, ascending
-  PyramidNeeds needs;                     // the last request
-  bool resolved = false;                  // `wanted` is up to date with `needs`
+  std::vector<GpuPyramidLevel> levels;  // resident, any order
+  std::vector<double> wanted;           // what the last request resolved to, ascending
+  PyramidNeeds needs;                   // the last request
+  bool resolved = false;                // `wanted` is up to date with `needs`
+  // Every t in [0, 1] (requestGpuPyramidRange): the levels from which prefiltered frames draw any t within
+  // the tolerance (levelsForDistribution of everyRoughness()), built after `wanted`, nearest the t asked
+  // for first.
+  bool rangeWanted = false;
+  bool rangeResolved = false;
+  std::vector<double> range;  // ascending, once resolved
+  // Called on the worker thread when a background task ends (the viewer wakes its event wait with it).
+  std::function<void()> onBackgroundDone;
   uint64_t generation = 0;                // bumps with every new request
   uint64_t tableVersion = 0;              // bumps whenever the levels the shader sees change
   std::vector<PyramidBuildRecord> built;  // every level finished since the environment was set
@@ -58,21 +68,32 @@ struct GpuPyramid {
 };
 
 // Starts an empty pyramid for `env` (nothing on the GPU until the first request needs it).
-GpuPyramid createGpuPyramid(const VulkanContext& ctx, const Environment& env, const PyramidQuality& quality);
+GpuPyramid createGpuPyramid(const VulkanContext& ctx, std::shared_ptr<const Environment> env,
+                            const PyramidQuality& quality);
 void destroyGpuPyramid(const VulkanContext& ctx, GpuPyramid& p);
 
 // Asks for the levels `needs` shows (cheap when nothing changed; the textured distribution's levels are
-// resolved by the next step).
+// resolved by a later step).
 void requestGpuPyramid(GpuPyramid& p, const PyramidNeeds& needs);
+// Asks for (or drops) the levels of every t, built in the background after the ones `needs` shows.
+void requestGpuPyramidRange(GpuPyramid& p, bool wanted);
 
-// Builds for about budgetMs (< 0: everything asked for). `frameLayout`/`frameSet`: set 0 of the frame (the
-// GPU build reads the environment through it). May recreate the atlas (waits for the device first);
-// returns true when the atlas changed, so that the caller rewrites its descriptors.
+// budgetMs < 0: builds every level `needs` asked for now, on this thread (a background task still running
+// is waited for first). budgetMs >= 0: never waits for a build: takes what the worker finished (uploads
+// it), gives it the next task (the CPU builder) or runs prefilter.comp for about budgetMs (the GPU
+// builder). `frameLayout`/`frameSet`: set 0 of the frame (the GPU build reads the environment through it).
+// May recreate the atlas (waits for the device first); returns true when the atlas changed, so that the
+// caller rewrites its descriptors.
 bool stepGpuPyramid(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout,
                     VkDescriptorSet frameSet, double budgetMs);
+// A build is running or due (a step would start or take one): a frame loop keeps calling stepGpuPyramid.
+bool gpuPyramidBusy(const GpuPyramid& p);
 
 // Every level asked for is built.
 bool gpuPyramidReady(const GpuPyramid& p);
+// Prefiltered frames draw what `needs` shows within the pyramid's tolerance now: every t is a built level
+// or lies between two built levels with no level of the range between them.
+bool gpuPyramidCovers(const GpuPyramid& p, const PyramidNeeds& needs);
 // The shader can interpolate every asked-for t between resident levels (possibly not the exact ones yet).
 bool gpuPyramidUsable(const GpuPyramid& p);
 // Ready levels in the table the shader reads (PyramidParams), level 0 included.
@@ -83,6 +104,10 @@ VkDeviceSize gpuPyramidBytes(const GpuPyramid& p);
 // that keeps the running mean below the first frame's error; docs/performance.md). Levels without an
 // estimate count 1e4.
 double gpuPyramidFirstFrameSamples(const GpuPyramid& p);
+// The build's estimates for the levels asked for, the largest over them: the first frame's display RMS error
+// and one corrected sample's variance (display units). False when a level has none (GPU builds) or is not
+// built.
+bool gpuPyramidErrorEstimate(const GpuPyramid& p, double& rms, double& variance);
 // "t=0.25 256x129 nodes 33.0 k 12.3 ms cpu; ..." for the levels asked for.
 std::string describeGpuPyramid(const GpuPyramid& p);
 

@@ -160,7 +160,9 @@ namespace {
 void resetPyramid(Renderer& r) {
   vkDeviceWaitIdle(r.ctx->device);
   destroyGpuPyramid(*r.ctx, r.pyramid);
-  if (r.hostEnv) r.pyramid = createGpuPyramid(*r.ctx, *r.hostEnv, r.pyramidQuality);
+  if (r.hostEnv) r.pyramid = createGpuPyramid(*r.ctx, r.hostEnv, r.pyramidQuality);
+  r.pyramid.rangeWanted = r.pyramidEveryT;
+  r.pyramid.onBackgroundDone = r.pyramidWake;
   writeFrameDescriptors(r);
   r.accumulated = 0;
 }
@@ -219,6 +221,20 @@ void requestPyramid(Renderer& r, const PyramidNeeds& needs) {
   if (r.hostEnv) requestGpuPyramid(r.pyramid, needs);
 }
 
+void requestPrefiltered(Renderer& r, const ShadingSettings& shading) {
+  requestPyramid(r, pyramidNeedsFor(r, shading));  // the estimator does not change which t are shown
+}
+
+void requestEveryRoughness(Renderer& r, bool wanted) {
+  r.pyramidEveryT = wanted;
+  requestGpuPyramidRange(r.pyramid, wanted);
+}
+
+void setPyramidWake(Renderer& r, std::function<void()> wake) {
+  r.pyramidWake = std::move(wake);
+  r.pyramid.onBackgroundDone = r.pyramidWake;
+}
+
 void requestPyramidLevels(Renderer& r, const std::vector<double>& ts) {
   PyramidNeeds n;
   for (double t : ts)
@@ -233,12 +249,30 @@ bool stepPyramid(Renderer& r, double budgetMs) {
   if (stepGpuPyramid(*r.ctx, r.pyramid, r.layouts.frame, r.frameSet, budgetMs)) writeFrameDescriptors(r);
   if (r.pyramidTable != r.pyramid.tableVersion) {
     writePyramidParams(r);
-    r.accumulated = 0;  // what prefiltered frames show has changed
+    // What prefiltered frames drawn with neighbouring levels show has changed (exact ones read the same
+    // values from wherever their level now lies; the other estimators never read the pyramid).
+    const bool left = r.askedMethod == DE_METHOD_PREFILTERED && !r.pyramidExact;
+    const bool right = r.splitAt >= 0.0f && r.splitMethod == DE_METHOD_PREFILTERED && !r.splitExact;
+    if (left || right) r.accumulated = 0;
   }
   return gpuPyramidReady(r.pyramid);
 }
 
+bool pyramidBusy(const Renderer& r) { return r.hostEnv && gpuPyramidBusy(r.pyramid); }
+
+bool prefilteredCovers(const Renderer& r, const ShadingSettings& shading) {
+  return r.hostEnv && gpuPyramidCovers(r.pyramid, pyramidNeedsFor(r, shading));
+}
+
 bool prefilteredReady(const Renderer& r) { return r.hostEnv && gpuPyramidReady(r.pyramid); }
+
+bool prefilteredExact(const Renderer& r, const ShadingSettings& shading) {
+  return prefilteredReady(r) && r.pyramid.needs == pyramidNeedsFor(r, shading);
+}
+
+bool prefilteredErrorEstimate(const Renderer& r, double& rms, double& variance) {
+  return prefilteredReady(r) && gpuPyramidErrorEstimate(r.pyramid, rms, variance);
+}
 
 double pyramidBuildMs(const Renderer& r) {
   double ms = 0.0;
@@ -253,19 +287,29 @@ std::string pyramidReport(const Renderer& r) {
   std::snprintf(head, sizeof head, "pyramid: %zu levels, %ux%u atlas, %.1f MB, built in %.1f ms (%s)", p.wanted.size(),
                 p.atlas.width, p.atlas.height, double(gpuPyramidBytes(p)) / 1048576.0, pyramidBuildMs(r),
                 describePyramidQuality(p.quality).c_str());
-  return std::string(head) + "\npyramid levels: " + describeGpuPyramid(p);
+  std::string out = std::string(head) + "\npyramid levels: " + describeGpuPyramid(p);
+  if (p.rangeWanted && p.rangeResolved) {
+    size_t ready = 0;
+    double ms = 0.0;
+    for (const GpuPyramidLevel& l : p.levels)
+      if (l.ready && std::find(p.range.begin(), p.range.end(), l.t) != p.range.end()) ++ready, ms += l.buildMs;
+    char tail[160];
+    std::snprintf(tail, sizeof tail, "\npyramid of every t: %zu of %zu levels built in %.0f ms (worker at nice 10)",
+                  ready, p.range.size(), ms);
+    out += tail;
+  }
+  return out;
 }
 
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = std::min(in.shading.method, DE_METHOD_COUNT - 1);
+  r.askedMethod = method;
   r.pyramidExact = false;
   if (method == DE_METHOD_PREFILTERED) {
-    requestPyramid(r, pyramidNeedsFor(r, in.shading));
-    r.pyramidExact = prefilteredReady(r);
-    r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
+    if (r.pyramidFollowsFrames) requestPrefiltered(r, in.shading);
+    r.pyramidExact = prefilteredExact(r, in.shading);
     // Not every level built yet: the neighbouring levels if they bracket every t shown, else filtered.
     if (!r.pyramidExact && !gpuPyramidUsable(r.pyramid)) method = DE_METHOD_FILTERED;
-    if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);
   }
   r.method = method;
   r.samples = std::max(1u, in.shading.samples);
@@ -274,12 +318,12 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t split = std::min(r.splitMethod, DE_METHOD_COUNT - 1);
   r.splitExact = false;
   if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED) {  // the split's right side asks for its levels too
-    ShadingSettings pre = in.shading;
-    pre.method = DE_METHOD_PREFILTERED;
-    requestPyramid(r, pyramidNeedsFor(r, pre));
-    r.splitExact = prefilteredReady(r);
-    r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
+    if (r.pyramidFollowsFrames) requestPrefiltered(r, in.shading);
+    r.splitExact = prefilteredExact(r, in.shading);
     if (!r.splitExact && !gpuPyramidUsable(r.pyramid)) split = DE_METHOD_FILTERED;
+  }
+  if (method == DE_METHOD_PREFILTERED || split == DE_METHOD_PREFILTERED) {
+    r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
     if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);
   }
   r.splitShading = split;
@@ -296,27 +340,30 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
 
-void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
+void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart, uint32_t rowBegin, uint32_t rowEnd) {
   if (restart) r.accumulated = 0;
   const uint32_t k = r.accumulated;
+  const uint32_t y0 = std::min(rowBegin, r.target.height - 1), y1 = std::clamp(rowEnd, y0 + 1, r.target.height);
+  const bool last = y1 == r.target.height;  // the frame is complete with this band
   VkClearValue clears[2];
   clears[0].color = {{0.0f, 0.0f, 0.0f, 0.0f}};
   clears[1].depthStencil = {1.0f, 0};
   VkRenderPassBeginInfo bi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
   // A restart overwrites every pixel (the model's or the background's, each blended once with weight 1):
-  // only a new target, whose contents are undefined, needs its colour cleared. The clear is a pass over
-  // the whole RGBA32F target, some 10 % of a mirror frame on lavapipe.
+  // only a new target, whose contents are undefined, needs its colour cleared (each band of its first
+  // frame: the blend would carry a NaN of undefined memory). The clear is a pass over the whole RGBA32F
+  // target, some 10 % of a mirror frame on lavapipe.
   bi.renderPass = k == 0 && !r.target.written ? r.layouts.clearPass : r.layouts.loadPass;
-  r.target.written = true;
+  if (last) r.target.written = true;
   bi.framebuffer = r.target.framebuffer;
-  bi.renderArea = {{0, 0}, {r.target.width, r.target.height}};
+  const VkRect2D band{{0, int32_t(y0)}, {r.target.width, y1 - y0}};
+  bi.renderArea = band;
   bi.clearValueCount = 2;
   bi.pClearValues = clears;
   vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
   VkViewport vp{0.0f, 0.0f, float(r.target.width), float(r.target.height), 0.0f, 1.0f};
-  VkRect2D sc{{0, 0}, {r.target.width, r.target.height}};
   vkCmdSetViewport(cmd, 0, 1, &vp);
-  vkCmdSetScissor(cmd, 0, 1, &sc);
+  vkCmdSetScissor(cmd, 0, 1, &band);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layouts.pipeline, 0, 1, &r.frameSet, 0, nullptr);
 
   // Depth first, so the expensive shading runs exactly once per pixel and blends exactly once. A draw's
@@ -343,16 +390,16 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
       r.splitAt < 0.0f ? r.target.width
                        : std::min(r.target.width, uint32_t(std::lround(std::min(r.splitAt, 1.0f) * r.target.width)));
   if (splitX > 0) {
-    const VkRect2D left{{0, 0}, {splitX, r.target.height}};
+    const VkRect2D left{{0, int32_t(y0)}, {splitX, y1 - y0}};
     vkCmdSetScissor(cmd, 0, 1, &left);
     shadeSide(r.method, r.pyramidExact);
   }
   if (splitX < r.target.width) {  // the split view's right side: the other estimator, same samples
-    const VkRect2D right{{int32_t(splitX), 0}, {r.target.width - splitX, r.target.height}};
+    const VkRect2D right{{int32_t(splitX), int32_t(y0)}, {r.target.width - splitX, y1 - y0}};
     vkCmdSetScissor(cmd, 0, 1, &right);
     shadeSide(r.splitShading, r.splitExact);
   }
-  vkCmdSetScissor(cmd, 0, 1, &sc);
+  vkCmdSetScissor(cmd, 0, 1, &band);
   // The background: weight 1/(k + 1), as a plain estimator's.
   const float wb = k == 0 ? 1.0f : float(1.0 / (double(k) + 1.0));
   const float background[4] = {wb, wb, wb, wb};
@@ -360,7 +407,7 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
   vkCmdDraw(cmd, 3, 1, 0, 0);
   vkCmdEndRenderPass(cmd);
-  r.accumulated = k + 1;
+  if (last) r.accumulated = k + 1;
 }
 
 std::vector<double> renderFrames(Renderer& r, const FrameInputs& in, uint32_t frames) {

@@ -3,6 +3,7 @@
 // Headless capture reads the target back; a presenter (app/) samples it and blits to a swapchain.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,13 +53,20 @@ struct Renderer {
   // follows it: what the build estimated it is worth (docs/performance.md: the mean stays at least as
   // good as the first frame and converges to the exact expectation). Set by updateFrameParams.
   double pyramidFrameWeight = 1.0;
-  RoughnessSummary roughness;  // of the scene: which levels a shading needs
+  // updateFrameParams asks for the levels a prefiltered frame shows (headless rendering). A frame loop that
+  // asks for them itself (the viewer: only while the view is still, so that a slider's every t is not
+  // asked for in turn) sets this false.
+  bool pyramidFollowsFrames = true;
+  bool pyramidEveryT = false;         // requestEveryRoughness
+  std::function<void()> pyramidWake;  // setPyramidWake
+  RoughnessSummary roughness;         // of the scene: which levels a shading needs
   GpuScene scene;
   RenderTarget target;
   VkQueryPool timestamps = VK_NULL_HANDLE;
   uint32_t timestampCapacity = 0;  // frames per batch that the pool holds
   uint32_t accumulated = 0;        // frames in the running mean
   uint32_t method = 0;             // DE_METHOD_* of the frames recorded now (picks the shade pipeline)
+  uint32_t askedMethod = 0;        // ... what they asked for (prefiltered draws filtered until it can)
   uint32_t samples = 1;            // samples per pixel of those frames
   bool normalMaps = true;          // ... normal maps on, tint on: the pipeline variants (pipelines.h)
   bool tint = false;
@@ -93,6 +101,8 @@ struct FrameInputs {
 // updateFrameParams asks for the levels of prefiltered frames itself; a frame loop calls stepPyramid
 // between frames (it builds, never draws). Until every level is built, prefiltered frames draw with the
 // neighbouring levels if they bracket every t shown, else with the filtered estimator.
+// A frame that changes nothing in the table of levels keeps the running mean, except prefiltered frames
+// drawn with neighbouring levels: a new level restarts those.
 
 // Replaces the pyramid's quality knobs (drops the levels built so far).
 void setPyramidQuality(Renderer& r, const PyramidQuality& quality);
@@ -100,12 +110,33 @@ void setPyramidQuality(Renderer& r, const PyramidQuality& quality);
 PyramidNeeds pyramidNeedsFor(const Renderer& r, const ShadingSettings& shading);
 // Asks for those levels (cheap when nothing changed).
 void requestPyramid(Renderer& r, const PyramidNeeds& needs);
+// Asks for the levels `shading` shows with the prefiltered estimator, whichever estimator it names.
+void requestPrefiltered(Renderer& r, const ShadingSettings& shading);
+// Asks for (or drops) the levels of every t in [0, 1] besides: built in the background (a worker thread at
+// low priority on a CPU device) after the levels asked for, nearest their t first, so that prefiltered
+// frames can draw any t the slider, the checker or a texture shows (prefilteredCovers). Survives a new
+// environment.
+void requestEveryRoughness(Renderer& r, bool wanted);
+// Called from the worker thread whenever a background task ends (the viewer wakes its event wait).
+void setPyramidWake(Renderer& r, std::function<void()> wake);
 // Asks for exactly these roughness values (t > 0; 0 is the environment itself).
 void requestPyramidLevels(Renderer& r, const std::vector<double>& ts);
-// Builds for about budgetMs (< 0: everything asked for). Returns true when every level asked for is built.
+// budgetMs < 0: builds everything asked for now (not the background's every t). budgetMs >= 0: never waits
+// for a build: uploads what the worker finished and hands it the next task (CPU builder), or runs the GPU
+// builder for about budgetMs. Returns true when every level asked for is built.
 bool stepPyramid(Renderer& r, double budgetMs);
-// Every level the current prefiltered shading needs is built: a prefiltered frame now is exact.
+// Work is running or due: a frame loop keeps calling stepPyramid (and may rest when it is false).
+bool pyramidBusy(const Renderer& r);
+// Every level asked for last is built: a prefiltered frame of that shading now is exact.
 bool prefilteredReady(const Renderer& r);
+// ... and `shading` is what was asked for (with pyramidFollowsFrames off a frame may show another t).
+bool prefilteredExact(const Renderer& r, const ShadingSettings& shading);
+// Prefiltered frames can draw `shading`'s t within the pyramid's tolerance now (exact levels, or levels of
+// every t around them): what a moving view may use.
+bool prefilteredCovers(const Renderer& r, const ShadingSettings& shading);
+// The build's error estimates for the current prefiltered shading's levels (gpuPyramidErrorEstimate): the
+// first frame's display RMS error and a corrected sample's variance. False when not known.
+bool prefilteredErrorEstimate(const Renderer& r, double& rms, double& variance);
 // "pyramid: N levels, WxH atlas, X MB, built in Y ms" and the levels (t, nodes, texels, ms, builder).
 std::string pyramidReport(const Renderer& r);
 // Milliseconds spent building the levels asked for now.
@@ -117,7 +148,10 @@ void updateFrameParams(Renderer& r, const FrameInputs& in);
 // Records one frame into the running mean: frame index r.accumulated, blend weight 1/(k+1); restart
 // (or accumulated == 0) starts a new mean. Prefiltered: frame 0 is the pyramid's lookup, the frames after
 // it the corrected estimator, weighted 1/(k + pyramidFrameWeight). The target ends in COLOR_ATTACHMENT_OPTIMAL.
-void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart);
+// Rows [rowBegin, rowEnd) only: a heavy frame drawn in bands over several submissions, so that none holds
+// the GPU long (the viewer's still frames); each band is exactly that part of the whole frame, and the
+// frame counts (r.accumulated) once its last band is recorded. restart: with the first band only.
+void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart, uint32_t rowBegin = 0, uint32_t rowEnd = UINT32_MAX);
 
 // Renders `frames` frames headless (restarting the mean) and returns each frame's GPU time in ms
 // (from timestamp queries; measured on the CPU per submitted batch when the queue has none).

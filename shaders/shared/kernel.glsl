@@ -414,14 +414,20 @@ real pyramidWeight(real t, real t0, real t1) {
   return clamp((a - a0) / (a1 - a0), 0.0, 1.0);
 }
 
-// The last level whose roughness is <= t (levels ascend; level 0 is t = 0).
+// The last level whose roughness is <= t (levels ascend; level 0 is t = 0): a binary search of fixed
+// length, so a pixel pays DE_PYRAMID_SEARCH_STEPS table reads however many levels there are (the range's
+// every t is 20 and more; lavapipe runs every iteration for every pixel anyway).
 uint pyramidBracket(real t) {
-  uint k0 = 0u;
-  uint n = pyramidLevels();
-  for (uint k = 1u; k < n; ++k) {
-    if (pyramidT(k) <= t) k0 = k;
+  uint lo = 0u;              // pyramidT(lo) <= t
+  uint hi = pyramidLevels();  // levels from hi on are > t (or absent)
+  for (uint i = 0u; i < uint(DE_PYRAMID_SEARCH_STEPS); ++i) {
+    uint mid = (lo + hi) / 2u;
+    bool up = hi - lo > 1u && pyramidT(mid) <= t;
+    bool down = hi - lo > 1u && !(pyramidT(mid) <= t);
+    lo = up ? mid : lo;
+    hi = down ? mid : hi;
   }
-  return k0;
+  return lo;
 }
 
 // The prefiltered kernel at axis b: the two levels around t, blended (bilinear lookups: one frame's estimate).

@@ -63,8 +63,11 @@ using mat4 = glm::mat4;
 #define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
 #define DE_SPEC_TINT 2        // bool: --tint basecolor
 
-// The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself).
-#define DE_PYRAMID_MAX_LEVELS 32
+// The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself): room for the
+// levels of every t (19-27 for a 1024x512 map) beside a scene's own (kernel.glsl finds its two levels in
+// log2 of this many steps).
+#define DE_PYRAMID_MAX_LEVELS 64
+#define DE_PYRAMID_SEARCH_STEPS 6
 
 // Per-frame parameters: uniform buffer at set 0, binding DE_BINDING_FRAME.
 struct FrameParams {
@@ -75,7 +78,8 @@ struct FrameParams {
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
   uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
-  vec4 envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
+  vec4
+      envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
 };
 
 // The roughness pyramid's levels: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS. Level 0 is the

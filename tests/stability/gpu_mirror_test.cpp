@@ -18,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -1129,6 +1130,60 @@ TEST_F(GpuMirror, PrefilteredMomentsMatchTheClosedForms) {
       EXPECT_LT(p95, 0.05) << t << " " << axis;
     }
   }
+}
+
+// Issue 17: the levels of every t, built in the background (stepPyramid never waits for them), cover any t
+// the slider can show: a prefiltered frame at a t with no level of its own is within a few times the
+// tolerance of the one drawn with its exact level; meanwhile a paper mean is never restarted by a level.
+TEST_F(GpuMirror, PyramidOfEveryTInTheBackground) {
+  static const Environment env = makeBuiltinEnvironment(128);
+  Case c = uniform(base(sphere(), env), 0.37, DE_METHOD_PREFILTERED);
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  r.pyramidFollowsFrames = false;  // as the viewer: no level of 0.37 asked for
+  setEnvironment(r, env);
+  setScene(r, *c.scene);
+  requestEveryRoughness(r, true);
+  ShadingSettings paper = c.s;
+  paper.method = DE_METHOD_PAPER;
+  renderFrames(r, FrameInputs{cameraMatrices(c.cam, c.w, c.h), paper}, 2);
+  const auto start = std::chrono::steady_clock::now();
+  while (pyramidBusy(r) && std::chrono::steady_clock::now() - start < std::chrono::seconds(300)) {
+    stepPyramid(r, 0.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_FALSE(pyramidBusy(r)) << "the background build never finished";
+  EXPECT_EQ(r.accumulated, 2u) << "a level restarted a paper mean";
+  std::printf("every t: %zu levels, %.1f MB\n", r.pyramid.range.size(), double(gpuPyramidBytes(r.pyramid)) / 1048576.0);
+  EXPECT_GE(r.pyramid.range.size(), 6u);
+  for (double t : {0.02, 0.37, 0.66, 1.0}) {
+    ShadingSettings at = c.s;
+    at.uniformRoughness = float(t);
+    EXPECT_TRUE(prefilteredCovers(r, at)) << t;
+  }
+  EXPECT_FALSE(prefilteredExact(r, c.s));  // 0.37 is covered, but it is not a level
+  const FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
+  renderFrames(r, in, 1);
+  const ImageRGBA fromRange = readbackTarget(r);
+  requestPrefiltered(r, c.s);
+  ASSERT_TRUE(stepPyramid(r, -1.0));
+  renderFrames(r, in, 1);
+  const ImageRGBA exact = readbackTarget(r);
+  double e2 = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < exact.rgba.size() / 4; ++i) {
+    if (exact.rgba[4 * i + 3] == 0.0f) continue;  // no background: the sphere's pixels
+    const auto px = [](const ImageRGBA& m, size_t k) {
+      return sh::displayColor(glm::dvec3(m.rgba[4 * k], m.rgba[4 * k + 1], m.rgba[4 * k + 2]), 1.0, DE_TONEMAP_ACES);
+    };
+    const glm::dvec3 d = px(fromRange, i) - px(exact, i);
+    e2 += glm::dot(d, d) / 3.0;
+    ++n;
+  }
+  const double rms = std::sqrt(e2 / std::max(n, 1));
+  std::printf("t = 0.37 from the levels of every t against its own level: display RMS %.2e over %d pixels\n", rms, n);
+  ASSERT_GT(n, 100);
+  EXPECT_LT(rms, 3.0 * PyramidQuality{}.tolerance);
 }
 
 // The GPU build (prefilter.comp, for real GPUs) computes the CPU build's sums: node for node in float.
