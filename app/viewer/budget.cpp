@@ -81,12 +81,17 @@ void budgetObserve(BudgetController& c, const RenderChoice& drawn, double megapi
   if (intervalMs > 0.0) c.otherMs.push(std::max(0.0, intervalMs - renderMs));
 }
 
-double budgetPredictMs(const BudgetController& c, const RenderChoice& choice, double fullMegapixels) {
+double budgetPredictRenderMs(const BudgetController& c, const RenderChoice& choice, double fullMegapixels) {
   const uint32_t m = clampMethod(choice.method);
   const double k = perWork(c, m);
   if (k <= 0.0) return -1.0;
   const double mp = fullMegapixels * double(choice.scale) * double(choice.scale);
-  return k * renderWork(m, choice.samples, mp) + std::max(0.0, c.otherMs.estimate());
+  return k * renderWork(m, choice.samples, mp);
+}
+
+double budgetPredictMs(const BudgetController& c, const RenderChoice& choice, double fullMegapixels) {
+  const double render = budgetPredictRenderMs(c, choice, fullMegapixels);
+  return render < 0.0 ? -1.0 : render + std::max(0.0, c.otherMs.estimate());
 }
 
 RenderChoice budgetChoose(BudgetController& c, const FrameBudget& b, const ShadingSettings& user, bool moving,

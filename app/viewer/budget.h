@@ -63,7 +63,7 @@ struct RecentSamples {
 
 struct BudgetController {
   std::array<RecentSamples, DE_METHOD_COUNT> msPerWork{};  // measured GPU ms per renderWork, per estimator
-  RecentSamples otherMs;                                    // measured interval - render
+  RecentSamples otherMs;                                   // measured interval - render
   bool haveChoice = false;
   RenderChoice last;  // the last interactive choice (the ladder climbs from it)
 };
@@ -80,6 +80,8 @@ RenderChoice budgetChoose(BudgetController& c, const FrameBudget& b, const Shadi
 
 // The predicted interval in ms of a choice (the measured cost model), or < 0 where nothing is measured yet.
 double budgetPredictMs(const BudgetController& c, const RenderChoice& choice, double fullMegapixels);
+// Its renderer part alone (the still view's bands are planned from it), or < 0.
+double budgetPredictRenderMs(const BudgetController& c, const RenderChoice& choice, double fullMegapixels);
 
 // How long a change counts as motion: the gap between two events of one drag on a slow frame.
 inline constexpr double kMotionHoldS = 0.25;

@@ -13,17 +13,25 @@ namespace diffenv {
 namespace {
 
 template <class T, class F>
-void start(AsyncLoad<T>& a, const std::string& name, F load) {
+void start(AsyncLoad<T>& a, const std::string& name, F load, const std::function<void()>& wake) {
   if (a.running.valid()) {
     a.queued = name;
     return;
   }
   a.runningName = name;
-  a.running = std::async(std::launch::async, [name, load] { return load(name); });
+  a.running = std::async(std::launch::async, [name, load, wake] {
+    struct WakeOnExit {
+      const std::function<void()>& f;
+      ~WakeOnExit() {
+        if (f) f();
+      }
+    } onExit{wake};
+    return load(name);
+  });
 }
 
 template <class T, class F>
-std::optional<Loaded<T>> take(AsyncLoad<T>& a, F load) {
+std::optional<Loaded<T>> take(AsyncLoad<T>& a, F load, const std::function<void()>& wake) {
   if (!a.running.valid() || a.running.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
     return std::nullopt;
   Loaded<T> out;
@@ -37,7 +45,7 @@ std::optional<Loaded<T>> take(AsyncLoad<T>& a, F load) {
   if (!a.queued.empty()) {
     std::string next = a.queued;
     a.queued.clear();
-    start(a, next, load);
+    start(a, next, load, wake);
   }
   return out;
 }
@@ -49,10 +57,10 @@ Environment loadEnv(const std::string& e) { return loadEnvironmentOption(e); }
 
 }  // namespace
 
-void requestModel(Loaders& l, const std::string& path) { start(l.model, path, modelLoader(l.content)); }
-void requestEnvironment(Loaders& l, const std::string& name) { start(l.env, name, loadEnv); }
-std::optional<Loaded<Scene>> takeModel(Loaders& l) { return take(l.model, modelLoader(l.content)); }
-std::optional<Loaded<Environment>> takeEnvironment(Loaders& l) { return take(l.env, loadEnv); }
+void requestModel(Loaders& l, const std::string& path) { start(l.model, path, modelLoader(l.content), l.wake); }
+void requestEnvironment(Loaders& l, const std::string& name) { start(l.env, name, loadEnv, l.wake); }
+std::optional<Loaded<Scene>> takeModel(Loaders& l) { return take(l.model, modelLoader(l.content), l.wake); }
+std::optional<Loaded<Environment>> takeEnvironment(Loaders& l) { return take(l.env, loadEnv, l.wake); }
 
 bool busy(const Loaders& l, bool model) { return model ? l.model.running.valid() : l.env.running.valid(); }
 

@@ -1,5 +1,6 @@
 // loader.h — opening models and environments on a worker thread, so the window stays responsive.
 #pragma once
+#include <functional>
 #include <future>
 #include <optional>
 #include <string>
@@ -20,7 +21,8 @@ struct AsyncLoad {
 struct Loaders {
   AsyncLoad<Scene> model;
   AsyncLoad<Environment> env;
-  SceneContent content;  // what model loads read beyond geometry and roughness (normal maps, base colour)
+  SceneContent content;        // what model loads read beyond geometry and roughness (normal maps, base colour)
+  std::function<void()> wake;  // called on the worker thread when a load ends (the viewer's event wait)
 };
 
 // What a finished load gave: a value or a one-line error, and the name it was asked with.

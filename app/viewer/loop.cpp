@@ -1,6 +1,7 @@
 // loop.cpp — one iteration per frame: events, loads, hot reload, panel, accumulate, present.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #define GLFW_INCLUDE_NONE
@@ -21,16 +22,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPyramidSliceMs = 30.0;        // the prefiltered pyramid's build per frame loop iteration
-constexpr double kMovingPyramidSliceMs = 10.0;  // ... while the frame budget holds a moving view
+// The pyramid's GPU builder (prefilter.comp, real GPUs) per loop iteration; the CPU builder works on its
+// own thread at low priority and never takes time from the loop but for uploading a finished level.
+constexpr double kPyramidSliceMs = 8.0;
+constexpr double kMovingPyramidSliceMs = 2.0;  // ... while the frame budget holds a moving view
+constexpr double kPyramidYield = 1.0;          // still, while the CPU builder works: its time per still frame's time
 
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
   return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && a.shading == b.shading;
 }
 
+// Accumulation stops here: one frame with accumulation off, exactly --frames K, else when the still view has
+// converged (at most kDefaultFrameLimit).
 uint32_t frameLimit(const ViewerSession& s) {
   if (!s.settings.accumulate) return 1;
-  return s.options->frames ? s.options->frames : kDefaultFrameLimit;
+  if (s.options->frames) return s.options->frames;
+  return s.still.converged ? std::max(1u, s.still.frames) : kDefaultFrameLimit;
 }
 
 std::string nameOf(const std::string& path) {
@@ -71,6 +78,7 @@ void takeScreenshot(ViewerSession& s, const std::string& path, const std::string
       std::fprintf(stderr, "diffenv: warning: %s\n", err.c_str());
   }
   s.status.screenshotFailed = !r;
+  s.redrawUntil = std::max(s.redrawUntil, timeNow() + 0.2);
   s.status.screenshotMessage = r ? "saved " + *r + " (+ .json)" : r.error();
   std::fprintf(stderr, "diffenv: %s%s\n",
                r ? "screenshot: " : "screenshot failed: ", r ? r->c_str() : r.error().c_str());
@@ -85,7 +93,7 @@ void screenshots(ViewerSession& s) {
   uint32_t need = std::min(o.frames ? o.frames : 1u, frameLimit(s));
   if (s.renderer.accumulated < need || s.status.choice.interactive) return;  // the user's settings, not a preview
   // Prefiltered draws with neighbouring levels or the filtered estimator until its levels are built: wait.
-  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer)) return;
+  if (s.settings.shading.method == DE_METHOD_PREFILTERED && !prefilteredExact(s.renderer, s.settings.shading)) return;
   takeScreenshot(s, o.screenshot, "");
   s.flagShotDone = true;
   if (o.quitAfterScreenshot) requestClose(s.window);
@@ -139,6 +147,7 @@ void reloadForContent(ViewerSession& s) {
 void finishLoads(ViewerSession& s) {
   reloadForContent(s);
   if (auto m = takeModel(s.loaders)) {
+    s.redrawUntil = std::max(s.redrawUntil, timeNow() + 0.2);  // the panel shows the new name or the error
     std::string error = m->error;
     if (m->value) {
       try {
@@ -160,6 +169,7 @@ void finishLoads(ViewerSession& s) {
       std::fprintf(stderr, "diffenv: error: %s (keeping %s)\n", error.c_str(), s.status.modelName.c_str());
   }
   if (auto e = takeEnvironment(s.loaders)) {
+    s.redrawUntil = std::max(s.redrawUntil, timeNow() + 0.2);
     std::string error = e->error;
     if (e->value) {
       try {
@@ -177,6 +187,7 @@ void finishLoads(ViewerSession& s) {
   }
   s.status.loadingModel = busy(s.loaders, true);
   s.status.loadingEnv = busy(s.loaders, false);
+
   std::string title = windowTitle(s);
   if (title != s.title) setTitle(s.window, s.title = title);
 }
@@ -184,6 +195,7 @@ void finishLoads(ViewerSession& s) {
 void hotReload(ViewerSession& s, double now) {
   std::vector<std::string> changed = pollShaderChanges(s.watch, now);
   if (changed.empty()) return;
+  s.redrawUntil = std::max(s.redrawUntil, now + 0.2);  // the new pipeline or the error, on the panel
   Recompiled rc = recompileChanged(s.watch.dir, changed, s.shaders);
   std::string error = rc.error;
   try {
@@ -220,31 +232,44 @@ void applyRequests(ViewerSession& s, const UiRequests& req) {
   if (req.resetCamera) s.camera = s.home;
 }
 
-// Records and presents one frame; returns whether it was presented. `render`: the renderer draws (false:
-// only the panel changed). The GPU stamps split the frame into render, tone map and overlay.
-bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool render, FrameRecord& rec) {
+// One submission: the renderer (a whole frame or one band of it) and, when it presents, the tone-map pass
+// and the panel into a swapchain image.
+struct Submission {
+  bool render = false, restart = false, present = true;
+  std::pair<uint32_t, uint32_t> rows{0, UINT32_MAX};  // the band of the frame it draws
+};
+
+// Records and submits one submission; returns whether it was submitted (an out-of-date swapchain skips a
+// presenting one). The GPU stamps split it into render, tone map and overlay.
+bool drawFrame(ViewerSession& s, const FrameInputs& in, const Submission& sub, FrameRecord& rec) {
   uint32_t image = 0;
   double t = timeNow();
-  const bool acquired = acquireImage(s.ctx, s.presenter, image);
+  const bool acquired = !sub.present || acquireImage(s.ctx, s.presenter, image);
   const double acquiredAt = timeNow();
   rec.waitMs += (acquiredAt - t) * 1000.0;
   if (!acquired) return false;
   VkCommandBuffer cmd = beginFrameCommands(s.ctx, s.presenter);
   gpuTimerBegin(s.timer, cmd);
-  if (render) {
+  if (sub.render) {
     updateFrameParams(s.renderer, in);
-    recordFrame(s.renderer, cmd, restart);
+    recordFrame(s.renderer, cmd, sub.restart, sub.rows.first, sub.rows.second);
     s.shown = in;
   }
   gpuTimerStamp(s.timer, cmd, kStampRender);
-  recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, s.settings.display, [&](VkCommandBuffer c) {
-    gpuTimerStamp(s.timer, c, kStampTonemap);
-    imguiRecord(c);
-    gpuTimerStamp(s.timer, c, kStampOverlay);
-  });
+  if (sub.present) {
+    recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, s.settings.display, [&](VkCommandBuffer c) {
+      gpuTimerStamp(s.timer, c, kStampTonemap);
+      imguiRecord(c);
+      gpuTimerStamp(s.timer, c, kStampOverlay);
+    });
+  } else {
+    gpuTimerStamp(s.timer, cmd, kStampTonemap);
+    gpuTimerStamp(s.timer, cmd, kStampOverlay);
+  }
   t = timeNow();
   rec.recordMs += (t - acquiredAt) * 1000.0;
-  submitAndPresent(s.ctx, s.presenter, image);
+  if (sub.present) submitAndPresent(s.ctx, s.presenter, image);
+  else submitWithoutPresent(s.ctx, s.presenter);
   rec.presentMs = (timeNow() - t) * 1000.0;
   return true;
 }
@@ -253,13 +278,21 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool rende
 struct FrameLoop {
   VkExtent2D requested{};          // the framebuffer size the swapchain was made for
   std::optional<FrameInputs> key;  // camera + shading at full size: what "changed" means
-  bool idle = false, lastRendered = false;
+  bool lastRendered = false;
   bool owedRestart = false;            // a change whose frame was not drawn (out-of-date swapchain)
   double nextReport = 5.0;             // --verbose: frame statistics every 5 s
   std::optional<RenderChoice> drawn;   // what the running mean holds (size, estimator, samples)
-  FrameRecord rec;                     // this iteration's frame, step by step
-  std::optional<FrameRecord> pending;  // the presented frame whose GPU times the next fence brings
+  FrameRecord rec;                     // this iteration's submission, step by step
+  std::optional<FrameRecord> pending;  // the submission whose GPU times the next fence brings
   double lastPresent = -1.0;           // when the last frame was presented (< 0: after a pause)
+  // A still frame drawn in bands: the band the next submission draws, of how many (0 of n: between frames).
+  uint32_t band = 0, bands = 1;
+  uint32_t bandFrames = 0;           // the mean's frames while a frame's bands are drawn (any other count restarts)
+  bool resting = false;              // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
+  double restedAt = 0.0;             // since when (an input event after it wakes the loop up)
+  double yieldS = 0.0;               // before the next still frame, an event wait that leaves the cores to the pyramid
+  DisplaySettings presentedDisplay;  // what the last present tone-mapped with
+  bool pyramidBuilding = true;       // -v: the pyramid's report once the worker is done
 };
 
 // Recreates the swapchain when it is stale or the framebuffer changed size; false when the surface has
@@ -305,7 +338,7 @@ RenderChoice chooseFrame(ViewerSession& s, VkExtent2D full, bool gesture, double
   RenderChoice c;
   if (s.settings.budget.enabled) {
     const bool moving = gesture || now - s.lastChange < kMotionHoldS;
-    c = budgetChoose(s.budget, s.settings.budget, user, moving, fullMp, prefilteredReady(s.renderer));
+    c = budgetChoose(s.budget, s.settings.budget, user, moving, fullMp, prefilteredCovers(s.renderer, user));
     s.status.predictedMs = c.interactive ? float(budgetPredictMs(s.budget, c, fullMp)) : 0.0f;
   } else {
     const bool preview = gesture && now - s.lastChange < 0.3 && s.settings.previewScale < 0.999f;
@@ -316,16 +349,14 @@ RenderChoice chooseFrame(ViewerSession& s, VkExtent2D full, bool gesture, double
   return c;
 }
 
-// While the view is still and the budget may switch estimators, a short slice of the prefiltered
-// pyramid per frame, so that the next motion finds it ready (the viewer never waits for it whole).
-void buildPyramidWhenStill(ViewerSession& s, const RenderChoice& c) {
-  const FrameBudget& b = s.settings.budget;
-  if (!b.enabled || b.pinEstimator || c.interactive) return;
-  if (s.settings.shading.method == DE_METHOD_PREFILTERED) return;  // drawAndPresent builds it
-  ShadingSettings pre = s.settings.shading;                        // the levels the user's shading would show
-  pre.method = DE_METHOD_PREFILTERED;
-  requestPyramid(s.renderer, pyramidNeedsFor(s.renderer, pre));
-  if (!prefilteredReady(s.renderer)) stepPyramid(s.renderer, kMovingPyramidSliceMs);
+// The prefiltered pyramid: while the view is still, the levels of the t the user's shading shows (whichever
+// estimator draws it: the next motion finds them ready, and a prefiltered still view exact); while it
+// moves, the levels asked for last stay (a slider's every t is not asked for in turn: the levels of every
+// t, built in the background, cover it; so does the demo's sweep). Then whatever the builder has finished
+// goes up to the GPU.
+void feedPyramid(ViewerSession& s, bool moving) {
+  if (!moving) requestPrefiltered(s.renderer, s.settings.shading);
+  stepPyramid(s.renderer, moving ? kMovingPyramidSliceMs : kPyramidSliceMs);
 }
 
 // --verbose: the median frame time every 5 s.
@@ -334,81 +365,153 @@ void reportFrameTimes(ViewerSession& s, FrameLoop& loop, VkExtent2D target, doub
   loop.nextReport = now + 5.0;
   std::vector<float> v = s.status.frameMs;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  std::fprintf(stderr, "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated\n",
-               target.width, target.height, s.status.preview ? " (preview)" : "", v[v.size() / 2], v.size(),
-               s.status.gpuMs, s.renderer.accumulated);
+  std::fprintf(
+      stderr, "diffenv: viewer: %ux%u%s frame %.1f ms (median of %zu), GPU %.1f ms, %u frames accumulated%s%s\n",
+      target.width, target.height, s.status.preview ? " (preview)" : "", v[v.size() / 2], v.size(), s.status.gpuMs,
+      s.renderer.accumulated, s.status.convergence.empty() ? "" : "; ", s.status.convergence.c_str());
+}
+
+// What the next submission draws, decided from the inputs and the frame budget.
+struct FramePlan {
+  VkExtent2D full{}, target{};
+  RenderChoice choice;
+  FrameInputs in;
+  Submission sub;
+  bool lastBand = true;  // the submission completes its frame
+};
+
+// Since the last input event (ImGui's hover and tooltips need frames for a while after it).
+bool uiRecent(const ViewerSession& s, double now) { return now - s.window.lastEvent < 0.5; }
+
+FrameInputs fullInputs(const ViewerSession& s, VkExtent2D full) {
+  return FrameInputs{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
 }
 
 // Restarts the running mean on any change of camera or shading (or of what the frame budget draws),
-// accumulates otherwise (up to the frame limit), draws and presents; then decides whether the next
-// iteration may sleep.
-void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input, double now, bool uiActive) {
-  const VkExtent2D full = s.presenter.swapchain.extent;
-  FrameInputs k{cameraMatrices(s.camera, int(full.width), int(full.height)), s.settings.shading};
+// accumulates otherwise up to the frame limit (or convergence); a still frame heavier than half the target
+// interval is drawn in bands, presented when its last band is done (or with each one while the panel is in
+// use).
+FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input, double now, bool uiActive) {
+  FramePlan p;
+  p.full = s.presenter.swapchain.extent;
+  const FrameInputs k = fullInputs(s, p.full);
   const bool changed = !loop.key || !sameInputs(k, *loop.key);
   if (changed && loop.key) s.lastChange = now;  // the first frame is no motion
   loop.key = k;
   const bool gesture = input.dragging || now - s.lastScroll < 0.3 || uiActive;
-  const RenderChoice choice = chooseFrame(s, full, gesture, now);
-  buildPyramidWhenStill(s, choice);
-  const VkExtent2D t = scaled(full, choice.scale);
-  if (t.width != s.renderer.target.width || t.height != s.renderer.target.height)
-    resizeTarget(s.renderer, t.width, t.height);
-  s.status.targetWidth = t.width;
-  s.status.targetHeight = t.height;
-
+  p.choice = chooseFrame(s, p.full, gesture, now);
+  feedPyramid(s, gesture || now - s.lastChange < kMotionHoldS);
+  p.target = scaled(p.full, p.choice.scale);
+  if (p.target.width != s.renderer.target.width || p.target.height != s.renderer.target.height)
+    resizeTarget(s.renderer, p.target.width, p.target.height);
+  s.status.targetWidth = p.target.width;
+  s.status.targetHeight = p.target.height;
   ShadingSettings shading = s.settings.shading;
-  shading.method = choice.method;
-  shading.samples = choice.samples;
-  FrameInputs in{cameraMatrices(s.camera, int(t.width), int(t.height)), shading};
-  const bool newChoice = !loop.drawn || !(*loop.drawn == choice);
-  const bool restart = changed || newChoice || loop.owedRestart || s.renderer.accumulated == 0 || !s.shown;
-  // The prefiltered estimator's levels for this shading (or the split view's right side): asked for, and
-  // built in a slice between frames (the GPU is idle here); meanwhile frames draw with neighbouring levels
-  // or filtered.
-  bool building = false;
-  if (choice.method == DE_METHOD_PREFILTERED ||
-      (s.renderer.splitAt >= 0.0f && s.renderer.splitMethod == DE_METHOD_PREFILTERED)) {
-    ShadingSettings pre = shading;
-    pre.method = DE_METHOD_PREFILTERED;
-    requestPyramid(s.renderer, pyramidNeedsFor(s.renderer, pre));
-    building = !stepPyramid(s.renderer, choice.interactive ? kMovingPyramidSliceMs : kPyramidSliceMs);
+  shading.method = p.choice.method;
+  shading.samples = p.choice.samples;
+  p.in = FrameInputs{cameraMatrices(s.camera, int(p.target.width), int(p.target.height)), shading};
+  const bool newChoice = !loop.drawn || !(*loop.drawn == p.choice);
+  Submission& sub = p.sub;
+  // Between frames a mean of 0 frames restarts (a resize, a load, a new level: the renderer says so); in
+  // the middle of a frame drawn in bands, any change of its frame count does.
+  const uint32_t n = s.renderer.accumulated;
+  const bool reset = loop.band == 0 ? n == 0 : n != loop.bandFrames;
+  sub.restart = changed || newChoice || loop.owedRestart || reset || !s.shown;
+  if (sub.restart) loop.band = 0;
+  sub.render = sub.restart || loop.band > 0 || s.renderer.accumulated < frameLimit(s);
+  if (sub.render && loop.band == 0) {
+    const double fullMp = double(p.full.width) * double(p.full.height) * 1e-6;
+    const double ms = budgetPredictRenderMs(s.budget, p.choice, fullMp);
+    loop.bands = p.choice.interactive ? 1u : stillBands(ms, s.settings.budget.targetMs, p.target.height);
   }
-  const bool render = restart || building || s.renderer.accumulated < frameLimit(s);
+  sub.rows = bandRows(loop.band, loop.bands, p.target.height);
+  sub.restart = sub.restart && loop.band == 0;
+  p.lastBand = loop.band + 1 >= loop.bands;
+  sub.present = !sub.render || p.lastBand || uiRecent(s, now);
+  return p;
+}
+
+// The submission's record: what it drew and when it was presented (the benchmark's row, the budget's
+// measurement once its GPU times are in).
+void recordSubmission(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool rendered) {
   FrameRecord& rec = loop.rec;
-  rec.appMs += (timeNow() - now) * 1000.0 - rec.uiMs;  // the choice, the pyramid slice and a resize
-  const bool presented = drawFrame(s, in, restart, render, rec);
-  const bool rendered = presented && render;
-  loop.owedRestart = restart && !rendered;
-  if (rendered) loop.drawn = choice;
-  if (rendered && loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
-  if (rendered) s.lastFrameTime = now;
-  loop.lastRendered = rendered;
-  if (rendered) reportFrameTimes(s, loop, t, now);
-  if (presented) {
-    const double at = timeNow();
+  const double at = timeNow();
+  rec.presented = p.sub.present;
+  if (p.sub.present) {
     rec.timeMs = at * 1000.0;
     rec.intervalMs = loop.lastPresent >= 0.0 ? (at - loop.lastPresent) * 1000.0 : 0.0;
     loop.lastPresent = at;
-    rec.width = t.width;
-    rec.height = t.height;
-    rec.method =
-        choice.method == DE_METHOD_PREFILTERED && !prefilteredReady(s.renderer) ? DE_METHOD_FILTERED : choice.method;
-    rec.samples = choice.samples;
-    rec.accumulated = s.renderer.accumulated + (rendered ? 1 : 0);
-    rec.interactive = choice.interactive;
-    rec.restart = rendered && restart;
-    rec.rendered = rendered;
-    rec.overlayRedrawn = true;
-    loop.pending = rec;
   }
-  const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
-  loop.idle = !render && !pendingShot && !s.bench && !busy(s.loaders, true) && !busy(s.loaders, false) &&
-              now - s.window.lastEvent > 0.5;
+  rec.width = p.target.width;
+  rec.windowWidth = p.full.width;
+  rec.height = p.target.height;
+  rec.rows = rendered ? std::min(p.sub.rows.second, p.target.height) - p.sub.rows.first : 0;
+  rec.method = rendered ? s.renderer.method : (loop.drawn ? loop.drawn->method : p.choice.method);
+  rec.samples = p.choice.samples;
+  rec.accumulated = s.renderer.accumulated;
+  rec.interactive = p.choice.interactive;
+  rec.restart = rendered && p.sub.restart;
+  rec.rendered = rendered;
+  rec.overlayRedrawn = p.sub.present;
+  loop.pending = rec;
 }
 
-// After the fence of the frame presented last: its GPU times complete its record, which the frame
-// budget learns from (rendered frames only) and the benchmark writes.
+// Draws and submits what planFrame chose; then decides whether the next iteration may rest or yield.
+// After a submission: the bands' progress, the frame history and -v's report.
+void noteSubmission(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool submitted, double now) {
+  const bool rendered = submitted && p.sub.render;
+  loop.owedRestart = p.sub.restart && !rendered;
+  if (rendered) {
+    loop.drawn = p.choice;
+    if (p.sub.restart) restartStillView(s.still, now);
+    if (loop.band == 0) loop.bandFrames = s.renderer.accumulated;  // the frame the next bands continue
+    loop.band = p.lastBand ? 0 : loop.band + 1;
+  }
+  if (rendered && p.lastBand) {
+    if (loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
+    s.lastFrameTime = now;
+    reportFrameTimes(s, loop, p.target, now);
+    loop.lastRendered = true;
+  } else if (submitted && !p.sub.render) {
+    loop.lastRendered = false;  // a panel-only frame: no frame interval across it
+  }
+  if (submitted && p.sub.present) loop.presentedDisplay = s.settings.display;
+  if (submitted) recordSubmission(s, loop, p, rendered);
+}
+
+// Whether the next iteration rests (nothing left to draw: it waits for events) or, after a still frame
+// while the pyramid's CPU builder works, yields: the worker runs at low priority and gets as long after
+// each still frame (not each band) as the frame takes (an event ends the wait at once), so that the levels
+// of every t are there soon after a load, before a slider needs them, and the still view still refines.
+// With --frames K, a screenshot's K frames come first.
+void decideWait(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool rendered, double now) {
+  const bool more = loop.band > 0 || s.renderer.accumulated < frameLimit(s);
+  const bool building = more && rendered && p.lastBand && !p.choice.interactive && !s.options->frames &&
+                        s.renderer.pyramid.builder == PyramidBuilder::Cpu && pyramidBusy(s.renderer) &&
+                        now - s.lastChange > kMotionHoldS;
+  const double fullMp = double(p.full.width) * double(p.full.height) * 1e-6;
+  const double frameS = budgetPredictRenderMs(s.budget, p.choice, fullMp) * 1e-3;
+  loop.yieldS = building ? std::clamp(kPyramidYield * frameS, 0.01, 0.15) : 0.0;
+  const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
+  const bool loading = busy(s.loaders, true) || busy(s.loaders, false);
+  const bool wasResting = loop.resting;
+  loop.resting =
+      !more && !pendingShot && !loading && !uiRecent(s, now) && now >= s.redrawUntil && !s.settings.views.errorView;
+  if (loop.resting && !wasResting) loop.restedAt = now;
+}
+
+// Draws and submits what planFrame chose; then decides whether the next iteration may rest or yield.
+void drawAndPresent(ViewerSession& s, FrameLoop& loop, const WindowInput& input, double now, bool uiActive) {
+  const FramePlan p = planFrame(s, loop, input, now, uiActive);
+  FrameRecord& rec = loop.rec;
+  rec.appMs += (timeNow() - now) * 1000.0 - rec.uiMs;  // the choice, the pyramid's upload and a resize
+  const bool submitted = drawFrame(s, p.in, p.sub, rec);
+  noteSubmission(s, loop, p, submitted, now);
+  decideWait(s, loop, p, submitted && p.sub.render, now);
+}
+
+// After the fence of the submission made last: its GPU times complete its record, which the frame budget
+// learns from (rendered ones) and the benchmark writes (presented ones).
 void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   if (!loop.pending) return;
   FrameRecord f = *loop.pending;
@@ -419,9 +522,66 @@ void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   if (f.rendered && gpu.render > 0.0) {
     RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,
                        f.interactive};
-    budgetObserve(s.budget, drawn, double(f.width) * double(f.height) * 1e-6, gpu.render, f.intervalMs);
+    budgetObserve(s.budget, drawn, double(f.width) * double(f.rows) * 1e-6, gpu.render, f.intervalMs);
   }
-  if (s.bench) benchRecord(*s.bench, f, f.timeMs * 1e-3);
+  if (s.bench && f.presented) benchRecord(*s.bench, f, f.timeMs * 1e-3);
+}
+
+// How long a resting loop may wait for events: until the next timer that must still run (the shader
+// watch's poll, a load, the pyramid's worker, the benchmark's script), each of which also wakes it.
+double restTimeout(const ViewerSession& s, double now) {
+  double t = 1.0;
+  if (!s.watch.dir.empty()) t = std::min(t, std::max(0.0, s.watch.nextPoll - now) + 1e-3);
+  if (busy(s.loaders, true) || busy(s.loaders, false) || pyramidBusy(s.renderer)) t = std::min(t, 0.25);
+  if (s.bench) t = std::min(t, benchNextEvent(*s.bench, now));
+  return std::max(t, 0.0);
+}
+
+// Polls, or waits: resting (nothing to draw), or leaving the cores to the pyramid's worker for a moment.
+void waitForEvents(ViewerSession& s, FrameLoop& loop, double now) {
+  if (loop.resting) {
+    glfwWaitEventsTimeout(restTimeout(s, now));
+    loop.lastPresent = -1.0;  // a pause is no frame interval
+  } else if (loop.yieldS > 0.0) {
+    glfwWaitEventsTimeout(s.bench ? std::min(loop.yieldS, benchNextEvent(*s.bench, now)) : loop.yieldS);
+  } else {
+    glfwPollEvents();
+  }
+}
+
+// A resting loop draws again only for a reason: an input event since it rested, a change of camera,
+// shading or display (the benchmark's script sets them directly), a restarted mean (a load, a reload, a
+// new pyramid level), a screenshot, a redraw asked for (a message on the panel).
+bool restingStill(const ViewerSession& s, const FrameLoop& loop, const WindowInput& input, double now) {
+  if (!loop.resting || input.any() || input.dragging) return false;
+  if (s.window.lastEvent > loop.restedAt || now < s.redrawUntil || s.wantPng || s.wantExr) return false;
+  if (s.renderer.accumulated == 0 || !s.shown || s.presenter.stale) return false;
+  if (!loop.key || !sameInputs(fullInputs(s, s.presenter.swapchain.extent), *loop.key)) return false;
+  if (!(s.settings.display == loop.presentedDisplay)) return false;
+  return s.renderer.accumulated >= frameLimit(s);
+}
+
+// At the top of an iteration, no frame in flight: the error view's and the still view's readbacks (never in
+// the middle of a frame drawn in bands: its rows are from two frames), the screenshots.
+void betweenFrames(ViewerSession& s, FrameLoop& loop, double now) {
+  if (loop.band > 0) return;
+  updateKernelViews(s, now);
+  const bool judged = s.settings.accumulate && !s.options->frames && loop.drawn && !loop.drawn->interactive;
+  if (judged) updateStillView(s.still, s.renderer, s.settings.display, std::max(1u, s.settings.shading.samples), now);
+  s.status.converged = judged && s.still.converged;
+  s.status.convergence =
+      judged
+          ? convergenceLine(s.still.converged, s.still.converged ? s.still.frames : s.renderer.accumulated,
+                            std::max(1u, s.settings.shading.samples), s.still.seconds, s.still.estimate, s.still.tested)
+          : std::string();
+  if (s.still.converged && !s.still.reported && s.options->verbose)
+    std::fprintf(stderr, "diffenv: viewer: %s; resting\n", s.status.convergence.c_str());
+  s.still.reported = s.still.converged;
+  const bool building = pyramidBusy(s.renderer);
+  if (s.options->verbose && loop.pyramidBuilding && !building)
+    std::fprintf(stderr, "diffenv: viewer: %s\n", pyramidReport(s.renderer).c_str());
+  loop.pyramidBuilding = building;
+  screenshots(s);
 }
 
 }  // namespace
@@ -436,21 +596,16 @@ void runFrameLoop(ViewerSession& s) {
     rec = FrameRecord{};
     rec.waitMs = (timeNow() - t) * 1000.0;
     finishRecord(s, loop, gpuTimerRead(s.ctx, s.timer));
-    if (s.bench) {
-      if (benchBetweenFrames(*s.bench, s, timeNow())) loop.lastPresent = -1.0;  // no interval across the mirror
+    if (s.bench && benchBetweenFrames(*s.bench, s, timeNow())) {
+      loop.lastPresent = -1.0;  // no interval across the mirror frames or a capture
+      loop.band = 0;            // the mirror frames drew into the target: a frame in bands starts again
     }
-    updateKernelViews(s, timeNow());  // no frame in flight: the error view may read the target back
-    screenshots(s);
+    betweenFrames(s, loop, timeNow());
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);
     if (s.bench) benchInject(*s.bench, s, timeNow());
     t = timeNow();
-    if (loop.idle) {
-      glfwWaitEventsTimeout(0.25);
-      loop.lastPresent = -1.0;  // a pause is no frame interval
-    } else {
-      glfwPollEvents();
-    }
+    waitForEvents(s, loop, t);
     const double now = timeNow();
     rec.eventsMs = (now - t) * 1000.0;
 
@@ -472,12 +627,13 @@ void runFrameLoop(ViewerSession& s) {
       loop.lastPresent = -1.0;
       continue;
     }
+    if (restingStill(s, loop, input, now)) continue;  // nothing changed: no frame, no panel
     t = timeNow();
     const bool uiActive = drawUi(s);
     rec.uiMs = (timeNow() - t) * 1000.0;
     drawAndPresent(s, loop, input, now, uiActive);
   }
-  // The last frame's times (the benchmark's last row).
+  // The last submission's times (the benchmark's last row).
   waitFrame(s.ctx, s.presenter);
   finishRecord(s, loop, gpuTimerRead(s.ctx, s.timer));
 }

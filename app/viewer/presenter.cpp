@@ -28,7 +28,8 @@ struct PresentPush {
   uint32_t mode[4];  // x: tone map, y: encode sRGB, zw: output size
 };
 
-VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
+VkRenderPass makePass(const VulkanContext& ctx, VkFormat format,
+                      VkImageLayout finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR) {
   VkAttachmentDescription att{};
   att.format = format;
   att.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -37,7 +38,7 @@ VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
   att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
   att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
   att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  att.finalLayout = finalLayout;
   VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkSubpassDescription sub{};
   sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
@@ -269,6 +270,7 @@ Presenter createPresenter(const VulkanContext& ctx, VkSurfaceKHR surface, Presen
   VkSurfaceFormatKHR format = chooseSurfaceFormat(ctx, surface);
   p.swapchain = createSwapchain(ctx, surface, format, pref, framebuffer, VK_NULL_HANDLE);
   p.pass = makePass(ctx, format.format);
+
   p.displayPass = makeDisplayPass(ctx, displayFormat(p));
   makeFramebuffers(ctx, p);
   makeDescriptors(ctx, p);
@@ -340,9 +342,18 @@ VkCommandBuffer beginFrameCommands(const VulkanContext& ctx, Presenter& p) {
   return beginCommands(p.frame);
 }
 
-void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
-                       const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay) {
-  VkCommandBuffer cmd = p.frame.cmd;
+namespace {
+
+// Where recordImage draws: a swapchain image (its framebuffer, then the overlay) or a capture's image.
+struct ImageDst {
+  VkFramebuffer framebuffer = VK_NULL_HANDLE;
+  VkRenderPass pass = VK_NULL_HANDLE;  // draws the whole image (p.pass, or one compatible with it)
+};
+
+// The frame's image into `dst` at the swapchain's size: the target tone-mapped there, or, when it is
+// smaller, tone-mapped at its own size into p.display and stretched; then `overlay`. The target goes to shader reads and back to COLOR_ATTACHMENT_OPTIMAL.
+void recordImage(const VulkanContext& ctx, Presenter& p, VkCommandBuffer cmd, const Image& target, const ImageDst& dst,
+                 const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay) {
   // Written every frame (the previous one is done: waitFrame): a resized target may even reuse the
   // old view's handle value, so comparing handles would not be enough.
   writeImageDescriptor(ctx, p.set, p.sampler, target.view);
@@ -363,8 +374,8 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
                    {target.width, target.height}, display);
     vkCmdEndRenderPass(cmd);
   }
-  bi.renderPass = p.pass;
-  bi.framebuffer = p.framebuffers[image];
+  bi.renderPass = dst.pass;
+  bi.framebuffer = dst.framebuffer;
   bi.renderArea = {{0, 0}, ext};
   vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
   if (stretch) drawFullScreen(cmd, p, variant(ctx, p, PresentKind::FromDisplay, 0), p.displaySet, ext, display);
@@ -374,6 +385,54 @@ void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& targ
   imageBarrier(cmd, target.image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+}
+
+}  // namespace
+
+void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
+                       const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay) {
+  recordImage(ctx, p, p.frame.cmd, target, ImageDst{p.framebuffers[image], p.pass}, display, overlay);
+}
+
+DisplayCapture captureDisplayed(const VulkanContext& ctx, Presenter& p, const Image& target,
+                                const DisplaySettings& display) {
+  const VkExtent2D ext = p.swapchain.extent;
+  const VkFormat format = p.swapchain.format.format;
+  // A pass compatible with p.pass (same format), ending where a copy reads it.
+  Owned pass{makePass(ctx, format, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
+             [&ctx](VkRenderPass r) { vkDestroyRenderPass(ctx.device, r, nullptr); }};
+  Owned image{createImage(ctx, ImageDesc{format, ext.width, ext.height, 1, 1,
+                                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT}),
+              [&ctx](Image& i) { destroyImage(ctx, i); }};
+  VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fi.renderPass = *pass;
+  fi.attachmentCount = 1;
+  fi.pAttachments = &image->view;
+  fi.width = ext.width;
+  fi.height = ext.height;
+  fi.layers = 1;
+  VkFramebuffer fbHandle = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fbHandle));
+  Owned fb{fbHandle, [&ctx](VkFramebuffer f) { vkDestroyFramebuffer(ctx.device, f, nullptr); }};
+  const VkDeviceSize bytes = VkDeviceSize(ext.width) * ext.height * 4;
+  Owned host{createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible),
+             [&ctx](Buffer& b) { destroyBuffer(ctx, b); }};
+  submitNow(ctx, [&](VkCommandBuffer cmd) {
+    recordImage(ctx, p, cmd, target, ImageDst{*fb, *pass}, display, nullptr);
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {ext.width, ext.height, 1};
+    vkCmdCopyImageToBuffer(cmd, image->image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, host->buffer, 1, &copy);
+  });
+  DisplayCapture out;
+  out.width = ext.width;
+  out.height = ext.height;
+  out.rgb.resize(size_t(ext.width) * ext.height * 3);
+  const uint8_t* src = static_cast<const uint8_t*>(host->mapped);
+  const bool bgr = format == VK_FORMAT_B8G8R8A8_UNORM || format == VK_FORMAT_B8G8R8A8_SRGB;
+  for (size_t i = 0; i < size_t(ext.width) * ext.height; ++i)
+    for (int c = 0; c < 3; ++c) out.rgb[3 * i + c] = src[4 * i + (bgr ? 2 - c : c)];
+  return out;
 }
 
 void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image) {
@@ -397,6 +456,14 @@ void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image) {
   VkResult r = vkQueuePresentKHR(ctx.queue, &pi);
   if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) p.stale = true;
   else VK_CHECK(r);
+}
+
+void submitWithoutPresent(const VulkanContext& ctx, Presenter& p) {
+  VK_CHECK(vkEndCommandBuffer(p.frame.cmd));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &p.frame.cmd;
+  VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, p.frame.fence));
 }
 
 }  // namespace diffenv

@@ -68,8 +68,22 @@ VkCommandBuffer beginFrameCommands(const VulkanContext& ctx, Presenter& p);
 // to COLOR_ATTACHMENT_OPTIMAL (where the renderer expects it).
 void recordPresentPass(const VulkanContext& ctx, Presenter& p, const Image& target, uint32_t image,
                        const DisplaySettings& display, const std::function<void(VkCommandBuffer)>& overlay);
+// What the last present showed, without the overlay: the window's size, 8-bit display values (sRGB-encoded
+// as on screen), RGB, row 0 at the top.
+struct DisplayCapture {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+};
+// Draws the present pass's image again (no frame in flight: after waitFrame) into an image of the
+// swapchain's format and reads it back (the interaction benchmark's moving frames).
+DisplayCapture captureDisplayed(const VulkanContext& ctx, Presenter& p, const Image& target,
+                                const DisplaySettings& display);
+
 // Ends p.frame.cmd, submits (waiting for the acquire, signalling the fence) and presents. OUT_OF_DATE and
 // SUBOPTIMAL mark the swapchain stale; other errors throw.
 void submitAndPresent(const VulkanContext& ctx, Presenter& p, uint32_t image);
+// Ends p.frame.cmd and submits it with no image (a band of a still frame: nothing to show yet), signalling
+// the fence.
+void submitWithoutPresent(const VulkanContext& ctx, Presenter& p);
 
 }  // namespace diffenv

@@ -14,6 +14,7 @@
 #include "app/viewer/reload.h"
 #include "app/viewer/settings.h"
 #include "app/viewer/state.h"
+#include "app/viewer/still_view.h"
 #include "app/viewer/timing.h"
 #include "app/viewer/viewer.h"
 #include "app/viewer/window.h"
@@ -55,6 +56,8 @@ struct ViewerSession {
   BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
   std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
   KernelViews views;                        // split, cone and error views (app/viewer/kernel_views.h)
+  StillView still;                          // the still view's convergence (app/viewer/still_view.h)
+  double redrawUntil = 0.0;                 // draw the panel until then even if nothing else moves
 
   SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
   std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)

@@ -20,6 +20,8 @@ struct ViewerStatus {
   std::string settingsPath;  // "" = not persisted
   uint32_t accumulated = 0;  // frames in the running mean
   uint32_t frameLimit = 0;   // accumulation stops here
+  bool converged = false;    // the still view has converged (app/viewer/converge.h): the window rests
+  std::string convergence;   // "converged after N frames (S spp) in X s" or the running estimate
   uint32_t targetWidth = 0, targetHeight = 0;
   bool preview = false;        // rendering at the preview scale now
   std::vector<float> frameMs;  // recent loop times of rendered frames, oldest first

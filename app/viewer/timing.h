@@ -50,11 +50,14 @@ struct FrameRecord {
   double cpuMs() const { return eventsMs + appMs + uiMs + recordMs; }
   GpuTimes gpu;                    // read after the frame's fence
   uint32_t width = 0, height = 0;  // render size
+  uint32_t rows = 0;               // rows the renderer drew in this submission (a still frame's band)
+  uint32_t windowWidth = 0;        // the swapchain's width (scale = width / windowWidth)
   uint32_t method = 0, samples = 0, accumulated = 0;
   bool interactive = false;     // the frame budget chose it for a moving view
   bool restart = false;         // the running mean restarted with it
   bool rendered = false;        // false: only the panel changed
   bool overlayRedrawn = false;  // the panel was drawn again (not the cached one)
+  bool presented = false;       // false: a band of a still frame, submitted without an image
 };
 
 // Keeps the last `capacity` values, oldest first.

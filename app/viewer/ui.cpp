@@ -70,7 +70,11 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
   const bool done = s.accumulate && st.accumulated >= st.frameLimit;
   ImGui::TextColored(done ? kGreen : ImGui::GetStyleColorVec4(ImGuiCol_Text),
                      "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
-  if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
+  if (done && ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        st.converged ? "another frame would not change the display: resting" : "stopped at the frame limit (%u)",
+        st.frameLimit);
+  if (!st.convergence.empty()) ImGui::TextColored(st.converged ? kGreen : kDim, "%s", st.convergence.c_str());
   ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");  // budget off
 }

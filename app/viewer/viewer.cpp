@@ -63,7 +63,12 @@ void setup(ViewerSession& s, const Scene& scene, const Environment& env) {
   s.presenter =
       createPresenter(s.ctx, s.surface, o.vsync ? PresentPreference::Vsync : PresentPreference::LowLatency, fb);
   s.renderer = createRenderer(s.ctx, s.presenter.swapchain.extent.width, s.presenter.swapchain.extent.height);
-  s.renderer.pyramidQuality = pyramidFrom(o.scene);  // --pyramid (its levels are built between frames)
+  s.renderer.pyramidQuality = pyramidFrom(o.scene);  // --pyramid (its levels are built in the background)
+  // The levels of every t, so that the budget can draw any t prefiltered while it moves; the loop asks for
+  // the scene's own (built first) while the view is still, and wakes when the worker has finished one.
+  s.renderer.pyramidFollowsFrames = false;
+  requestEveryRoughness(s.renderer, true);
+  setPyramidWake(s.renderer, [] { glfwPostEmptyEvent(); });
   setEnvironment(s.renderer, env);
   setScene(s.renderer, scene);
   s.sceneContent = scene.content;
@@ -218,6 +223,7 @@ int runViewer(const ViewerOptions& given0) {
   s.demo = demo;
   s.bench = bench;
   s.loaders.content = contentFrom(settings.shading);
+  s.loaders.wake = [] { glfwPostEmptyEvent(); };  // a resting loop draws the loaded file at once
   Scene scene = loadInitial<Scene>(
       settings.model, given.count("scene") > 0,
       [&](const std::string& name) { return loadSceneOption(name, s.loaders.content); },

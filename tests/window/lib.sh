@@ -109,15 +109,25 @@ wait_for_line() {
   for _ in $(seq 1 $(($3 * 10))); do grep -q "$2" "$1" && return 0; sleep 0.1; done
   return 1
 }
-# stable NAME: captures until two consecutive captures are identical (accumulation finished).
+# stable NAME: captures until the image has stopped changing (accumulation finished): unchanged for 1.5 s and
+# for twice the longest time seen between two changes, so that slow frames on a loaded machine (each
+# presented when it is complete) are not taken for the end.
 stable() {
-  local name=$1
+  local name=$1 last now gap longest=0
   shot "$name"
-  for _ in $(seq 1 60); do
-    sleep 0.5
+  last=$(date +%s.%N)
+  for _ in $(seq 1 240); do
+    sleep 0.25
     shot "$name-next"
-    [ "$(diff_of "$OUT/$name.png" "$OUT/$name-next.png")" = "0.000" ] && return 0
-    mv "$OUT/$name-next.png" "$OUT/$name.png"
+    now=$(date +%s.%N)
+    if [ "$(diff_of "$OUT/$name.png" "$OUT/$name-next.png")" = "0.000" ]; then
+      awk -v n="$now" -v l="$last" -v g="$longest" 'BEGIN { exit !(n - l >= 1.5 && n - l >= 2 * g) }' && return 0
+    else
+      gap=$(awk -v n="$now" -v l="$last" 'BEGIN { print n - l }')
+      longest=$(awk -v a="$gap" -v b="$longest" 'BEGIN { print (a > b ? a : b) }')
+      last=$now
+      mv "$OUT/$name-next.png" "$OUT/$name.png"
+    fi
   done
   fail "$name: the image never settled"
   return 1

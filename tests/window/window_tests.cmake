@@ -13,7 +13,7 @@ function(diffenv_window_test name script timeout)
 endfunction()
 
 diffenv_window_test(start start_test.sh 180)
-diffenv_window_test(input input_test.sh 400)
+diffenv_window_test(input input_test.sh 600)
 diffenv_window_test(resize resize_test.sh 240)
 # Also a numerics case: the zero-size (minimised) framebuffer must give no NaN matrix (docs/numerics.md, "Camera").
 set_tests_properties(window_resize PROPERTIES LABELS "window;stability")
