@@ -7,10 +7,10 @@
 #include "kernel.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 1, binding = 0, rgba32f) uniform writeonly image2D atlas;
+layout(set = 1, binding = DE_BINDING_PREFILTER_ATLAS, rgba32f) uniform writeonly image2D atlas;
 // Nodes per ring for every node row (rows x rings), from prefilterRingNodes on the CPU: a count is a
 // ceiling, and float and double must not round one differently (renderer/gpu/pyramid.cpp).
-layout(std430, set = 1, binding = 1) readonly buffer RingNodes { uint ringNodes[]; };
+layout(std430, set = 1, binding = DE_BINDING_PREFILTER_RING_NODES) readonly buffer RingNodes { uint ringNodes[]; };
 layout(push_constant) uniform PrefilterBlock { PrefilterParams level; };
 
 void main() {

@@ -13,21 +13,18 @@ vec3 pyramidSample(vec2 uv, uint k) { return vec3(0.0); }
 vec3 pyramidNode(uint k, int j, int i) { return vec3(0.0); }
 #include "kernel.glsl"
 
-layout(set = 0, binding = 0) uniform sampler2D hdrTarget;
-layout(push_constant) uniform PresentBlock {
-  vec4 display;  // x: exposure scale (2^EV)
-  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB here (UNORM swapchain), 0 = linear (SRGB swapchain), zw: output size
-} pc;
+layout(set = 0, binding = DE_BINDING_PRESENT_TARGET) uniform sampler2D hdrTarget;
+layout(push_constant) uniform PresentBlock { PresentParams present; };
 
 // Specialised per pipeline, not branched on the push constant: lavapipe runs both sides of every
 // branch, and a full-size pass of every tone curve, both fetches and the sRGB encode was most of a
 // window frame (docs/performance.md, "Window frame").
-layout(constant_id = 0) const bool kStretch = false;   // the target is smaller than the swapchain (preview)
-layout(constant_id = 1) const bool kEncodeSrgb = true; // UNORM swapchain: encode here
-layout(constant_id = 2) const uint kTonemap = DE_TONEMAP_ACES;
+layout(constant_id = DE_PRESENT_SPEC_STRETCH) const bool kStretch = false;  // the target is smaller than the swapchain (preview)
+layout(constant_id = DE_PRESENT_SPEC_ENCODE_SRGB) const bool kEncodeSrgb = true;  // UNORM swapchain: encode here
+layout(constant_id = DE_PRESENT_SPEC_TONEMAP) const uint kTonemap = DE_TONEMAP_ACES;
 // The preview's second half: the target was tone-mapped at its own size into an 8-bit image of the
 // swapchain's kind (encoded values for a UNORM one, linear for an sRGB one): only stretch it.
-layout(constant_id = 3) const bool kStretchDisplay = false;
+layout(constant_id = DE_PRESENT_SPEC_STRETCH_DISPLAY) const bool kStretchDisplay = false;
 
 layout(location = 0) in vec2 inUv;
 layout(location = 0) out vec4 outColor;
@@ -40,6 +37,6 @@ void main() {
     outColor = vec4(c, 1.0);
     return;
   }
-  vec3 d = kEncodeSrgb ? displayColor(c, pc.display.x, kTonemap) : tonemap(c * pc.display.x, kTonemap);
+  vec3 d = kEncodeSrgb ? displayColor(c, present.display.x, kTonemap) : tonemap(c * present.display.x, kTonemap);
   outColor = vec4(d, 1.0);
 }

@@ -11,6 +11,7 @@
 
 #include "app/cli/text_overlay.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
 
 namespace diffenv {
@@ -54,13 +55,8 @@ ImguiLayer createImgui(const VulkanContext& ctx, GLFWwindow* window, const Prese
     throw VulkanError("ImGui GLFW backend init failed", VK_ERROR_INITIALIZATION_FAILED);
   layer.glfw = true;
 
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};
-  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-  pi.maxSets = 4;
-  pi.poolSizeCount = 1;
-  pi.pPoolSizes = &size;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &layer.pool));
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4};  // the font texture's and spares
+  layer.pool = createDescriptorPool(ctx, 4, &size, 1, VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT);
 
   ImGui_ImplVulkan_InitInfo info{};
   info.Instance = ctx.instance;

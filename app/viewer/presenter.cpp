@@ -9,8 +9,11 @@
 #include "present.vert.h"
 #include "renderer/gpu/pipelines.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
 #include "renderer/vk/pipeline.h"
+#include "renderer/vk/render_pass.h"
+#include "shading_params.h"
 
 namespace diffenv {
 
@@ -23,44 +26,27 @@ VkFormat displayFormat(const Presenter& p) {
   return p.swapchain.srgbFormat ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM;
 }
 
-struct PresentPush {
-  float display[4];  // x: exposure scale
-  uint32_t mode[4];  // x: tone map, y: encode sRGB, zw: output size
-};
-
+// The swapchain's pass: written whole by the full-screen triangle (no load, no clear), then presented.
+// The acquire semaphore is waited at COLOR_ATTACHMENT_OUTPUT; the layout transition follows it.
 VkRenderPass makePass(const VulkanContext& ctx, VkFormat format) {
-  VkAttachmentDescription att{};
-  att.format = format;
-  att.samples = VK_SAMPLE_COUNT_1_BIT;
-  att.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;  // the full-screen triangle writes every pixel: no clear
-  att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-  VkSubpassDescription sub{};
-  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  sub.colorAttachmentCount = 1;
-  sub.pColorAttachments = &ref;
-  // The acquire semaphore is waited at COLOR_ATTACHMENT_OUTPUT; the layout transition follows it.
-  VkSubpassDependency dep{};
-  dep.srcSubpass = VK_SUBPASS_EXTERNAL;
-  dep.dstSubpass = 0;
-  dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  dep.srcAccessMask = 0;
-  dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  ci.attachmentCount = 1;
-  ci.pAttachments = &att;
-  ci.subpassCount = 1;
-  ci.pSubpasses = &sub;
-  ci.dependencyCount = 1;
-  ci.pDependencies = &dep;
-  VkRenderPass pass;
-  VK_CHECK(vkCreateRenderPass(ctx.device, &ci, nullptr, &pass));
-  return pass;
+  return RenderPassBuilder{}
+      .color(format, VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR)
+      .dependencyIn(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT)
+      .build(ctx);
+}
+
+// The display pass: written whole (no load), then read by the swapchain pass's fragment shader.
+VkRenderPass makeDisplayPass(const VulkanContext& ctx, VkFormat format) {
+  return RenderPassBuilder{}
+      .color(format, VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED,
+             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+      // The last frame's read, before this write; this write, before the swapchain pass samples it.
+      .dependencyIn(VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT)
+      .dependencyOut(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                     VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT)
+      .build(ctx);
 }
 
 // Direct: the target at the swapchain's size, tone-mapped into it. ToDisplay: tone-mapped at its own
@@ -78,7 +64,10 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Presenter& p, const Pres
   const bool from = kind == PresentKind::FromDisplay, to = kind == PresentKind::ToDisplay;
   const uint32_t values[4] = {from ? 1u : 0u, from || p.swapchain.srgbFormat ? 0u : 1u,
                               std::min(tonemap, DE_TONEMAP_COUNT - 1), from ? 1u : 0u};
-  const VkSpecializationMapEntry entries[4] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}};
+  const VkSpecializationMapEntry entries[4] = {{DE_PRESENT_SPEC_STRETCH, 0, 4},
+                                               {DE_PRESENT_SPEC_ENCODE_SRGB, 4, 4},
+                                               {DE_PRESENT_SPEC_TONEMAP, 8, 4},
+                                               {DE_PRESENT_SPEC_STRETCH_DISPLAY, 12, 4}};
   const VkSpecializationInfo spec{4, entries, sizeof(values), values};
   GraphicsPipelineDesc d;  // a full-screen triangle from the vertex index, no depth, no blending
   d.layout = p.layout;
@@ -101,46 +90,6 @@ VkPipeline variant(const VulkanContext& ctx, Presenter& p, PresentKind kind, uin
   return v;
 }
 
-// The display pass: written whole (no load), then read by the swapchain pass's fragment shader.
-VkRenderPass makeDisplayPass(const VulkanContext& ctx, VkFormat format) {
-  VkAttachmentDescription att{};
-  att.format = format;
-  att.samples = VK_SAMPLE_COUNT_1_BIT;
-  att.loadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  att.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-  VkSubpassDescription sub{};
-  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  sub.colorAttachmentCount = 1;
-  sub.pColorAttachments = &ref;
-  VkSubpassDependency deps[2]{};
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;  // the last frame's read, before this write
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].srcSubpass = 0;  // this write, before the swapchain pass samples it
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  ci.attachmentCount = 1;
-  ci.pAttachments = &att;
-  ci.subpassCount = 1;
-  ci.pSubpasses = &sub;
-  ci.dependencyCount = 2;
-  ci.pDependencies = deps;
-  VkRenderPass pass;
-  VK_CHECK(vkCreateRenderPass(ctx.device, &ci, nullptr, &pass));
-  return pass;
-}
-
 void destroyDisplayImage(const VulkanContext& ctx, Presenter& p) {
   if (p.displayFramebuffer) vkDestroyFramebuffer(ctx.device, p.displayFramebuffer, nullptr);
   p.displayFramebuffer = VK_NULL_HANDLE;
@@ -153,25 +102,11 @@ void ensureDisplayImage(const VulkanContext& ctx, Presenter& p, uint32_t width, 
   destroyDisplayImage(ctx, p);
   p.display = createImage(ctx, ImageDesc{displayFormat(p), width, height, 1, 1,
                                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT});
-  VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-  fi.renderPass = p.displayPass;
-  fi.attachmentCount = 1;
-  fi.pAttachments = &p.display.view;
-  fi.width = width;
-  fi.height = height;
-  fi.layers = 1;
-  VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &p.displayFramebuffer));
+  p.displayFramebuffer = createFramebuffer(ctx, p.displayPass, {p.display.view}, {width, height});
 }
 
 void writeImageDescriptor(const VulkanContext& ctx, VkDescriptorSet set, VkSampler sampler, VkImageView view) {
-  VkDescriptorImageInfo info{sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = set;
-  w.dstBinding = 0;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w.pImageInfo = &info;
-  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  DescriptorWriter{}.sampledImage(DE_BINDING_PRESENT_TARGET, sampler, view).update(ctx, set);
 }
 
 // A full-screen triangle over `extent` in the pass begun last.
@@ -183,25 +118,15 @@ void drawFullScreen(VkCommandBuffer cmd, const Presenter& p, VkPipeline pipe, Vk
   vkCmdSetScissor(cmd, 0, 1, &sc);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &set, 0, nullptr);
-  PresentPush push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
-                   {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, extent.width, extent.height}};
+  gpu::PresentParams push{{float(std::exp2(double(display.exposureEv))), 0, 0, 0},
+                          {display.tonemap, p.swapchain.srgbFormat ? 0u : 1u, extent.width, extent.height}};
   vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
   vkCmdDraw(cmd, 3, 1, 0, 0);
 }
 
 void makeFramebuffers(const VulkanContext& ctx, Presenter& p) {
-  for (VkImageView view : p.swapchain.views) {
-    VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fi.renderPass = p.pass;
-    fi.attachmentCount = 1;
-    fi.pAttachments = &view;
-    fi.width = p.swapchain.extent.width;
-    fi.height = p.swapchain.extent.height;
-    fi.layers = 1;
-    VkFramebuffer fb;
-    VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
-    p.framebuffers.push_back(fb);
-  }
+  for (VkImageView view : p.swapchain.views)
+    p.framebuffers.push_back(createFramebuffer(ctx, p.pass, {view}, p.swapchain.extent));
 }
 
 void destroyFramebuffers(const VulkanContext& ctx, Presenter& p) {
@@ -209,17 +134,14 @@ void destroyFramebuffers(const VulkanContext& ctx, Presenter& p) {
   p.framebuffers.clear();
 }
 
+// Two sets of present.frag's one binding: the renderer's target and the preview's display image.
 void makeDescriptors(const VulkanContext& ctx, Presenter& p) {
-  VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                                 nullptr};
-  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  li.bindingCount = 1;
-  li.pBindings = &b;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &p.setLayout));
-  VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(PresentPush)};
+  DescriptorLayoutBuilder bindings;
+  bindings.add(DE_BINDING_PRESENT_TARGET, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, VK_SHADER_STAGE_FRAGMENT_BIT);
+  p.setLayout = bindings.build(ctx);
+  VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::PresentParams)};
   p.layout = createPipelineLayout(ctx, &p.setLayout, 1, push);
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2};
-  p.pool = createDescriptorPool(ctx, 2, &size, 1);
+  p.pool = createDescriptorPool(ctx, bindings, 2);
   VkDescriptorSet sets[2];
   allocateDescriptorSets(ctx, p.pool, p.setLayout, 2, sets);
   p.set = sets[0];

@@ -7,9 +7,11 @@
 #include "background.frag.h"
 #include "background.vert.h"
 #include "renderer/core/scene.h"
+#include "renderer/gpu/scene.h"
 #include "renderer/vk/check.h"
 #include "renderer/vk/lifetime.h"
 #include "renderer/vk/pipeline.h"
+#include "renderer/vk/render_pass.h"
 #include "renderer/vk/resources.h"
 #include "scene.vert.h"
 #include "shade.frag.h"
@@ -24,62 +26,30 @@ std::vector<uint32_t> words(const uint32_t (&a)[N]) {
   return std::vector<uint32_t>(std::begin(a), std::end(a));
 }
 
+// The running mean's pass: colour cleared (the first frame into a new target) or loaded, depth cleared.
 VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
-  VkAttachmentDescription att[2]{};
-  att[0].format = kColorFormat;
-  att[0].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[0].loadOp = clearColor ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD;
-  att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[0].initialLayout = clearColor ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  att[0].finalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-  att[1].format = kDepthFormat;
-  att[1].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[1].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-  VkAttachmentReference color{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-  VkAttachmentReference depth{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
-  VkSubpassDescription sub{};
-  sub.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-  sub.colorAttachmentCount = 1;
-  sub.pColorAttachments = &color;
-  sub.pDepthStencilAttachment = &depth;
-  // In: the previous frame's blend writes, depth writes, transfers or shader reads of the target.
-  // Out: the next frame's blending, a readback copy or a presenter's shader read.
-  VkSubpassDependency deps[2]{};
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT |
-                         VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
-                         VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
-                          VK_ACCESS_TRANSFER_WRITE_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
-                         VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
-                          VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
-  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-  ci.attachmentCount = 2;
-  ci.pAttachments = att;
-  ci.subpassCount = 1;
-  ci.pSubpasses = &sub;
-  ci.dependencyCount = 2;
-  ci.pDependencies = deps;
-  VkRenderPass pass;
-  VK_CHECK(vkCreateRenderPass(ctx.device, &ci, nullptr, &pass));
-  return pass;
+  return RenderPassBuilder{}
+      .color(kColorFormat, clearColor ? VK_ATTACHMENT_LOAD_OP_CLEAR : VK_ATTACHMENT_LOAD_OP_LOAD,
+             clearColor ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+             VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+      .depth(kDepthFormat, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED,
+             VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
+      // In: the previous frame's blend writes, depth writes, transfers or shader reads of the target.
+      .dependencyIn(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT |
+                        VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                        VK_ACCESS_TRANSFER_WRITE_BIT,
+                    VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+                        VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
+                        VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT)
+      // Out: the next frame's blending, a readback copy or a presenter's shader read.
+      .dependencyOut(VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                     VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                         VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT,
+                     VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
+                         VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_SHADER_READ_BIT)
+      .build(ctx);
 }
 
 enum class Kind { Depth, Shade, Background };
@@ -98,15 +68,9 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, b
   VkSpecializationInfo spec{3, entries, sizeof(values), values};
   if (kind == Kind::Shade) d.fragmentConstants = &spec;
   if (kind != Kind::Background) {
-    // Binding 1: the tangents of a normal-mapped draw, else one constant (stride 0): one vertex shader for all.
-    d.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
-                        {1, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
-    d.vertexAttributes = {
-        {0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
-        {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
-        {2, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
-        {3, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
-    };
+    VertexInput input = sceneVertexInput(normalMapped);
+    d.vertexBindings = std::move(input.bindings);
+    d.vertexAttributes = std::move(input.attributes);
   }
   d.cullMode = (kind == Kind::Background || doubleSided) ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
   d.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
@@ -130,32 +94,30 @@ ShaderSet embeddedShaders() {
   return {words(spv_scene_vert), words(spv_shade_frag), words(spv_background_vert), words(spv_background_frag)};
 }
 
+DescriptorLayoutBuilder frameSetBindings() {
+  const VkShaderStageFlags all =
+      VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
+  return DescriptorLayoutBuilder{}
+      .add(DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, all)
+      .add(DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, all)
+      .add(DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, all)
+      .add(DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, all);
+}
+
+DescriptorLayoutBuilder materialSetBindings() {
+  const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
+  return DescriptorLayoutBuilder{}
+      .add(DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, frag)
+      .add(DE_BINDING_MATERIAL, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, frag)
+      .add(DE_BINDING_NORMAL_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, frag)
+      .add(DE_BINDING_BASECOLOR_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, frag);
+}
+
 Layouts createLayouts(const VulkanContext& ctx) {
   Layouts l;
   OnFailure undo{[&] { destroyLayouts(ctx, l); }};
-  const VkShaderStageFlags all =
-      VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
-  VkDescriptorSetLayoutBinding frame[4] = {
-      {DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
-      {DE_BINDING_ENV, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
-      {DE_BINDING_PYRAMID, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, all, nullptr},
-      {DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, all, nullptr},
-  };
-  VkDescriptorSetLayoutCreateInfo fi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  fi.bindingCount = 4;
-  fi.pBindings = frame;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &fi, nullptr, &l.frame));
-  const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
-  VkDescriptorSetLayoutBinding mat[4] = {
-      {DE_BINDING_ROUGHNESS_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
-      {DE_BINDING_MATERIAL, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, frag, nullptr},
-      {DE_BINDING_NORMAL_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
-      {DE_BINDING_BASECOLOR_TEX, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
-  };
-  VkDescriptorSetLayoutCreateInfo mi{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  mi.bindingCount = 4;
-  mi.pBindings = mat;
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &mi, nullptr, &l.material));
+  l.frame = frameSetBindings().build(ctx);
+  l.material = materialSetBindings().build(ctx);
   VkDescriptorSetLayout sets[2] = {l.frame, l.material};
   VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::DrawParams)};
   l.pipeline = createPipelineLayout(ctx, sets, 2, push);

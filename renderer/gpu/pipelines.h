@@ -7,6 +7,7 @@
 #include <vulkan/vulkan.h>
 
 #include "renderer/vk/context.h"
+#include "renderer/vk/descriptors.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -28,6 +29,9 @@ struct Layouts {
   VkRenderPass loadPass = VK_NULL_HANDLE;           // later frames blend into it
 };
 Layouts createLayouts(const VulkanContext& ctx);
+// The bindings of set 0 and set 1 (DE_BINDING_*): the layouts above and the pools their sets come from.
+DescriptorLayoutBuilder frameSetBindings();
+DescriptorLayoutBuilder materialSetBindings();
 void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 
 // Index [sided]: 0 back faces culled (single-sided materials), 1 no culling (double-sided). Index [nm]: 1 for

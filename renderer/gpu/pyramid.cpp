@@ -12,6 +12,7 @@
 #include "renderer/gpu/pipelines.h"
 #include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
 
 namespace diffenv {
@@ -67,19 +68,21 @@ void releaseCompute(const VulkanContext& ctx, GpuPyramidCompute& c) {
   c = GpuPyramidCompute{};
 }
 
+// Set 1 of prefilter.comp: the atlas it writes and the ring counts it reads.
+DescriptorLayoutBuilder prefilterSetBindings() {
+  return DescriptorLayoutBuilder{}
+      .add(DE_BINDING_PREFILTER_ATLAS, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_SHADER_STAGE_COMPUTE_BIT)
+      .add(DE_BINDING_PREFILTER_RING_NODES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_SHADER_STAGE_COMPUTE_BIT);
+}
+
 GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescriptorSetLayout frameLayout) {
   if (p.compute && p.compute->pipeline) return *p.compute;
   p.compute = std::shared_ptr<GpuPyramidCompute>(new GpuPyramidCompute);
   GpuPyramidCompute& c = *p.compute;
   OnFailure undo{[&] { releaseCompute(ctx, c); }};
   {
-    VkDescriptorSetLayoutBinding b[2] = {
-        {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.bindingCount = 2;
-    li.pBindings = b;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &c.atlasLayout));
+    const DescriptorLayoutBuilder atlasBindings = prefilterSetBindings();
+    c.atlasLayout = atlasBindings.build(ctx);
     VkDescriptorSetLayout sets[2] = {frameLayout, c.atlasLayout};
     VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::PrefilterParams)};
     c.layout = createPipelineLayout(ctx, sets, 2, push);
@@ -90,8 +93,7 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
         VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, *module, "main"};
     ci.layout = c.layout;
     VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &c.pipeline));
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
-    c.pool = createDescriptorPool(ctx, 1, sizes, 2);
+    c.pool = createDescriptorPool(ctx, atlasBindings, 1);
     allocateDescriptorSets(ctx, c.pool, c.atlasLayout, 1, &c.atlasSet);
   }
   return c;
@@ -99,13 +101,7 @@ GpuPyramidCompute& computeFor(const VulkanContext& ctx, GpuPyramid& p, VkDescrip
 
 void bindAtlas(const VulkanContext& ctx, GpuPyramidCompute& c, const Image& atlas) {
   if (c.boundView == atlas.view) return;
-  VkDescriptorImageInfo ii{VK_NULL_HANDLE, atlas.view, VK_IMAGE_LAYOUT_GENERAL};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = c.atlasSet;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-  w.pImageInfo = &ii;
-  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  DescriptorWriter{}.storageImage(DE_BINDING_PREFILTER_ATLAS, atlas.view).update(ctx, c.atlasSet);
   c.boundView = atlas.view;
 }
 
@@ -252,14 +248,9 @@ void writeRingNodes(const VulkanContext& ctx, GpuPyramidCompute& c, const GpuPyr
   destroyBuffer(ctx, c.ringNodes);
   c.ringNodes = createBuffer(ctx, counts.size() * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, MemoryKind::HostVisible);
   std::memcpy(c.ringNodes.mapped, counts.data(), counts.size() * 4);
-  VkDescriptorBufferInfo bi{c.ringNodes.buffer, 0, VK_WHOLE_SIZE};
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = c.atlasSet;
-  w.dstBinding = 1;
-  w.descriptorCount = 1;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  w.pBufferInfo = &bi;
-  vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
+  DescriptorWriter{}
+      .buffer(DE_BINDING_PREFILTER_RING_NODES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, c.ringNodes.buffer, 0, VK_WHOLE_SIZE)
+      .update(ctx, c.atlasSet);
 }
 
 // Rows of one GPU band: about 2^20 environment lookups (milliseconds on lavapipe, less on a GPU).

@@ -9,7 +9,9 @@
 
 #include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
+#include "renderer/vk/render_pass.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -33,15 +35,7 @@ RenderTarget createTarget(const VulkanContext& ctx, const Layouts& l, uint32_t w
                                   VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
   t.depth = createImage(ctx, {kDepthFormat, t.width, t.height, 1, 1, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                               VK_IMAGE_ASPECT_DEPTH_BIT});
-  VkImageView views[2] = {t.color.view, t.depth.view};
-  VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-  fi.renderPass = l.loadPass;
-  fi.attachmentCount = 2;
-  fi.pAttachments = views;
-  fi.width = t.width;
-  fi.height = t.height;
-  fi.layers = 1;
-  VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &t.framebuffer));
+  t.framebuffer = createFramebuffer(ctx, l.loadPass, {t.color.view, t.depth.view}, {t.width, t.height});
   return t;
 }
 
@@ -67,34 +61,16 @@ void writePyramidParams(Renderer& r) {
 }
 
 void writeFrameDescriptors(Renderer& r) {
-  VkDescriptorBufferInfo ubo{r.frameUbo.buffer, 0, sizeof(gpu::FrameParams)};
-  VkDescriptorImageInfo env{r.env.sampler, r.env.image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   const bool built = r.pyramid.atlas.view != VK_NULL_HANDLE;
-  VkDescriptorImageInfo pyr{built ? r.pyramid.sampler : r.pyramidSampler,
-                            built ? r.pyramid.atlas.view : r.noPyramid.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  VkDescriptorBufferInfo rects{r.pyramidUbo.buffer, 0, sizeof(gpu::PyramidParams)};
-  VkWriteDescriptorSet w[4]{};
-  for (auto& x : w) {
-    x.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    x.dstSet = r.frameSet;
-    x.descriptorCount = 1;
-  }
-  w[0].dstBinding = DE_BINDING_FRAME;
-  w[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  w[0].pBufferInfo = &ubo;
-  w[1].dstBinding = DE_BINDING_ENV;
-  w[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[1].pImageInfo = &env;
-  w[2].dstBinding = DE_BINDING_PYRAMID;
-  w[2].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w[2].pImageInfo = &pyr;
-  w[3].dstBinding = DE_BINDING_PYRAMID_RECTS;
-  w[3].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  w[3].pBufferInfo = &rects;
+  DescriptorWriter w;
+  w.buffer(DE_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, r.frameUbo.buffer, 0, sizeof(gpu::FrameParams));
   // Until an environment is set, its binding stays unwritten (nothing is drawn before that).
-  VkWriteDescriptorSet writes[3] = {w[0], w[2], w[3]};
-  if (r.env.image.view) vkUpdateDescriptorSets(r.ctx->device, 4, w, 0, nullptr);
-  else vkUpdateDescriptorSets(r.ctx->device, 3, writes, 0, nullptr);
+  if (r.env.image.view) w.sampledImage(DE_BINDING_ENV, r.env.sampler, r.env.image.view);
+  w.sampledImage(DE_BINDING_PYRAMID, built ? r.pyramid.sampler : r.pyramidSampler,
+                 built ? r.pyramid.atlas.view : r.noPyramid.view);
+  w.buffer(DE_BINDING_PYRAMID_RECTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, r.pyramidUbo.buffer, 0,
+           sizeof(gpu::PyramidParams));
+  w.update(*r.ctx, r.frameSet);
   writePyramidParams(r);
 }
 
@@ -109,9 +85,7 @@ Renderer createRenderer(const VulkanContext& ctx, uint32_t width, uint32_t heigh
   r.frameUbo = createBuffer(ctx, sizeof(gpu::FrameParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
   r.pyramidUbo =
       createBuffer(ctx, sizeof(gpu::PyramidParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible);
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
-                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2}};
-  r.framePool = createDescriptorPool(ctx, 1, sizes, 2);
+  r.framePool = createDescriptorPool(ctx, frameSetBindings(), 1);
   allocateDescriptorSets(ctx, r.framePool, r.layouts.frame, 1, &r.frameSet);
   uint8_t one = 255;
   r.white = createConstantImage(ctx, VK_FORMAT_R8_UNORM, 1, &one, 1);

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cstring>
 
+#include "renderer/gpu/pipelines.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
@@ -92,111 +94,148 @@ gpu::MaterialParams materialParams(const Material& m) {
 
 }  // namespace
 
+namespace {
+
+// The scene's primitives one after the other, as the GPU buffers hold them.
+struct SceneGeometry {
+  std::vector<Vertex> vertices;
+  std::vector<uint32_t> indices;
+  std::vector<glm::vec4> tangents;  // of the normal-mapped draws only
+};
+
+// A primitive's draw, its material resolved (an invalid index draws with the default material, last).
+GpuDraw drawOf(const Scene& scene, const Primitive& p, const SceneGeometry& before) {
+  GpuDraw d;
+  d.firstIndex = uint32_t(before.indices.size());
+  d.indexCount = uint32_t(p.indices.size());
+  d.vertexOffset = int32_t(before.vertices.size());
+  const bool valid = p.material >= 0 && p.material < int(scene.materials.size());
+  const Material m = valid ? scene.materials[p.material] : Material{};
+  d.materialSet = valid ? uint32_t(p.material) : uint32_t(scene.materials.size());
+  d.roughnessFactor = m.roughnessFactor;
+  d.hasTexture = m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size());
+  d.hasUv = p.hasUv;
+  d.doubleSided = m.doubleSided;
+  d.normalMapped =
+      m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) && p.tangents.size() == p.vertices.size();
+  d.tangentOffset = uint32_t(before.tangents.size());
+  d.center = p.bounds.center();
+  return d;
+}
+
+SceneGeometry gatherDraws(const Scene& scene, std::vector<GpuDraw>& draws) {
+  SceneGeometry geo;
+  for (const Primitive& p : scene.primitives) {
+    if (p.indices.empty()) continue;
+    const GpuDraw d = drawOf(scene, p, geo);
+    if (d.normalMapped) geo.tangents.insert(geo.tangents.end(), p.tangents.begin(), p.tangents.end());
+    geo.vertices.insert(geo.vertices.end(), p.vertices.begin(), p.vertices.end());
+    geo.indices.insert(geo.indices.end(), p.indices.begin(), p.indices.end());
+    draws.push_back(d);
+  }
+  return geo;
+}
+
+void uploadGeometry(const VulkanContext& ctx, GpuScene& g, const SceneGeometry& geo) {
+  if (!geo.vertices.empty()) {
+    g.vertices =
+        uploadBuffer(ctx, geo.vertices.data(), geo.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.indices =
+        uploadBuffer(ctx, geo.indices.data(), geo.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    g.bytes += g.vertices.size + g.indices.size;
+  }
+  if (!geo.tangents.empty()) {
+    g.tangents = uploadBuffer(ctx, geo.tangents.data(), geo.tangents.size() * sizeof(glm::vec4),
+                              VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.bytes += g.tangents.size;
+  }
+  const glm::vec4 zero(0.0f);
+  g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+}
+
+// The scene's textures with a sampler each (their wrap modes), and the 1x1 stand-ins for missing ones.
+void uploadTextures(const VulkanContext& ctx, GpuScene& g, const Scene& scene) {
+  const bool wide = wideTextures(ctx);
+  g.flatNormal = uploadTexture(ctx, constantTexture(128, 128, 255, false), wide);
+  g.white = uploadTexture(ctx, constantTexture(255, 255, 255, true), wide);
+  for (const Texture& t : scene.textures) {
+    g.textures.push_back(uploadTexture(ctx, t, wide));
+    g.bytes += g.textures.back().bytes;
+    SamplerDesc sd;
+    sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    sd.u = addressMode(t.wrapS);
+    sd.v = addressMode(t.wrapT);
+    sd.maxLod = 0.0f;
+    g.samplers.push_back(createSampler(ctx, sd));
+  }
+}
+
+// Material i of the sets (the last one: the default material).
+Material materialOf(const Scene& scene, uint32_t i) {
+  return i < scene.materials.size() ? scene.materials[i] : Material{};
+}
+
+// Every set's MaterialParams in one uniform buffer, materialStride apart.
+void uploadMaterials(const VulkanContext& ctx, GpuScene& g, const Scene& scene, uint32_t setCount) {
+  const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
+  g.materialStride = (sizeof(gpu::MaterialParams) + align - 1) / align * align;
+  std::vector<unsigned char> params(size_t(g.materialStride * setCount), 0);
+  for (uint32_t i = 0; i < setCount; ++i) {
+    const gpu::MaterialParams p = materialParams(materialOf(scene, i));
+    std::memcpy(&params[size_t(i * g.materialStride)], &p, sizeof(p));
+  }
+  g.materialUbo = uploadBuffer(ctx, params.data(), params.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+  g.bytes += g.materialUbo.size;
+}
+
+void writeMaterialSets(const VulkanContext& ctx, GpuScene& g, const Scene& scene, uint32_t setCount,
+                       VkDescriptorSetLayout materialLayout, const Image& fallback, VkSampler fallbackSampler) {
+  g.pool = createDescriptorPool(ctx, materialSetBindings(), setCount);
+  g.materialSets.resize(setCount);
+  allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
+  for (uint32_t i = 0; i < setCount; ++i) {
+    const Material m = materialOf(scene, i);
+    DescriptorWriter w;
+    auto image = [&](uint32_t binding, int tex, const Image& none) {  // a missing texture: `none`
+      const bool has = tex >= 0 && tex < int(g.textures.size());
+      w.sampledImage(binding, has ? g.samplers[size_t(tex)] : fallbackSampler,
+                     has ? g.textures[size_t(tex)].view : none.view);
+    };
+    image(DE_BINDING_ROUGHNESS_TEX, m.roughnessTexture, fallback);
+    image(DE_BINDING_NORMAL_TEX, m.normalTexture, g.flatNormal);
+    image(DE_BINDING_BASECOLOR_TEX, m.baseColorTexture, g.white);
+    w.buffer(DE_BINDING_MATERIAL, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, g.materialUbo.buffer, i * g.materialStride,
+             sizeof(gpu::MaterialParams));
+    w.update(ctx, g.materialSets[i]);
+  }
+}
+
+}  // namespace
+
+VertexInput sceneVertexInput(bool normalMapped) {
+  VertexInput v;
+  // Binding 1: the tangents of a normal-mapped draw, else one constant (stride 0): one vertex shader for all.
+  v.bindings = {{kVertexBinding, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
+                {kTangentBinding, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
+  // The locations of scene.vert's inputs.
+  v.attributes = {
+      {0, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
+      {1, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
+      {2, kVertexBinding, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
+      {3, kTangentBinding, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+  };
+  return v;
+}
+
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,
                         const Image& fallback, VkSampler fallbackSampler) {
   GpuScene g;
-  OnFailure undo{[&] { destroyGpuScene(ctx, g); }};
-  {  // the parts, all undone by destroyGpuScene should one fail
-    std::vector<Vertex> vertices;
-    std::vector<uint32_t> indices;
-    std::vector<glm::vec4> tangents;
-    for (const Primitive& p : scene.primitives) {
-      if (p.indices.empty()) continue;
-      GpuDraw d;
-      d.firstIndex = uint32_t(indices.size());
-      d.indexCount = uint32_t(p.indices.size());
-      d.vertexOffset = int32_t(vertices.size());
-      bool valid = p.material >= 0 && p.material < int(scene.materials.size());
-      Material m = valid ? scene.materials[p.material] : Material{};
-      d.materialSet = valid ? uint32_t(p.material) : uint32_t(scene.materials.size());
-      d.roughnessFactor = m.roughnessFactor;
-      d.hasTexture = m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size());
-      d.hasUv = p.hasUv;
-      d.doubleSided = m.doubleSided;
-      d.normalMapped = m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) &&
-                       p.tangents.size() == p.vertices.size();
-      d.tangentOffset = uint32_t(tangents.size());
-      if (d.normalMapped) tangents.insert(tangents.end(), p.tangents.begin(), p.tangents.end());
-      d.center = p.bounds.center();
-      vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
-      indices.insert(indices.end(), p.indices.begin(), p.indices.end());
-      g.draws.push_back(d);
-    }
-    if (!vertices.empty()) {
-      g.vertices =
-          uploadBuffer(ctx, vertices.data(), vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-      g.indices =
-          uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-      g.bytes += g.vertices.size + g.indices.size;
-    }
-    if (!tangents.empty()) {
-      g.tangents =
-          uploadBuffer(ctx, tangents.data(), tangents.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-      g.bytes += g.tangents.size;
-    }
-    const glm::vec4 zero(0.0f);
-    g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    const bool wide = wideTextures(ctx);
-    g.flatNormal = uploadTexture(ctx, constantTexture(128, 128, 255, false), wide);
-    g.white = uploadTexture(ctx, constantTexture(255, 255, 255, true), wide);
-    for (const Texture& t : scene.textures) {
-      g.textures.push_back(uploadTexture(ctx, t, wide));
-      g.bytes += g.textures.back().bytes;
-      SamplerDesc sd;
-      sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-      sd.u = addressMode(t.wrapS);
-      sd.v = addressMode(t.wrapT);
-      sd.maxLod = 0.0f;
-      g.samplers.push_back(createSampler(ctx, sd));
-    }
-
-    uint32_t setCount = uint32_t(scene.materials.size()) + 1;
-    const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
-    g.materialStride = (sizeof(gpu::MaterialParams) + align - 1) / align * align;
-    std::vector<unsigned char> params(size_t(g.materialStride * setCount), 0);
-    for (uint32_t i = 0; i < setCount; ++i) {
-      const gpu::MaterialParams p = materialParams(i < scene.materials.size() ? scene.materials[i] : Material{});
-      std::memcpy(&params[size_t(i * g.materialStride)], &p, sizeof(p));
-    }
-    g.materialUbo = uploadBuffer(ctx, params.data(), params.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-    g.bytes += g.materialUbo.size;
-
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * setCount},
-                                     {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
-    g.pool = createDescriptorPool(ctx, setCount, sizes, 2);
-    g.materialSets.resize(setCount);
-    allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
-    for (uint32_t i = 0; i < setCount; ++i) {
-      const Material m = i < scene.materials.size() ? scene.materials[i] : Material{};
-      auto image = [&](int tex, const Image& none) {
-        bool has = tex >= 0 && tex < int(g.textures.size());
-        return VkDescriptorImageInfo{has ? g.samplers[size_t(tex)] : fallbackSampler,
-                                     has ? g.textures[size_t(tex)].view : none.view,
-                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      };
-      const VkDescriptorImageInfo images[3] = {image(m.roughnessTexture, fallback),
-                                               image(m.normalTexture, g.flatNormal),
-                                               image(m.baseColorTexture, g.white)};
-      const uint32_t bindings[3] = {DE_BINDING_ROUGHNESS_TEX, DE_BINDING_NORMAL_TEX, DE_BINDING_BASECOLOR_TEX};
-      const VkDescriptorBufferInfo ubo{g.materialUbo.buffer, i * g.materialStride, sizeof(gpu::MaterialParams)};
-      VkWriteDescriptorSet w[4]{};
-      for (int k = 0; k < 4; ++k) {
-        w[k].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-        w[k].dstSet = g.materialSets[i];
-        w[k].descriptorCount = 1;
-        if (k < 3) {
-          w[k].dstBinding = bindings[k];
-          w[k].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-          w[k].pImageInfo = &images[k];
-        } else {
-          w[k].dstBinding = DE_BINDING_MATERIAL;
-          w[k].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-          w[k].pBufferInfo = &ubo;
-        }
-      }
-      vkUpdateDescriptorSets(ctx.device, 4, w, 0, nullptr);
-    }
-  }
+  OnFailure undo{[&] { destroyGpuScene(ctx, g); }};  // every step's parts, should a later one fail
+  uploadGeometry(ctx, g, gatherDraws(scene, g.draws));
+  uploadTextures(ctx, g, scene);
+  const uint32_t setCount = uint32_t(scene.materials.size()) + 1;  // the default material last
+  uploadMaterials(ctx, g, scene, setCount);
+  writeMaterialSets(ctx, g, scene, setCount, materialLayout, fallback, fallbackSampler);
   return g;
 }
 

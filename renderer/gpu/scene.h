@@ -42,6 +42,16 @@ struct GpuScene {
   VkDeviceSize bytes = 0;
 };
 
+// The vertex streams of the scene's pipelines, as GpuScene holds them and recordDraws binds them: binding
+// kVertexBinding the Vertex array (scene.vert's locations 0-2), binding kTangentBinding the tangents of a
+// normal-mapped draw (location 3), else one zero constant (stride 0), so that one vertex shader serves all.
+inline constexpr uint32_t kVertexBinding = 0, kTangentBinding = 1;
+struct VertexInput {
+  std::vector<VkVertexInputBindingDescription> bindings;
+  std::vector<VkVertexInputAttributeDescription> attributes;
+};
+VertexInput sceneVertexInput(bool normalMapped);
+
 // `materialLayout` has the bindings DE_BINDING_ROUGHNESS_TEX, _MATERIAL, _NORMAL_TEX and _BASECOLOR_TEX;
 // materials without a roughness texture bind `fallback` (a 1x1 white R8 texture with its sampler).
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,

@@ -169,25 +169,4 @@ VkPipelineLayout createPipelineLayout(const VulkanContext& ctx, const VkDescript
   return layout;
 }
 
-VkDescriptorPool createDescriptorPool(const VulkanContext& ctx, uint32_t maxSets, const VkDescriptorPoolSize* sizes,
-                                      uint32_t sizeCount) {
-  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pi.maxSets = maxSets;
-  pi.poolSizeCount = sizeCount;
-  pi.pPoolSizes = sizes;
-  VkDescriptorPool pool;
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
-  return pool;
-}
-
-void allocateDescriptorSets(const VulkanContext& ctx, VkDescriptorPool pool, VkDescriptorSetLayout layout,
-                            uint32_t count, VkDescriptorSet* out) {
-  std::vector<VkDescriptorSetLayout> layouts(count, layout);
-  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  ai.descriptorPool = pool;
-  ai.descriptorSetCount = count;
-  ai.pSetLayouts = layouts.data();
-  VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, out));
-}
-
 }  // namespace diffenv

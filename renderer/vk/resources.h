@@ -83,10 +83,5 @@ VkShaderModule createShaderModule(const VulkanContext& ctx, const uint32_t* code
 // A pipeline layout of `setCount` set layouts and one push-constant range.
 VkPipelineLayout createPipelineLayout(const VulkanContext& ctx, const VkDescriptorSetLayout* sets, uint32_t setCount,
                                       VkPushConstantRange push);
-// A descriptor pool for `maxSets` sets drawing on `sizes`, and `count` sets of one layout from it.
-VkDescriptorPool createDescriptorPool(const VulkanContext& ctx, uint32_t maxSets, const VkDescriptorPoolSize* sizes,
-                                      uint32_t sizeCount);
-void allocateDescriptorSets(const VulkanContext& ctx, VkDescriptorPool pool, VkDescriptorSetLayout layout,
-                            uint32_t count, VkDescriptorSet* out);
 
 }  // namespace diffenv

@@ -56,12 +56,22 @@ using mat4 = glm::mat4;
 #define DE_BINDING_MATERIAL 1       // MaterialParams
 #define DE_BINDING_NORMAL_TEX 2     // normal map (RGB linear)
 #define DE_BINDING_BASECOLOR_TEX 3  // base colour (linear after the sampler)
+// prefilter.comp's set 1 (set 0 is the frame's, for the environment).
+#define DE_BINDING_PREFILTER_ATLAS 0       // rgba32f storage image: the pyramid's atlas, written
+#define DE_BINDING_PREFILTER_RING_NODES 1  // storage buffer: nodes per ring for every node row, read
+// present.frag's set 0.
+#define DE_BINDING_PRESENT_TARGET 0  // the image tone-mapped (the renderer's HDR target, or the preview's)
 
 // Specialisation constants of shade.frag (renderer/gpu/pipelines.h): fixed per pipeline, so a pixel pays only
 // for the code its draw uses (lavapipe runs both sides of a branch on a uniform).
 #define DE_SPEC_METHOD 0      // DE_METHOD_*
 #define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
 #define DE_SPEC_TINT 2        // bool: --tint basecolor
+// ... of present.frag (app/viewer/presenter.cpp), the same reason.
+#define DE_PRESENT_SPEC_STRETCH 0          // bool: the target is smaller than the swapchain (preview): bilinear
+#define DE_PRESENT_SPEC_ENCODE_SRGB 1      // bool: UNORM swapchain, the shader encodes sRGB
+#define DE_PRESENT_SPEC_TONEMAP 2          // DE_TONEMAP_*
+#define DE_PRESENT_SPEC_STRETCH_DISPLAY 3  // bool: the preview's second half, an already tone-mapped image
 
 // The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself).
 #define DE_PYRAMID_MAX_LEVELS 32
@@ -95,6 +105,12 @@ struct PrefilterParams {
   vec4 rect;    // xy: atlas texel of node (0, 0); zw: node grid W, H
   vec4 kernel;  // x: roughness t, y: quadrature density, z: first row of this band, w: rings
   vec4 source;  // x: environment width, y: height (level 0)
+};
+
+// Push constants of present.frag: the tone-map pass into the window (app/viewer/presenter.cpp).
+struct PresentParams {
+  vec4 display;  // x: exposure scale (2^EV)
+  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB (UNORM swapchain), 0 = linear (SRGB swapchain), zw: size
 };
 
 // Per-material parameters: uniform buffer at set 1, binding DE_BINDING_MATERIAL. Each texture slot's
@@ -135,6 +151,8 @@ DE_CHECK_MEMBER(PyramidParams, node);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);
+DE_CHECK_MEMBER(PresentParams, display);
+DE_CHECK_MEMBER(PresentParams, mode);
 DE_CHECK_MEMBER(MaterialParams, roughnessUv);
 DE_CHECK_MEMBER(MaterialParams, normalUv);
 DE_CHECK_MEMBER(MaterialParams, baseColorUv);
