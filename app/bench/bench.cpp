@@ -29,7 +29,9 @@ namespace diffenv {
 
 namespace {
 
-const char* kVersion = "diffenv 0.1.0";
+// The reference cache's key and the CSV's version column: the version the build defines (CMake's
+// PROJECT_VERSION), so a new release never reads an old release's references.
+const std::string kVersion = std::string("diffenv ") + DIFFENV_VERSION;
 
 // What a mode runs; flags override parts of it.
 struct Plan {
@@ -156,9 +158,8 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
     if (!c) throw std::runtime_error("bench: " + c.error());
     return psnrOverCoverage(c->psnrDisplay, coverage);
   };
-  // One estimator run: frames in 2 s from its frame time at the primary size, then 1 frame and 2 s of
-  // accumulation at the reference size.
-  // One estimator run: 1 frame and `frames2s` frames of accumulation at the reference size.
+  // One estimator run at the reference size: its first frame and the mean of `frames2s` frames (the frames
+  // that fit in 2 s at the primary size, worked out below).
   auto estimate = [&](float cap, uint32_t frames2s, double& psnr1, double& psnr2s) {
     ShadingSettings sh = s.shading;
     sh.method = DE_METHOD_STRATIFIED;

@@ -139,15 +139,11 @@ double timeToReachPsnr(const std::vector<BenchRow>& rows, const std::string& sce
   return best;
 }
 
-TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info,
-                             const std::vector<double>& levels) {
-  TargetReport t;
-  if (info.scenes.empty() || info.envs.empty()) return t;
-  t.scene = info.scenes[0].name;
-  t.env = info.envs[0].name;
-  t.preEnvW = info.envs[0].width;
-  t.preEnvH = info.envs[0].height;
-  const uint32_t W = info.primaryW, H = info.primaryH;
+namespace {
+
+// The default scene and environment at the primary size: the prefiltered row, and of the on-the-fly rows
+// the best at >= 30 fps (else the fastest) and the best after 2 s at any rate. Returns the methods seen.
+std::set<std::string> evaluatePrimaryRows(const std::vector<BenchRow>& rows, uint32_t W, uint32_t H, TargetReport& t) {
   std::set<std::string> present;
   const BenchRow* fastest = nullptr;
   const BenchRow* bestAt30 = nullptr;
@@ -181,37 +177,61 @@ TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo&
     t.otfFps = pick->fps();
     t.otfPsnr2s = pick->psnr[2];
   }
-  // Every scene x environment: the worst first prefiltered frame and the worst running mean after 2 s.
+  return present;
+}
+
+// Every scene x environment: the worst first prefiltered frame and the worst running mean after 2 s.
+void evaluateWorstPrefiltered(const std::vector<BenchRow>& rows, uint32_t W, uint32_t H, TargetReport& t) {
   t.prePsnrMin = t.prePsnr2sMin = std::numeric_limits<double>::infinity();
   for (const BenchRow& r : rows) {
     if (r.method != "prefiltered" || r.width != W || r.height != H) continue;
     if (r.psnr[0] < t.prePsnrMin) t.prePsnrMin = r.psnr[0], t.prePsnrMinAt = r.scene + " / " + r.env;
     if (r.psnr[2] < t.prePsnr2sMin) t.prePsnr2sMin = r.psnr[2], t.prePsnr2sMinAt = r.scene + " / " + r.env;
   }
+}
+
+// The time each present method needs to reach `psnr`; the best of stratified and filtered against paper.
+EqualErrorLevel equalErrorAt(const std::vector<BenchRow>& rows, const TargetReport& t,
+                             const std::set<std::string>& present, uint32_t W, uint32_t H, double psnr) {
+  EqualErrorLevel e;
+  e.psnr = psnr;
+  e.paperMs = e.bestMs = std::numeric_limits<double>::infinity();
+  for (const char* m : kMethodNames) {
+    if (!present.count(m)) continue;
+    const double tm = timeToReachPsnr(rows, t.scene, t.env, m, W, H, psnr);
+    e.timeMs.push_back({m, tm});
+    const std::string name = m;
+    if (name == "paper") e.paperMs = tm;
+    if ((name == "stratified" || name == "filtered") && tm < e.bestMs) {
+      e.bestMs = tm;
+      e.best = m;
+    }
+  }
+  if (std::isinf(e.bestMs)) e.best.clear();
+  e.ratio = e.best.empty() ? 0.0 : e.paperMs / e.bestMs;
+  return e;
+}
+
+}  // namespace
+
+TargetReport evaluateTargets(const std::vector<BenchRow>& rows, const BenchInfo& info,
+                             const std::vector<double>& levels) {
+  TargetReport t;
+  if (info.scenes.empty() || info.envs.empty()) return t;
+  t.scene = info.scenes[0].name;
+  t.env = info.envs[0].name;
+  t.preEnvW = info.envs[0].width;
+  t.preEnvH = info.envs[0].height;
+  const uint32_t W = info.primaryW, H = info.primaryH;
+  const std::set<std::string> present = evaluatePrimaryRows(rows, W, H, t);
+  evaluateWorstPrefiltered(rows, W, H, t);
   t.mirrorMs = info.mirrorMs;
   for (const auto& p : info.pyramids) {
     if (p.env != t.env) continue;
     if (p.scene == "default") t.defaultBuildMs = p.wallMs;
     if (p.scene == "all t in [0, 1]") t.allBuildMs = p.wallMs;
   }
-  for (double p : levels) {
-    EqualErrorLevel e;
-    e.psnr = p;
-    e.paperMs = e.bestMs = std::numeric_limits<double>::infinity();
-    for (const char* m : kMethodNames) {
-      if (!present.count(m)) continue;
-      double tm = timeToReachPsnr(rows, t.scene, t.env, m, W, H, p);
-      e.timeMs.push_back({m, tm});
-      if (std::string(m) == "paper") e.paperMs = tm;
-      if ((std::string(m) == "stratified" || std::string(m) == "filtered") && tm < e.bestMs) {
-        e.bestMs = tm;
-        e.best = m;
-      }
-    }
-    if (std::isinf(e.bestMs)) e.best.clear();
-    e.ratio = e.best.empty() ? 0.0 : e.paperMs / e.bestMs;
-    t.equalError.push_back(e);
-  }
+  for (double p : levels) t.equalError.push_back(equalErrorAt(rows, t, present, W, H, p));
   return t;
 }
 
