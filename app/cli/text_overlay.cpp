@@ -161,64 +161,85 @@ float linearForDisplayLevel(int level, const DisplaySettings& display) {
   return float(std::exp(hi));
 }
 
-void drawText(ImageRGBA& image, const DisplaySettings& display, const std::string& text, int x, int y, TextAlign align,
-              const TextStyle& style) {
-  if (image.width <= 0 || image.height <= 0 || text.empty()) return;
+namespace {
+
+// Coverage of the text and of its outline on the padded rectangle at (x0, y0) of the image.
+struct TextCoverage {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+  std::vector<float> text, ring;
+};
+
+// Separable square dilation of `a` (w x h) by `radius`, times `scale`.
+std::vector<float> dilate(const std::vector<float>& a, int w, int h, int radius, float scale) {
+  std::vector<float> rows(size_t(w) * h, 0.0f), out(size_t(w) * h, 0.0f);
+  for (int py = 0; py < h; ++py)
+    for (int px = 0; px < w; ++px) {
+      float m = 0.0f;
+      for (int d = -radius; d <= radius; ++d)
+        if (px + d >= 0 && px + d < w) m = std::max(m, a[size_t(py) * w + px + d]);
+      rows[size_t(py) * w + px] = m;
+    }
+  for (int py = 0; py < h; ++py)
+    for (int px = 0; px < w; ++px) {
+      float m = 0.0f;
+      for (int d = -radius; d <= radius; ++d)
+        if (py + d >= 0 && py + d < h) m = std::max(m, rows[size_t(py + d) * w + px]);
+      out[size_t(py) * w + px] = m * scale;
+    }
+  return out;
+}
+
+TextCoverage textCoverage(const std::string& text, int x, int y, TextAlign align, const TextStyle& style) {
   const int px = textHeight(style.pixelSize);
   const TextMask mask = rasterizeText(text, px);
   if (align == TextAlign::Center) x -= mask.width / 2;
   else if (align == TextAlign::Right) x -= mask.width;
   const int ring = style.outline > 0.0f ? std::max(1, int(std::lround(px / 13.0))) : 0;  // ~1/13 em
   const int pad = std::max(ring, style.box > 0.0f ? std::max(style.boxPadding, 0) : 0);
-  const int w = mask.width + 2 * pad, h = mask.height + 2 * pad;
-  const int x0 = x - pad, y0 = y - pad;
-
-  // Coverage of the text and of its outline (the text dilated by `ring`), on the padded rectangle.
-  std::vector<float> textA(size_t(w) * h, 0.0f), ringA(size_t(w) * h, 0.0f);
+  TextCoverage c;
+  c.width = mask.width + 2 * pad;
+  c.height = mask.height + 2 * pad;
+  c.x0 = x - pad;
+  c.y0 = y - pad;
+  c.text.assign(size_t(c.width) * c.height, 0.0f);
   for (int my = 0; my < mask.height; ++my)
     for (int mx = 0; mx < mask.width; ++mx)
-      textA[size_t(my + pad) * w + (mx + pad)] = mask.alpha[size_t(my) * mask.width + mx] / 255.0f;
-  if (ring > 0) {
-    std::vector<float> rows(size_t(w) * h, 0.0f);  // separable square dilation
-    for (int py = 0; py < h; ++py)
-      for (int px = 0; px < w; ++px) {
-        float m = 0.0f;
-        for (int d = -ring; d <= ring; ++d)
-          if (px + d >= 0 && px + d < w) m = std::max(m, textA[size_t(py) * w + px + d]);
-        rows[size_t(py) * w + px] = m;
-      }
-    for (int py = 0; py < h; ++py)
-      for (int px = 0; px < w; ++px) {
-        float m = 0.0f;
-        for (int d = -ring; d <= ring; ++d)
-          if (py + d >= 0 && py + d < h) m = std::max(m, rows[size_t(py + d) * w + px]);
-        ringA[size_t(py) * w + px] = m * style.outline;
-      }
-  }
+      c.text[size_t(my + pad) * c.width + (mx + pad)] = mask.alpha[size_t(my) * mask.width + mx] / 255.0f;
+  c.ring = ring > 0 ? dilate(c.text, c.width, c.height, ring, style.outline)  // the outline: the text dilated
+                    : std::vector<float>(c.text.size(), 0.0f);
+  return c;
+}
 
+// Box, outline and text over each covered pixel in display space, mapped back to linear through the
+// inverse of the display transform (so the PNG shows exactly the blended 8-bit colours).
+void blendCoverage(ImageRGBA& image, const DisplaySettings& display, const TextCoverage& c, const TextStyle& style) {
   std::array<float, 256> toLinear;
   for (int l = 0; l < 256; ++l) toLinear[l] = linearForDisplayLevel(l, display);
   const double scaleEv = std::exp2(double(display.exposureEv));
-  for (int py = 0; py < h; ++py) {
-    const int iy = y0 + py;
-    if (iy < 0 || iy >= image.height) continue;
-    for (int px = 0; px < w; ++px) {
-      const int ix = x0 + px;
-      if (ix < 0 || ix >= image.width) continue;
-      const float ta = textA[size_t(py) * w + px], ra = ringA[size_t(py) * w + px], ba = std::max(style.box, 0.0f);
+  const float ba = std::max(style.box, 0.0f);
+  for (int py = std::max(0, -c.y0); py < std::min(c.height, image.height - c.y0); ++py)
+    for (int px = std::max(0, -c.x0); px < std::min(c.width, image.width - c.x0); ++px) {
+      const float ta = c.text[size_t(py) * c.width + px], ra = c.ring[size_t(py) * c.width + px];
       if (ta <= 0.0f && ra <= 0.0f && ba <= 0.0f) continue;
-      float* p = &image.rgba[(size_t(iy) * image.width + ix) * 4];
+      float* p = &image.rgba[(size_t(c.y0 + py) * image.width + (c.x0 + px)) * 4];
       shading::vec3 d = shading::displayColor(shading::vec3(p[0], p[1], p[2]), scaleEv, display.tonemap);
-      for (int c = 0; c < 3; ++c) {
-        double v = d[c] * (1.0 - ba);
+      for (int k = 0; k < 3; ++k) {
+        double v = d[k] * (1.0 - ba);
         v *= 1.0 - ra;
-        v = v * (1.0 - ta) + double(style.color[c]) * ta;
-        p[c] = toLinear[quantizeLevel(v)];
+        v = v * (1.0 - ta) + double(style.color[k]) * ta;
+        p[k] = toLinear[quantizeLevel(v)];
       }
       const float cover = 1.0f - (1.0f - ba) * (1.0f - ra) * (1.0f - ta);
       p[3] = p[3] + (1.0f - p[3]) * cover;
     }
-  }
+}
+
+}  // namespace
+
+void drawText(ImageRGBA& image, const DisplaySettings& display, const std::string& text, int x, int y, TextAlign align,
+              const TextStyle& style) {
+  if (image.width <= 0 || image.height <= 0 || text.empty()) return;
+  blendCoverage(image, display, textCoverage(text, x, y, align, style), style);
 }
 
 }  // namespace diffenv
