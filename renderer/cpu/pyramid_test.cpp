@@ -12,6 +12,7 @@
 
 #include "renderer/core/result.h"
 #include "renderer/cpu/reference.h"
+#include "renderer/io/test_environment.h"
 
 namespace diffenv {
 namespace {
@@ -20,18 +21,7 @@ using glm::dvec3;
 
 // Level 0 from a function of the texel centre's direction; mips built (lookups at a LOD need them).
 Environment makeEnv(int w, int h, const std::function<dvec3(dvec3)>& f) {
-  Environment env;
-  env.levels.resize(1);
-  EnvLevel& l = env.levels[0];
-  l.width = w;
-  l.height = h;
-  l.rgba.resize(size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      dvec3 c = f(sh::latLongToDir(glm::dvec2((x + 0.5) / w, (y + 0.5) / h)));
-      float* p = &l.rgba[(size_t(y) * w + x) * 4];
-      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z), p[3] = 1.0f;
-    }
+  Environment env = environmentFrom(w, h, [&](dvec3 d, glm::dvec2) { return f(d); });
   buildMips(env);
   return env;
 }

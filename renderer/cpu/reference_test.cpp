@@ -12,29 +12,12 @@
 #include <gtest/gtest.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/io/test_environment.h"
 
 namespace diffenv {
 namespace {
 namespace sh = shading;
 using glm::dvec3;
-
-// Level 0 only (all the quadrature reads), texel values from the direction of each texel centre.
-Environment makeEnv(int w, int h, const std::function<dvec3(dvec3, glm::dvec2)>& f) {
-  Environment env;
-  env.levels.resize(1);
-  EnvLevel& l = env.levels[0];
-  l.width = w;
-  l.height = h;
-  l.rgba.resize(size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      glm::dvec2 uv((x + 0.5) / w, (y + 0.5) / h);
-      dvec3 c = f(sh::latLongToDir(uv), uv);
-      float* p = &l.rgba[(size_t(y) * w + x) * 4];
-      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z), p[3] = 1.0f;
-    }
-  return env;
-}
 
 // Realistic high contrast: dim sky and ground, 60 random bright rectangles (some across the u = 0/1 seam,
 // some at the poles) and a sun of 0.6 degrees radius at 40000.
@@ -56,7 +39,7 @@ const Environment& highContrastEnv() {
                        dvec3(d[6], d[7], d[8]) * (0.5 + 30.0 * d[9] * d[9])});
     }
     const dvec3 sun = sh::latLongToDir(glm::dvec2(0.3, 0.22));
-    return makeEnv(1024, 512, [=](dvec3 d, glm::dvec2 uv) {
+    return environmentFrom(1024, 512, [=](dvec3 d, glm::dvec2 uv) {
       dvec3 c =
           d.y > 0 ? dvec3(0.2, 0.3, 0.6) * (0.3 + d.y) : dvec3(0.12, 0.1, 0.08) * (1.0 + 0.5 * std::sin(40 * uv.x));
       for (const Rect& r : rects)
@@ -129,7 +112,7 @@ const std::vector<NamedAxis>& testAxes() {
 }
 
 TEST(Reference, ConstantEnvironmentIsExact) {
-  Environment env = makeEnv(64, 32, [](dvec3, glm::dvec2) { return dvec3(1.5, 2.5, 0.5); });
+  Environment env = environmentFrom(64, 32, [](dvec3, glm::dvec2) { return dvec3(1.5, 2.5, 0.5); });
   for (double t : {0.0, 1e-6, 0.01, 0.3, 0.77, 1.0})
     for (const NamedAxis& a : testAxes())
       EXPECT_LT(relDiff(kernelExpectation(env, a.d, t, 2.0), dvec3(1.5, 2.5, 0.5)), 1e-12);
@@ -139,7 +122,7 @@ TEST(Reference, LinearEnvironmentMatchesClosedForm) {
   // L(d) = c + g.d per channel: E = c + (g.b) sin(A)/A, as E[cos a] = sin(A)/A and E[sin a cos th] = 0.
   const dvec3 c(2.0, 1.5, 1.0), gx(0.5, -0.7, 0.3), gy(-0.2, 0.6, 0.5), gz(0.9, 0.1, -0.4);
   auto L = [&](dvec3 d) { return c + dvec3(glm::dot(gx, d), glm::dot(gy, d), glm::dot(gz, d)); };
-  Environment env = makeEnv(2048, 1024, [&](dvec3 d, glm::dvec2) { return L(d); });
+  Environment env = environmentFrom(2048, 1024, [&](dvec3 d, glm::dvec2) { return L(d); });
   double worst = 0.0;
   for (double t : {0.01, 0.1, 0.25, 0.5, 0.8, 1.0})
     for (const NamedAxis& a : testAxes()) {
@@ -358,7 +341,7 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
 
 // A small environment for renders (cheap quadrature): sky gradient, a few bright blocks.
 const Environment& smallEnv() {
-  static const Environment env = makeEnv(128, 64, [](dvec3 d, glm::dvec2 uv) {
+  static const Environment env = environmentFrom(128, 64, [](dvec3 d, glm::dvec2 uv) {
     dvec3 c = dvec3(0.3, 0.4, 0.7) * (1.2 + d.y) + dvec3(0.2 * d.x, 0.0, 0.1 * d.z);
     if (std::fmod(uv.x * 6.0, 1.0) < 0.3 && uv.y > 0.3 && uv.y < 0.45) c += dvec3(8.0, 6.0, 3.0);
     return c;
@@ -403,7 +386,7 @@ glm::dvec4 pixel(const ImageRGBA& im, int x, int y) {
 
 TEST(Reference, ConstantEnvironmentRendersTheConstant) {
   Render r;
-  Environment env = makeEnv(64, 32, [](dvec3, glm::dvec2) { return dvec3(0.25, 0.5, 2.0); });
+  Environment env = environmentFrom(64, 32, [](dvec3, glm::dvec2) { return dvec3(0.25, 0.5, 2.0); });
   r.env = &env;
   r.shading.uniformRoughness = 0.3f;
   ImageRGBA im = r.run();
@@ -421,8 +404,8 @@ TEST(Reference, ConstantEnvironmentRendersTheConstant) {
 
 TEST(Reference, MirrorIsTheReflectedLookup) {
   Render r;
-  Environment smooth =
-      makeEnv(256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
+  Environment smooth = environmentFrom(
+      256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
   r.env = &smooth;
   r.shading.uniformRoughness = 0.0f;
   ImageRGBA im = r.run();

@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/core/test_files.h"
 #include "renderer/io/hdr_header.h"
 #include "renderer/io/image_io.h"
 
@@ -34,28 +35,6 @@ using Clock = std::chrono::steady_clock;
 
 const fs::path kAssets = DIFFENV_ASSET_DIR;    // the HDRIs that ship
 const fs::path kData = DIFFENV_TEST_DATA_DIR;  // bad and hard inputs (tests/data)
-
-// A fresh directory under the system temp dir, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    auto stamp = Clock::now().time_since_epoch().count();
-    for (int i = 0;; ++i) {
-      path_ = fs::temp_directory_path() /
-              ("diffenv-env-" + std::to_string(::getpid()) + "-" + std::to_string(stamp) + "-" + std::to_string(i));
-      if (fs::create_directory(path_)) break;
-    }
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // Sets an environment variable for the lifetime of the object, then restores it.
 class ScopedEnv {
@@ -73,15 +52,6 @@ class ScopedEnv {
   const char* name_;
   std::optional<std::string> old_;
 };
-
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // Writes a small image straight through OIIO: `channels` channels of a smooth pattern.
 void writeTestImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type,

@@ -17,42 +17,12 @@
 #include <gtest/gtest.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/core/test_files.h"
 
 namespace diffenv {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A fresh directory under the system temp dir, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    for (int i = 0;; ++i) {
-      path_ = fs::temp_directory_path() /
-              ("diffenv-imageio-" + std::to_string(::getpid()) + "-" + std::to_string(stamp) + "-" + std::to_string(i));
-      if (fs::create_directory(path_)) break;
-    }
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 std::vector<std::string> listDir(const fs::path& dir) {
   std::vector<std::string> names;

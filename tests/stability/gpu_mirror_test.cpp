@@ -29,9 +29,11 @@
 #include "renderer/cpu/reference.h"
 #include "renderer/gpu/renderer.h"
 #include "renderer/io/environment.h"
+#include "renderer/io/test_environment.h"
 #include "renderer/vk/context.h"
 #include "renderer/vk/driver_quirks.h"
 #include "renderer/vk/lifetime.h"
+#include "renderer/vk/test_context.h"
 
 namespace diffenv {
 namespace {
@@ -59,10 +61,7 @@ Gpu& gpu() {
   static Gpu g = [] {
     Gpu x;
     try {
-      ContextOptions co;
-      const char* v = std::getenv("DIFFENV_VALIDATION");
-      co.validation = v && *v && std::string(v) != "0";
-      x.ctx = createContext(co);
+      x.ctx = createContext(testContextOptions());
       x.ok = true;
       std::printf("device: %s (%s); %s\n", x.ctx.properties.deviceName, x.ctx.driverName.c_str(),
                   driverQuirksSummary().c_str());
@@ -1012,19 +1011,8 @@ glm::dvec3 axisOf(const GPixel& px) {
 
 // A map from a function of the texel centre's direction (level 0 and mips).
 Environment analytic(int w, const std::function<glm::dvec3(glm::dvec3)>& f) {
-  Environment env;
+  Environment env = environmentFrom(w, w / 2, [&](glm::dvec3 d, glm::dvec2) { return f(d); });
   env.name = "analytic";
-  env.levels.resize(1);
-  EnvLevel& l = env.levels[0];
-  l.width = w;
-  l.height = w / 2;
-  l.rgba.resize(size_t(w) * (w / 2) * 4);
-  for (int y = 0; y < w / 2; ++y)
-    for (int x = 0; x < w; ++x) {
-      const glm::dvec3 c = f(sh::latLongToDir(glm::dvec2((x + 0.5) / w, (y + 0.5) / (w / 2))));
-      float* p = &l.rgba[(size_t(y) * w + x) * 4];
-      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z), p[3] = 1.0f;
-    }
   buildMips(env);
   return env;
 }
