@@ -92,10 +92,6 @@ gpu::MaterialParams materialParams(const Material& m) {
   return p;
 }
 
-}  // namespace
-
-namespace {
-
 // The scene's primitives one after the other, as the GPU buffers hold them.
 struct SceneGeometry {
   std::vector<Vertex> vertices;
