@@ -19,6 +19,8 @@ endif()
 find_package(Vulkan REQUIRED)
 find_package(glslang CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
+find_package(draco CONFIG REQUIRED)          # KHR_draco_mesh_compression (Debian: libdraco-dev)
+find_package(meshoptimizer CONFIG REQUIRED)  # EXT_meshopt_compression (Debian: libmeshoptimizer-dev)
 find_package(glfw3 CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -55,7 +57,7 @@ add_custom_target(diffenv_shaders DEPENDS ${SHADER_HEADERS})
 
 # ---- renderer: one static library per folder; the link lines are the layering rule (README, "Layout").
 #   core  the scene model, camera, settings and the shared kernel in C++ (glm only)
-#   io    loaders and image files (OIIO, tinygltf): never Vulkan
+#   io    loaders and image files (OIIO, tinygltf, draco, meshoptimizer): never Vulkan
 #   cpu   the CPU ground truth: BVH, reference, the pyramid's plan and CPU build (FFTW): never Vulkan
 #   vk    Vulkan plumbing: context, checks, buffers/images, driver quirks
 #   gpu   the renderer: scene/environment/pyramid on the GPU, pipelines, the frame, runtime shader compiler
@@ -69,7 +71,8 @@ function(diffenv_layer name)
 endfunction()
 diffenv_layer(core glm::glm)
 target_compile_definitions(diffenv_core PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
-diffenv_layer(io diffenv_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OIIO)
+diffenv_layer(io diffenv_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json PkgConfig::OIIO draco::draco
+  meshoptimizer::meshoptimizer)
 # The data folders (renderer/io/data_dirs.cpp): the source tree is the last resort, and never for an
 # installed binary; the build folder tells a developer's binary to prefer it.
 set_source_files_properties(renderer/io/data_dirs.cpp PROPERTIES COMPILE_DEFINITIONS

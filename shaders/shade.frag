@@ -14,6 +14,7 @@ layout(push_constant) uniform DrawBlock { DrawParams draw; };
 layout(constant_id = DE_SPEC_METHOD) const uint kMethod = DE_METHOD_PAPER;
 layout(constant_id = DE_SPEC_NORMAL_MAP) const bool kNormalMap = false;
 layout(constant_id = DE_SPEC_TINT) const bool kTint = false;
+layout(constant_id = DE_SPEC_UV1) const bool kUv1 = false;
 
 #include "lookups.glsl"
 #include "kernel.glsl"
@@ -22,26 +23,34 @@ layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in vec4 inTangent;
+layout(location = 4) in vec2 inUv1;
 layout(location = 0) out vec4 outColor;
 
 void main() {
   vec3 v = safeDirection(inPosition - frame.cameraPos.xyz, vec3(0.0, 0.0, -1.0));  // no overflow: docs/numerics.md
   vec3 n = safeNormalize(inNormal, -v);
   vec2 uv = draw.material.z > 0.5 ? inUv : fallbackUv(inPosition, draw.center.xyz);
+  // Each texture reads the UV set it names: TEXCOORD_1 where the draw has it (kUv1), else TEXCOORD_0. A
+  // select per slot, no branch.
+  vec2 uv1 = kUv1 ? inUv1 : uv;
+  bvec3 second = greaterThan(material.texCoord.xyz, vec3(0.5));
+  vec2 uvR = mix(uv, uv1, bvec2(second.x)), uvN = mix(uv, uv1, bvec2(second.y)), uvB = mix(uv, uv1, bvec2(second.z));
   if (kNormalMap) {
-    vec3 texel = textureLod(normalTex, transformUv(material.normalUv[0], material.normalUv[1], uv), 0.0).rgb;
+    vec3 texel = textureLod(normalTex, transformUv(material.normalUv[0], material.normalUv[1], uvN), 0.0).rgb;
     n = perturbNormal(n, inTangent, texel, material.normal.x);
   }
   if (!gl_FrontFacing) n = -n;  // double-sided materials: the back face's normal (its whole tangent frame)
   float materialT = draw.material.x;
-  if (draw.material.y > 0.5)
-    materialT *= textureLod(roughnessTex, transformUv(material.roughnessUv[0], material.roughnessUv[1], uv), 0.0).r;
+  if (draw.material.y > 0.5) {
+    vec2 at = transformUv(material.roughnessUv[0], material.roughnessUv[1], uvR);
+    materialT = material.roughness.x + materialT * textureLod(roughnessTex, at, 0.0).r;  // offset: spec-gloss
+  }
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
   vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
                          frame.env.x, frame.env.y, frame.envRotation.xy);
   if (kTint) {
-    vec4 texel = textureLod(baseColorTex, transformUv(material.baseColorUv[0], material.baseColorUv[1], uv), 0.0);
+    vec4 texel = textureLod(baseColorTex, transformUv(material.baseColorUv[0], material.baseColorUv[1], uvB), 0.0);
     c = tintReflection(c, material.baseColor, texel);
   }
   outColor = vec4(c, 1.0);

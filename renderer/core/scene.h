@@ -47,17 +47,33 @@ struct UvTransform {
   bool identity() const { return row0 == glm::vec3(1.0f, 0.0f, 0.0f) && row1 == glm::vec3(0.0f, 1.0f, 0.0f); }
 };
 
+// The roughness t of a material: roughnessOffset + roughnessFactor x texel (the texture's one channel) with a
+// roughness texture, roughnessFactor without. Metal-rough: offset 0, factor roughnessFactor, texel = G.
+// KHR_materials_pbrSpecularGlossiness (t = 1 - glossinessFactor x A of specularGlossinessTexture): with the
+// texture, offset 1 - glossinessFactor, factor glossinessFactor and texel = 255 - A (stored so at load);
+// without it, offset 0 and factor 1 - glossinessFactor.
+// Each texture slot reads the UV set its textureInfo names (texCoord, or KHR_texture_transform's override):
+// 0 = TEXCOORD_0, 1 = TEXCOORD_1 (Primitive::uv1).
 struct Material {
-  float roughnessFactor = 1.0f;  // glTF pbrMetallicRoughness.roughnessFactor
-  int roughnessTexture = -1;     // index into Scene::textures (1 channel), or -1
+  float roughnessFactor = 1.0f;  // glTF pbrMetallicRoughness.roughnessFactor (see above for spec-gloss)
+  float roughnessOffset = 0.0f;
+  int roughnessTexture = -1;  // index into Scene::textures (1 channel), or -1
   UvTransform roughnessUv;
+  int roughnessSet = 0;
   int normalTexture = -1;    // glTF normalTexture: index into Scene::textures (4 channels), or -1 (none, not loaded)
   float normalScale = 1.0f;  // normalTexture.scale: multiplies the map's x and y
   UvTransform normalUv;
-  glm::vec4 baseColorFactor{1.0f};  // linear RGBA; loaded for --tint basecolor (SceneContent::baseColor)
-  int baseColorTexture = -1;        // index into Scene::textures (4 channels, sRGB), or -1
+  int normalSet = 0;
+  glm::vec4 baseColorFactor{1.0f};  // linear RGBA (spec-gloss: diffuseFactor); loaded for --tint basecolor
+  int baseColorTexture = -1;        // index into Scene::textures (4 channels, sRGB; spec-gloss: diffuseTexture), or -1
   UvTransform baseColorUv;
+  int baseColorSet = 0;
   bool doubleSided = false;
+  // Whether a texture it holds reads TEXCOORD_1 (so its primitives carry Primitive::uv1).
+  bool readsUv1() const {
+    return (roughnessTexture >= 0 && roughnessSet == 1) || (normalTexture >= 0 && normalSet == 1) ||
+           (baseColorTexture >= 0 && baseColorSet == 1);
+  }
 };
 
 // What a loader reads beyond geometry and roughness: only what the shading will use.
@@ -93,6 +109,9 @@ struct Primitive {
   std::vector<uint32_t> indices;  // always indexed, 3 per triangle, every value < vertices.size()
   int material = -1;              // index into Scene::materials, or -1 for the default material
   bool hasUv = false;             // false: the shader maps UVs spherically about bounds.center()
+  // TEXCOORD_1 per vertex, only where the material reads a texture with it (Material::readsUv1) and the
+  // primitive has it; empty otherwise, and then the slots that name set 1 read Vertex::uv (set 0) instead.
+  std::vector<glm::vec2> uv1;
   // Per vertex where the material has a normal map (else empty): the unit world-space tangent along +u of
   // the normal map's (transformed) UVs, perpendicular to the normal, and in w the bitangent's sign:
   // bitangent = w * cross(normal, tangent), w = +-1.

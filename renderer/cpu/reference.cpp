@@ -356,12 +356,15 @@ glm::dvec4 sampleTexture(const Texture& tex, glm::dvec2 uv) {
 
 double sampleRoughnessTexture(const Texture& tex, glm::dvec2 uv) { return sampleTexture(tex, uv).x; }
 
-double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
+double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, glm::dvec2 uv1,
+                    const ShadingSettings& s) {
   const Material material =
       prim.material >= 0 && prim.material < int(scene.materials.size()) ? scene.materials[prim.material] : Material{};
   double materialT = material.roughnessFactor;
   if (const Texture* tex = textureOf(scene, material.roughnessTexture))
-    materialT *= sampleRoughnessTexture(*tex, transformed(material.roughnessUv, uv));
+    materialT =
+        double(material.roughnessOffset) +
+        materialT * sampleRoughnessTexture(*tex, transformed(material.roughnessUv, material.roughnessSet ? uv1 : uv));
   const glm::dvec4 params(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   return sh::surfaceRoughness(uint32_t(s.roughnessMode), params, materialT, uv);
 }
@@ -380,16 +383,19 @@ ShadingPoint shadingPoint(const Scene& scene, const Primitive& prim, const Surfa
   ShadingPoint out;
   out.n = sh::safeNormalize(sp.normal, -v);
   out.uv = prim.hasUv ? sp.uv : sh::fallbackUv(sp.position, glm::dvec3(prim.bounds.center()));
+  out.uv1 = prim.uv1.empty() ? out.uv : sp.uv1;
   if (normalMapped(scene, prim, s)) {
-    const glm::dvec4 texel =
-        sampleTexture(scene.textures[size_t(material.normalTexture)], transformed(material.normalUv, out.uv));
+    const glm::dvec4 texel = sampleTexture(scene.textures[size_t(material.normalTexture)],
+                                           transformed(material.normalUv, material.normalSet ? out.uv1 : out.uv));
     out.n = sh::perturbNormal(out.n, sp.tangent, glm::dvec3(texel), double(material.normalScale));
   }
   if (!frontFace) out.n = -out.n;
-  out.t = hitRoughness(scene, prim, out.uv, s);
+  out.t = hitRoughness(scene, prim, out.uv, out.uv1, s);
   if (s.tint == DE_TINT_BASECOLOR) {
     const Texture* tex = textureOf(scene, material.baseColorTexture);
-    const glm::dvec4 texel = tex ? sampleTexture(*tex, transformed(material.baseColorUv, out.uv)) : glm::dvec4(1.0);
+    const glm::dvec4 texel =
+        tex ? sampleTexture(*tex, transformed(material.baseColorUv, material.baseColorSet ? out.uv1 : out.uv))
+            : glm::dvec4(1.0);
     out.tint = sh::tintReflection(glm::dvec3(1.0), glm::dvec4(material.baseColorFactor), texel);
   }
   return out;
@@ -402,7 +408,7 @@ glm::dvec3 kernelExpectation(const Environment& env, glm::dvec3 axis, double t, 
 SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2) {
   const double w[3] = {1.0 - b1 - b2, b1, b2};
   SurfacePoint p;
-  const bool tangents = !prim.tangents.empty();
+  const bool tangents = !prim.tangents.empty(), uv1 = !prim.uv1.empty();
   for (int k = 0; k < 3; ++k) {
     const uint32_t i = prim.indices[3 * size_t(triangle) + k];
     const Vertex& vert = prim.vertices[i];
@@ -410,6 +416,7 @@ SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1,
     p.normal += w[k] * glm::dvec3(vert.normal);
     p.uv += w[k] * glm::dvec2(vert.uv);
     if (tangents) p.tangent += w[k] * glm::dvec4(prim.tangents[i]);
+    if (uv1) p.uv1 += w[k] * glm::dvec2(prim.uv1[i]);
   }
   return p;
 }

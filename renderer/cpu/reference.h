@@ -42,18 +42,23 @@ glm::dvec3 kernelExpectationClamped(const Environment& env, glm::dvec3 axis, dou
 glm::dvec4 sampleTexture(const Texture& tex, glm::dvec2 uv);
 double sampleRoughnessTexture(const Texture& tex, glm::dvec2 uv);  // its first channel
 
-// Roughness of a surface point as shade.frag computes it: the material's factor x texture (at the
-// roughness slot's transformed UV), or the uniform/checker source of `s`, at the point's UV.
-double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s);
+// Roughness of a surface point as shade.frag computes it: the material's offset + factor x texture (at the
+// roughness slot's transformed UV, of the set it names: `uv1` for TEXCOORD_1), or the uniform/checker source
+// of `s` at `uv` (TEXCOORD_0 or the fallback).
+double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, glm::dvec2 uv1, const ShadingSettings& s);
+inline double hitRoughness(const Scene& scene, const Primitive& prim, glm::dvec2 uv, const ShadingSettings& s) {
+  return hitRoughness(scene, prim, uv, uv, s);
+}
 
 // Whether shade.frag normal-maps `prim`: normal maps on, its material has one and it has tangents.
 bool normalMapped(const Scene& scene, const Primitive& prim, const ShadingSettings& s);
 
 // A ray hit's interpolated attributes, as the rasteriser hands them to shade.frag (barycentric weights
-// of triangle `triangle` of `prim`: 1 - b1 - b2, b1, b2); the tangent is 0 where `prim` has none.
+// of triangle `triangle` of `prim`: 1 - b1 - b2, b1, b2); the tangent is 0 where `prim` has none, uv1 where
+// it has no TEXCOORD_1 (Primitive::uv1).
 struct SurfacePoint {
   glm::dvec3 position{0.0}, normal{0.0};
-  glm::dvec2 uv{0.0};
+  glm::dvec2 uv{0.0}, uv1{0.0};
   glm::dvec4 tangent{0.0};
 };
 SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1, double b2);
@@ -62,6 +67,7 @@ SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1,
 struct ShadingPoint {
   glm::dvec3 n{0.0};     // the unit shading normal: normal-mapped where on, reversed on a back face
   glm::dvec2 uv{0.0};    // TEXCOORD_0, or the spherical fallback
+  glm::dvec2 uv1{0.0};   // TEXCOORD_1 where the primitive has it (Primitive::uv1), else uv
   double t = 0.0;        // roughness
   glm::dvec3 tint{1.0};  // what the reflection is multiplied by (1 without --tint)
 };

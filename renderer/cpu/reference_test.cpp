@@ -16,6 +16,7 @@
 namespace diffenv {
 namespace {
 namespace sh = shading;
+using glm::dvec2;
 using glm::dvec3;
 
 // Level 0 only (all the quadrature reads), texel values from the direction of each texel centre.
@@ -352,6 +353,56 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   EXPECT_FALSE(normalMapped(s, s.primitives[0], off));
   s.primitives[0].tangents.clear();
   EXPECT_FALSE(normalMapped(s, s.primitives[0], on));
+}
+
+// Each texture at the UV set it names (TEXCOORD_1: Primitive::uv1, interpolated like uv), and the roughness
+// offset of spec-gloss materials: t = offset + factor x texel. A primitive without uv1 reads set 0 there.
+TEST(Reference, ShadingPointReadsEachTexturesUvSet) {
+  Scene s;
+  Primitive p;
+  for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)}) {
+    p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), glm::vec2(0.0f)});  // set 0: texel 0
+    p.uv1.push_back(glm::vec2(1.0f));                                                       // set 1: texel 1
+  }
+  p.indices = {0, 1, 2, 0, 2, 3};
+  p.hasUv = true;
+  p.material = 0;
+  Texture rough;  // 2 x 1: 0 and 1
+  rough.width = 2;
+  rough.height = 1;
+  rough.texels = {0, 255};
+  rough.wrapS = rough.wrapT = Wrap::ClampToEdge;
+  Texture base = rough;
+  base.channels = 4;
+  base.texels = {0, 0, 0, 255, 255, 255, 255, 255};
+  s.textures = {rough, base};
+  Material m;
+  m.roughnessTexture = 0;
+  m.roughnessSet = 1;
+  m.roughnessFactor = 0.6f;
+  m.roughnessOffset = 0.25f;
+  m.baseColorTexture = 1;
+  s.materials.push_back(m);
+  s.primitives.push_back(p);
+  updateBounds(s);
+  ShadingSettings on;
+  on.tint = DE_TINT_BASECOLOR;
+  const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
+  EXPECT_EQ(sp.uv1, dvec2(1.0));
+  ShadingPoint a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), on);
+  EXPECT_EQ(a.uv1, dvec2(1.0));
+  EXPECT_NEAR(a.t, 0.25 + 0.6f * 1.0, 1e-7);  // set 1: texel 1
+  EXPECT_EQ(a.tint, dvec3(0.0));              // the base colour on set 0: texel 0
+  s.materials[0].baseColorSet = 1;
+  a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), on);
+  EXPECT_EQ(a.tint, dvec3(1.0));
+  // Without TEXCOORD_1 the set-1 slots read TEXCOORD_0.
+  s.primitives[0].uv1.clear();
+  const SurfacePoint sp0 = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
+  a = shadingPoint(s, s.primitives[0], sp0, true, dvec3(0, 0, -1), on);
+  EXPECT_EQ(a.uv1, a.uv);
+  EXPECT_NEAR(a.t, 0.25, 1e-7);
+  EXPECT_EQ(a.tint, dvec3(0.0));
 }
 
 // ---- renderReference ------------------------------------------------------------------------------------

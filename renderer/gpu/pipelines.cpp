@@ -85,27 +85,32 @@ VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
 enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
-                        VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false) {
+                        VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false,
+                        bool uv1 = false) {
   GraphicsPipelineDesc d;
   d.layout = l.pipeline;
   d.renderPass = l.loadPass;  // compatible with clearPass
   d.vertex = vert;
   d.fragment = kind == Kind::Depth ? VK_NULL_HANDLE : frag;  // the prepass writes depth only
-  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint.
-  const uint32_t values[3] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE};
-  const VkSpecializationMapEntry entries[3] = {
-      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}};
-  VkSpecializationInfo spec{3, entries, sizeof(values), values};
+  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint, second UV set.
+  const uint32_t values[4] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE,
+                              uv1 ? VK_TRUE : VK_FALSE};
+  const VkSpecializationMapEntry entries[4] = {
+      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}, {DE_SPEC_UV1, 12, 4}};
+  VkSpecializationInfo spec{4, entries, sizeof(values), values};
   if (kind == Kind::Shade) d.fragmentConstants = &spec;
   if (kind != Kind::Background) {
-    // Binding 1: the tangents of a normal-mapped draw, else one constant (stride 0): one vertex shader for all.
+    // Binding 1: the tangents of a normal-mapped draw, binding 2: TEXCOORD_1 of a draw that reads it; else one
+    // constant (stride 0): one vertex shader for all.
     d.vertexBindings = {{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
-                        {1, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
+                        {1, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX},
+                        {2, uv1 ? uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
     d.vertexAttributes = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
         {2, 0, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
         {3, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+        {4, 2, VK_FORMAT_R32G32_SFLOAT, 0},
     };
   }
   d.cullMode = (kind == Kind::Background || doubleSided) ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
@@ -183,18 +188,19 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
                      backgroundFrag = shaderModule(ctx, shaders.backgroundFrag);
   for (int s = 0; s < 2; ++s) {
     depthPipeline(ctx, layouts, p, false, s == 1);
-    for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, s == 1);
+    for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, false, s == 1);
   }
   p.background = makePipeline(ctx, layouts, Kind::Background, false, *backgroundVert, *backgroundFrag);
   return p;
 }
 
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
-                         bool normalMapped, bool tint, bool doubleSided) {
+                         bool normalMapped, bool tint, bool uv1, bool doubleSided) {
   method = std::min(method, DE_SHADE_PIPELINES - 1);
-  VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0)][doubleSided ? 1 : 0];
+  VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0) | (uv1 ? 4 : 0)][doubleSided ? 1 : 0];
   if (!slot)
-    slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint);
+    slot =
+        makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint, uv1);
   return slot;
 }
 

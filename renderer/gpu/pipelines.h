@@ -33,14 +33,15 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 // Index [sided]: 0 back faces culled (single-sided materials), 1 no culling (double-sided). Index [nm]: 1 for
 // normal-mapped draws, whose tangents come from a vertex stream (0: a zero-stride constant).
 // shade[method][variant]: shade.frag with its specialisation constants (DE_SPEC_*) set to the estimator
-// DE_METHOD_* (and DE_METHOD_PREFILTERED_CORRECTED, the prefiltered
-// estimator's frames after the first), and variant = normal map (bit 0) | tint (bit 1), so the compiler drops the code a draw does
-// not use. That matters on lavapipe, which runs both sides of a branch under a lane mask: with the method a
+// DE_METHOD_* (and DE_METHOD_PREFILTERED_CORRECTED, the prefiltered estimator's frames after the first), and
+// variant = normal map (bit 0) | tint (bit 1) | second UV set (bit 2: TEXCOORD_1 from a vertex stream at
+// binding 2; the depth pipelines read that binding with stride 0, needing no UVs), so the compiler drops the
+// code a draw does not use. That matters on lavapipe, which runs both sides of a branch under a lane mask: with the method a
 // uniform, every pixel paid for all four estimators (docs/performance.md). Variant 0 and the plain depth
 // pipelines are built up front; the others on first use (shadePipeline, depthPipeline).
 struct Pipelines {
   VkPipeline depth[2][2] = {};                      // [nm][sided] prepass: depth only, no fragment shader
-  VkPipeline shade[DE_SHADE_PIPELINES][4][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
+  VkPipeline shade[DE_SHADE_PIPELINES][8][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
   VkPipeline background = VK_NULL_HANDLE;           // far plane, EQUAL depth, blended
   VkShaderModule sceneVert = VK_NULL_HANDLE, shadeFrag = VK_NULL_HANDLE;  // kept for the variants built later
 };
@@ -48,7 +49,7 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p);
 // The pipelines of one draw, built on first use (throws VulkanError if that fails).
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
-                         bool normalMapped, bool tint, bool doubleSided);
+                         bool normalMapped, bool tint, bool uv1, bool doubleSided);
 VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, bool normalMapped,
                          bool doubleSided);
 

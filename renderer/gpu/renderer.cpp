@@ -324,7 +324,7 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   const VulkanContext& ctx = *r.ctx;
   recordDraws(
       cmd, r.scene, r.layouts.pipeline, r.normalMaps,
-      [&](bool nm, bool sided) { return depthPipeline(ctx, r.layouts, r.pipelines, nm, sided); }, false, k);
+      [&](bool nm, bool, bool sided) { return depthPipeline(ctx, r.layouts, r.pipelines, nm, sided); }, false, k);
   // Prefiltered: frame 0 the pyramid's lookup, later frames the corrected estimator; the first frame counts
   // as pyramidFrameWeight of them when its levels are the exact ones. Per side of a split view.
   auto shadeSide = [&](uint32_t method, bool exact) {
@@ -336,8 +336,10 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
     const uint32_t pipe = pre && k > 0 ? DE_METHOD_PREFILTERED_CORRECTED : method;
     recordDraws(
         cmd, r.scene, r.layouts.pipeline, r.normalMaps,
-        [&](bool nm, bool sided) { return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, sided); }, true,
-        k);
+        [&](bool nm, bool uv1, bool sided) {
+          return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, uv1, sided);
+        },
+        true, k);
   };
   const uint32_t splitX =
       r.splitAt < 0.0f ? r.target.width

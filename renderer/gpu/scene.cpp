@@ -87,6 +87,8 @@ gpu::MaterialParams materialParams(const Material& m) {
   p.baseColorUv[0] = row(m.baseColorUv.row0), p.baseColorUv[1] = row(m.baseColorUv.row1);
   p.baseColor = m.baseColorFactor;
   p.normal = gpu::vec4(m.normalScale, 0.0f, 0.0f, 0.0f);
+  p.texCoord = gpu::vec4(float(m.roughnessSet), float(m.normalSet), float(m.baseColorSet), 0.0f);
+  p.roughness = gpu::vec4(m.roughnessOffset, 0.0f, 0.0f, 0.0f);
   return p;
 }
 
@@ -100,6 +102,7 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
     std::vector<Vertex> vertices;
     std::vector<uint32_t> indices;
     std::vector<glm::vec4> tangents;
+    std::vector<glm::vec2> uv1;
     for (const Primitive& p : scene.primitives) {
       if (p.indices.empty()) continue;
       GpuDraw d;
@@ -117,6 +120,9 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
                        p.tangents.size() == p.vertices.size();
       d.tangentOffset = uint32_t(tangents.size());
       if (d.normalMapped) tangents.insert(tangents.end(), p.tangents.begin(), p.tangents.end());
+      d.uv1 = p.uv1.size() == p.vertices.size() && !p.uv1.empty();
+      d.uv1Offset = uint32_t(uv1.size());
+      if (d.uv1) uv1.insert(uv1.end(), p.uv1.begin(), p.uv1.end());
       d.center = p.bounds.center();
       vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
       indices.insert(indices.end(), p.indices.begin(), p.indices.end());
@@ -133,6 +139,10 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
       g.tangents =
           uploadBuffer(ctx, tangents.data(), tangents.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
       g.bytes += g.tangents.size;
+    }
+    if (!uv1.empty()) {
+      g.uv1 = uploadBuffer(ctx, uv1.data(), uv1.size() * sizeof(glm::vec2), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+      g.bytes += g.uv1.size;
     }
     const glm::vec4 zero(0.0f);
     g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
@@ -209,34 +219,38 @@ void destroyGpuScene(const VulkanContext& ctx, GpuScene& g) {
   destroyBuffer(ctx, g.vertices);
   destroyBuffer(ctx, g.indices);
   destroyBuffer(ctx, g.tangents);
+  destroyBuffer(ctx, g.uv1);
   destroyBuffer(ctx, g.noTangent);
   destroyBuffer(ctx, g.materialUbo);
   g = GpuScene{};
 }
 
 void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
-                 const std::function<VkPipeline(bool, bool)>& pipeline, bool material, uint32_t frame) {
+                 const std::function<VkPipeline(bool, bool, bool)>& pipeline, bool material, uint32_t frame) {
   if (s.draws.empty()) return;
   vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   VkPipeline bound = VK_NULL_HANDLE;
-  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant tangent at binding 1
+  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant at bindings 1 and 2
   for (const GpuDraw& d : s.draws) {
     const bool nm = normalMaps && d.normalMapped;
-    VkPipeline p = pipeline(nm, d.doubleSided);
+    VkPipeline p = pipeline(nm, d.uv1, d.doubleSided);
     if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
     int32_t vertexOffset = d.vertexOffset;
-    if (nm) {
-      // Both streams start at the draw's first vertex: the tangents are stored for normal-mapped draws only.
-      VkBuffer buffers[2] = {s.vertices.buffer, s.tangents.buffer};
-      VkDeviceSize offsets[2] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
-                                 VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4)};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    if (nm || d.uv1) {
+      // Every stream starts at the draw's first vertex: tangents and TEXCOORD_1 are stored for the draws that
+      // read them only.
+      VkBuffer buffers[3] = {s.vertices.buffer, nm ? s.tangents.buffer : s.noTangent.buffer,
+                             d.uv1 ? s.uv1.buffer : s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
+                                 nm ? VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4) : 0,
+                                 d.uv1 ? VkDeviceSize(d.uv1Offset) * sizeof(glm::vec2) : 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       vertexOffset = 0;
       plainBound = false;
     } else if (!plainBound) {
-      VkBuffer buffers[2] = {s.vertices.buffer, s.noTangent.buffer};
-      VkDeviceSize offsets[2] = {0, 0};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+      VkBuffer buffers[3] = {s.vertices.buffer, s.noTangent.buffer, s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {0, 0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       plainBound = true;
     }
     gpu::DrawParams dp{};

@@ -16,12 +16,14 @@ struct GpuDraw {
   uint32_t indexCount = 0;
   int32_t vertexOffset = 0;
   uint32_t tangentOffset = 0;  // first element in GpuScene::tangents (normal-mapped draws)
+  uint32_t uv1Offset = 0;      // first element in GpuScene::uv1 (draws with a second UV set)
   uint32_t materialSet = 0;    // index into GpuScene::materialSets
   float roughnessFactor = 1.0f;
   bool hasTexture = false;
   bool hasUv = false;
   bool doubleSided = false;
   bool normalMapped = false;  // the material has a normal map and the primitive its tangents
+  bool uv1 = false;           // the primitive carries TEXCOORD_1 (Primitive::uv1)
   glm::vec3 center{0.0f};
 };
 
@@ -29,7 +31,8 @@ struct GpuScene {
   Buffer vertices;
   Buffer indices;
   Buffer tangents;     // Primitive::tangents of the normal-mapped draws, one after the other
-  Buffer noTangent;    // 16 zero bytes: the zero-stride tangent binding of the other draws
+  Buffer uv1;          // Primitive::uv1 of the draws with a second UV set, one after the other
+  Buffer noTangent;    // 16 zero bytes: the zero-stride tangent and TEXCOORD_1 bindings of the other draws
   Buffer materialUbo;  // gpu::MaterialParams per material set, materialStride apart
   VkDeviceSize materialStride = 0;
   std::vector<GpuDraw> draws;
@@ -49,11 +52,12 @@ GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescript
 void destroyGpuScene(const VulkanContext& ctx, GpuScene& s);
 
 // Records every draw of `s` (the render pass, frame set and viewport already set). A draw is normal-mapped
-// where `normalMaps` is on and GpuDraw::normalMapped; `pipeline` gives its pipeline (normal-mapped,
-// double-sided); `material`: bind the draw's material set (set 1); `frame`: DrawParams::frame.x.
-// Normal-mapped draws read their tangents at binding 1, the others a constant.
+// where `normalMaps` is on and GpuDraw::normalMapped; `pipeline` gives its pipeline (normal-mapped, second
+// UV set, double-sided); `material`: bind the draw's material set (set 1); `frame`: DrawParams::frame.x.
+// Normal-mapped draws read their tangents at binding 1, draws with TEXCOORD_1 that at binding 2, the others
+// a constant.
 void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
-                 const std::function<VkPipeline(bool normalMapped, bool doubleSided)>& pipeline, bool material,
-                 uint32_t frame);
+                 const std::function<VkPipeline(bool normalMapped, bool uv1, bool doubleSided)>& pipeline,
+                 bool material, uint32_t frame);
 
 }  // namespace diffenv

@@ -18,6 +18,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "renderer/core/strings.h"
+#include "renderer/io/gltf_compression.h"
 #include "renderer/io/gltf_validate.h"
 #include "renderer/io/texture_decode.h"
 
@@ -50,6 +51,7 @@ std::string oneLine(std::string s) {
 struct Parsed {
   tinygltf::Model model;
   gltf::Sandbox sandbox;
+  std::vector<int> fallbackBuffers;  // EXT_meshopt_compression fallback buffers, replaced before tinygltf read them
 };
 
 std::string lastLine(const std::string& text) {
@@ -78,7 +80,14 @@ std::string parseModel(const std::string& path, bool binary, const GltfLimits& l
   std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (binary && !(problem = gltf::checkGlbContainer(bytes, &json)).empty()) return problem;
   gltf::JsonFacts facts;
-  if (!(problem = gltf::prescanJson(json, limits, &facts)).empty()) return problem;
+  if (!(problem = gltf::prescanJson(json, binary, limits, &facts)).empty()) return problem;
+  out->fallbackBuffers = facts.fallbackBuffers;
+  if (!facts.rewrittenJson.empty()) {  // EXT_meshopt_compression fallback buffers replaced
+    if (binary) bytes = gltf::replaceGlbJson(bytes, facts.rewrittenJson);
+    else bytes.assign(facts.rewrittenJson.begin(), facts.rewrittenJson.end());
+    if (bytes.size() > 0xFFFFFFFFu) return "is too large once its fallback buffers are replaced";
+    if (!binary) json = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  }
 
   gltf::Sandbox& box = out->sandbox;
   box.folder = canon.parent_path().string();
@@ -120,6 +129,7 @@ struct Repairs {
   u64 zeroArea = 0, nonFinite = 0, badNormals = 0, badUvs = 0, trailingIndices = 0;
   u64 generatedNormals = 0, nonTriangle = 0, noPosition = 0, dropped = 0, overflow = 0, degenerate = 0;
   u64 generatedTangents = 0, badTangents = 0, madeUpTangents = 0, splitVertices = 0, normalMapNoUv = 0;
+  u64 noUv1 = 0;
   std::string firstDegenerate;
   std::vector<std::string> notes;  // one-off remarks (materials, textures)
 
@@ -142,7 +152,8 @@ struct Repairs {
     add(badTangents, "zero-length, non-finite or normal-parallel TANGENT(s) replaced by generated ones");
     add(madeUpTangents, "vertex(es) whose triangles all have degenerate normal-map UVs: tangent frame made up");
     add(splitVertices, "vertex(es) split at mirrored normal-map UV seams (each side keeps its tangent)");
-    add(normalMapNoUv, "normal-mapped primitive instance(s) without TEXCOORD_0 drawn without the normal map");
+    add(normalMapNoUv, "normal-mapped primitive instance(s) without the map's UV set drawn without the normal map");
+    add(noUv1, "primitive instance(s) without TEXCOORD_1, which their material's textures name: TEXCOORD_0 used");
     for (const std::string& note : notes) out.push_back(name + ": " + note);
     if (empty) out.push_back(name + ": the scene has no triangles (only the background is drawn)");
   }
@@ -155,6 +166,7 @@ struct LocalPrim {
   std::vector<float> positions;     // 3 per vertex
   std::vector<float> normals;       // 3 per vertex, or empty: generate
   std::vector<float> uvs;           // 2 per vertex, or empty: no TEXCOORD_0
+  std::vector<float> uvs1;          // 2 per vertex, or empty: no TEXCOORD_1, or not read (no texture names it)
   std::vector<float> tangents;      // 4 per vertex, or empty: none in the file, or not needed (no normal map)
   std::vector<uint32_t> triangles;  // 3 per triangle, in the file's winding
 };
@@ -179,7 +191,7 @@ bool formatAllowed(const tinygltf::Accessor& a, const std::string& semantic, boo
   const bool i16 = c == TINYGLTF_COMPONENT_TYPE_SHORT, u16 = c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
   if (semantic == "indices")
     return a.type == TINYGLTF_TYPE_SCALAR && (u8 || u16 || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
-  if (semantic == "TEXCOORD_0")
+  if (semantic == "TEXCOORD_0" || semantic == "TEXCOORD_1")
     return a.type == TINYGLTF_TYPE_VEC2 &&
            (f32 || (a.normalized && (u8 || u16)) || (quantized && (i8 || u8 || i16 || u16)));
   if (semantic == "POSITION") return a.type == TINYGLTF_TYPE_VEC3 && (f32 || (quantized && (i8 || u8 || i16 || u16)));
@@ -207,8 +219,8 @@ std::string checkAccessor(const tinygltf::Model& m, int index, const std::string
 std::string triangleCount(const tinygltf::Model& m, const tinygltf::Primitive& p, u64* out) {
   *out = 0;
   if (p.mode < TINYGLTF_MODE_TRIANGLES || p.mode > TINYGLTF_MODE_TRIANGLE_FAN) return "";
-  int index = p.indices;
-  if (index < 0 && !findAttribute(p, "POSITION", &index)) return "";
+  int index = gltf::dracoIndices(p);  // p.indices, or a Draco primitive's (moved by prescanJson)
+  if (index == -1 && !findAttribute(p, "POSITION", &index)) return "";
   if (index < 0 || size_t(index) >= m.accessors.size())
     return "refers to accessor " + std::to_string(index) + " (there are " + str(m.accessors.size()) + ")";
   u64 n = m.accessors[size_t(index)].count;
@@ -238,8 +250,69 @@ void toTriangleList(int mode, std::vector<uint32_t>&& idx, Repairs& rep, std::ve
 // What a primitive's attributes are read for.
 struct ReadOptions {
   bool tangents = false;   // its material is normal-mapped: TANGENT too, if present
+  bool uv1 = false;        // a texture of its material reads TEXCOORD_1: that too, if present
   bool quantized = false;  // KHR_mesh_quantization is used
 };
+
+// The vertex attributes a primitive is read for, where LocalPrim keeps them.
+struct AttributeSlot {
+  const char* semantic;
+  std::vector<float> LocalPrim::*values;
+};
+constexpr AttributeSlot kAttributes[] = {{"POSITION", &LocalPrim::positions},
+                                         {"NORMAL", &LocalPrim::normals},
+                                         {"TEXCOORD_0", &LocalPrim::uvs},
+                                         {"TEXCOORD_1", &LocalPrim::uvs1},
+                                         {"TANGENT", &LocalPrim::tangents}};
+
+bool wanted(const AttributeSlot& a, const ReadOptions& ro) {
+  return (a.values != &LocalPrim::tangents || ro.tangents) && (a.values != &LocalPrim::uvs1 || ro.uv1);
+}
+
+// Checks and reads the attributes (from the accessors, or from `draco` where it holds them); *n: the vertex count.
+std::string readAttributes(const tinygltf::Model& m, const tinygltf::Primitive& p, const ReadOptions& ro,
+                           u64 maxVertices, const gltf::DracoPrimitive* draco, LocalPrim* out, u64* n) {
+  for (const AttributeSlot& a : kAttributes) {
+    int index = -1;
+    if (!wanted(a, ro) || !findAttribute(p, a.semantic, &index)) continue;
+    std::string problem = checkAccessor(m, index, a.semantic, maxVertices, ro.quantized);
+    if (!problem.empty()) return problem;
+    const u64 count = m.accessors[size_t(index)].count;
+    if (a.values == &LocalPrim::positions) *n = count;
+    else if (count != *n)
+      return std::string(a.semantic) + " has " + str(count) + " elements but POSITION has " + str(*n);
+    auto decoded = draco ? draco->attributes.find(a.semantic) : gltf::DracoPrimitive::Attributes::const_iterator{};
+    if (draco && decoded != draco->attributes.end()) out->*a.values = decoded->second;
+    else if (!(problem = gltf::readFloats(m, index, &(out->*a.values))).empty()) return problem;
+  }
+  return "";
+}
+
+std::string readTriangles(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits,
+                          const ReadOptions& ro, const gltf::DracoPrimitive* draco, u64 n, Repairs& rep,
+                          LocalPrim* out) {
+  std::vector<uint32_t> idx;
+  std::string problem;
+  const int indices = draco ? draco->indicesAccessor : p.indices;
+  if (indices >= 0) {
+    if (!(problem = checkAccessor(m, indices, "indices", 3 * triangleCap(limits) + 2, ro.quantized)).empty())
+      return problem;
+    if (draco) idx = draco->indices;  // its count was checked against the accessor's
+    else if (!(problem = gltf::readIndices(m, indices, &idx)).empty()) return problem;
+    for (size_t i = 0; i < idx.size(); ++i)
+      if (idx[i] >= n)
+        return "index " + str(idx[i]) + " at position " + str(i) + " is not below the vertex count " + str(n);
+  } else if (indices < -1) {
+    return "indices refers to accessor " + std::to_string(indices);
+  } else if (draco) {
+    idx = draco->indices;  // each below the point count, which is POSITION's
+  } else {
+    idx.resize(size_t(n));
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
+  }
+  toTriangleList(p.mode, std::move(idx), rep, &out->triangles);
+  return "";
+}
 
 std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, const GltfLimits& limits,
                         const ReadOptions& ro, Repairs& rep, LocalPrim* out) {
@@ -249,44 +322,26 @@ std::string decodeLocal(const tinygltf::Model& m, const tinygltf::Primitive& p, 
     return "";
   }
   if (p.mode < 0 || p.mode > TINYGLTF_MODE_TRIANGLE_FAN) return "has mode " + std::to_string(p.mode) + " (not 0..6)";
-  u64 maxVertices = vertexCap(limits);
-  int pos = -1, nrm = -1, uv = -1, tan = -1;
+  int pos = -1;
   if (!findAttribute(p, "POSITION", &pos)) {
     rep.noPosition++;
     out->skip = true;
     return "";
   }
-  std::string problem = checkAccessor(m, pos, "POSITION", maxVertices, ro.quantized);
-  u64 n = problem.empty() ? m.accessors[size_t(pos)].count : 0;
-  for (auto [semantic, index] : {std::pair{"NORMAL", &nrm}, std::pair{"TEXCOORD_0", &uv}, std::pair{"TANGENT", &tan}}) {
-    if (!problem.empty() || (index == &tan && !ro.tangents) || !findAttribute(p, semantic, index)) continue;
-    problem = checkAccessor(m, *index, semantic, maxVertices, ro.quantized);
-    if (problem.empty() && m.accessors[size_t(*index)].count != n)
-      problem = std::string(semantic) + " has " + str(m.accessors[size_t(*index)].count) +
-                " elements but POSITION has " + str(n);
+  const u64 maxVertices = vertexCap(limits);
+  std::unique_ptr<gltf::DracoPrimitive> draco;
+  if (p.extensions.count(gltf::kDracoExtension)) {
+    std::vector<std::string> semantics;
+    for (const AttributeSlot& a : kAttributes)
+      if (wanted(a, ro)) semantics.push_back(a.semantic);
+    draco = std::make_unique<gltf::DracoPrimitive>();
+    std::string problem = gltf::decodeDraco(m, p, semantics, maxVertices, draco.get());
+    if (!problem.empty()) return problem;
   }
-  if (problem.empty()) problem = gltf::readFloats(m, pos, &out->positions);
-  if (problem.empty() && nrm >= 0) problem = gltf::readFloats(m, nrm, &out->normals);
-  if (problem.empty() && uv >= 0) problem = gltf::readFloats(m, uv, &out->uvs);
-  if (problem.empty() && tan >= 0) problem = gltf::readFloats(m, tan, &out->tangents);
-  if (!problem.empty()) return problem;
-
-  std::vector<uint32_t> idx;
-  if (p.indices >= 0) {
-    if (!(problem = checkAccessor(m, p.indices, "indices", 3 * triangleCap(limits) + 2, ro.quantized)).empty() ||
-        !(problem = gltf::readIndices(m, p.indices, &idx)).empty())
-      return problem;
-    for (size_t i = 0; i < idx.size(); ++i)
-      if (idx[i] >= n)
-        return "index " + str(idx[i]) + " at position " + str(i) + " is not below the vertex count " + str(n);
-  } else if (p.indices < -1) {
-    return "indices refers to accessor " + std::to_string(p.indices);
-  } else {
-    idx.resize(size_t(n));
-    for (size_t i = 0; i < idx.size(); ++i) idx[i] = uint32_t(i);
-  }
-  toTriangleList(p.mode, std::move(idx), rep, &out->triangles);
-  return "";
+  u64 n = 0;
+  std::string problem = readAttributes(m, p, ro, maxVertices, draco.get(), out, &n);
+  if (problem.empty()) problem = readTriangles(m, p, limits, ro, draco.get(), n, rep, out);
+  return problem;
 }
 
 class Geometry {
@@ -427,6 +482,14 @@ void smoothNormals(Primitive* out, const std::vector<uint8_t>& needs) {
   }
 }
 
+// Texture coordinate `s` of a UV set (2 floats per vertex); a non-finite one is 0 (counted).
+glm::vec2 finiteUv(const std::vector<float>& uvs, size_t s, Repairs& rep) {
+  const glm::vec2 uv(uvs[2 * s], uvs[2 * s + 1]);
+  const bool finite = std::isfinite(uv.x) && std::isfinite(uv.y);
+  rep.badUvs += finite ? 0 : 1;
+  return finite ? uv : glm::vec2(0.0f);
+}
+
 // Builds one world-space instance; false when a vertex overflows float (the mesh is then skipped).
 // `fileTangents`, when given and the file has TANGENT: per output vertex, the tangent carried to world space by
 // the node's linear part (a direction on the surface, not a normal) and its sign, mirrored with the winding.
@@ -456,6 +519,7 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
     }
   }
   out->hasUv = !lp.uvs.empty();
+  if (!lp.uvs1.empty()) out->uv1.resize(count);
   bool generate = lp.normals.empty();
   if (generate) rep.generatedNormals++;
   std::vector<uint8_t> needs(count, generate ? 1 : 0);
@@ -463,14 +527,8 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
     Vertex& vert = out->vertices[i];
     size_t s = source[i];
     vert.position = wp[s];
-    if (out->hasUv) {
-      glm::vec2 uv(lp.uvs[2 * s], lp.uvs[2 * s + 1]);
-      bool finite = std::isfinite(uv.x) && std::isfinite(uv.y);
-      rep.badUvs += finite ? 0 : 1;
-      vert.uv = finite ? uv : glm::vec2(0.0f);
-    } else {
-      vert.uv = glm::vec2(0.0f);
-    }
+    vert.uv = out->hasUv ? finiteUv(lp.uvs, s, rep) : glm::vec2(0.0f);
+    if (!out->uv1.empty()) out->uv1[i] = finiteUv(lp.uvs1, s, rep);
     if (!generate) {
       glm::dvec3 nrm =
           unitOrZero(normalMatrix * glm::dvec3(lp.normals[3 * s], lp.normals[3 * s + 1], lp.normals[3 * s + 2]));
@@ -585,6 +643,7 @@ void generateTangents(Primitive& prim, const std::vector<glm::dvec2>& uv, Repair
       copyOf[v] = uint32_t(prim.vertices.size());
       const Vertex copy = prim.vertices[v];
       prim.vertices.push_back(copy);
+      if (!prim.uv1.empty()) prim.uv1.push_back(prim.uv1[v]);
       const int other = 1 - keep[v];
       prim.tangents.push_back(glm::vec4(glm::vec3(sideTangent(prim, c, s, v, other)), other ? -1.0f : 1.0f));
     }
@@ -639,23 +698,26 @@ void transformTangents(Primitive& prim, const UvTransform& uvT) {
   }
 }
 
-// The tangents of a normal-mapped instance; false when it has no UVs (then it is drawn without its map).
-bool addTangents(Primitive& prim, const std::vector<glm::dvec4>& file, const UvTransform& normalUv, Repairs& rep) {
-  if (!prim.hasUv) {
+// The tangents of a normal-mapped instance, along the normal map's UV set (TEXCOORD_1 where it names that
+// and the primitive has it, else TEXCOORD_0); false when it has no UVs (then it is drawn without its map).
+bool addTangents(Primitive& prim, const std::vector<glm::dvec4>& file, const gltf::SlotUse& normal, Repairs& rep) {
+  const bool second = normal.set == 1 && !prim.uv1.empty();
+  if (!second && !prim.hasUv) {
     rep.normalMapNoUv++;
     return false;
   }
-  std::vector<glm::dvec2> uv(prim.vertices.size());
-  for (size_t v = 0; v < uv.size(); ++v) uv[v] = glm::dvec2(normalUv.apply(prim.vertices[v].uv));
+  // The raw UVs: the generated tangents replacing bad file tangents use them, as the file's do.
+  std::vector<glm::dvec2> raw(prim.vertices.size()), uv(prim.vertices.size());
+  for (size_t v = 0; v < raw.size(); ++v) {
+    raw[v] = glm::dvec2(second ? prim.uv1[v] : prim.vertices[v].uv);
+    uv[v] = glm::dvec2(normal.uv.apply(glm::vec2(raw[v])));
+  }
   if (file.empty()) {
     rep.generatedTangents++;
     generateTangents(prim, uv, rep);
   } else {
-    // The generated ones replacing bad file tangents use the raw UVs, as the file's do.
-    std::vector<glm::dvec2> raw(prim.vertices.size());
-    for (size_t v = 0; v < raw.size(); ++v) raw[v] = glm::dvec2(prim.vertices[v].uv);
     fileTangents(prim, file, raw, rep);
-    transformTangents(prim, normalUv);
+    transformTangents(prim, normal.uv);
   }
   return true;
 }
@@ -764,78 +826,120 @@ std::string walkScene(const tinygltf::Model& m, const GltfLimits& limits, const 
 
 // ---------------------------------------------------------------- the whole load
 
-// The extensions a file may require: both change only how data is read.
+// The extensions a file may require: all change only how data is read, or how a material is read.
 bool supportedExtension(const std::string& ext) {
-  return ext == "KHR_texture_transform" || ext == "KHR_mesh_quantization";
+  return ext == "KHR_texture_transform" || ext == "KHR_mesh_quantization" || ext == gltf::kDracoExtension ||
+         ext == gltf::kMeshoptExtension || ext == "KHR_materials_pbrSpecularGlossiness";
 }
 
-std::string buildScene(const Parsed& parsed, const GltfLimits& limits, const SceneContent& content, Scene* scene,
-                       Repairs& rep) {
-  const tinygltf::Model& m = parsed.model;
-  for (const std::string& ext : m.extensionsRequired)
-    if (!supportedExtension(ext)) return "requires the unsupported extension " + quoteText(ext);
-  std::string problem = gltf::validateStructure(m, limits);
-  if (!problem.empty()) return problem;
-  ReadOptions ro;
-  for (const auto* list : {&m.extensionsUsed, &m.extensionsRequired})
-    for (const std::string& ext : *list) ro.quantized |= ext == "KHR_mesh_quantization";
+// Builds the scene's primitives node by node (walkScene's visitor).
+class SceneBuilder {
+ public:
+  SceneBuilder(const tinygltf::Model& m, const Parsed& parsed, const GltfLimits& limits, const SceneContent& content,
+               Scene* scene, Repairs& rep)
+      : m_(m),
+        limits_(limits),
+        scene_(*scene),
+        rep_(rep),
+        materials_(m, parsed.sandbox.problems, limits, content, *scene, rep.notes),
+        geometry_(m, limits, rep) {
+    for (const auto* list : {&m.extensionsUsed, &m.extensionsRequired})
+      for (const std::string& ext : *list) ro_.quantized |= ext == "KHR_mesh_quantization";
+  }
 
-  scene->content = content;
-  gltf::MaterialConverter materials(m, parsed.sandbox.problems, limits, content, *scene, rep.notes);
-  Geometry geometry(m, limits, rep);
-  u64 triangles = 0;
-  auto visit = [&](int nodeIndex, const glm::dmat4& world) -> std::string {
-    const tinygltf::Node& node = m.nodes[size_t(nodeIndex)];
-    if (node.mesh < -1 || node.mesh >= int(m.meshes.size()))
+  std::string visit(int nodeIndex, const glm::dmat4& world) {
+    const tinygltf::Node& node = m_.nodes[size_t(nodeIndex)];
+    if (node.mesh < -1 || node.mesh >= int(m_.meshes.size()))
       return "node " + std::to_string(nodeIndex) + " refers to mesh " + std::to_string(node.mesh) + " (there are " +
-             str(m.meshes.size()) + ")";
+             str(m_.meshes.size()) + ")";
     if (node.mesh < 0) return "";
     std::string bad = transformProblem(world);
     if (!bad.empty()) {
-      if (rep.degenerate++ == 0) rep.firstDegenerate = bad + " at node " + std::to_string(nodeIndex);
+      if (rep_.degenerate++ == 0) rep_.firstDegenerate = bad + " at node " + std::to_string(nodeIndex);
       return "";
     }
-    const tinygltf::Mesh& mesh = m.meshes[size_t(node.mesh)];
     std::vector<Primitive> built;  // committed only if no primitive of the mesh overflows
-    for (size_t k = 0; k < mesh.primitives.size(); ++k) {
-      const tinygltf::Primitive& p = mesh.primitives[k];
-      std::string where = "mesh " + std::to_string(node.mesh) + " primitive " + str(k) + ": ";
-      u64 count = 0;
-      std::string problem = materials.check(p.material);
-      if (problem.empty()) problem = triangleCount(m, p, &count);
-      if (!problem.empty()) return where + problem;
-      if (__builtin_add_overflow(triangles, count, &triangles) || triangles > triangleCap(limits))
-        return "the scene has more than " + str(triangleCap(limits)) + " triangles (the limit)";
-      UvTransform normalUv;
-      ReadOptions pro = ro;
-      pro.tangents = materials.wantsNormalMap(p.material, &normalUv);
-      const LocalPrim* local = nullptr;
-      if (!(problem = geometry.get(node.mesh, k, pro, &local)).empty()) return where + problem;
-      if (local->skip) continue;
+    for (size_t k = 0; k < m_.meshes[size_t(node.mesh)].primitives.size(); ++k) {
       Primitive prim;
-      std::vector<glm::dvec4> tangents;
-      if (!buildInstance(*local, world, rep, &prim, pro.tangents ? &tangents : nullptr)) {
-        rep.overflow++;
+      bool overflow = false;
+      std::string problem = instance(node.mesh, k, world, &prim, &overflow);
+      if (!problem.empty()) return "mesh " + std::to_string(node.mesh) + " primitive " + str(k) + ": " + problem;
+      if (overflow) {
+        rep_.overflow++;
         return "";
       }
-      if (prim.indices.empty()) {
-        rep.dropped++;
-        continue;
-      }
-      if (pro.tangents) addTangents(prim, tangents, normalUv, rep);
-      prim.material = p.material;  // glTF index until committed
-      built.push_back(std::move(prim));
+      if (!prim.indices.empty()) built.push_back(std::move(prim));
     }
+    return commit(built);
+  }
+
+ private:
+  // Primitive k of `mesh` in world space (no indices: nothing to draw); *overflow: a vertex overflows float.
+  std::string instance(int mesh, size_t k, const glm::dmat4& world, Primitive* prim, bool* overflow) {
+    const tinygltf::Primitive& p = m_.meshes[size_t(mesh)].primitives[k];
+    u64 count = 0;
+    std::string problem = materials_.check(p.material);
+    if (problem.empty()) problem = triangleCount(m_, p, &count);
+    if (!problem.empty()) return problem;
+    if (__builtin_add_overflow(triangles_, count, &triangles_) || triangles_ > triangleCap(limits_))
+      return "the scene has more than " + str(triangleCap(limits_)) + " triangles (the limit)";
+    gltf::SlotUse normal;
+    ReadOptions pro = ro_;
+    pro.tangents = materials_.wantsNormalMap(p.material, &normal);
+    pro.uv1 = materials_.readsUv1(p.material);
+    const LocalPrim* local = nullptr;
+    if (!(problem = geometry_.get(mesh, k, pro, &local)).empty()) return problem;
+    if (local->skip) return "";
+    std::vector<glm::dvec4> tangents;
+    if (!buildInstance(*local, world, rep_, prim, pro.tangents ? &tangents : nullptr)) {
+      *overflow = true;
+      return "";
+    }
+    if (prim->indices.empty()) {
+      rep_.dropped++;
+      return "";
+    }
+    if (pro.tangents) addTangents(*prim, tangents, normal, rep_);
+    prim->material = p.material;  // glTF index until committed
+    return "";
+  }
+
+  std::string commit(std::vector<Primitive>& built) {
     for (Primitive& prim : built) {
-      std::string problem = materials.convert(prim.material, &prim.material);
+      std::string problem = materials_.convert(prim.material, &prim.material);
       if (!problem.empty()) return problem;
-      // Tangents only where the converted material kept its normal map (a texture without a source does not).
-      if (prim.material < 0 || scene->materials[size_t(prim.material)].normalTexture < 0) prim.tangents.clear();
-      scene->primitives.push_back(std::move(prim));
+      const Material* mat = prim.material >= 0 ? &scene_.materials[size_t(prim.material)] : nullptr;
+      // Tangents only where the converted material kept its normal map (a texture without a source does not),
+      // the second UV set only where one of its textures reads it.
+      if (!mat || mat->normalTexture < 0) prim.tangents.clear();
+      if (!mat || !mat->readsUv1()) prim.uv1.clear();
+      else if (prim.uv1.empty()) rep_.noUv1++;
+      scene_.primitives.push_back(std::move(prim));
     }
     return "";
-  };
-  return walkScene(m, limits, visit);
+  }
+
+  const tinygltf::Model& m_;
+  const GltfLimits& limits_;
+  Scene& scene_;
+  Repairs& rep_;
+  gltf::MaterialConverter materials_;
+  Geometry geometry_;
+  ReadOptions ro_;
+  u64 triangles_ = 0;
+};
+
+std::string buildScene(Parsed& parsed, const GltfLimits& limits, const SceneContent& content, Scene* scene,
+                       Repairs& rep) {
+  tinygltf::Model& m = parsed.model;
+  for (const std::string& ext : m.extensionsRequired)
+    if (!supportedExtension(ext)) return "requires the unsupported extension " + quoteText(ext);
+  std::string problem = gltf::decompressMeshopt(m, parsed.fallbackBuffers, limits);
+  if (problem.empty()) problem = gltf::validateStructure(m, limits);
+  if (!problem.empty()) return problem;
+  scene->content = content;
+  SceneBuilder builder(m, parsed, limits, content, scene, rep);
+  return walkScene(m, limits, [&](int node, const glm::dmat4& world) { return builder.visit(node, world); });
 }
 
 Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std::vector<std::string>* opened,

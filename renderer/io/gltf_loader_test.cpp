@@ -21,12 +21,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "renderer/io/gltf_compression.h"
+#include "tests/gltf/test_assets.h"
+
 namespace diffenv {
 namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Bytes = std::vector<unsigned char>;
+using testassets::append;
+using testassets::base64;
+using testassets::makeGlb;
+using testassets::readBytes;
 
 const std::string kGood = DIFFENV_ASSET_DIR "/gltf/";         // the Khronos sample models that ship
 const std::string kBad = DIFFENV_TEST_DATA_DIR "/bad/gltf/";  // crafted broken files (tests/data)
@@ -55,11 +62,6 @@ class TempDir {
   fs::path path_;
 };
 
-Bytes readBytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
 void writeBytes(const std::string& path, const Bytes& bytes) {
   fs::create_directories(fs::path(path).parent_path());
   std::ofstream f(path, std::ios::binary);
@@ -67,45 +69,6 @@ void writeBytes(const std::string& path, const Bytes& bytes) {
 }
 
 void writeText(const std::string& path, const std::string& text) { writeBytes(path, Bytes(text.begin(), text.end())); }
-
-std::string base64(const Bytes& in) {
-  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < in.size(); i += 3) {
-    unsigned v = in[i] << 16 | (i + 1 < in.size() ? in[i + 1] << 8 : 0) | (i + 2 < in.size() ? in[i + 2] : 0);
-    out += digits[v >> 18 & 63];
-    out += digits[v >> 12 & 63];
-    out += i + 1 < in.size() ? digits[v >> 6 & 63] : '=';
-    out += i + 2 < in.size() ? digits[v & 63] : '=';
-  }
-  return out;
-}
-
-template <class T>
-void append(Bytes& b, const std::vector<T>& values) {
-  const auto* p = reinterpret_cast<const unsigned char*>(values.data());
-  b.insert(b.end(), p, p + values.size() * sizeof(T));
-}
-
-// A binary glTF from a JSON document and a BIN chunk (both padded to 4 bytes).
-Bytes makeGlb(const std::string& text, Bytes bin) {
-  std::string j = text;
-  while (j.size() % 4) j += ' ';
-  while (bin.size() % 4) bin.push_back(0);
-  auto u32 = [](Bytes& b, uint32_t v) { append(b, std::vector<uint32_t>{v}); };
-  Bytes out = {'g', 'l', 'T', 'F'};
-  u32(out, 2);
-  u32(out, uint32_t(12 + 8 + j.size() + (bin.empty() ? 0 : 8 + bin.size())));
-  u32(out, uint32_t(j.size()));
-  u32(out, 0x4E4F534A);
-  out.insert(out.end(), j.begin(), j.end());
-  if (!bin.empty()) {
-    u32(out, uint32_t(bin.size()));
-    u32(out, 0x004E4942);
-    out.insert(out.end(), bin.begin(), bin.end());
-  }
-  return out;
-}
 
 // A quad (two triangles, z = 0, counter-clockwise seen from +z): 4 positions, 4 uvs, 6 ushort indices.
 Bytes quadBin() {
@@ -452,8 +415,8 @@ TEST(GltfFiles, ExtensionsAndMissingFiles) {
 
 TEST(GltfFiles, RequiredExtensionsAreRefused) {
   json j = quadGltf();
-  j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-  expectJsonFails(j, "KHR_draco_mesh_compression");
+  j["extensionsRequired"] = {"KHR_texture_basisu"};
+  expectJsonFails(j, "KHR_texture_basisu");
 }
 
 TEST(GltfFiles, FileSizeAndBufferLimits) {
@@ -1254,14 +1217,14 @@ TEST(GltfImages, UnusedImagesAreNeitherReadNorDecoded) {
   EXPECT_TRUE(r->textures[0].srgb);
   EXPECT_EQ(r->materials.at(0).baseColorTexture, 0);
   EXPECT_EQ(opened, (std::vector<std::string>{path, d / "base.png"}));
-  // A roughness texture on another texture coordinate set is ignored with a warning.
-  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}, {"texCoord", 1}};
+  // A roughness texture on a texture coordinate set beyond TEXCOORD_1 is ignored with a warning.
+  j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}, {"texCoord", 2}};
   j["materials"][0].erase("normalTexture");
   r = loadJson(d, j);
   ASSERT_TRUE(r) << r.error();
   EXPECT_TRUE(r->textures.empty());
   EXPECT_EQ(r->materials.at(0).roughnessTexture, -1);
-  EXPECT_TRUE(hasWarning(*r, "TEXCOORD_1"));
+  EXPECT_TRUE(hasWarning(*r, "TEXCOORD_2, ignored (only TEXCOORD_0 and TEXCOORD_1)"));
 }
 
 // ---------------------------------------------------------------- normal maps, base colour, extensions
@@ -1479,7 +1442,7 @@ TEST(GltfNormalMaps, DegenerateUvsAndBadTangentsAreRepaired) {
   r = loadJson(d, withMap(meshGltf(m)));
   ASSERT_TRUE(r) << r.error();
   EXPECT_TRUE(r->primitives.at(0).tangents.empty());
-  EXPECT_TRUE(hasWarning(*r, "without TEXCOORD_0 drawn without the normal map"));
+  EXPECT_TRUE(hasWarning(*r, "without the map's UV set drawn without the normal map"));
 }
 
 TEST(GltfNormalMaps, ScaleSlotsAndBadInput) {
@@ -1494,12 +1457,20 @@ TEST(GltfNormalMaps, ScaleSlotsAndBadInput) {
   ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r->materials.at(0).normalScale, 1.0f);
   EXPECT_TRUE(hasWarning(*r, "normalTexture.scale is not finite or beyond 1e6"));
-  // Another texture coordinate set: ignored with a warning, and no tangents are made.
-  r = loadJson(d, normalMappedQuad(d, {{"texCoord", 1}}));
+  // A texture coordinate set beyond TEXCOORD_1: ignored with a warning, and no tangents are made.
+  r = loadJson(d, normalMappedQuad(d, {{"texCoord", 2}}));
   ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r->materials.at(0).normalTexture, -1);
   EXPECT_TRUE(r->primitives.at(0).tangents.empty());
-  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_1"));
+  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_2"));
+  // TEXCOORD_1 on a primitive that has none: TEXCOORD_0 is read instead (a warning), tangents along it.
+  r = loadJson(d, normalMappedQuad(d, {{"texCoord", 1}}));
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_GE(r->materials.at(0).normalTexture, 0);
+  EXPECT_EQ(r->materials[0].normalSet, 1);
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+  expectFrame(r->primitives[0]);
+  EXPECT_TRUE(hasWarning(*r, "1 primitive instance(s) without TEXCOORD_1, which their material's textures name"));
   expectJsonFails(normalMappedQuad(d, {{"index", 7}}), "material 0 normalTexture refers to texture 7");
   // TANGENT accessors: format, count and bounds (the same checks as every accessor).
   json j = normalMappedQuad(d);
@@ -1553,14 +1524,14 @@ TEST(GltfTextureTransform, ParsedOnEverySlot) {
   const glm::dvec3 tu = glm::normalize(inv[0][0] * glm::dvec3(1, 0, 0) + inv[0][1] * glm::dvec3(0, 1, 0));
   for (const glm::vec4& t : r->primitives.at(0).tangents)
     EXPECT_NEAR(glm::distance(glm::dvec3(glm::vec3(t)), tu), 0.0, 1e-5);
-  // A texCoord override to another set ignores the texture; malformed values ignore the transform.
-  j["materials"][0]["normalTexture"]["extensions"]["KHR_texture_transform"]["texCoord"] = 1;
+  // A texCoord override to a set beyond TEXCOORD_1 ignores the texture; malformed values ignore the transform.
+  j["materials"][0]["normalTexture"]["extensions"]["KHR_texture_transform"]["texCoord"] = 2;
   j["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["extensions"]["KHR_texture_transform"]
    ["scale"] = {1.0};
   r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
   ASSERT_TRUE(r) << r.error();
   EXPECT_EQ(r->materials.at(0).normalTexture, -1);
-  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_1"));
+  EXPECT_TRUE(hasWarning(*r, "normalTexture uses TEXCOORD_2"));
   EXPECT_TRUE(r->materials[0].roughnessUv.identity());
   EXPECT_TRUE(hasWarning(*r, "metallicRoughnessTexture KHR_texture_transform scale is not two numbers, ignored"));
   for (const json& bad : {json{{"rotation", "x"}}, json{{"offset", {1e300, 0}}}, json("no")}) {
@@ -1573,11 +1544,12 @@ TEST(GltfTextureTransform, ParsedOnEverySlot) {
 
 TEST(GltfExtensions, OnlyTheSupportedOnesMayBeRequired) {
   json j = quadGltf();
-  j["extensionsRequired"] = {"KHR_mesh_quantization", "KHR_texture_transform"};
+  j["extensionsRequired"] = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_materials_pbrSpecularGlossiness",
+                             "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
   TempDir d;
   EXPECT_TRUE(loadJson(d, j));
-  j["extensionsRequired"].push_back("KHR_materials_pbrSpecularGlossiness");
-  expectJsonFails(j, "requires the unsupported extension 'KHR_materials_pbrSpecularGlossiness'");
+  j["extensionsRequired"].push_back("KHR_materials_volume");
+  expectJsonFails(j, "requires the unsupported extension 'KHR_materials_volume'");
   j["extensionsRequired"] = json::array();
   j["extensionsUsed"] = {"KHR_materials_emissive_strength"};  // used, not required: ignored
   EXPECT_TRUE(loadJson(d, j));
@@ -1765,6 +1737,435 @@ TEST(GltfFuzz, MutatedJsonValues) {
     save(d, j, "m.gltf");
     loadsCleanlyOrFails(d / "m.gltf");
   }
+}
+
+// ---------------------------------------------------------------- TEXCOORD_1, spec-gloss, Draco, meshopt
+
+namespace ta = testassets;
+
+// A PNG in a data: URI (w x h, `channels` 8-bit channels).
+std::string pngUri(const TempDir& d, int w, int h, int channels, const std::vector<uint8_t>& texels) {
+  return "data:image/png;base64," + base64(ta::pngBytes(d / "scratch.png", w, h, channels, texels));
+}
+
+// The test sphere's material: roughness on `roughnessSet`, a normal map whose transform overrides its set to
+// `normalSet`, base colour on set 0; three 2 x 2 images.
+json threeSlotMaterial(const TempDir& d, json& doc, int roughnessSet, int normalSet) {
+  doc["images"] = {{{"uri", pngUri(d, 2, 2, 3, {0, 40, 0, 0, 200, 0, 0, 90, 0, 0, 250, 0})}},
+                   {{"uri", pngUri(d, 2, 2, 3, {120, 128, 255, 128, 140, 255, 128, 128, 255, 140, 120, 250})}},
+                   {{"uri", pngUri(d, 2, 2, 3, {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255})}}};
+  doc["textures"] = {{{"source", 0}}, {{"source", 1}}, {{"source", 2}}};
+  json m = {{"pbrMetallicRoughness",
+             {{"roughnessFactor", 0.75},
+              {"metallicRoughnessTexture", {{"index", 0}, {"texCoord", roughnessSet}}},
+              {"baseColorTexture", {{"index", 2}}}}},
+            {"normalTexture", {{"index", 1}, {"extensions", {{"KHR_texture_transform", {{"texCoord", normalSet}}}}}}}};
+  return m;
+}
+
+ta::Gltf sphereWithSlots(const TempDir& d, bool uv1, int roughnessSet, int normalSet) {
+  const ta::Mesh mesh = ta::sphere(12, 6);
+  ta::Gltf g = ta::plainGltf(mesh, uv1, json::object());
+  g.doc["materials"][0] = threeSlotMaterial(d, g.doc, roughnessSet, normalSet);
+  return g;
+}
+
+Result<Scene> loadGlb(const TempDir& d, const Bytes& glb, const SceneContent& content = {true, true},
+                      const GltfLimits& limits = {}, const std::string& name = "model.glb") {
+  writeBytes(d / name, glb);
+  std::vector<std::string> opened;
+  Result<Scene> r = loadGltf(d / name, limits, &opened, content);
+  expectConfined(opened, d / name);
+  return r;
+}
+
+// TEXCOORD_1 = (3, 2) x TEXCOORD_0 at every vertex of the test sphere.
+void expectSecondSet(const Primitive& p, float tolerance) {
+  ASSERT_EQ(p.uv1.size(), p.vertices.size());
+  for (size_t i = 0; i < p.vertices.size(); ++i)
+    ASSERT_NEAR(glm::distance(p.uv1[i], glm::vec2(3, 2) * p.vertices[i].uv), 0.0f, tolerance) << i;
+}
+
+TEST(GltfTexCoord1, EachSlotReadsTheSetItNames) {
+  TempDir d;
+  Result<Scene> r = loadGlb(d, sphereWithSlots(d, true, 1, 1).glb());
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  const Material& m = r->materials.at(0);
+  EXPECT_EQ(m.roughnessSet, 1);
+  EXPECT_EQ(m.normalSet, 1);  // from KHR_texture_transform's texCoord override
+  EXPECT_EQ(m.baseColorSet, 0);
+  EXPECT_TRUE(m.readsUv1());
+  ASSERT_EQ(r->primitives.size(), 1u);
+  expectSecondSet(r->primitives[0], 0.0f);
+  expectFrame(r->primitives[0]);
+  // The tangents follow the normal map's set: TEXCOORD_1 = (3u, 2v) runs the same way as TEXCOORD_0, so
+  // the frames match those of a file whose normal map reads set 0; a set 1 of (v, u) turns them.
+  Result<Scene> zero = loadGlb(d, sphereWithSlots(d, true, 1, 0).glb());
+  ASSERT_TRUE(zero) << zero.error();
+  ASSERT_EQ(zero->primitives.at(0).tangents.size(), r->primitives[0].tangents.size());
+  for (size_t i = 0; i < r->primitives[0].tangents.size(); ++i)
+    EXPECT_NEAR(glm::dot(glm::vec3(r->primitives[0].tangents[i]), glm::vec3(zero->primitives[0].tangents[i])), 1.0f,
+                1e-4f)
+        << i;
+  ta::Gltf swapped = sphereWithSlots(d, true, 0, 1);
+  const ta::Mesh mesh = ta::sphere(12, 6);
+  std::vector<float> vu(mesh.uv0.size());
+  for (size_t i = 0; i + 1 < vu.size(); i += 2) vu[i] = mesh.uv0[i + 1], vu[i + 1] = mesh.uv0[i];
+  std::memcpy(&swapped.bin[size_t(swapped.doc["bufferViews"][3]["byteOffset"])], vu.data(), vu.size() * 4);
+  Result<Scene> turned = loadGlb(d, swapped.glb());
+  ASSERT_TRUE(turned) << turned.error();
+  expectFrame(turned->primitives.at(0));
+  size_t across = 0;
+  for (size_t i = 0; i < turned->primitives[0].tangents.size() && i < zero->primitives[0].tangents.size(); ++i)
+    across += std::abs(glm::dot(glm::vec3(turned->primitives[0].tangents[i]),
+                                glm::vec3(zero->primitives[0].tangents[i]))) < 0.1f;
+  EXPECT_GT(across, turned->primitives[0].tangents.size() / 2);
+}
+
+TEST(GltfTexCoord1, HeldOnlyWhereATextureReadsIt) {
+  TempDir d;
+  // Every texture on set 0: the file's TEXCOORD_1 is not read.
+  Result<Scene> r = loadGlb(d, sphereWithSlots(d, true, 0, 0).glb());
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_FALSE(r->materials.at(0).readsUv1());
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+  // Only the normal map on set 1, loaded without normal maps: not read either; with them: read.
+  r = loadGlb(d, sphereWithSlots(d, true, 0, 1).glb(), SceneContent{false, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+  r = loadGlb(d, sphereWithSlots(d, true, 0, 1).glb(), SceneContent{true, false});
+  ASSERT_TRUE(r) << r.error();
+  expectSecondSet(r->primitives.at(0), 0.0f);
+  // The base colour on set 1: read for the tint only.
+  ta::Gltf g = sphereWithSlots(d, true, 0, 0);
+  g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 1;
+  r = loadGlb(d, g.glb(), SceneContent{false, false});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+  r = loadGlb(d, g.glb(), SceneContent{false, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).baseColorSet, 1);
+  expectSecondSet(r->primitives.at(0), 0.0f);
+  // A texture whose image has no source keeps nothing on set 1.
+  g = sphereWithSlots(d, true, 1, 0);
+  g.doc["textures"][0] = json::object();
+  r = loadGlb(d, g.glb(), SceneContent{false, false});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).roughnessTexture, -1);
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+}
+
+TEST(GltfTexCoord1, AccessorsAreCheckedLikeTheOthers) {
+  TempDir d;
+  ta::Gltf g = sphereWithSlots(d, true, 1, 0);
+  json& accessor = g.doc["accessors"][3];  // TEXCOORD_1
+  accessor["count"] = int(accessor["count"]) - 1;
+  std::string path = d / "model.glb";
+  expectFailure(loadGlb(d, g.glb()), path, "TEXCOORD_1 has 90 elements but POSITION has 91");
+  accessor["count"] = 91;
+  accessor["componentType"] = 5125;  // unsigned int
+  expectFailure(loadGlb(d, g.glb()), path, "TEXCOORD_1 accessor 3 has an unsupported format");
+  accessor["componentType"] = 5121;  // unsigned byte, not normalized: needs KHR_mesh_quantization
+  expectFailure(loadGlb(d, g.glb()), path, "KHR_mesh_quantization");
+  // Non-finite coordinates are repaired like TEXCOORD_0's.
+  accessor["componentType"] = 5126;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&g.bin[size_t(g.doc["bufferViews"][3]["byteOffset"]) + 8], &nan, 4);
+  Result<Scene> r = loadGlb(d, g.glb());
+  ASSERT_TRUE(r) << r.error();
+  for (const glm::vec2& uv : r->primitives.at(0).uv1) ASSERT_TRUE(std::isfinite(uv.x) && std::isfinite(uv.y));
+  EXPECT_TRUE(hasWarning(*r, "1 non-finite texture coordinate(s) set to 0"));
+}
+
+// KHR_materials_pbrSpecularGlossiness: t = 1 - glossinessFactor x A, base colour = diffuseFactor x diffuse.
+json specGloss(const TempDir& d, json& doc, const json& extra = json::object()) {
+  doc["images"] = {{{"uri", pngUri(d, 2, 1, 4, {9, 9, 9, 0, 9, 9, 9, 255})}},
+                   {{"uri", pngUri(d, 1, 1, 3, {200, 100, 50})}},
+                   {{"uri", "metal-rough-never-read.png"}}};
+  doc["textures"] = {{{"source", 0}}, {{"source", 1}}, {{"source", 2}}};
+  json sg = {{"glossinessFactor", 0.8},
+             {"specularGlossinessTexture", {{"index", 0}}},
+             {"diffuseFactor", {0.5, 1.0, 1.0, 1.0}},
+             {"diffuseTexture", {{"index", 1}}}};
+  sg.update(extra);
+  return {
+      {"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 2}}}, {"baseColorTexture", {{"index", 2}}}}},
+      {"extensions", {{"KHR_materials_pbrSpecularGlossiness", sg}}}};
+}
+
+TEST(GltfSpecGloss, RoughnessIsOneMinusGlossiness) {
+  TempDir d;
+  json j = quadGltf();
+  j["materials"][0] = specGloss(d, j);
+  j["extensionsUsed"] = j["extensionsRequired"] = {"KHR_materials_pbrSpecularGlossiness"};
+  Result<Scene> r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();  // the metallicRoughness image (a missing file) is never opened
+  const Material& m = r->materials.at(0);
+  ASSERT_GE(m.roughnessTexture, 0);
+  const Texture& t = r->textures.at(size_t(m.roughnessTexture));
+  EXPECT_EQ(t.channels, 1);
+  EXPECT_EQ(t.texels, (std::vector<unsigned char>{255, 0}));  // 255 - A
+  // t = offset + factor x texel: A = 0 gives 1, A = 255 gives 1 - 0.8.
+  EXPECT_NEAR(m.roughnessOffset + m.roughnessFactor * 1.0f, 1.0f, 1e-6f);
+  EXPECT_NEAR(m.roughnessOffset + m.roughnessFactor * 0.0f, 0.2f, 1e-6f);
+  EXPECT_EQ(m.baseColorFactor, glm::vec4(0.5f, 1.0f, 1.0f, 1.0f));
+  ASSERT_GE(m.baseColorTexture, 0);
+  EXPECT_EQ(r->textures.at(size_t(m.baseColorTexture)).texels, (std::vector<unsigned char>{200, 100, 50, 255}));
+  // Without the texture: t = 1 - glossinessFactor; without the extension's values: glossiness 1, diffuse 1.
+  j["materials"][0] = specGloss(d, j, {{"specularGlossinessTexture", nullptr}, {"glossinessFactor", 0.3}});
+  j["materials"][0]["extensions"]["KHR_materials_pbrSpecularGlossiness"].erase("specularGlossinessTexture");
+  r = loadJson(d, j, {}, "model.gltf", SceneContent{false, false});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).roughnessTexture, -1);
+  EXPECT_NEAR(r->materials[0].roughnessFactor, 0.7f, 1e-6f);
+  EXPECT_EQ(r->materials[0].roughnessOffset, 0.0f);
+  j["materials"][0] = {{"extensions", {{"KHR_materials_pbrSpecularGlossiness", json::object()}}}};
+  r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).roughnessFactor, 0.0f);
+  EXPECT_EQ(r->materials[0].baseColorFactor, glm::vec4(1.0f));
+}
+
+TEST(GltfSpecGloss, BadValues) {
+  TempDir d;
+  json j = quadGltf();
+  j["materials"][0] = specGloss(d, j, {{"glossinessFactor", 2.5}, {"diffuseFactor", {0.5, "x", 1, 1}}});
+  Result<Scene> r = loadJson(d, j, {}, "model.gltf", SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(hasWarning(*r, "material 0 glossinessFactor is outside [0, 1], clamped"));
+  EXPECT_TRUE(hasWarning(*r, "material 0 diffuseFactor is not 4 numbers"));
+  EXPECT_EQ(r->materials.at(0).roughnessFactor, 1.0f);
+  EXPECT_EQ(r->materials[0].baseColorFactor, glm::vec4(1.0f));
+  j["materials"][0] = specGloss(d, j, {{"specularGlossinessTexture", {{"index", 9}}}});
+  expectJsonFails(j, "material 0 specularGlossinessTexture refers to texture 9");
+  j["materials"][0] = specGloss(d, j, {{"diffuseTexture", {{"index", "1"}}}});
+  TempDir e;
+  r = loadJson(e, j, {}, "model.gltf", SceneContent{false, true});
+  expectFailure(r, e / "model.gltf", "material 0 diffuseTexture is not a textureInfo with an index");
+  // An integer tinygltf would cut to 32 bits is refused before it is read.
+  j["materials"][0] = specGloss(d, j, {{"specularGlossinessTexture", {{"index", 4294967296}}}});
+  expectJsonFails(j, "KHR_materials_pbrSpecularGlossiness has an integer beyond 2^31 - 1");
+  // A glossiness texture on TEXCOORD_1 of a primitive without it reads TEXCOORD_0 (a warning).
+  j["materials"][0] = specGloss(d, j, {{"specularGlossinessTexture", {{"index", 0}, {"texCoord", 1}}}});
+  r = loadJson(d, j);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->materials.at(0).roughnessSet, 1);
+  EXPECT_TRUE(hasWarning(*r, "without TEXCOORD_1"));
+}
+
+// The Draco sphere against the plain one: the same surface within Draco's quantisation.
+void expectSphere(const Scene& s, size_t triangles, float positionTolerance, float normalTolerance) {
+  size_t n = 0;
+  for (const Primitive& p : s.primitives) {
+    n += p.indices.size() / 3;
+    for (const Vertex& v : p.vertices) {
+      ASSERT_NEAR(glm::length(v.position), 1.0f, positionTolerance);
+      ASSERT_NEAR(glm::distance(v.normal, glm::normalize(v.position)), 0.0f, normalTolerance);
+    }
+  }
+  EXPECT_EQ(n, triangles);
+  EXPECT_NEAR(s.radius, 1.0f, positionTolerance);
+}
+
+json uv1RoughnessMaterial(const TempDir& d, json& doc) {
+  doc["images"] = {{{"uri", pngUri(d, 2, 2, 3, {0, 40, 0, 0, 200, 0, 0, 90, 0, 0, 250, 0})}}};
+  doc["textures"] = {{{"source", 0}}};
+  return {{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}, {"texCoord", 1}}}}}};
+}
+
+TEST(GltfDraco, DecodesTheStream) {
+  TempDir d;
+  const ta::Mesh mesh = ta::sphere(16, 8);
+  ta::Gltf g = ta::dracoGltf(mesh, true, json::object());
+  ASSERT_FALSE(g.bin.empty());
+  g.doc["materials"][0] = uv1RoughnessMaterial(d, g.doc);
+  Result<Scene> r = loadGlb(d, g.glb());
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  expectSphere(*r, mesh.indices.size() / 3, 2e-4f, 5e-3f);
+  expectSecondSet(r->primitives.at(0), 2e-3f);
+  // Not required, only used: still decoded (there is no uncompressed data to fall back to).
+  g.doc["extensionsRequired"] = json::array();
+  ASSERT_TRUE(loadGlb(d, g.glb()));
+  // The stream holds TEXCOORD_1 but the primitive does not list it (as COLLADA2GLTF's Box does with
+  // TEXCOORD_0): not read, and the set-1 texture reads TEXCOORD_0.
+  g.doc["meshes"][0]["primitives"][0]["attributes"].erase("TEXCOORD_1");
+  r = loadGlb(d, g.glb());
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->primitives.at(0).uv1.empty());
+  EXPECT_TRUE(hasWarning(*r, "without TEXCOORD_1"));
+}
+
+TEST(GltfDraco, BrokenStreamsAndLyingCountsAreRefused) {
+  TempDir d;
+  const ta::Mesh mesh = ta::sphere(16, 8);
+  const ta::Gltf good = ta::dracoGltf(mesh, false, json::object());
+  const std::string path = d / "model.glb";
+  auto fails = [&](const ta::Gltf& g, const std::string& mentions) {
+    SCOPED_TRACE(mentions);
+    expectFailure(loadGlb(d, g.glb()), path, mentions);
+  };
+  ta::Gltf g = good;
+  g.doc["bufferViews"][0]["byteLength"] = good.bin.size() / 2;  // truncated stream
+  fails(g, "KHR_draco_mesh_compression stream (bufferView 0) cannot be decoded");
+  g.doc["bufferViews"][0]["byteLength"] = 3;
+  fails(g, "is not a Draco stream");
+  g = good;
+  g.doc["accessors"][0]["count"] = int(good.doc["accessors"][0]["count"]) + 1;  // a lying POSITION count
+  fails(g, "points but the POSITION accessor has");
+  g = good;
+  g.doc["accessors"][1]["count"] = int(good.doc["accessors"][1]["count"]) - 1;
+  fails(g, "points but the NORMAL accessor has");
+  g = good;
+  g.doc["accessors"][3]["count"] = int(good.doc["accessors"][3]["count"]) + 3;  // indices
+  fails(g, "indices but the indices accessor has");
+  g = good;
+  g.doc["accessors"][2]["type"] = "VEC3";  // TEXCOORD_0 decodes 2 components
+  fails(g, "TEXCOORD_0 decodes 2 component(s) per point, its accessor has 3");
+  g = good;
+  g.doc["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["attributes"]["NORMAL"] = 17;
+  fails(g, "names Draco attribute 17, which the stream does not hold");
+  g = good;
+  g.doc["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"] = 5;
+  fails(g, "bufferView 5 does not exist");
+  g.doc["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", 0}};
+  fails(g, "KHR_draco_mesh_compression.attributes is not an object");
+  g = good;
+  g.doc["meshes"][0]["primitives"][0]["mode"] = 5;
+  fails(g, "KHR_draco_mesh_compression on a primitive of mode 5");
+  g.doc["meshes"][0]["primitives"][0]["mode"] = 4;
+  g.doc["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"] = 4294967296;
+  fails(g, "KHR_draco_mesh_compression has an integer beyond 2^31 - 1");
+}
+
+TEST(GltfDraco, CorruptStreamsNeverCrash) {
+  TempDir d;
+  const ta::Gltf good = ta::dracoGltf(ta::sphere(8, 4), true, json::object());
+  const Bytes glb = good.glb();
+  const size_t start = glb.size() - good.bin.size();  // the stream, in the BIN chunk
+  std::mt19937 rng(7);
+  for (int i = 0; i < 150; ++i) {
+    Bytes b = glb;
+    flipBits(b, rng, start, start + good.bin.size());
+    writeBytes(d / "m.glb", b);
+    loadsCleanlyOrFails(d / "m.glb");
+  }
+  // Cut short anywhere: refused (the stream's own lengths run past its end), never read past it.
+  for (size_t cut = 0; cut < good.bin.size(); cut += 13) {
+    ta::Gltf g = good;
+    g.doc["bufferViews"][0]["byteLength"] = cut;
+    writeBytes(d / "m.glb", g.glb());
+    EXPECT_FALSE(loadsCleanlyOrFails(d / "m.glb")) << cut;
+  }
+}
+
+// The meshopt sphere (two primitives: TRIANGLES and INDICES mode) against the plain one.
+TEST(GltfMeshopt, DecodesEveryModeAndFilter) {
+  TempDir d;
+  const ta::Mesh mesh = ta::sphere(16, 8);
+  ta::Gltf g = ta::meshoptGltf(mesh, true, json::object());
+  g.doc["materials"][0] = uv1RoughnessMaterial(d, g.doc);
+  std::vector<std::string> opened;
+  writeBytes(d / "model.glb", g.glb());
+  Result<Scene> r = loadGltf(d / "model.glb", {}, &opened);
+  ASSERT_TRUE(r) << r.error();
+  expectSane(*r);
+  ASSERT_EQ(r->primitives.size(), 2u);
+  // EXPONENTIAL with 15-bit mantissas, OCTAHEDRAL with 8 bits, UVs exact.
+  expectSphere(*r, mesh.indices.size() / 3, 1e-4f, 2e-2f);
+  for (const Primitive& p : r->primitives) expectSecondSet(p, 0.0f);
+  EXPECT_EQ(opened, std::vector<std::string>{d / "model.glb"});
+  // The same as a .gltf, the compressed data in a data: URI, the fallback buffer without one.
+  json j = g.doc;
+  j["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(g.bin);
+  ASSERT_TRUE(loadJson(d, j));
+  // With real fallback data (the extension used, not required), the compressed data is still what is read,
+  // and the fallback file is never opened.
+  j["buffers"][1]["uri"] = "fallback.bin";
+  j["extensionsRequired"] = {"KHR_mesh_quantization"};
+  opened.clear();
+  std::string path = save(d, j);
+  r = loadGltf(path, {}, &opened);
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(opened, std::vector<std::string>{path});
+  expectSphere(*r, mesh.indices.size() / 3, 1e-4f, 2e-2f);
+}
+
+TEST(GltfMeshopt, ExtensionRulesAndBrokenDataAreRefused) {
+  TempDir d;
+  const ta::Gltf good = ta::meshoptGltf(ta::sphere(16, 8), false, json::object());
+  const std::string path = d / "model.glb";
+  auto fails = [&](const ta::Gltf& g, const std::string& mentions, const GltfLimits& limits = {}) {
+    SCOPED_TRACE(mentions);
+    expectFailure(loadGlb(d, g.glb(), {}, limits), path, mentions);
+  };
+  auto ext = [](ta::Gltf& g, int view) -> json& {
+    return g.doc["bufferViews"][view]["extensions"]["EXT_meshopt_compression"];
+  };
+  ta::Gltf g = good;
+  ext(g, 0)["byteLength"] = int(ext(g, 0)["byteLength"]) - 40;  // truncated
+  fails(g, "bufferView 0 EXT_meshopt_compression data cannot be decoded");
+  g = good;
+  // A lying count, the view's length to match: four times the elements the data holds. (A few more than it
+  // holds can decode, into elements of junk: the attribute codec has no count of its own.)
+  ext(g, 2)["count"] = int(ext(g, 2)["count"]) * 4;
+  g.doc["bufferViews"][2]["byteLength"] = int(ext(g, 2)["count"]) * 8;
+  fails(g, "bufferView 2 EXT_meshopt_compression data cannot be decoded");
+  g = good;
+  ext(g, 3)["count"] = int(ext(g, 3)["count"]) + 3;  // TRIANGLES
+  fails(g, "is not the bufferView's byteLength");
+  g = good;
+  ext(g, 0)["byteStride"] = 16;
+  fails(g, "byteStride 16 is not the bufferView's 12");
+  g = good;
+  ext(g, 1)["filter"] = "OCTO";
+  fails(g, "filter is not NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL");
+  g = good;
+  ext(g, 3)["filter"] = "EXPONENTIAL";
+  fails(g, "a filter on indices");
+  g = good;
+  ext(g, 3)["mode"] = "STRIPS";
+  fails(g, "mode is not ATTRIBUTES, TRIANGLES or INDICES");
+  g = good;
+  ext(g, 0)["byteOffset"] = g.bin.size();
+  fails(g, "run past the end of buffer 0");
+  g = good;
+  ext(g, 0)["buffer"] = 1;
+  fails(g, "reads buffer 1, a fallback buffer");
+  g = good;
+  g.doc["accessors"].push_back(
+      {{"bufferView", g.doc["bufferViews"].size()}, {"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}});
+  g.doc["bufferViews"].push_back({{"buffer", 1}, {"byteLength", 4}});
+  fails(g, "reads fallback buffer 1, which holds no data, without EXT_meshopt_compression");
+  g = good;
+  ext(g, 0)["count"] = 4294967296;
+  fails(g, "EXT_meshopt_compression has an integer beyond 2^31 - 1");
+  // At most maxBufferBytes decoded in all, whatever the fallback buffer declares.
+  GltfLimits small;
+  small.maxBufferBytes = long(good.bin.size()) + 64;
+  g = good;
+  g.doc["buffers"][1]["byteLength"] = 100;
+  fails(g, "decodes to more than " + std::to_string(small.maxBufferBytes) + " bytes (the limit)", small);
+  g = good;
+  ext(g, 0).erase("mode");
+  fails(g, "mode is not ATTRIBUTES");
+}
+
+TEST(GltfMeshopt, CorruptDataNeverCrashes) {
+  TempDir d;
+  const ta::Gltf good = ta::meshoptGltf(ta::sphere(8, 4), true, json::object());
+  const Bytes glb = good.glb();
+  const size_t start = glb.size() - good.bin.size();
+  std::mt19937 rng(11);
+  int loaded = 0;
+  for (int i = 0; i < 150; ++i) {
+    Bytes b = glb;
+    flipBits(b, rng, start, glb.size());
+    writeBytes(d / "m.glb", b);
+    loaded += loadsCleanlyOrFails(d / "m.glb");
+  }
+  EXPECT_GT(loaded, 0);  // flips in vertex data decode to other vertices
 }
 
 }  // namespace

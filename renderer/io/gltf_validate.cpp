@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <climits>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -211,6 +212,153 @@ std::string jsonString(const json& o, const char* key) {
 const json* jsonArray(const json& o, const char* key) {
   auto it = o.find(key);
   return it != o.end() && it->is_array() ? &*it : nullptr;
+}
+
+// Parses with a nesting and token limit (tinygltf 2.7 recurses once per level of nested "extras").
+std::string parseLimited(std::string_view text, json* root) {
+  try {
+    u64 tokens = 0;
+    *root = json::parse(text.begin(), text.end(), [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxJsonDepth) throw JsonLimitHit{"JSON nested deeper than " + std::to_string(kMaxJsonDepth)};
+      if (++tokens > kMaxJsonTokens) throw JsonLimitHit{"JSON has more than " + str(kMaxJsonTokens) + " tokens"};
+      return true;
+    });
+  } catch (const JsonLimitHit& e) { return e.what; } catch (const json::exception& e) {
+    std::string what = e.what();
+    size_t bracket = what.find("] ");
+    return "not valid JSON (" + quoteText(bracket == std::string::npos ? what : what.substr(bracket + 2), 160) + ")";
+  }
+  return "";
+}
+
+bool listsExtension(const json& root, const char* list, const char* name) {
+  const json* names = jsonArray(root, list);
+  return names && std::find(names->begin(), names->end(), json(name)) != names->end();
+}
+
+// An EXT_meshopt_compression fallback buffer: tagged so, or (the extension in use) a placeholder without a
+// URI that is not the GLB's BIN chunk (buffer 0 of a .glb).
+bool isFallback(const json& b, size_t index, bool binary, bool meshopt) {
+  if (!meshopt) return false;
+  auto ext = b.find("extensions");
+  if (ext != b.end() && ext->is_object()) {
+    auto mine = ext->find("EXT_meshopt_compression");
+    if (mine != ext->end() && mine->is_object() && mine->value("fallback", json(false)) == json(true)) return true;
+  }
+  return !b.contains("uri") && (!binary || index > 0);
+}
+
+// The integers inside `v` fit tinygltf::Value's int (tinygltf 2.7 casts extension objects' integers to int).
+bool integersFit(const json& v) {
+  if (v.is_number_integer()) return v.get<int64_t>() >= INT_MIN && v.get<int64_t>() <= INT_MAX;
+  if (v.is_number_unsigned()) return v.get<u64>() <= u64(INT_MAX);
+  if (!v.is_structured()) return true;
+  for (const json& item : v)
+    if (!integersFit(item)) return false;
+  return true;
+}
+
+// The extension objects diffenv reads (compressed geometry, spec-gloss materials) are read from tinygltf's
+// copies: refuse one with an integer that would not survive the copy, so that what is checked is the file's.
+std::string extensionIntegersFit(const json& root) {
+  static const std::pair<const char*, const char*> kRead[] = {{"bufferViews", "EXT_meshopt_compression"},
+                                                              {"materials", "KHR_materials_pbrSpecularGlossiness"}};
+  auto fits = [](const json& o, const char* name) {
+    auto ext = o.is_object() ? o.find("extensions") : o.end();
+    return !o.is_object() || ext == o.end() || !ext->is_object() || !ext->contains(name) || integersFit((*ext)[name]);
+  };
+  for (auto [list, name] : kRead)
+    if (const json* items = jsonArray(root, list))
+      for (size_t i = 0; i < items->size(); ++i)
+        if (!fits((*items)[i], name))
+          return std::string(list) + "[" + str(i) + "] " + name + " has an integer beyond 2^31 - 1";
+  if (const json* meshes = jsonArray(root, "meshes"))
+    for (size_t i = 0; i < meshes->size(); ++i)
+      if (const json* prims = (*meshes)[i].is_object() ? jsonArray((*meshes)[i], "primitives") : nullptr)
+        for (const json& p : *prims)
+          if (!fits(p, "KHR_draco_mesh_compression"))
+            return "mesh " + str(i) + " KHR_draco_mesh_compression has an integer beyond 2^31 - 1";
+  return "";
+}
+
+// tinygltf 2.7 (built without Draco) refuses a primitive whose indices accessor has no bufferView, which a
+// KHR_draco_mesh_compression primitive's need not have: its indices move into the extension object, as
+// kDracoIndices, where decodeDraco finds them (any value of that key the file itself wrote is dropped).
+void moveDracoIndices(json& root, bool* rewrite) {
+  auto meshes = root.find("meshes");
+  if (meshes == root.end() || !meshes->is_array()) return;
+  for (json& mesh : *meshes) {
+    auto prims = mesh.is_object() ? mesh.find("primitives") : mesh.end();
+    if (!mesh.is_object() || prims == mesh.end() || !prims->is_array()) continue;
+    for (json& p : *prims) {
+      auto ext = p.is_object() ? p.find("extensions") : p.end();
+      if (!p.is_object() || ext == p.end() || !ext->is_object()) continue;
+      auto draco = ext->find("KHR_draco_mesh_compression");
+      if (draco == ext->end() || !draco->is_object()) continue;
+      draco->erase(kDracoIndices);
+      if (auto indices = p.find("indices"); indices != p.end()) {
+        (*draco)[kDracoIndices] = *indices;
+        p.erase(indices);
+      }
+      *rewrite = true;
+    }
+  }
+}
+
+// Declared sizes against the limit; buffer URIs; fallback buffers replaced by one byte (never read: the
+// bufferViews on them are decompressed, gltf_compression.h), which sets *rewrite.
+std::string scanBuffers(json& root, bool binary, const GltfLimits& limits, JsonFacts* facts, bool* rewrite) {
+  auto buffers = root.find("buffers");
+  if (buffers == root.end() || !buffers->is_array()) return "";
+  const bool meshopt = listsExtension(root, "extensionsUsed", "EXT_meshopt_compression") ||
+                       listsExtension(root, "extensionsRequired", "EXT_meshopt_compression");
+  for (size_t i = 0; i < buffers->size(); ++i) {
+    json& b = (*buffers)[i];
+    if (!b.is_object()) return "buffer " + str(i) + " is not an object";
+    auto len = b.find("byteLength");
+    if (len != b.end() && len->is_number_unsigned() && len->get<u64>() > u64(limits.maxBufferBytes))
+      return "buffer " + str(i) + " declares " + str(len->get<u64>()) + " bytes (limit " +
+             str(u64(limits.maxBufferBytes)) + ")";
+    if (isFallback(b, i, binary, meshopt)) {
+      facts->fallbackBuffers.push_back(int(i));
+      b["byteLength"] = 1;
+      b["uri"] = "data:application/octet-stream;base64,AA==";
+      *rewrite = true;
+    }
+    facts->bufferUris.push_back(jsonString(b, "uri"));
+  }
+  return "";
+}
+
+// Notes, per image, the material slots that use it (mirroring how tinygltf reads indices): a material with
+// KHR_materials_pbrSpecularGlossiness uses its diffuse and specularGlossiness textures instead of the
+// metallicRoughness ones.
+void markImageRoles(const json& root, JsonFacts* facts) {
+  const json* materials = jsonArray(root, "materials");
+  const json* textures = jsonArray(root, "textures");
+  if (!materials || !textures) return;
+  // The image behind textureInfo `key` of object `o`, if it resolves.
+  auto mark = [&](const json& o, const char* key, uint8_t role) {
+    auto info = o.find(key);
+    int texture = -1, source = -1;
+    if (info == o.end() || !info->is_object() || !jsonInt(*info, "index", &texture)) return;
+    if (texture < 0 || size_t(texture) >= textures->size() || !(*textures)[size_t(texture)].is_object()) return;
+    if (jsonInt((*textures)[size_t(texture)], "source", &source) && source >= 0 &&
+        size_t(source) < facts->imageRoles.size())
+      facts->imageRoles[size_t(source)] |= role;
+  };
+  for (const json& mat : *materials) {
+    if (!mat.is_object()) continue;
+    mark(mat, "normalTexture", kNormalImage);
+    const json* sg = nullptr;
+    if (auto ext = mat.find("extensions"); ext != mat.end() && ext->is_object())
+      if (auto it = ext->find("KHR_materials_pbrSpecularGlossiness"); it != ext->end() && it->is_object()) sg = &*it;
+    auto pbr = mat.find("pbrMetallicRoughness");
+    const json* workflow = sg ? sg : pbr != mat.end() && pbr->is_object() ? &*pbr : nullptr;
+    if (!workflow) continue;
+    mark(*workflow, sg ? "specularGlossinessTexture" : "metallicRoughnessTexture", kRoughnessImage);
+    mark(*workflow, sg ? "diffuseTexture" : "baseColorTexture", kBaseColorImage);
+  }
 }
 
 // ---------------------------------------------------------------- accessors
@@ -421,58 +569,36 @@ std::string checkGlbContainer(const std::vector<unsigned char>& file, std::strin
   return "";
 }
 
-std::string prescanJson(std::string_view text, const GltfLimits& limits, JsonFacts* facts) {
-  json root;
-  try {
-    u64 tokens = 0;
-    root = json::parse(text.begin(), text.end(), [&](int depth, json::parse_event_t, json&) {
-      if (depth > kMaxJsonDepth) throw JsonLimitHit{"JSON nested deeper than " + std::to_string(kMaxJsonDepth)};
-      if (++tokens > kMaxJsonTokens) throw JsonLimitHit{"JSON has more than " + str(kMaxJsonTokens) + " tokens"};
-      return true;
-    });
-  } catch (const JsonLimitHit& e) { return e.what; } catch (const json::exception& e) {
-    std::string what = e.what();
-    size_t bracket = what.find("] ");
-    return "not valid JSON (" + quoteText(bracket == std::string::npos ? what : what.substr(bracket + 2), 160) + ")";
-  }
-  if (!root.is_object()) return "the JSON root is not an object";
-  if (const json* buffers = jsonArray(root, "buffers")) {
-    for (size_t i = 0; i < buffers->size(); ++i) {
-      const json& b = (*buffers)[i];
-      if (!b.is_object()) return "buffer " + str(i) + " is not an object";
-      auto len = b.find("byteLength");
-      if (len != b.end() && len->is_number_unsigned() && len->get<u64>() > u64(limits.maxBufferBytes))
-        return "buffer " + str(i) + " declares " + str(len->get<u64>()) + " bytes (limit " +
-               str(u64(limits.maxBufferBytes)) + ")";
-      facts->bufferUris.push_back(jsonString(b, "uri"));
-    }
-  }
-  const json* images = jsonArray(root, "images");
-  if (images) {
-    for (const json& img : *images) facts->imageUris.push_back(img.is_object() ? jsonString(img, "uri") : "");
-  }
-  facts->imageRoles.assign(facts->imageUris.size(), 0);
-  const json* materials = jsonArray(root, "materials");
-  const json* textures = jsonArray(root, "textures");
-  if (!materials || !textures) return "";
-  // The image behind textureInfo `key` of object `o`, if it resolves.
-  auto mark = [&](const json& o, const char* key, uint8_t role) {
-    auto info = o.find(key);
-    int texture = -1, source = -1;
-    if (info == o.end() || !info->is_object() || !jsonInt(*info, "index", &texture)) return;
-    if (texture < 0 || size_t(texture) >= textures->size() || !(*textures)[size_t(texture)].is_object()) return;
-    if (jsonInt((*textures)[size_t(texture)], "source", &source) && source >= 0 &&
-        size_t(source) < facts->imageRoles.size())
-      facts->imageRoles[size_t(source)] |= role;
+std::vector<unsigned char> replaceGlbJson(const std::vector<unsigned char>& file, const std::string& text) {
+  const u64 oldEnd = 20 + u64(load<uint32_t>(file.data() + 12));
+  std::string padded = text;
+  while (padded.size() % 4) padded += ' ';
+  std::vector<unsigned char> out(file.begin(), file.begin() + 20);
+  out.insert(out.end(), padded.begin(), padded.end());
+  out.insert(out.end(), file.begin() + long(oldEnd), file.begin() + long(load<uint32_t>(file.data() + 8)));
+  auto put = [&](size_t at, u64 v) {
+    const uint32_t w = uint32_t(v);
+    std::memcpy(out.data() + at, &w, 4);
   };
-  for (const json& mat : *materials) {
-    if (!mat.is_object()) continue;
-    mark(mat, "normalTexture", kNormalImage);
-    auto pbr = mat.find("pbrMetallicRoughness");
-    if (pbr == mat.end() || !pbr->is_object()) continue;
-    mark(*pbr, "metallicRoughnessTexture", kRoughnessImage);
-    mark(*pbr, "baseColorTexture", kBaseColorImage);
-  }
+  put(8, out.size());
+  put(12, padded.size());
+  return out;
+}
+
+std::string prescanJson(std::string_view text, bool binary, const GltfLimits& limits, JsonFacts* facts) {
+  json root;
+  std::string problem = parseLimited(text, &root);
+  if (!problem.empty()) return problem;
+  if (!root.is_object()) return "the JSON root is not an object";
+  bool rewrite = false;
+  moveDracoIndices(root, &rewrite);
+  if (!(problem = extensionIntegersFit(root)).empty()) return problem;
+  if (!(problem = scanBuffers(root, binary, limits, facts, &rewrite)).empty()) return problem;
+  if (const json* images = jsonArray(root, "images"))
+    for (const json& img : *images) facts->imageUris.push_back(img.is_object() ? jsonString(img, "uri") : "");
+  facts->imageRoles.assign(facts->imageUris.size(), 0);
+  markImageRoles(root, facts);
+  if (rewrite) facts->rewrittenJson = root.dump();
   return "";
 }
 

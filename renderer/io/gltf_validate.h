@@ -30,9 +30,11 @@ std::string checkGlbContainer(const std::vector<unsigned char>& file, std::strin
 enum ImageRole : uint8_t { kRoughnessImage = 1, kNormalImage = 2, kBaseColorImage = 4 };
 
 struct JsonFacts {
-  std::vector<std::string> bufferUris;  // as written ("" when absent)
+  std::vector<std::string> bufferUris;  // as written ("" when absent), or as rewritten
   std::vector<std::string> imageUris;   // as written ("" when absent, e.g. a bufferView image)
   std::vector<uint8_t> imageRoles;      // per image: ImageRole bits of the material slots whose source it is
+  std::vector<int> fallbackBuffers;     // EXT_meshopt_compression fallback buffers (never read)
+  std::string rewrittenJson;            // not empty: the JSON to parse instead (fallback buffers replaced)
 };
 
 // The ImageRole bits that `content` loads (roughness always).
@@ -41,8 +43,18 @@ uint8_t rolesLoaded(const SceneContent& content);
 // Parses the JSON with a nesting and size limit (tinygltf 2.7 recurses once per level of nested "extras"
 // and overflows the stack on a 200 KB file), checks declared buffer sizes against limits, and notes what
 // each image is used for (roughness, normal map, base colour), mirroring how tinygltf reads indices, so that
-// images nothing will shade with need never be read.
-std::string prescanJson(std::string_view json, const GltfLimits& limits, JsonFacts* facts);
+// images nothing will shade with need never be read. EXT_meshopt_compression fallback buffers (which may
+// have no data at all, and tinygltf 2.7 would then fail or copy the GLB's BIN chunk) are replaced by one
+// byte in facts->rewrittenJson, and the indices of KHR_draco_mesh_compression primitives (whose accessors
+// need no bufferView, which tinygltf 2.7 requires) move to kDracoIndices. `binary`: the JSON chunk of a .glb
+// (buffer 0 without a URI is its BIN chunk).
+std::string prescanJson(std::string_view json, bool binary, const GltfLimits& limits, JsonFacts* facts);
+
+// Where prescanJson moves a KHR_draco_mesh_compression primitive's "indices" (into the extension object).
+inline constexpr const char* kDracoIndices = "diffenv:indices";
+
+// The .glb `file` (checked by checkGlbContainer) with its JSON chunk replaced by `json`.
+std::vector<unsigned char> replaceGlbJson(const std::vector<unsigned char>& file, const std::string& json);
 
 // tinygltf's own %XX / '+' decoding of external URIs, reproduced so that keys match what it opens.
 std::string urlDecodeLikeTinygltf(const std::string& uri);

@@ -38,14 +38,6 @@ std::string pngChunksProblem(const unsigned char* data, size_t size) {
 
 constexpr double kMaxTransform = 1e6;  // |offset|, |scale|, |rotation| and |normal scale| beyond this: ignored
 
-const char* slotName(Slot s) {
-  switch (s) {
-    case Slot::Normal: return "normalTexture";
-    case Slot::BaseColor: return "baseColorTexture";
-    default: return "metallicRoughnessTexture";
-  }
-}
-
 // KHR_texture_transform (an object of offset [2], rotation, scale [2], texCoord): "" and *uv (T x R x S of
 // the extension) and *texCoord, or why it is unusable.
 std::string parseTransform(const tinygltf::Value& ext, UvTransform* uv, int* texCoord) {
@@ -99,7 +91,7 @@ bool captureEncodedImage(tinygltf::Image* image, int index, std::string*, std::s
 }
 
 std::string decodeImage(const unsigned char* data, size_t size, const GltfLimits& limits, int channels, int* width,
-                        int* height, std::vector<unsigned char>* texels) {
+                        int* height, std::vector<unsigned char>* texels, bool invertAlpha) {
   const char* format = formatOf(data, size);
   if (!format) return "is not a PNG or JPEG image";
   if (std::strcmp(format, "png") == 0) {
@@ -122,7 +114,7 @@ std::string decodeImage(const unsigned char* data, size_t size, const GltfLimits
     return "is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels (limit " +
            std::to_string(limits.maxImageDimension) + " per side, " + std::to_string(limits.maxImagePixels) +
            " in all)";
-  if (channels == 1) {
+  if (channels == 1 && !invertAlpha) {
     int channel = spec.nchannels >= 3 ? 1 : 0;  // G, or grey
     texels->assign(size_t(pixels), 0);
     if (!in->read_image(0, 0, channel, channel + 1, OIIO::TypeDesc::UINT8, texels->data()))
@@ -146,9 +138,63 @@ std::string decodeImage(const unsigned char* data, size_t size, const GltfLimits
     }
   }
   in->close();
+  if (channels == 1 && invertAlpha) {  // glossiness (A) as roughness: 255 - A, in place
+    for (size_t i = 0; i < size_t(pixels); ++i) (*texels)[i] = uint8_t(255 - (*texels)[4 * i + 3]);
+    texels->resize(size_t(pixels));
+  }
   *width = spec.width;
   *height = spec.height;
   return "";
+}
+
+namespace {
+
+constexpr const char* kSpecGloss = "KHR_materials_pbrSpecularGlossiness";
+
+const tinygltf::Value* member(const tinygltf::Value& object, const char* key) {
+  return object.IsObject() && object.Has(key) ? &object.Get(key) : nullptr;
+}
+
+const tinygltf::Value* transformOf(const tinygltf::ExtensionMap& extensions) {
+  auto it = extensions.find("KHR_texture_transform");
+  return it != extensions.end() ? &it->second : nullptr;
+}
+
+SlotInfo infoOf(const tinygltf::TextureInfo& t, const char* name) {
+  return {t.index, t.texCoord, transformOf(t.extensions), name};
+}
+SlotInfo infoOf(const tinygltf::NormalTextureInfo& t, const char* name) {
+  return {t.index, t.texCoord, transformOf(t.extensions), name};
+}
+
+// A textureInfo inside an extension, which tinygltf leaves as JSON: {index, texCoord, extensions}.
+SlotInfo infoOf(const tinygltf::Value* t, const char* name) {
+  SlotInfo info;
+  info.name = name;
+  if (!t) return info;
+  const tinygltf::Value* index = member(*t, "index");
+  const tinygltf::Value* texCoord = member(*t, "texCoord");
+  auto whole = [](const tinygltf::Value* v, double* out) {
+    *out = v && v->IsNumber() ? v->GetNumberAsDouble() : -1.0;
+    return *out >= 0.0 && *out < 2147483647.0 && *out == std::floor(*out);
+  };
+  double i = -1.0, c = 0.0;
+  info.malformed = !t->IsObject() || !whole(index, &i) || (texCoord && !whole(texCoord, &c));
+  if (info.malformed) return info;
+  info.index = int(i);
+  info.texCoord = int(std::min(c, 1e6));
+  if (const tinygltf::Value* ext = member(*t, "extensions")) info.transform = member(*ext, "KHR_texture_transform");
+  return info;
+}
+
+}  // namespace
+
+const tinygltf::Value* specularGlossiness(const tinygltf::Material& material) {
+  auto it = material.extensions.find(kSpecGloss);
+  // tinygltf keeps an empty object ({}: every default) as a null value.
+  if (it == material.extensions.end() || !(it->second.IsObject() || it->second.Type() == tinygltf::NULL_TYPE))
+    return nullptr;
+  return &it->second;
 }
 
 MaterialConverter::MaterialConverter(const tinygltf::Model& model,
@@ -172,12 +218,77 @@ std::string MaterialConverter::check(int material) const {
          ")";
 }
 
-namespace {
+SlotInfo MaterialConverter::slotInfo(int material, Slot slot) const {
+  const tinygltf::Material& src = m_.materials[size_t(material)];
+  if (slot == Slot::Normal) return infoOf(src.normalTexture, "normalTexture");
+  if (const tinygltf::Value* sg = specularGlossiness(src)) {
+    if (slot == Slot::BaseColor) return infoOf(member(*sg, "diffuseTexture"), "diffuseTexture");
+    return infoOf(member(*sg, "specularGlossinessTexture"), "specularGlossinessTexture");
+  }
+  if (slot == Slot::BaseColor) return infoOf(src.pbrMetallicRoughness.baseColorTexture, "baseColorTexture");
+  return infoOf(src.pbrMetallicRoughness.metallicRoughnessTexture, "metallicRoughnessTexture");
+}
 
-SlotInfo infoOf(const tinygltf::TextureInfo& t) { return {t.index, t.texCoord, &t.extensions}; }
-SlotInfo infoOf(const tinygltf::NormalTextureInfo& t) { return {t.index, t.texCoord, &t.extensions}; }
+float MaterialConverter::unitFactor(double v, const std::string& what) {
+  if (!(v >= 0.0 && v <= 1.0)) {
+    note(what + " is outside [0, 1], clamped");
+    v = std::isnan(v) ? 1.0 : std::clamp(v, 0.0, 1.0);
+  }
+  return float(v);
+}
 
-}  // namespace
+// t = roughnessFactor x G (metal-rough), or 1 - glossinessFactor x A (spec-gloss; Material in scene.h).
+std::string MaterialConverter::roughness(int material, Material* mat) {
+  const tinygltf::Material& src = m_.materials[size_t(material)];
+  const std::string who = "material " + std::to_string(material);
+  const tinygltf::Value* sg = specularGlossiness(src);
+  SlotUse use;
+  std::string problem;
+  if (!sg) {
+    mat->roughnessFactor = unitFactor(src.pbrMetallicRoughness.roughnessFactor, who + " roughnessFactor");
+    problem = texture(material, Slot::Roughness, slotInfo(material, Slot::Roughness), &use);
+  } else {
+    const tinygltf::Value* g = member(*sg, "glossinessFactor");
+    double glossiness = 1.0;
+    if (g && g->IsNumber()) glossiness = g->GetNumberAsDouble();
+    else if (g) note(who + " " + kSpecGloss + ".glossinessFactor is not a number, using 1");
+    const float factor = unitFactor(glossiness, who + " glossinessFactor");
+    problem = texture(material, Slot::Glossiness, slotInfo(material, Slot::Glossiness), &use);
+    const bool textured = use.texture >= 0;
+    mat->roughnessFactor = textured ? factor : 1.0f - factor;
+    mat->roughnessOffset = textured ? 1.0f - factor : 0.0f;
+  }
+  mat->roughnessTexture = use.texture;
+  mat->roughnessUv = use.uv;
+  mat->roughnessSet = use.set;
+  return problem;
+}
+
+// baseColorFactor x baseColorTexture, or (spec-gloss) diffuseFactor x diffuseTexture.
+std::string MaterialConverter::baseColor(int material, Material* mat) {
+  const tinygltf::Material& src = m_.materials[size_t(material)];
+  const tinygltf::Value* sg = specularGlossiness(src);
+  const std::string who = "material " + std::to_string(material) + " " + (sg ? "diffuseFactor" : "baseColorFactor");
+  std::vector<double> f = src.pbrMetallicRoughness.baseColorFactor;
+  bool numbers = f.size() == 4;
+  if (sg) {
+    const tinygltf::Value* d = member(*sg, "diffuseFactor");
+    f.assign(4, 1.0);
+    numbers = !d || (d->IsArray() && d->ArrayLen() == 4);
+    for (int k = 0; d && numbers && k < 4; ++k) {
+      numbers = d->Get(k).IsNumber();
+      if (numbers) f[size_t(k)] = d->Get(k).GetNumberAsDouble();
+    }
+  }
+  if (!numbers) note(who + " is not 4 numbers, using 1, 1, 1, 1");
+  for (int k = 0; k < 4 && numbers; ++k) mat->baseColorFactor[k] = unitFactor(f[size_t(k)], who);
+  SlotUse use;
+  std::string problem = texture(material, Slot::BaseColor, slotInfo(material, Slot::BaseColor), &use);
+  mat->baseColorTexture = use.texture;
+  mat->baseColorUv = use.uv;
+  mat->baseColorSet = use.set;
+  return problem;
+}
 
 std::string MaterialConverter::convert(int material, int* out) {
   *out = -1;
@@ -189,17 +300,14 @@ std::string MaterialConverter::convert(int material, int* out) {
   const tinygltf::Material& src = m_.materials[size_t(material)];
   const std::string who = "material " + std::to_string(material);
   Material mat;
-  double r = src.pbrMetallicRoughness.roughnessFactor;
-  if (!(r >= 0.0 && r <= 1.0)) {
-    note(who + " roughnessFactor is outside [0, 1], clamped");
-    r = std::isnan(r) ? 1.0 : std::clamp(r, 0.0, 1.0);
-  }
-  mat.roughnessFactor = float(r);
   mat.doubleSided = src.doubleSided;
-  std::string problem = texture(material, Slot::Roughness, infoOf(src.pbrMetallicRoughness.metallicRoughnessTexture),
-                                &mat.roughnessTexture, &mat.roughnessUv);
+  std::string problem = roughness(material, &mat);
   if (problem.empty() && content_.normalMaps) {
-    problem = texture(material, Slot::Normal, infoOf(src.normalTexture), &mat.normalTexture, &mat.normalUv);
+    SlotUse use;
+    problem = texture(material, Slot::Normal, slotInfo(material, Slot::Normal), &use);
+    mat.normalTexture = use.texture;
+    mat.normalUv = use.uv;
+    mat.normalSet = use.set;
     double scale = src.normalTexture.scale;
     if (mat.normalTexture >= 0 && !(std::abs(scale) <= kMaxTransform)) {
       note(who + " normalTexture.scale is not finite or beyond 1e6, using 1");
@@ -207,35 +315,31 @@ std::string MaterialConverter::convert(int material, int* out) {
     }
     mat.normalScale = float(scale);
   }
-  if (problem.empty() && content_.baseColor) {
-    const std::vector<double>& f = src.pbrMetallicRoughness.baseColorFactor;
-    if (f.size() != 4) {
-      note(who + " baseColorFactor does not have 4 values, using 1, 1, 1, 1");
-    } else {
-      for (int k = 0; k < 4; ++k) {
-        double v = f[size_t(k)];
-        if (!(v >= 0.0 && v <= 1.0)) {
-          note(who + " baseColorFactor is outside [0, 1], clamped");
-          v = std::isnan(v) ? 1.0 : std::clamp(v, 0.0, 1.0);
-        }
-        mat.baseColorFactor[k] = float(v);
-      }
-    }
-    problem = texture(material, Slot::BaseColor, infoOf(src.pbrMetallicRoughness.baseColorTexture),
-                      &mat.baseColorTexture, &mat.baseColorUv);
-  }
+  if (problem.empty() && content_.baseColor) problem = baseColor(material, &mat);
   if (!problem.empty()) return problem;
   index_[size_t(material)] = *out = int(scene_.materials.size());
   scene_.materials.push_back(mat);
   return "";
 }
 
-bool MaterialConverter::wantsNormalMap(int material, UvTransform* uv) {
+bool MaterialConverter::wantsNormalMap(int material, SlotUse* use) {
   if (!content_.normalMaps || material < 0 || size_t(material) >= m_.materials.size()) return false;
-  const SlotInfo info = infoOf(m_.materials[size_t(material)].normalTexture);
+  const SlotInfo info = slotInfo(material, Slot::Normal);
   if (info.index < 0 || size_t(info.index) >= m_.textures.size()) return false;
   const int source = m_.textures[size_t(info.index)].source;
-  return source >= 0 && size_t(source) < m_.images.size() && slotUsable(material, Slot::Normal, info, uv);
+  return source >= 0 && size_t(source) < m_.images.size() && slotUsable(material, info, use);
+}
+
+bool MaterialConverter::readsUv1(int material) {
+  if (material < 0 || size_t(material) >= m_.materials.size()) return false;
+  for (Slot slot : {Slot::Roughness, Slot::Normal, Slot::BaseColor}) {
+    if ((slot == Slot::Normal && !content_.normalMaps) || (slot == Slot::BaseColor && !content_.baseColor)) continue;
+    const SlotInfo info = slotInfo(material, slot);
+    SlotUse use;
+    if (info.index >= 0 && size_t(info.index) < m_.textures.size() && slotUsable(material, info, &use) && use.set == 1)
+      return true;
+  }
+  return false;
 }
 
 Wrap MaterialConverter::wrapOf(int mode, int sampler) {
@@ -249,34 +353,33 @@ Wrap MaterialConverter::wrapOf(int mode, int sampler) {
   }
 }
 
-bool MaterialConverter::slotUsable(int material, Slot slot, const SlotInfo& info, UvTransform* uv) {
-  const std::string who = "material " + std::to_string(material) + " " + slotName(slot);
+bool MaterialConverter::slotUsable(int material, const SlotInfo& info, SlotUse* use) {
+  const std::string who = "material " + std::to_string(material) + " " + info.name;
   int texCoord = info.texCoord;
-  *uv = UvTransform{};
-  if (info.extensions) {
-    auto it = info.extensions->find("KHR_texture_transform");
-    if (it != info.extensions->end()) {
-      UvTransform parsed;
-      std::string bad = parseTransform(it->second, &parsed, &texCoord);
-      if (bad.empty()) *uv = parsed;
-      else note(who + " KHR_texture_transform " + bad + ", ignored");
-    }
+  use->uv = UvTransform{};
+  if (info.transform) {
+    UvTransform parsed;
+    std::string bad = parseTransform(*info.transform, &parsed, &texCoord);
+    if (bad.empty()) use->uv = parsed;
+    else note(who + " KHR_texture_transform " + bad + ", ignored");
   }
-  if (texCoord != 0) {
-    note(who + " uses TEXCOORD_" + std::to_string(texCoord) + ", ignored (only TEXCOORD_0)");
+  if (texCoord > 1) {
+    note(who + " uses TEXCOORD_" + std::to_string(texCoord) + ", ignored (only TEXCOORD_0 and TEXCOORD_1)");
     return false;
   }
+  use->set = texCoord;
   return true;
 }
 
-std::string MaterialConverter::texture(int material, Slot slot, const SlotInfo& info, int* out, UvTransform* uv) {
-  std::string who = "material " + std::to_string(material) + " " + slotName(slot);
+std::string MaterialConverter::texture(int material, Slot slot, const SlotInfo& info, SlotUse* use) {
+  std::string who = "material " + std::to_string(material) + " " + info.name;
   auto count = [](size_t n) { return " (there are " + std::to_string(n) + ")"; };
-  *out = -1;
+  *use = SlotUse{};
+  if (info.malformed) return who + " is not a textureInfo with an index";
   if (info.index == -1) return "";
   if (info.index < 0 || size_t(info.index) >= m_.textures.size())
     return who + " refers to texture " + std::to_string(info.index) + count(m_.textures.size());
-  if (!slotUsable(material, slot, info, uv)) return "";
+  if (!slotUsable(material, info, use)) return "";
   const tinygltf::Texture& tex = m_.textures[size_t(info.index)];
   std::string texName = "texture " + std::to_string(info.index);
   if (tex.source == -1) {
@@ -294,7 +397,7 @@ std::string MaterialConverter::texture(int material, Slot slot, const SlotInfo& 
   }
   auto key = std::make_tuple(tex.source, int(slot), int(s), int(t));
   if (auto it = textures_.find(key); it != textures_.end()) {
-    *out = it->second;
+    use->texture = it->second;
     return "";
   }
   Texture rt;
@@ -307,7 +410,7 @@ std::string MaterialConverter::texture(int material, Slot slot, const SlotInfo& 
   }
   rt.wrapS = s;
   rt.wrapT = t;
-  *out = textures_[key] = int(scene_.textures.size());
+  use->texture = textures_[key] = int(scene_.textures.size());
   scene_.textures.push_back(std::move(rt));
   return "";
 }
@@ -316,7 +419,7 @@ std::string MaterialConverter::decode(int image, Slot slot, Texture* out) {
   const tinygltf::Image& img = m_.images[size_t(image)];
   bool external = !img.uri.empty() && img.uri.rfind("data:", 0) != 0;
   out->name = !img.name.empty() ? img.name : external ? img.uri : "image " + std::to_string(image);
-  out->channels = slot == Slot::Roughness ? 1 : 4;
+  out->channels = slot == Slot::Roughness || slot == Slot::Glossiness ? 1 : 4;
   out->srgb = slot == Slot::BaseColor;
   std::string who = "image " + std::to_string(image);
   if (external) who.append(" ").append(quoteText(img.uri));
@@ -330,7 +433,8 @@ std::string MaterialConverter::decode(int image, Slot slot, Texture* out) {
     return who + " is not loaded: " + (it != uriProblems_.end() ? it->second : std::string("it could not be read"));
   }
   if (size == 0) return who + " is empty";
-  std::string problem = decodeImage(data, size, limits_, out->channels, &out->width, &out->height, &out->texels);
+  std::string problem = decodeImage(data, size, limits_, out->channels, &out->width, &out->height, &out->texels,
+                                    slot == Slot::Glossiness);
   return problem.empty() ? "" : who + " " + problem;
 }
 

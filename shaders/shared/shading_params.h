@@ -62,6 +62,7 @@ using mat4 = glm::mat4;
 #define DE_SPEC_METHOD 0      // DE_METHOD_*
 #define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
 #define DE_SPEC_TINT 2        // bool: --tint basecolor
+#define DE_SPEC_UV1 3         // bool: the draw has a second UV set (TEXCOORD_1, read by some texture of its material)
 
 // The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself).
 #define DE_PYRAMID_MAX_LEVELS 32
@@ -75,7 +76,8 @@ struct FrameParams {
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
   uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
-  vec4 envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
+  vec4
+      envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
 };
 
 // The roughness pyramid's levels: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS. Level 0 is the
@@ -105,6 +107,8 @@ struct MaterialParams {
   vec4 baseColorUv[2];
   vec4 baseColor;  // baseColorFactor, linear RGBA
   vec4 normal;     // x: normalTexture.scale
+  vec4 texCoord;   // x, y, z: the UV set the roughness, normal, base colour texture reads (1: TEXCOORD_1, else 0)
+  vec4 roughness;  // x: offset of t with a roughness texture, t = x + factor x texel (spec-gloss; else 0)
 };
 
 // Per-draw parameters: push constants.
@@ -140,6 +144,8 @@ DE_CHECK_MEMBER(MaterialParams, normalUv);
 DE_CHECK_MEMBER(MaterialParams, baseColorUv);
 DE_CHECK_MEMBER(MaterialParams, baseColor);
 DE_CHECK_MEMBER(MaterialParams, normal);
+DE_CHECK_MEMBER(MaterialParams, texCoord);
+DE_CHECK_MEMBER(MaterialParams, roughness);
 DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);

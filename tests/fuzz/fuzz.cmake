@@ -5,7 +5,7 @@
 #   ctest --test-dir build-fuzz -L fuzz          (each fuzzer for DIFFENV_FUZZ_SECONDS, default 60)
 # Only the loader sources are compiled, with coverage and ASan + UBSan, plus tinygltf's implementation
 # (tinygltf_impl.cpp) so that libFuzzer sees inside it; they need OIIO, tinygltf's header, nlohmann, glm and
-# stb, not Vulkan. OIIO and its codecs are the system's shared libraries (not instrumented).
+# stb, not Vulkan. OIIO and its codecs, draco and meshoptimizer are the system's shared libraries (not instrumented).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DIFFENV_FUZZ needs clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -18,7 +18,7 @@ set(DIFFENV_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize
 set(DIFFENV_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzzer runs in ctest -L fuzz")
 
 add_library(diffenv_fuzz_loaders STATIC
-  renderer/io/gltf_loader.cpp renderer/io/gltf_validate.cpp renderer/io/texture_decode.cpp renderer/core/scene.cpp
+  renderer/io/gltf_loader.cpp renderer/io/gltf_validate.cpp renderer/io/gltf_compression.cpp renderer/io/texture_decode.cpp renderer/core/scene.cpp
   renderer/io/environment.cpp renderer/io/env_sampling.cpp renderer/io/data_dirs.cpp renderer/io/hdr_header.cpp renderer/io/image_io.cpp renderer/io/oiio_input.cpp
   tests/fuzz/tinygltf_impl.cpp)
 find_path(DIFFENV_STB_INCLUDE stb_image.h PATH_SUFFIXES stb REQUIRED)  # Debian: libstb-dev (with libtinygltf-dev)
@@ -28,7 +28,7 @@ target_link_options(diffenv_fuzz_loaders PUBLIC -fsanitize=address,undefined)
 target_include_directories(diffenv_fuzz_loaders PUBLIC ${CMAKE_SOURCE_DIR} ${SHADER_DIR}/shared ${SHADER_OUT})
 target_compile_definitions(diffenv_fuzz_loaders PUBLIC GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
 target_link_libraries(diffenv_fuzz_loaders PUBLIC glm::glm nlohmann_json::nlohmann_json PkgConfig::OIIO
-                      Threads::Threads stb)
+                      draco::draco meshoptimizer::meshoptimizer Threads::Threads stb)
 
 foreach(target fuzz_gltf fuzz_image)
   add_executable(${target} tests/fuzz/${target}.cpp)

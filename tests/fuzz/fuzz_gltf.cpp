@@ -70,6 +70,9 @@ void checkScene(const Scene& s, const GltfLimits& limits) {
     }
     if (p.material < -1 || p.material >= int(s.materials.size()))
       fuzz::broken("primitive", "material " + std::to_string(p.material));
+    if (!p.uv1.empty() && p.uv1.size() != p.vertices.size()) fuzz::broken("primitive", "TEXCOORD_1 count");
+    for (const glm::vec2& uv : p.uv1)
+      if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) fuzz::broken("primitive", "TEXCOORD_1 not finite");
     triangles += p.indices.size() / 3;
   }
   if (triangles > size_t(limits.maxTriangles)) fuzz::broken("scene", std::to_string(triangles) + " triangles");
@@ -80,6 +83,10 @@ void checkScene(const Scene& s, const GltfLimits& limits) {
   for (const Material& m : s.materials) {
     if (!(m.roughnessFactor >= 0.0f && m.roughnessFactor <= 1.0f))
       fuzz::broken("material", "roughness " + std::to_string(m.roughnessFactor));
+    if (!(m.roughnessOffset >= 0.0f && m.roughnessOffset + m.roughnessFactor <= 1.0f + 1e-6f))
+      fuzz::broken("material", "roughness offset " + std::to_string(m.roughnessOffset));
+    for (int set : {m.roughnessSet, m.normalSet, m.baseColorSet})
+      if (set != 0 && set != 1) fuzz::broken("material", "UV set " + std::to_string(set));
     if (!textureOk(m.roughnessTexture, 1) || !textureOk(m.normalTexture, 4) || !textureOk(m.baseColorTexture, 4))
       fuzz::broken("material", "texture index");
     if (!std::isfinite(m.normalScale) || !finiteUv(m.roughnessUv) || !finiteUv(m.normalUv) || !finiteUv(m.baseColorUv))

@@ -58,7 +58,7 @@ if (cd "$BUILD" && cpack -G DEB -B "$OUT/pkg" >"$OUT/cpack.log" 2>&1); then
   deb=$(ls "$OUT"/pkg/*.deb 2>/dev/null | head -1)
   if [ -n "$deb" ]; then
     depends=$(dpkg-deb -f "$deb" Depends)
-    for lib in libvulkan1 libglfw3 libopenimageio2.4 mesa-vulkan-drivers; do
+    for lib in libvulkan1 libglfw3 libopenimageio2.4 libdraco7 libmeshoptimizer2d mesa-vulkan-drivers; do
       case "$depends" in *"$lib"*) pass "deb depends on $lib" ;; *) fail "deb Depends lacks $lib: $depends" ;; esac
     done
     files=$(dpkg-deb -c "$deb")

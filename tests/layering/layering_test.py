@@ -25,6 +25,8 @@ SYSTEM = {
     "glslang": (re.compile(r"^(glslang|SPIRV)/"), {"renderer/gpu"}),
     "OpenImageIO": (re.compile(r"^OpenImageIO/"), {"renderer/io"}),
     "tinygltf": (re.compile(r"^tiny_gltf\.h$"), {"renderer/io"}),
+    "draco": (re.compile(r"^draco/"), {"renderer/io"}),
+    "meshoptimizer": (re.compile(r"^meshoptimizer\.h$"), {"renderer/io"}),
     "GLFW": (re.compile(r"^GLFW/"), set()),
     "ImGui": (re.compile(r"^(imgui|backends/imgui)"), set()),
 }
@@ -69,7 +71,8 @@ def self_test():
            ("renderer/gpu/x.cpp", "#include <GLFW/glfw3.h>"),
            ("renderer/core/x.h", '#include "app/viewer/window.h"'),
            ("renderer/vk/x.cpp", '#include "renderer/io/environment.h"'),
-           ("renderer/core/x.cpp", "#include <OpenImageIO/imageio.h>")]
+           ("renderer/core/x.cpp", "#include <OpenImageIO/imageio.h>"),
+           ("renderer/cpu/x.cpp", "#include <draco/mesh/mesh.h>")]
     good = [("renderer/gpu/x.cpp", '#include "renderer/cpu/pyramid.h"\n#include <vulkan/vulkan.h>'),
             ("renderer/io/x.cpp", '#include "renderer/core/scene.h"\n#include <tiny_gltf.h>'),
             ("app/viewer/x.cpp", "#include <GLFW/glfw3.h>\n#include <imgui.h>")]
