@@ -22,6 +22,12 @@ diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
+diffenv_cli_test(cli_gltf_extensions gltf_extensions_test.sh "cli;gpu;assets")
+
+# The glTF test assets of tests/data/gltf and their broken twins in tests/data/bad/gltf (committed), made
+# with the libraries' own encoders: `build/make_test_gltf tests/data` (tests/gltf/test_assets.h).
+add_executable(make_test_gltf ${CMAKE_SOURCE_DIR}/tests/gltf/make_test_gltf.cpp)
+target_link_libraries(make_test_gltf PRIVATE diffenv_io)
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
@@ -55,4 +61,5 @@ set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRON
 # these the longest tests would start last and leave a core idle at the end (seconds, roughly, on 2 cores).
 set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
 set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
-set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment PROPERTIES COST 45)
+set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
+                     PROPERTIES COST 45)

@@ -31,6 +31,8 @@ run_pair default --size 320x240
 run_pair flags --size 320x240 --roughness 0.4 --method stratified --samples 8 --seed 7 --camera 60,25,0 \
   --exposure 1 --tonemap reinhard
 run_pair checker --size 256x192 --checker 0.05,0.7 --checker-scale 4 --no-background
+# A glTF whose roughness and normal map read TEXCOORD_1 (the pipelines with a second UV stream), tinted.
+run_pair texcoord1 "$DATA/gltf/texcoord1.glb" --size 160x120 --samples 8 --tint basecolor
 
 # The real window, panel hidden, once the 4 frames are in (the --screenshot line says so), against
 # render's PNG: the same displayColor, evaluated in float on the GPU, in double on the CPU.
