@@ -296,10 +296,29 @@ TEST(Reference, ColourTexturesMirrorVulkanSampler) {
   EXPECT_EQ(srgbToLinear16(10), uint16_t(std::lround(10.0 / 255.0 / 12.92 * 65535.0)));  // the linear segment
 }
 
+// A 2 x 1 one-channel texture, 0 and 1, clamped at the edges.
+Texture blackAndWhite() {
+  Texture t;
+  t.width = 2;
+  t.height = 1;
+  t.texels = {0, 255};
+  t.wrapS = t.wrapT = Wrap::ClampToEdge;
+  return t;
+}
+
+// One primitive, one material (index 0), its textures; bounds updated.
+Scene sceneOf(const Primitive& p, const Material& m, std::vector<Texture> textures) {
+  Scene s;
+  s.textures = std::move(textures);
+  s.materials.push_back(m);
+  s.primitives.push_back(p);
+  updateBounds(s);
+  return s;
+}
+
 // shadingPoint, as shade.frag: the normal map in the interpolated frame, then the back face's reversal; the
 // roughness texture at its transformed UV; the tint = factor x base colour texel.
 TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
-  Scene s;
   Primitive p;
   for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)})
     p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), c * 0.5f + 0.5f});
@@ -311,15 +330,10 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   normal.width = normal.height = 1;
   normal.channels = 4;
   normal.texels = {204, 128, 230, 255};
-  Texture rough;  // 2 x 1: 0 and 1
-  rough.width = 2;
-  rough.height = 1;
-  rough.texels = {0, 255};
-  rough.wrapS = rough.wrapT = Wrap::ClampToEdge;
+  Texture rough = blackAndWhite();
   Texture base = normal;
   base.srgb = true;
   base.texels = {255, 128, 0, 255};
-  s.textures = {normal, rough, base};
   Material m;
   m.normalTexture = 0;
   m.normalScale = 0.5f;
@@ -328,9 +342,7 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   m.baseColorTexture = 2;
   m.baseColorFactor = glm::vec4(0.5f, 1.0f, 1.0f, 1.0f);
   m.doubleSided = true;
-  s.materials.push_back(m);
-  s.primitives.push_back(p);
-  updateBounds(s);
+  Scene s = sceneOf(p, m, {normal, rough, base});
   ShadingSettings on;
   on.tint = DE_TINT_BASECOLOR;
   const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
@@ -358,7 +370,6 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
 // Each texture at the UV set it names (TEXCOORD_1: Primitive::uv1, interpolated like uv), and the roughness
 // offset of spec-gloss materials: t = offset + factor x texel. A primitive without uv1 reads set 0 there.
 TEST(Reference, ShadingPointReadsEachTexturesUvSet) {
-  Scene s;
   Primitive p;
   for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)}) {
     p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), glm::vec2(0.0f)});  // set 0: texel 0
@@ -367,39 +378,32 @@ TEST(Reference, ShadingPointReadsEachTexturesUvSet) {
   p.indices = {0, 1, 2, 0, 2, 3};
   p.hasUv = true;
   p.material = 0;
-  Texture rough;  // 2 x 1: 0 and 1
-  rough.width = 2;
-  rough.height = 1;
-  rough.texels = {0, 255};
-  rough.wrapS = rough.wrapT = Wrap::ClampToEdge;
+  Texture rough = blackAndWhite();
   Texture base = rough;
   base.channels = 4;
   base.texels = {0, 0, 0, 255, 255, 255, 255, 255};
-  s.textures = {rough, base};
   Material m;
   m.roughnessTexture = 0;
   m.roughnessSet = 1;
   m.roughnessFactor = 0.6f;
   m.roughnessOffset = 0.25f;
   m.baseColorTexture = 1;
-  s.materials.push_back(m);
-  s.primitives.push_back(p);
-  updateBounds(s);
-  ShadingSettings on;
-  on.tint = DE_TINT_BASECOLOR;
+  Scene s = sceneOf(p, m, {rough, base});
+  ShadingSettings tint;
+  tint.tint = DE_TINT_BASECOLOR;
   const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
   EXPECT_EQ(sp.uv1, dvec2(1.0));
-  ShadingPoint a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), on);
+  ShadingPoint a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), tint);
   EXPECT_EQ(a.uv1, dvec2(1.0));
   EXPECT_NEAR(a.t, 0.25 + 0.6f * 1.0, 1e-7);  // set 1: texel 1
   EXPECT_EQ(a.tint, dvec3(0.0));              // the base colour on set 0: texel 0
   s.materials[0].baseColorSet = 1;
-  a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), on);
+  a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), tint);
   EXPECT_EQ(a.tint, dvec3(1.0));
   // Without TEXCOORD_1 the set-1 slots read TEXCOORD_0.
   s.primitives[0].uv1.clear();
   const SurfacePoint sp0 = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
-  a = shadingPoint(s, s.primitives[0], sp0, true, dvec3(0, 0, -1), on);
+  a = shadingPoint(s, s.primitives[0], sp0, true, dvec3(0, 0, -1), tint);
   EXPECT_EQ(a.uv1, a.uv);
   EXPECT_NEAR(a.t, 0.25, 1e-7);
   EXPECT_EQ(a.tint, dvec3(0.0));

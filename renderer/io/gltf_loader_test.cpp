@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "renderer/io/gltf_compression.h"
+#include "renderer/io/gltf_validate.h"
 #include "tests/gltf/test_assets.h"
 
 namespace diffenv {
@@ -2150,6 +2151,40 @@ TEST(GltfMeshopt, ExtensionRulesAndBrokenDataAreRefused) {
   g = good;
   ext(g, 0).erase("mode");
   fails(g, "mode is not ATTRIBUTES");
+}
+
+// The filters' values, read from the decoded model itself: QUATERNION (no scene reads rotations), EXPONENTIAL
+// and OCTAHEDRAL (the sphere's positions and normals).
+TEST(GltfMeshopt, FiltersDecodeTheirValues) {
+  const ta::Mesh mesh = ta::sphere(4, 2);
+  const Bytes glb = ta::meshoptGltf(mesh, false, json::object()).glb();
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  gltf::JsonFacts facts;
+  ASSERT_EQ(
+      gltf::prescanJson(std::string_view(reinterpret_cast<const char*>(glb.data()) + 20, jsonLength), true, {}, &facts),
+      "");
+  EXPECT_EQ(facts.fallbackBuffers, std::vector<int>{1});
+  const Bytes rewritten = gltf::replaceGlbJson(glb, facts.rewrittenJson);
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromMemory(&model, &err, &warn, rewritten.data(), unsigned(rewritten.size()), ""))
+      << err;
+  ASSERT_EQ(gltf::decompressMeshopt(model, facts.fallbackBuffers, {}), "");
+  ASSERT_EQ(gltf::validateStructure(model, {}), "");
+  std::vector<float> q, p, n;
+  ASSERT_EQ(gltf::readFloats(model, int(model.accessors.size()) - 1, &q), "");
+  const std::vector<float> quats = {0, 0, 0, 1, 0, 0.70710678f, 0, 0.70710678f};
+  ASSERT_EQ(q.size(), quats.size());
+  for (size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(q[i], quats[i], 1e-3f) << i;
+  ASSERT_EQ(gltf::readFloats(model, 0, &p), "");
+  ASSERT_EQ(gltf::readFloats(model, 1, &n), "");
+  ASSERT_EQ(p.size(), mesh.positions.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    EXPECT_NEAR(p[i], mesh.positions[i], 1e-4f) << i;
+    EXPECT_NEAR(n[i], mesh.normals[i], 1e-2f) << i;
+  }
 }
 
 TEST(GltfMeshopt, CorruptDataNeverCrashes) {
