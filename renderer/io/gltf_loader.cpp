@@ -542,6 +542,14 @@ bool buildInstance(const LocalPrim& lp, const glm::dmat4& world, Repairs& rep, P
 
 // ---------------------------------------------------------------- tangents for normal maps
 
+// The unit direction of x in the plane of the unit normal n, or 0 when what is left of x there is below
+// 1e-6 of `scale` (x along n, or a sum that cancels): that rest is rounding, whose direction means nothing
+// and is not perpendicular to n (dp/du nearly along a vertex normal, a tangent sum of 1e-12 x n).
+glm::dvec3 inPlane(const glm::dvec3& n, const glm::dvec3& x, double scale) {
+  const glm::dvec3 p = x - glm::dot(n, x) * n;
+  return glm::length(p) > 1e-6 * scale ? unitOrZero(p) : glm::dvec3(0.0);
+}
+
 // The unit tangent of a triangle corner: dp/du of the triangle (from its edges and the normal map's UVs)
 // projected into the plane of the vertex normal, and the handedness of (t, dp/dv) about that normal.
 struct CornerTangents {
@@ -567,7 +575,7 @@ CornerTangents cornerTangents(const Primitive& prim, const std::vector<glm::dvec
     if (!fitsFloat(dpdu) || !fitsFloat(dpdv)) continue;
     for (int k = 0; k < 3; ++k) {
       const glm::dvec3 n(prim.vertices[idx[f + k]].normal);
-      const glm::dvec3 t = unitOrZero(dpdu - glm::dot(n, dpdu) * n);
+      const glm::dvec3 t = inPlane(n, dpdu, glm::length(dpdu));
       if (t == glm::dvec3(0.0)) continue;
       const glm::dvec3 a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
       c.t[f + k] = t;
@@ -612,7 +620,7 @@ TangentSums sumTangents(const Primitive& prim, const CornerTangents& c) {
 // The tangent of vertex v on side h from its sums (a sum that cancels takes one corner's own tangent).
 glm::dvec3 sideTangent(const Primitive& prim, const CornerTangents& c, const TangentSums& s, uint32_t v, int h) {
   const glm::dvec3 n(prim.vertices[v].normal);
-  glm::dvec3 t = unitOrZero(s.sum[h][v] - glm::dot(n, s.sum[h][v]) * n);
+  glm::dvec3 t = inPlane(n, s.sum[h][v], s.weight[h][v]);
   if (t != glm::dvec3(0.0)) return t;
   const uint32_t k = s.firstCorner[h][v];
   return k != UINT32_MAX ? c.t[k] : anyPerpendicular(n);

@@ -1446,6 +1446,18 @@ TEST(GltfNormalMaps, DegenerateUvsAndBadTangentsAreRepaired) {
   EXPECT_TRUE(hasWarning(*r, "without the map's UV set drawn without the normal map"));
 }
 
+// Scrambled vertex data (found by fuzz_gltf): corners whose dp/du runs nearly along the vertex normal and
+// tangent sums that cancel to 1e-12 x the normal leave only rounding in the tangent plane; those corners and
+// sums count as degenerate, so every tangent is still unit and perpendicular.
+TEST(GltfNormalMaps, RoundingNeverMakesATangent) {
+  const std::string path = DIFFENV_TEST_DATA_DIR "/hard/tangent-rounding.glb";
+  Result<Scene> r = loadGltf(path, {}, nullptr, SceneContent{true, true});
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_FALSE(r->primitives.empty());
+  for (const Primitive& p : r->primitives) expectFrame(p);
+  EXPECT_TRUE(hasWarning(*r, "tangent frame made up"));
+}
+
 TEST(GltfNormalMaps, ScaleSlotsAndBadInput) {
   TempDir d;
   Result<Scene> r = loadJson(d, normalMappedQuad(d, {{"scale", -2.5}}));
