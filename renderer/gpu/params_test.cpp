@@ -34,7 +34,7 @@ const CppMember kMembers[] = {
     M(PyramidParams, info), M(PyramidParams, rect), M(PyramidParams, level), M(PyramidParams, node),
     M(PrefilterParams, rect), M(PrefilterParams, kernel), M(PrefilterParams, source),
     M(MaterialParams, roughnessUv), M(MaterialParams, normalUv), M(MaterialParams, baseColorUv),
-        M(MaterialParams, baseColor), M(MaterialParams, normal),
+        M(MaterialParams, baseColor), M(MaterialParams, normal), M(MaterialParams, texCoord), M(MaterialParams, roughness),
     M(DrawParams, material), M(DrawParams, center), M(DrawParams, frame),
     M(PresentParams, display), M(PresentParams, mode),
 };

@@ -55,20 +55,22 @@ VkRenderPass makeRenderPass(const VulkanContext& ctx, bool clearColor) {
 enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
-                        VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false) {
+                        VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false,
+                        bool uv1 = false) {
   GraphicsPipelineDesc d;
   d.layout = l.pipeline;
   d.renderPass = l.loadPass;  // compatible with clearPass
   d.vertex = vert;
   d.fragment = kind == Kind::Depth ? VK_NULL_HANDLE : frag;  // the prepass writes depth only
-  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint.
-  const uint32_t values[3] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE};
-  const VkSpecializationMapEntry entries[3] = {
-      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}};
-  VkSpecializationInfo spec{3, entries, sizeof(values), values};
+  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint, second UV set.
+  const uint32_t values[4] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE,
+                              uv1 ? VK_TRUE : VK_FALSE};
+  const VkSpecializationMapEntry entries[4] = {
+      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}, {DE_SPEC_UV1, 12, 4}};
+  VkSpecializationInfo spec{4, entries, sizeof(values), values};
   if (kind == Kind::Shade) d.fragmentConstants = &spec;
   if (kind != Kind::Background) {
-    VertexInput input = sceneVertexInput(normalMapped);
+    VertexInput input = sceneVertexInput(normalMapped, uv1);
     d.vertexBindings = std::move(input.bindings);
     d.vertexAttributes = std::move(input.attributes);
   }
@@ -145,18 +147,19 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
                      backgroundFrag = shaderModule(ctx, shaders.backgroundFrag);
   for (int s = 0; s < 2; ++s) {
     depthPipeline(ctx, layouts, p, false, s == 1);
-    for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, s == 1);
+    for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, false, s == 1);
   }
   p.background = makePipeline(ctx, layouts, Kind::Background, false, *backgroundVert, *backgroundFrag);
   return p;
 }
 
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
-                         bool normalMapped, bool tint, bool doubleSided) {
+                         bool normalMapped, bool tint, bool uv1, bool doubleSided) {
   method = std::min(method, DE_SHADE_PIPELINES - 1);
-  VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0)][doubleSided ? 1 : 0];
+  VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0) | (uv1 ? 4 : 0)][doubleSided ? 1 : 0];
   if (!slot)
-    slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint);
+    slot =
+        makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, method, normalMapped, tint, uv1);
   return slot;
 }
 

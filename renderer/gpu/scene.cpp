@@ -89,6 +89,8 @@ gpu::MaterialParams materialParams(const Material& m) {
   p.baseColorUv[0] = row(m.baseColorUv.row0), p.baseColorUv[1] = row(m.baseColorUv.row1);
   p.baseColor = m.baseColorFactor;
   p.normal = gpu::vec4(m.normalScale, 0.0f, 0.0f, 0.0f);
+  p.texCoord = gpu::vec4(float(m.roughnessSet), float(m.normalSet), float(m.baseColorSet), 0.0f);
+  p.roughness = gpu::vec4(m.roughnessOffset, 0.0f, 0.0f, 0.0f);
   return p;
 }
 
@@ -97,6 +99,7 @@ struct SceneGeometry {
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
   std::vector<glm::vec4> tangents;  // of the normal-mapped draws only
+  std::vector<glm::vec2> uv1;       // TEXCOORD_1 of the draws that read it only
 };
 
 // A primitive's draw, its material resolved (an invalid index draws with the default material, last).
@@ -115,6 +118,8 @@ GpuDraw drawOf(const Scene& scene, const Primitive& p, const SceneGeometry& befo
   d.normalMapped =
       m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) && p.tangents.size() == p.vertices.size();
   d.tangentOffset = uint32_t(before.tangents.size());
+  d.uv1 = p.uv1.size() == p.vertices.size() && !p.uv1.empty();
+  d.uv1Offset = uint32_t(before.uv1.size());
   d.center = p.bounds.center();
   return d;
 }
@@ -125,6 +130,7 @@ SceneGeometry gatherDraws(const Scene& scene, std::vector<GpuDraw>& draws) {
     if (p.indices.empty()) continue;
     const GpuDraw d = drawOf(scene, p, geo);
     if (d.normalMapped) geo.tangents.insert(geo.tangents.end(), p.tangents.begin(), p.tangents.end());
+    if (d.uv1) geo.uv1.insert(geo.uv1.end(), p.uv1.begin(), p.uv1.end());
     geo.vertices.insert(geo.vertices.end(), p.vertices.begin(), p.vertices.end());
     geo.indices.insert(geo.indices.end(), p.indices.begin(), p.indices.end());
     draws.push_back(d);
@@ -144,6 +150,10 @@ void uploadGeometry(const VulkanContext& ctx, GpuScene& g, const SceneGeometry& 
     g.tangents = uploadBuffer(ctx, geo.tangents.data(), geo.tangents.size() * sizeof(glm::vec4),
                               VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     g.bytes += g.tangents.size;
+  }
+  if (!geo.uv1.empty()) {
+    g.uv1 = uploadBuffer(ctx, geo.uv1.data(), geo.uv1.size() * sizeof(glm::vec2), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.bytes += g.uv1.size;
   }
   const glm::vec4 zero(0.0f);
   g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
@@ -208,17 +218,20 @@ void writeMaterialSets(const VulkanContext& ctx, GpuScene& g, const Scene& scene
 
 }  // namespace
 
-VertexInput sceneVertexInput(bool normalMapped) {
+VertexInput sceneVertexInput(bool normalMapped, bool uv1) {
   VertexInput v;
-  // Binding 1: the tangents of a normal-mapped draw, else one constant (stride 0): one vertex shader for all.
+  // Binding 1: the tangents of a normal-mapped draw, binding 2: TEXCOORD_1 of a draw that reads it; else one
+  // constant (stride 0): one vertex shader for all.
   v.bindings = {{kVertexBinding, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
-                {kTangentBinding, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
+                {kTangentBinding, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX},
+                {kUv1Binding, uv1 ? uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
   // The locations of scene.vert's inputs.
   v.attributes = {
       {0, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
       {1, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
       {2, kVertexBinding, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
       {3, kTangentBinding, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+      {4, kUv1Binding, VK_FORMAT_R32G32_SFLOAT, 0},
   };
   return v;
 }
@@ -244,34 +257,38 @@ void destroyGpuScene(const VulkanContext& ctx, GpuScene& g) {
   destroyBuffer(ctx, g.vertices);
   destroyBuffer(ctx, g.indices);
   destroyBuffer(ctx, g.tangents);
+  destroyBuffer(ctx, g.uv1);
   destroyBuffer(ctx, g.noTangent);
   destroyBuffer(ctx, g.materialUbo);
   g = GpuScene{};
 }
 
 void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
-                 const std::function<VkPipeline(bool, bool)>& pipeline, bool material, uint32_t frame) {
+                 const std::function<VkPipeline(bool, bool, bool)>& pipeline, bool material, uint32_t frame) {
   if (s.draws.empty()) return;
   vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   VkPipeline bound = VK_NULL_HANDLE;
-  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant tangent at binding 1
+  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant at bindings 1 and 2
   for (const GpuDraw& d : s.draws) {
     const bool nm = normalMaps && d.normalMapped;
-    VkPipeline p = pipeline(nm, d.doubleSided);
+    VkPipeline p = pipeline(nm, d.uv1, d.doubleSided);
     if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
     int32_t vertexOffset = d.vertexOffset;
-    if (nm) {
-      // Both streams start at the draw's first vertex: the tangents are stored for normal-mapped draws only.
-      VkBuffer buffers[2] = {s.vertices.buffer, s.tangents.buffer};
-      VkDeviceSize offsets[2] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
-                                 VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4)};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    if (nm || d.uv1) {
+      // Every stream starts at the draw's first vertex: tangents and TEXCOORD_1 are stored for the draws that
+      // read them only.
+      VkBuffer buffers[3] = {s.vertices.buffer, nm ? s.tangents.buffer : s.noTangent.buffer,
+                             d.uv1 ? s.uv1.buffer : s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
+                                 nm ? VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4) : 0,
+                                 d.uv1 ? VkDeviceSize(d.uv1Offset) * sizeof(glm::vec2) : 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       vertexOffset = 0;
       plainBound = false;
     } else if (!plainBound) {
-      VkBuffer buffers[2] = {s.vertices.buffer, s.noTangent.buffer};
-      VkDeviceSize offsets[2] = {0, 0};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+      VkBuffer buffers[3] = {s.vertices.buffer, s.noTangent.buffer, s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {0, 0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       plainBound = true;
     }
     gpu::DrawParams dp{};
