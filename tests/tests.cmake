@@ -22,6 +22,8 @@ diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
+# Settings files, recipes and timelines of diffenv 0.1.0 (tests/data/compat) load and render as they did.
+diffenv_cli_test(compat compat_test.sh "cli;gpu")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)

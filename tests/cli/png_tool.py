@@ -8,6 +8,9 @@
 #                                             right, its high-frequency energy: the mean absolute Laplacian
 #                                             of the luminance of 4x4-pixel block means inside 70 % of the
 #                                             disc (blocks average the Monte Carlo noise away, detail stays)
+#   png_tool.py blocks IMG.png N              the mean R, G, B (and A) of each NxN-pixel block, row by row, as a
+#                                             JSON list of lists (a small image's fingerprint: tests/cli/compat_test.sh)
+import json
 import struct
 import sys
 import zlib
@@ -106,6 +109,16 @@ def main():
         print("white=%d" % n)
     elif cmd == "blur":
         blur(path)
+    elif cmd == "blocks":
+        n = int(sys.argv[3])
+        w, h, ch, rows = read_png(path)
+        out = []
+        for by in range(0, h, n):
+            for bx in range(0, w, n):
+                ys, xs = range(by, min(h, by + n)), range(bx, min(w, bx + n))
+                count = len(ys) * len(xs)
+                out.append([round(sum(rows[y][x * ch + c] for y in ys for x in xs) / count, 2) for c in range(ch)])
+        print(json.dumps(out))
     else:
         sys.exit("png_tool.py: unknown command " + cmd)
 
