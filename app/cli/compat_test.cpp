@@ -31,9 +31,7 @@ float asFloat(const json& v) { return float(v.get<double>()); }
 void expectShading(const ShadingSettings& s, const json& e, bool all, const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_EQ(int(s.roughnessMode), e[0].get<int>());
-  if (all || s.roughnessMode == RoughnessMode::Uniform) {
-    EXPECT_EQ(s.uniformRoughness, asFloat(e[1]));
-  }
+  if (all || s.roughnessMode == RoughnessMode::Uniform) { EXPECT_EQ(s.uniformRoughness, asFloat(e[1])); }
   if (all || s.roughnessMode == RoughnessMode::Checker) {
     EXPECT_EQ(s.checkerA, asFloat(e[2]));
     EXPECT_EQ(s.checkerB, asFloat(e[3]));
