@@ -1,5 +1,6 @@
-// compat_test.cpp — a viewer settings file and a screenshot recipe written by diffenv 0.1.0
-// (tests/data/compat) load unchanged and give the values they gave then (tests/data/compat/expected.json).
+// compat_test.cpp — files written by diffenv 0.1.0 (tests/data/compat: a viewer settings file, a screenshot
+// recipe, a timeline with every field and the timeline shipped then) load unchanged and give the values they
+// gave then (tests/data/compat/expected.json; tests/cli/compat_test.sh renders them).
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -8,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/recipe.h"
+#include "app/demo/layout.h"
+#include "app/demo/timeline.h"
 #include "app/viewer/settings.h"
 
 namespace diffenv {
@@ -100,6 +103,39 @@ void expectRender(const std::string& name) {
 
 TEST(Compat, ScreenshotRecipeOf010) { expectRender("recipe.json"); }
 TEST(Compat, ViewerSettingsFileAsRenderSettingsOf010) { expectRender("viewer.json"); }
+
+void expectTimeline(const std::string& name) {
+  SCOPED_TRACE(name);
+  const json e = expected("timeline:" + name);
+  const DemoTimeline tl = loadTimeline(kDir + name);
+  EXPECT_EQ(tl.duration(), e.at("duration").get<double>());
+  EXPECT_EQ(tl.orbitPerLoop(), e.at("orbitPerLoop").get<double>());
+  EXPECT_EQ(tl.seed, e.at("seed").get<uint32_t>());
+  EXPECT_EQ(tl.segments.size(), e.at("segments").get<size_t>());
+  // The environments and the base shading the expected frames were evaluated with.
+  const std::vector<KnownEnv> envs{
+      {"builtin", "builtin"}, {"courtyard", "/x/courtyard.exr"}, {"studio", "/x/studio.exr"}};
+  ShadingSettings base;
+  base.envRotationDeg = 10.0f;
+  base.luminanceClamp = 3.0f;
+  // Each: time, segment, loop, caption, environment, yaw, shading, applyDemoShading(base, shading), stats line.
+  for (const json& x : e.at("frames")) {
+    const double t = x[0].get<double>();
+    SCOPED_TRACE("t = " + std::to_string(t));
+    const DemoFrame fr = evaluateTimeline(tl, envs, "", t);
+    EXPECT_EQ(fr.segment, x[1].get<int>());
+    EXPECT_EQ(fr.loop, x[2].get<int>());
+    EXPECT_EQ(fr.caption, x[3].get<std::string>());
+    EXPECT_EQ(fr.env.name, x[4].get<std::string>());
+    EXPECT_EQ(fr.yawDeg, x[5].get<double>());
+    expectShading(fr.shading, x[6], true, "timeline");
+    expectShading(applyDemoShading(base, fr.shading), x[7], true, "applied");
+    EXPECT_EQ(demoCaption(fr, 30.0, 2).stats, x[8].get<std::string>());
+  }
+}
+
+TEST(Compat, TimelineWithEveryFieldOf010) { expectTimeline("timeline.json"); }
+TEST(Compat, ShippedTimelineOf010) { expectTimeline("shipped-timeline.json"); }
 
 }  // namespace
 }  // namespace diffenv
