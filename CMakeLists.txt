@@ -87,7 +87,7 @@ list(FILTER APP_SOURCES EXCLUDE REGEX "(_test|/main)\\.cpp$")
 add_library(diffenv_app STATIC ${APP_SOURCES})
 target_compile_definitions(diffenv_app PUBLIC DIFFENV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(diffenv_app PUBLIC diffenv_gpu CLI11::CLI11 glfw PkgConfig::IMGUI nlohmann_json::nlohmann_json)
-add_executable(diffenv app/cli/main.cpp)
+add_executable(diffenv app/main/main.cpp)
 target_link_libraries(diffenv PRIVATE diffenv_app)
 
 # ---- install: the executable and what it reads at run time, found relative to it (PREFIX/share/diffenv).

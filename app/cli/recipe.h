@@ -13,7 +13,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "app/cli/scene_options.h"
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 #include "renderer/core/camera.h"
 
 namespace diffenv {

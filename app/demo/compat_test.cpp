@@ -11,7 +11,7 @@
 #include "app/cli/recipe.h"
 #include "app/demo/layout.h"
 #include "app/demo/timeline.h"
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 
 namespace diffenv {
 namespace {

@@ -12,20 +12,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "app/cli/settings.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
 
-// The panel's and the settings file's part of it.
-struct FrameBudget {
-  bool enabled = true;
-  float targetMs = 33.0f;     // the interval to hold while moving
-  bool pinEstimator = false;  // while moving, keep the user's estimator (the scale and samples still adapt)
-
-  bool operator==(const FrameBudget&) const = default;
-};
-
-inline constexpr float kMinTargetMs = 5.0f, kMaxTargetMs = 1000.0f;
+// FrameBudget, the panel's and the settings file's part of it, and kMinTargetMs, kMaxTargetMs: app/cli/settings.h.
 
 // What the next frame draws.
 struct RenderChoice {

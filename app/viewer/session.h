@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "app/cli/settings.h"
 #include "app/demo/player.h"
 #include "app/viewer/budget.h"
 #include "app/viewer/imgui_backend.h"
@@ -12,7 +13,6 @@
 #include "app/viewer/loader.h"
 #include "app/viewer/presenter.h"
 #include "app/viewer/reload.h"
-#include "app/viewer/settings.h"
 #include "app/viewer/state.h"
 #include "app/viewer/timing.h"
 #include "app/viewer/viewer.h"

@@ -1,6 +1,6 @@
 // ui.h — the Dear ImGui panel: shading and display controls, files, statistics, messages.
 #pragma once
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 #include "app/viewer/state.h"
 
 namespace diffenv {

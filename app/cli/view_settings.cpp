@@ -1,5 +1,5 @@
 // view_settings.cpp — ViewSettings <-> the flat keys of viewer.json.
-#include "app/viewer/view_settings.h"
+#include "app/cli/view_settings.h"
 
 #include <cmath>
 #include <optional>

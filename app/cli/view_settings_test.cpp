@@ -1,10 +1,10 @@
 // view_settings_test.cpp — the cone and error view controls persist in viewer.json; bad values are named.
-#include "app/viewer/view_settings.h"
+#include "app/cli/view_settings.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 
 namespace diffenv {
 namespace {

@@ -1,5 +1,5 @@
 // settings_test.cpp — settings JSON round trip, bad files and fields, atomic save, flag overrides.
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 
 #include <unistd.h>
 
@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {

@@ -1,5 +1,5 @@
 // settings.cpp — ViewerSettings <-> JSON, the settings file, and command-line overrides.
-#include "app/viewer/settings.h"
+#include "app/cli/settings.h"
 
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/cli/scene_options.h"
 #include "renderer/core/result.h"
 #include "shading_params.h"
 

@@ -1,4 +1,5 @@
-// settings.h — the viewer's persistent panel state: JSON file, atomic save, flags override it.
+// settings.h — the viewer's persistent panel state (also what a screenshot recipe holds): JSON file, atomic
+// save, flags override it.
 #pragma once
 #include <optional>
 #include <set>
@@ -6,24 +7,35 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "app/cli/scene_options.h"
-#include "app/viewer/budget.h"
-#include "app/viewer/view_settings.h"
+#include "app/cli/view_settings.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
+
+struct SceneOptions;  // app/cli/scene_options.h
+
+// The frame budget's part of the panel and the settings file (the controller: app/viewer/budget.h).
+struct FrameBudget {
+  bool enabled = true;
+  float targetMs = 33.0f;     // the interval to hold while moving
+  bool pinEstimator = false;  // while moving, keep the user's estimator (the scale and samples still adapt)
+
+  bool operator==(const FrameBudget&) const = default;
+};
+
+inline constexpr float kMinTargetMs = 5.0f, kMaxTargetMs = 1000.0f;
 
 struct ViewerSettings {
   ShadingSettings shading;
   DisplaySettings display;
   bool accumulate = true;
   float previewScale = 0.5f;  // internal resolution while dragging with the frame budget off; 1 = off
-  FrameBudget budget;         // the frame-budget controller (app/viewer/budget.h)
+  FrameBudget budget;         // the frame-budget controller's settings (app/viewer/budget.h)
   bool showPanel = true;
   std::string model = "sphere";  // last model: path or "sphere"
   std::string env;               // last environment: path, installed name, or "" (built-in)
   int windowWidth = 1280, windowHeight = 720;
-  ViewSettings views;  // split, cone and error views (app/viewer/view_settings.h)
+  ViewSettings views;  // split, cone and error views (app/cli/view_settings.h)
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

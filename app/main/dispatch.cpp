@@ -1,5 +1,5 @@
-// cli.cpp — the diffenv command line: flags with CLI11, dispatch, and the mapping of failures to exit codes.
-#include "app/cli/cli.h"
+// dispatch.cpp — the diffenv command line: flags with CLI11, dispatch, and the mapping of failures to exit codes.
+#include "app/main/dispatch.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,0 @@
-// main.cpp — entry point: hands the command line to the CLI.
-#include "app/cli/cli.h"
-
-int main(int argc, char** argv) { return diffenv::runCli(argc, argv); }
