@@ -1,27 +1,18 @@
 // player.h — `diffenv --demo` in the viewer: the timeline drives camera, shading and environment each
-// frame; any key or mouse move pauses it and hands the viewer back to the user, Space resumes.
+// frame through the viewer's driver interface (app/viewer/driver.h); any key or mouse move pauses it and
+// hands the viewer back to the user, Space resumes.
 #pragma once
 #include <memory>
+#include <string>
+
+#include "app/demo/demo.h"
+#include "app/viewer/driver.h"
 
 namespace diffenv {
 
-struct DemoPlayer;
-struct ViewerOptions;
-struct ViewerSession;
-struct WindowInput;
-
-// Reads the timeline (InputError: exit 2 before any window opens). Environments load later, on worker
-// threads a few seconds before the timeline shows them.
-std::shared_ptr<DemoPlayer> createDemoPlayer(const ViewerOptions& o);
-
-// Once per frame, after the viewer has applied the user's input: pause/resume, then (playing) the
-// timeline's camera yaw, shading and environment at the demo's clock.
-void updateDemo(ViewerSession& s, const WindowInput& in, double now);
-
-// Between ImGui::NewFrame and ImGui::Render: the demo's captions (when playing or paused) and the
-// figure labels of a named scene (figure6's "t = 0.0" ...), with ImGui at a large font size.
-void drawViewerOverlays(ViewerSession& s);
-
-bool demoPaused(const DemoPlayer& d);
+// `userEnv`: the --env value ("" if none). The timeline is read by the driver's open() (InputError: exit 2
+// before any window opens); environments load later, on worker threads a few seconds before the timeline
+// shows them.
+std::unique_ptr<ViewerDriver> createDemoPlayer(const DemoOptions& o, const std::string& userEnv);
 
 }  // namespace diffenv

@@ -13,6 +13,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/recipe.h"
 #include "app/demo/demo.h"
+#include "app/demo/player.h"
 #include "app/viewer/viewer.h"
 #include "renderer/core/result.h"
 #include "renderer/vk/check.h"
@@ -55,6 +56,7 @@ struct Commands {
   CompareOptions cmp;
   BenchOptions bench;
   ViewerOptions viewer;  // no subcommand: the viewer, or the demo (headless or in the viewer)
+  DemoOptions demo;      // --demo and its flags
   CLI::App *renderCmd = nullptr, *refCmd = nullptr, *cmpCmd = nullptr, *devCmd = nullptr, *benchCmd = nullptr;
 };
 
@@ -154,7 +156,7 @@ void addViewer(CLI::App& app, Commands& c) {
                "viewer: play a fixed input script (orbit, slider sweep, still, checker) and write -o DIR/frames.csv "
                "and summary.json; exits 0");
   app.add_flag("--quick", o.benchmarkQuick, "benchmark-interaction: the script at a fifth of its length");
-  addDemoOptions(app, o.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
+  addDemoOptions(app, c.demo);  // --demo [--headless --fps F -o DIR --video FILE --timeline FILE ...] (app/demo/demo.h)
 }
 
 // The command line as the bench's report quotes it.
@@ -184,13 +186,19 @@ int dispatch(const CLI::App& app, Commands& c, int argc, char** argv) {
   }
   ViewerOptions& v = c.viewer;
   v.given = givenSceneFlags(app);
+  DemoOptions& d = c.demo;
   if (v.benchmark) {  // -o is shared with --demo --headless: here it names the benchmark's folder
-    v.benchmarkDir = v.demo.outDir;
-    v.demo.outDir.clear();
+    v.benchmarkDir = d.outDir;
+    d.outDir.clear();
   }
-  if (v.demo.enabled && v.demo.headless)  // no window: the demo's own path
-    return guarded([&] { return runDemoHeadless({v.scene, v.given, v.frames, v.device, v.demo}); });
-  return guarded([&] { return runViewer(v); });
+  return guarded([&] {
+    checkDemoOptions(d);
+    if (!d.enabled) return runViewer(v);
+    if (v.benchmark) throw InputError{"--benchmark-interaction and --demo cannot be combined"};
+    if (d.headless) return runDemoHeadless({v.scene, v.given, v.frames, v.device, d});  // no window
+    const std::unique_ptr<ViewerDriver> demo = createDemoPlayer(d, v.scene.env);  // the demo drives the viewer
+    return runViewer(v, demo.get());
+  });
 }
 
 }  // namespace

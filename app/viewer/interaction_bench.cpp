@@ -89,7 +89,6 @@ double percentile(std::vector<double> v, double p) {
 
 std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o) {
   if (o.benchmarkDir.empty()) throw InputError{"--benchmark-interaction needs -o DIR"};
-  if (o.demo.enabled) throw InputError{"--benchmark-interaction and --demo cannot be combined"};
   if (!o.screenshot.empty()) throw InputError{"--benchmark-interaction and --screenshot cannot be combined"};
   std::error_code ec;
   if (fs::exists(o.benchmarkDir, ec) && !fs::is_directory(o.benchmarkDir, ec))

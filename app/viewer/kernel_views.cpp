@@ -97,7 +97,7 @@ void divider(ViewerSession& s) {
 // The renderer draws what the settings say; a change restarts the running mean.
 void applySplit(ViewerSession& s) {
   const ViewSettings& v = s.settings.views;
-  const float at = v.splitView && !s.demo ? v.splitPosition : -1.0f;
+  const float at = v.splitView && !s.driver ? v.splitPosition : -1.0f;
   Renderer& r = s.renderer;
   if (at != r.splitAt || (at >= 0.0f && v.splitMethod != r.splitMethod)) {
     r.splitAt = at;
@@ -140,7 +140,7 @@ void collectJob(ViewerSession& s) {
 void updateErrorView(ViewerSession& s, double now) {
   ErrorView& e = s.views.error;
   std::erase_if(e.retired, [](const std::unique_ptr<ReferenceJob>& j) { return j->done(); });
-  if (!s.settings.views.errorView || s.demo || !s.views.scene || !s.views.env || !s.shown) {
+  if (!s.settings.views.errorView || s.driver || !s.views.scene || !s.views.env || !s.shown) {
     if (e.key) resetErrorView(e);
     return;
   }
@@ -434,7 +434,7 @@ void kernelViewsSetEnvironment(KernelViews& k, Environment env) {
 void updateKernelViews(ViewerSession& s, double now) { updateErrorView(s, now); }
 
 void drawKernelViews(ViewerSession& s) {
-  if (s.demo) return;
+  if (s.driver) return;
   ViewSettings& v = s.settings.views;
   if (s.settings.showPanel) {
     ImGui::Begin("diffenv");  // appends this section to the panel

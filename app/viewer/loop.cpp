@@ -464,7 +464,7 @@ void runFrameLoop(ViewerSession& s) {
     }
     WindowInput input = takeInput(s.window);
     handleInput(s, input, fw, fh, now);
-    if (s.demo) updateDemo(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
+    if (s.driver) driveViewer(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
     finishLoads(s);
     hotReload(s, now);
     if (!keepSwapchainCurrent(s, loop, VkExtent2D{uint32_t(fw), uint32_t(fh)})) {

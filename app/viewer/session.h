@@ -5,8 +5,8 @@
 #include <string>
 
 #include "app/cli/settings.h"
-#include "app/demo/player.h"
 #include "app/viewer/budget.h"
+#include "app/viewer/driver.h"
 #include "app/viewer/imgui_backend.h"
 #include "app/viewer/interaction_bench.h"
 #include "app/viewer/kernel_views.h"
@@ -51,7 +51,7 @@ struct ViewerSession {
   bool wantPng = false, wantExr = false;  // P / Shift+P: after the current frame
   bool flagShotDone = false;
   std::string title;                        // the window's title now
-  std::shared_ptr<DemoPlayer> demo;         // --demo: drives camera, shading and environment (app/demo/player.h)
+  ViewerDriver* driver = nullptr;           // --demo: drives camera, shading and environment (app/viewer/driver.h)
   BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
   std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
   KernelViews views;                        // split, cone and error views (app/viewer/kernel_views.h)
@@ -62,6 +62,11 @@ struct ViewerSession {
 
 // Runs until the window closes (Esc, close button, --quit-after-screenshot).
 void runFrameLoop(ViewerSession& s);
+// The driver's frame (app/viewer/driver.cpp): once per frame, after the user's input is applied.
+void driveViewer(ViewerSession& s, const WindowInput& in, double now);
+// Between ImGui::NewFrame and ImGui::Render: the figure labels of a named scene (figure6's "t = 0.0" ...) and
+// the driver's text, in the caption font.
+void drawViewerOverlays(ViewerSession& s);
 // The settings file write: on exit and after a file change.
 void persistSettings(ViewerSession& s);
 std::string windowTitle(const ViewerSession& s);

@@ -153,8 +153,6 @@ void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
   }
   if (o.noFrameBudget && (o.frameTargetMs || o.frameTargetMirror))
     throw InputError{"--no-frame-budget and --frame-target cannot be combined"};
-  // The demo's captions name the estimator and samples each segment draws: no budget there unless asked.
-  if (o.demo.enabled) b.enabled = false;
   if (o.frameTargetMs) b.targetMs = *o.frameTargetMs;
   if (o.frameTargetMs || o.frameTargetMirror) b.enabled = true;
   if (o.noFrameBudget) b.enabled = false;
@@ -163,14 +161,13 @@ void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
 
 }  // namespace
 
-int runViewer(const ViewerOptions& given0) {
+int runViewer(const ViewerOptions& given0, ViewerDriver* driver) {
   ViewerOptions o = given0;
-  checkDemoOptions(o.demo);
   if (o.benchmarkQuick && !o.benchmark) throw InputError{"--quick needs --benchmark-interaction"};
   std::shared_ptr<InteractionBench> bench = o.benchmark ? createInteractionBench(o) : nullptr;
-  // The demo and the benchmark neither read nor write the settings file: they start from the
-  // defaults and leave no trace.
-  std::string path = o.noSettings || o.demo.enabled || o.benchmark
+  // A driven viewer (the demo) and the benchmark neither read nor write the settings file: they start from
+  // the defaults and leave no trace.
+  std::string path = o.noSettings || driver || o.benchmark
                          ? ""
                          : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
   ViewerSettings saved;
@@ -182,10 +179,11 @@ int runViewer(const ViewerOptions& given0) {
   std::set<std::string> given = o.given;  // and what a named scene (--scene figure5) chose for the flags not given
   given.insert(o.scene.implied.begin(), o.scene.implied.end());
   ViewerSettings settings = applyFlags(saved, o.scene, given);
+  if (driver) driver->configure(settings);
   applyBudgetFlags(o, settings.budget);
   if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
     settings.shading.roughnessMode = *o.scene.roughnessSource;
-  if (o.hidePanel || o.demo.enabled) settings.showPanel = false;
+  if (o.hidePanel) settings.showPanel = false;
   if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
   if (o.quitAfterScreenshot && o.screenshot.empty())
     throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
@@ -195,7 +193,7 @@ int runViewer(const ViewerOptions& given0) {
   }
   shaderDirFor(o);       // a bad --shader-dir is a usage error, before any window opens
   pyramidFrom(o.scene);  // so is a bad --pyramid
-  std::shared_ptr<DemoPlayer> demo = o.demo.enabled ? createDemoPlayer(o) : nullptr;  // so is a bad timeline
+  if (driver) driver->open();  // so is a bad timeline
 
   std::string why = initGlfw();
   if (!why.empty()) {
@@ -215,7 +213,7 @@ int runViewer(const ViewerOptions& given0) {
   s.options = &o;
   s.settings = settings;
   s.settingsPath = path;
-  s.demo = demo;
+  s.driver = driver;
   s.bench = bench;
   s.loaders.content = contentFrom(settings.shading);
   Scene scene = loadInitial<Scene>(

@@ -1,5 +1,5 @@
-// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; `--demo` plays the
-// presentation loop in it (or headless, app/demo/demo.h).
+// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; a driver
+// (app/viewer/driver.h: the demo) may play in it.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -7,7 +7,6 @@
 #include <string>
 
 #include "app/cli/scene_options.h"
-#include "app/demo/demo.h"
 
 namespace diffenv {
 
@@ -37,13 +36,14 @@ struct ViewerOptions {
   std::string benchmarkDir;
   bool benchmarkQuick = false;     // --quick: the script at a fifth of its length (CI smoke test)
   bool frameTargetMirror = false;  // --frame-target mirror: the target is the mirror frame measured first
-  DemoOptions demo;                // --demo: the presentation loop (headless: frames instead of a window)
 };
 
 inline constexpr uint32_t kDefaultFrameLimit = 4096;
 
+struct ViewerDriver;
+
 // Returns the exit code; throws InputError for bad flags or files named on the command line.
-// Without a display: one line on stderr and exit code 1.
-int runViewer(const ViewerOptions& o);
+// Without a display: one line on stderr and exit code 1. `driver` (the demo), if any, drives the loop.
+int runViewer(const ViewerOptions& o, ViewerDriver* driver = nullptr);
 
 }  // namespace diffenv
