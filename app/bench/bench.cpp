@@ -17,6 +17,7 @@
 #include "app/bench/system.h"
 #include "app/cli/commands.h"
 #include "app/cli/scene_options.h"
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 #include "renderer/core/settings.h"
 #include "renderer/cpu/reference.h"
@@ -63,11 +64,8 @@ Plan makePlan(const BenchOptions& o) {
                                                         DE_METHOD_PREFILTERED}
                                 : methodIds(o.methods);
   if (!o.spp.empty()) p.spp = sortedUnique(o.spp);
-  SceneOptions flags;  // the scene flags' own checks, one message for the same mistake everywhere
-  flags.envRotation = o.envRotation;
-  flags.tonemap = o.tonemap;
-  p.envRotationDeg = shadingFrom(flags).envRotationDeg;
-  p.display.tonemap = displayFrom(flags).tonemap;
+  p.envRotationDeg = o.settings.shading.envRotationDeg;  // checked by the table's flags
+  p.display.tonemap = o.settings.display.tonemap;
   if (o.frames > 0) {
     p.minFrames = o.frames;
     p.maxFrames = std::max(p.maxFrames, o.frames);
@@ -500,9 +498,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
   cmd->add_option("--pyramid", o.pyramid, "prefiltered: the pyramid's quality, as for render (nodes=N,...)");
   cmd->add_flag("--force", o.force, "replace an existing results.csv in the output folder");
-  cmd->add_option("--env-rotation", o.envRotation, "turn every environment about +Y by DEG degrees (default 0)");
-  cmd->add_option("--tonemap", o.tonemap, "the display curve the PSNR is measured through (default aces)")
-      ->transform(tonemapNames());
+  addSettingFlags(*cmd, o.settings, kBench, "");  // --env-rotation, --tonemap (the PSNR's display curve)
   return cmd;
 }
 

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/cli/settings.h"
 #include "renderer/core/camera.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
@@ -27,8 +28,7 @@ struct BenchOptions {
   int device = -1;                   // --device
   std::string pyramid;               // --pyramid: the prefiltered estimator's quality (renderer/cpu/pyramid.h)
   bool force = false;                // --force: replace an existing DIR/results.csv
-  double envRotation = 0.0;          // --env-rotation DEG: every scene's environment turned about +Y
-  std::string tonemap = "aces";      // --tonemap: the display curve the PSNR is measured through
+  ViewerSettings settings;           // --env-rotation (every scene's environment), --tonemap (the PSNR's display curve)
   std::string commandLine;           // for the report
 };
 

@@ -99,11 +99,11 @@ void renderTurntable(const RenderOptions& o, Renderer& r, const OrbitCamera& sta
 int runRender(const RenderOptions& o) {
   if (o.turntable || !o.video.empty()) checkTurntable(o);
   else checkOutputPath(o.output);
-  Size size = parseSize(o.scene.size);
-  ShadingSettings shading = shadingFrom(o.scene);
-  DisplaySettings display = displayFrom(o.scene);
-  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
-  Environment env = loadEnvironmentOption(o.scene.env);
+  Size size = sizeOf(o.scene.values);
+  const ShadingSettings& shading = o.scene.values.shading;
+  const DisplaySettings& display = o.scene.values.display;
+  Scene scene = loadSceneOption(o.scene.values.model, contentFrom(shading));
+  Environment env = loadEnvironmentOption(o.scene.values.env);
   OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
   PyramidQuality pyramid = pyramidFrom(o.scene);
 
@@ -140,12 +140,12 @@ int runRender(const RenderOptions& o) {
 
 int runReference(const ReferenceCommandOptions& o) {
   checkOutputPath(o.output);
-  Size size = parseSize(o.scene.size);
-  ShadingSettings shading = shadingFrom(o.scene);
-  DisplaySettings display = displayFrom(o.scene);
+  Size size = sizeOf(o.scene.values);
+  const ShadingSettings& shading = o.scene.values.shading;
+  const DisplaySettings& display = o.scene.values.display;
   if (!(o.density >= 0.25 && o.density <= 64.0)) throw InputError{"--density: must be in 0.25 .. 64"};
-  Scene scene = loadSceneOption(o.scene.scene, contentFrom(shading));
-  Environment env = loadEnvironmentOption(o.scene.env);
+  Scene scene = loadSceneOption(o.scene.values.model, contentFrom(shading));
+  Environment env = loadEnvironmentOption(o.scene.values.env);
   OrbitCamera cam = cameraFrom(o.scene, scene, double(size.width) / double(size.height));
 
   ReferenceOptions ro;
@@ -177,7 +177,7 @@ int runReference(const ReferenceCommandOptions& o) {
 
 int runCompare(const CompareOptions& o) {
   if (!o.diff.empty()) checkOutputPath(o.diff);
-  DisplaySettings display = displayFrom(o.display);
+  const DisplaySettings& display = o.settings.display;
   Result<LoadedImage> a = readImage(o.a);
   if (!a) throw InputError{a.error()};
   Result<LoadedImage> b = readImage(o.b);

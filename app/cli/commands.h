@@ -31,7 +31,7 @@ struct ReferenceCommandOptions {
 
 struct CompareOptions {
   std::string a, b;
-  SceneOptions display;                    // only exposure and tonemap are used
+  ViewerSettings settings;                 // --exposure, --tonemap: the display the PSNR is measured through
   std::optional<double> minPsnr, maxRmse;  // golden-image thresholds: exit 1 with a FAIL: line when missed
   std::string diff;                        // a false-colour PNG of the per-pixel error, with its scale
   double diffScale = 0.0;                  // the colour bar's top; 0: the largest error

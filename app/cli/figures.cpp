@@ -58,7 +58,7 @@ Scene makeNamedScene(const std::string& name) {
 }
 
 void applyNamedSceneDefaults(SceneOptions& o, const std::function<bool(const std::string&)>& given) {
-  if (!isNamedScene(o.scene)) return;
+  if (!isNamedScene(o.values.model)) return;
   const bool roughnessGiven = given("--roughness") || given("--checker");
   auto set = [&](const char* flag, auto& field, auto value, bool forViewer) {
     if (given(flag)) return;
@@ -66,21 +66,24 @@ void applyNamedSceneDefaults(SceneOptions& o, const std::function<bool(const std
     if (forViewer) o.implied.insert(flag);
   };
   // The paper rendered both figures in one real HDRI (its fig 4): the shipped courtyard.
-  set("--env", o.env, std::string("courtyard"), true);
+  set("--env", o.values.env, std::string("courtyard"), true);
   // Headless renders are one frame: enough samples for the blurred parts to be smooth (the viewer
   // accumulates frames instead and keeps its own sample count).
-  set("--samples", o.samples, uint32_t(512), false);
-  if (o.scene == "figure5") {
+  ShadingSettings& sh = o.values.shading;
+  set("--samples", sh.samples, uint32_t(512), false);
+  if (o.values.model == "figure5") {
     if (!roughnessGiven) {
-      o.checker = "0,0.55";  // mirror squares and blurred squares
+      sh.checkerA = 0.0f;  // mirror squares and blurred squares
+      sh.checkerB = 0.55f;
+      sh.roughnessMode = RoughnessMode::Checker;
       o.implied.insert("--checker");
       o.roughnessSource = RoughnessMode::Checker;
     }
-    set("--checker-scale", o.checkerScale, 8.0f, true);
+    set("--checker-scale", sh.checkerScale, 8.0f, true);
     set("--camera", o.camera, std::string("30,18,3.55"), true);
   } else {  // figure6
     if (!roughnessGiven) o.roughnessSource = RoughnessMode::Material;
-    set("--size", o.size, std::string("1000x260"), false);
+    if (!given("--size")) o.values.windowWidth = 1000, o.values.windowHeight = 260;
     set("--camera", o.camera, std::string("0,0,0"), true);  // from the front; distance: fit the row
     o.fovYDeg = 10.0;                                       // a long lens: the outer spheres stay round
     o.targetOffsetY = -0.38;                                // the row in the upper part, room for the labels below
@@ -91,8 +94,8 @@ void applyNamedSceneDefaults(SceneOptions& o, const std::function<bool(const std
 
 std::vector<FigureLabel> figureLabels(const SceneOptions& o) {
   std::vector<FigureLabel> out;
-  if (o.scene != "figure6" || o.roughness || !o.checker.empty()) return out;
-  const Scene scene = makeNamedScene(o.scene);
+  if (o.values.model != "figure6" || o.values.shading.roughnessMode != RoughnessMode::Material) return out;
+  const Scene scene = makeNamedScene(o.values.model);
   for (const Primitive& p : scene.primitives) {
     char text[32];
     std::snprintf(text, sizeof(text), "t = %.1f", double(scene.materials[p.material].roughnessFactor));
@@ -122,9 +125,9 @@ void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, Image
 }
 
 SceneOptions sceneOptionsFor(const SceneOptions& o, const std::string& scene) {
-  if (scene == o.scene) return o;
+  if (scene == o.values.model) return o;
   SceneOptions r = o;
-  r.scene = scene;
+  r.values.model = scene;
   r.fovYDeg = 0.0;
   r.targetOffsetY = 0.0;
   r.fitExtent = glm::dvec2(0.0);

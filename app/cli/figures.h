@@ -22,7 +22,7 @@ const std::vector<std::string>& namedSceneNames();  // figure5, figure6
 // The geometry and materials; throws InputError for a name that is not a named scene.
 Scene makeNamedScene(const std::string& name);
 
-// Sets what the named scene o.scene decides (environment, size, roughness source, checker, camera, samples)
+// Sets what the named scene o.values.model decides (environment, size, roughness source, checker, camera, samples)
 // unless given(flag) says the flag was on the command line; records in o.implied the flags a viewer
 // should take from it. Does nothing for other scenes.
 void applyNamedSceneDefaults(SceneOptions& o, const std::function<bool(const std::string&)>& given);
@@ -32,7 +32,7 @@ struct FigureLabel {
   std::string text;
   glm::vec3 anchor;
 };
-// figure6's "t = 0.0" ... labels when the spheres show their own roughness (no --roughness/--checker); else none.
+// figure6's "t = 0.0" ... labels when the spheres show their own roughness (the material's); else none.
 std::vector<FigureLabel> figureLabels(const SceneOptions& o);
 
 // World point to pixel (x right, y down) through the matrices; false behind the camera.
@@ -43,7 +43,7 @@ bool projectToPixel(const CameraMatrices& m, glm::vec3 world, int width, int hei
 void drawFigureLabels(const SceneOptions& o, const CameraMatrices& camera, ImageRGBA& image,
                       const DisplaySettings& display);
 
-// The options for showing `scene` instead of o.scene (a model opened in the viewer): o's camera extras
+// The options for showing `scene` instead of o.values.model (a model opened in the viewer): o's camera extras
 // (lens, aim, fit) only for the scene they were made for, a named scene's own camera for a named scene.
 SceneOptions sceneOptionsFor(const SceneOptions& o, const std::string& scene);
 

@@ -1,10 +1,12 @@
 // figures_test.cpp — the named scenes: geometry, defaults that flags override, labels, framing.
 #include "app/cli/figures.h"
 
+#include <algorithm>
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {
@@ -12,6 +14,16 @@ namespace {
 
 auto givenSet(std::set<std::string> s) {
   return [s](const std::string& flag) { return s.count(flag) > 0; };
+}
+
+// The render command's scene flags after parsing `args` (the named scene's defaults applied by the parse).
+SceneOptions parsed(std::vector<std::string> args) {
+  CLI::App app;
+  SceneOptions o;
+  addSceneOptions(app, o, kRender);
+  std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+  app.parse(args);
+  return o;
 }
 
 TEST(Figures, Figure6IsFiveSpheresFromZeroToPointEight) {
@@ -30,35 +42,38 @@ TEST(Figures, Figure6IsFiveSpheresFromZeroToPointEight) {
 }
 
 TEST(Figures, Figure5DefaultsGiveWayToFlags) {
-  SceneOptions o;
-  o.scene = "figure5";
-  applyNamedSceneDefaults(o, givenSet({}));
-  EXPECT_EQ(o.env, "courtyard");
-  EXPECT_EQ(o.checker, "0,0.55");
-  EXPECT_EQ(o.checkerScale, 8.0f);
-  EXPECT_EQ(shadingFrom(o).roughnessMode, RoughnessMode::Checker);
+  const SceneOptions o = parsed({"--scene", "figure5"});
+  EXPECT_EQ(o.values.model, "figure5");
+  EXPECT_EQ(o.values.env, "courtyard");
+  EXPECT_EQ(o.values.shading.checkerA, 0.0f);
+  EXPECT_EQ(o.values.shading.checkerB, 0.55f);
+  EXPECT_EQ(o.values.shading.checkerScale, 8.0f);
+  EXPECT_EQ(o.values.shading.samples, 512u);  // a one-frame render
+  EXPECT_EQ(o.values.shading.roughnessMode, RoughnessMode::Checker);
   EXPECT_TRUE(o.implied.count("--env") && o.implied.count("--checker"));
 
-  SceneOptions u;
-  u.scene = "figure5";
-  u.env = "builtin";
-  u.roughness = 0.3f;
-  applyNamedSceneDefaults(u, givenSet({"--env", "--roughness"}));
-  EXPECT_EQ(u.env, "builtin");
-  EXPECT_TRUE(u.checker.empty());
-  EXPECT_EQ(shadingFrom(u).roughnessMode, RoughnessMode::Uniform);
+  const SceneOptions u = parsed({"figure5", "--env", "builtin", "--roughness", "0.3", "--samples", "4"});
+  EXPECT_EQ(u.values.env, "builtin");
+  EXPECT_EQ(u.values.shading.roughnessMode, RoughnessMode::Uniform);
+  EXPECT_EQ(u.values.shading.uniformRoughness, 0.3f);
+  EXPECT_EQ(u.values.shading.samples, 4u);
+  EXPECT_FALSE(u.implied.count("--checker"));
 
-  SceneOptions plain;  // not a named scene: untouched
-  applyNamedSceneDefaults(plain, givenSet({}));
-  EXPECT_TRUE(plain.env.empty());
+  const SceneOptions plain = parsed({});  // not a named scene: untouched
+  EXPECT_TRUE(plain.values.env.empty());
   EXPECT_TRUE(plain.implied.empty());
+  EXPECT_EQ(plain.values.windowWidth, 800);  // render's default size
+  EXPECT_EQ(plain.values.windowHeight, 600);
+  EXPECT_THROW(parsed({"figure5", "--scene", "figure6"}), CLI::ValidationError);  // the scene twice
 }
 
 TEST(Figures, Figure6LabelsAndFraming) {
   SceneOptions o;
-  o.scene = "figure6";
+  o.values.model = "figure6";
   applyNamedSceneDefaults(o, givenSet({}));
-  EXPECT_EQ(o.size, "1000x260");
+  EXPECT_EQ(o.values.windowWidth, 1000);
+  EXPECT_EQ(o.values.windowHeight, 260);
+  EXPECT_FALSE(o.implied.count("--size"));  // the viewer keeps its window
   EXPECT_EQ(*o.roughnessSource, RoughnessMode::Material);
   std::vector<FigureLabel> labels = figureLabels(o);
   ASSERT_EQ(labels.size(), 5u);
@@ -84,9 +99,9 @@ TEST(Figures, Figure6LabelsAndFraming) {
   // A wider-than-tall window frames the row from further away.
   EXPECT_GT(fitDistance(o, cam, 16.0 / 9.0), fitDistance(o, cam, 1000.0 / 260.0));
 
-  SceneOptions uniform = o;
-  uniform.roughness = 0.5f;
-  EXPECT_TRUE(figureLabels(uniform).empty());
+  EXPECT_TRUE(figureLabels(parsed({"figure6", "--roughness", "0.5"})).empty());
+  EXPECT_EQ(figureLabels(parsed({"figure6"})).size(), 5u);
+  EXPECT_EQ(parsed({"figure6", "--size", "500x130"}).values.windowWidth, 500);
 
   // Another model in the viewer does not inherit figure6's lens.
   SceneOptions other = sceneOptionsFor(o, "sphere");

@@ -1,16 +1,13 @@
 // recipe.cpp — the screenshot recipe's JSON: writing it, reading it strictly, and turning it into render flags.
 #include "app/cli/recipe.h"
 
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "app/cli/json_file.h"
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {
@@ -19,24 +16,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-// Shortest decimal that reads back as the same float, for flag strings and JSON alike.
-std::string exact(double v) {
-  char buf[40];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-std::string exactF(float v) {
-  char buf[40];
-  for (int digits = 6; digits <= 9; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, double(v));
-    if (std::strtof(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 [[noreturn]] void bad(const std::string& path, const std::string& field, const std::string& what) {
   throw InputError{path + ": " + field + ": " + what};
@@ -51,7 +30,7 @@ const json& member(const json& j, const std::string& path, const char* key, cons
 double number(const json& v, const std::string& path, const std::string& field, double lo, double hi) {
   if (!v.is_number()) bad(path, field, "must be a number");
   double d = v.get<double>();
-  if (!std::isfinite(d) || d < lo || d > hi) bad(path, field, "must be in " + exact(lo) + " .. " + exact(hi));
+  if (!std::isfinite(d) || d < lo || d > hi) bad(path, field, "must be in " + numberText(lo) + " .. " + numberText(hi));
   return d;
 }
 
@@ -68,18 +47,16 @@ void onlyKnown(const json& j, const std::string& path, const std::set<std::strin
     if (!known.count(it.key())) bad(path, where + it.key(), "unknown field");
 }
 
+// The settings, strictly: every key a setting of the table (or "version"), every value good.
 ViewerSettings settingsOf(const json& j, const std::string& path, const std::string& where) {
   if (!j.is_object()) bad(path, where.empty() ? "settings" : where.substr(0, where.size() - 1), "must be an object");
-  std::set<std::string> known;
-  const json defaults = settingsToJson(ViewerSettings{});
-  for (auto it = defaults.begin(); it != defaults.end(); ++it) known.insert(it.key());
+  std::set<std::string> known{"version"};
+  for (const Setting& row : settingTable())
+    if (row.key) known.insert(row.key);
   onlyKnown(j, path, known, where);
-  std::string problems;
-  ViewerSettings s = settingsFromJson(j, ViewerSettings{}, &problems);
-  if (!problems.empty()) {
-    const std::string first = problems.substr(0, problems.find(','));
-    bad(path, where + first, "bad value " + j.at(first).dump());
-  }
+  ViewerSettings s;
+  const std::vector<SettingProblem> problems = readSettings(j, s);
+  if (!problems.empty()) bad(path, where + problems.front().field, problems.front().what);
   return s;
 }
 
@@ -126,35 +103,11 @@ json recipeToJson(const ShotRecipe& r) {
 }
 
 std::string saveRecipe(const std::string& path, const ShotRecipe& r) {
-  fs::path dest(path);
-  fs::path temp = dest.parent_path() / ("." + dest.filename().string() + ".tmp" + std::to_string(::getpid()));
-  std::error_code ec;
-  {
-    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
-    f << recipeToJson(r).dump(2) << "\n";
-    f.flush();
-    if (!f) {
-      fs::remove(temp, ec);
-      return path + ": cannot write the recipe";
-    }
-  }
-  fs::rename(temp, dest, ec);
-  if (ec) {
-    fs::remove(temp, ec);
-    return path + ": cannot write the recipe (" + ec.message() + ")";
-  }
-  return {};
+  return writeFileAtomically(path, recipeToJson(r).dump(2) + "\n", "recipe");
 }
 
 ShotRecipe loadRecipe(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError{path + ": no such file"};
-  if (fs::file_size(path, ec) > (1u << 20)) throw InputError{path + ": larger than 1 MiB, not a settings file"};
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream text;
-  text << f.rdbuf();
-  json j = json::parse(text.str(), nullptr, false);
-  if (j.is_discarded()) throw InputError{path + ": not valid JSON"};
+  const json j = readJsonFile(path, 1u << 20, "settings");
   if (!j.is_object()) throw InputError{path + ": not a JSON object"};
   ShotRecipe r;
   if (!j.contains("settings")) {  // a viewer settings file
@@ -165,47 +118,27 @@ ShotRecipe loadRecipe(const std::string& path) {
       j, path,
       {"diffenv", "image", "device", "width", "height", "accumulatedFrames", "samplesPerPixel", "settings", "camera"},
       "");
-  r.settings = settingsOf(j["settings"], path, "settings.");
+  r.settings = settingsOf(j.at("settings"), path, "settings.");
   if (j.contains("width") || j.contains("height")) {
     r.width = count(member(j, path, "width", ""), path, "width", 1, 16384);
     r.height = count(member(j, path, "height", ""), path, "height", 1, 16384);
   }
-  if (j.contains("accumulatedFrames")) r.frames = count(j["accumulatedFrames"], path, "accumulatedFrames", 1, 10000000);
-  if (j.contains("camera")) r.camera = cameraOf(j["camera"], path);
+  if (j.contains("accumulatedFrames"))
+    r.frames = count(j.at("accumulatedFrames"), path, "accumulatedFrames", 1, 10000000);
+  if (j.contains("camera")) r.camera = cameraOf(j.at("camera"), path);
   for (const char* text : {"diffenv", "image", "device"})
-    if (j.contains(text) && !j[text].is_string()) bad(path, text, "must be a string");
-  if (j.contains("image")) r.image = j["image"].get<std::string>();
-  if (j.contains("device")) r.device = j["device"].get<std::string>();
+    if (j.contains(text) && !j.at(text).is_string()) bad(path, text, "must be a string");
+  if (j.contains("image")) r.image = j.at("image").get<std::string>();
+  if (j.contains("device")) r.device = j.at("device").get<std::string>();
   return r;
 }
 
 void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneOptions& scene, uint32_t& frames,
                  std::optional<OrbitCamera>& camera) {
   auto has = [&](const char* name) { return given.count(name) > 0; };
-  const ViewerSettings& s = r.settings;
-  const ShadingSettings& sh = s.shading;
-  if (!has("scene")) scene.scene = s.model;
-  if (!has("--env")) scene.env = s.env;
-  if (!has("--size"))
-    scene.size = r.width ? std::to_string(r.width) + "x" + std::to_string(r.height)
-                         : std::to_string(s.windowWidth) + "x" + std::to_string(s.windowHeight);
-  if (!has("--roughness") && !has("--checker")) {
-    scene.roughness.reset();
-    scene.checker.clear();
-    if (sh.roughnessMode == RoughnessMode::Uniform) scene.roughness = sh.uniformRoughness;
-    if (sh.roughnessMode == RoughnessMode::Checker) scene.checker = exactF(sh.checkerA) + "," + exactF(sh.checkerB);
-  }
-  if (!has("--checker-scale")) scene.checkerScale = sh.checkerScale;
-  if (!has("--method")) scene.method = methodName(sh.method);
-  if (!has("--samples")) scene.samples = sh.samples;
-  if (!has("--seed")) scene.seed = sh.seed;
-  if (!has("--no-background")) scene.noBackground = !sh.background;
-  if (!has("--luminance-clamp")) scene.luminanceClamp = sh.luminanceClamp;
-  if (!has("--env-rotation")) scene.envRotation = sh.envRotationDeg;
-  if (!has("--no-normal-maps")) scene.noNormalMaps = !sh.normalMaps;
-  if (!has("--tint")) scene.tint = tintName(sh.tint);
-  if (!has("--exposure")) scene.exposure = s.display.exposureEv;
-  if (!has("--tonemap")) scene.tonemap = tonemapName(s.display.tonemap);
+  ViewerSettings s = applyFlags(r.settings, scene, given);  // the flags given win over the file
+  if (!has("--size") && r.width) s.windowWidth = int(r.width), s.windowHeight = int(r.height);  // the image's size
+  scene.values = s;
   if (!has("--frames") && r.frames) frames = r.frames;
   if (!has("--camera") && r.camera) camera = r.camera;
   // The split view, unless --method asks for one estimator.

@@ -39,12 +39,14 @@ nlohmann::json recipeToJson(const ShotRecipe& r);
 std::string saveRecipe(const std::string& path, const ShotRecipe& r);
 
 // Reads a recipe, or a viewer settings file (the recipe's "settings" object on its own). Strict: an
-// unknown field or a bad value throws InputError "FILE: FIELD: what is wrong" (one line).
+// unknown field or a bad value throws InputError "FILE: FIELD: what is wrong" (one line; a setting's value
+// is checked as its row in app/cli/settings_table.cpp says, the same as everywhere else).
 ShotRecipe loadRecipe(const std::string& path);
 
-// The render command's scene flags and frames from a recipe: every value the recipe holds, except where
-// the user gave the flag (`given`, names as givenSceneFlags reports them; "--frames" for the frames).
-// Also sets `camera` to the recipe's exact camera unless --camera was given.
+// The render command's settings and frames from a recipe: every value the recipe holds, except where the
+// user gave the flag (`given`, names as givenSceneFlags reports them; "--frames" for the frames); the image
+// size is the recipe's (a settings file: its window size). Also sets `camera` to the recipe's exact camera
+// unless --camera was given, and the split view unless --method was.
 void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneOptions& scene, uint32_t& frames,
                  std::optional<OrbitCamera>& camera);
 

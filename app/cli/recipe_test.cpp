@@ -97,9 +97,10 @@ TEST(Recipe, ReadsTheViewersSettingsFile) {
   uint32_t frames = 1;
   std::optional<OrbitCamera> cam;
   applyRecipe(r, {}, o, frames, cam);
-  EXPECT_EQ(o.size, "640x480");  // a settings file: its window size
-  ASSERT_TRUE(o.roughness);
-  EXPECT_EQ(*o.roughness, 0.3f);
+  EXPECT_EQ(o.values.windowWidth, 640);  // a settings file: its window size
+  EXPECT_EQ(o.values.windowHeight, 480);
+  EXPECT_EQ(o.values.shading.roughnessMode, RoughnessMode::Uniform);
+  EXPECT_EQ(o.values.shading.uniformRoughness, 0.3f);
   EXPECT_FALSE(cam);
 }
 
@@ -124,7 +125,10 @@ TEST(Recipe, UnknownAndBadFieldsAreNamed) {
   expectError(k.dump(), "settings.roughnes: unknown field");
   k = j;
   k["settings"]["method"] = "fastest";
-  expectError(k.dump(), "settings.method: bad value \"fastest\"");
+  expectError(k.dump(), "settings.method: 'fastest' is not one of paper, stratified, filtered, prefiltered");
+  k = j;
+  k["settings"]["samples"] = true;  // no number from a boolean
+  expectError(k.dump(), "settings.samples: must be a whole number in 1 .. 65536");
   k = j;
   k["camera"]["pitchDeg"] = 120;
   expectError(k.dump(), "camera.pitchDeg: must be in -90 .. 90");
@@ -146,19 +150,19 @@ TEST(Recipe, UnknownAndBadFieldsAreNamed) {
 TEST(Recipe, FlagsGivenOverrideTheFile) {
   const ShotRecipe r = sample();
   SceneOptions o;
-  o.roughness = 0.7f;   // the user's --roughness
-  o.samples = 4;        // the user's --samples
-  uint32_t frames = 3;  // the user's --frames
+  o.values.shading.uniformRoughness = 0.7f;  // the user's --roughness
+  o.values.shading.samples = 4;              // the user's --samples
+  uint32_t frames = 3;                       // the user's --frames
   std::optional<OrbitCamera> cam;
   applyRecipe(r, {"--roughness", "--samples", "--frames"}, o, frames, cam);
-  ASSERT_TRUE(o.roughness);
-  EXPECT_EQ(*o.roughness, 0.7f);
-  EXPECT_TRUE(o.checker.empty());
-  EXPECT_EQ(o.samples, 4u);
+  EXPECT_EQ(o.values.shading.roughnessMode, RoughnessMode::Uniform);  // --roughness selects the uniform source
+  EXPECT_EQ(o.values.shading.uniformRoughness, 0.7f);
+  EXPECT_EQ(o.values.shading.samples, 4u);
   EXPECT_EQ(frames, 3u);
-  EXPECT_EQ(o.method, "stratified");  // not given: the file's
-  EXPECT_EQ(o.tonemap, "reinhard");
-  EXPECT_EQ(o.size, "320x200");
+  EXPECT_EQ(o.values.shading.method, uint32_t(DE_METHOD_STRATIFIED));  // not given: the file's
+  EXPECT_EQ(o.values.display.tonemap, uint32_t(DE_TONEMAP_REINHARD));
+  EXPECT_EQ(o.values.windowWidth, 320);  // the recipe's image size
+  EXPECT_EQ(o.values.windowHeight, 200);
   ASSERT_TRUE(cam);
   EXPECT_EQ(cam->yawDeg, 47.25);
 
@@ -168,8 +172,9 @@ TEST(Recipe, FlagsGivenOverrideTheFile) {
   applyRecipe(r, {"--camera"}, p, frames, cam);
   EXPECT_FALSE(cam);  // --camera given: the flag's camera, not the file's
   EXPECT_EQ(frames, 24u);
-  EXPECT_EQ(p.checker, "0.1,0.55");  // floats written back exactly
-  EXPECT_FALSE(p.roughness);
+  EXPECT_EQ(p.values.shading.roughnessMode, RoughnessMode::Checker);
+  EXPECT_EQ(p.values.shading.checkerA, 0.1f);  // floats exactly
+  EXPECT_EQ(p.values.shading.checkerB, 0.55f);
 }
 
 // A screenshot of the split view renders with its split (both estimators), unless --method picks one.

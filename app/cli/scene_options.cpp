@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/cli/figures.h"
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 #include "renderer/core/strings.h"
 #include "renderer/io/gltf_loader.h"
@@ -37,44 +38,15 @@ std::vector<double> parseNumbers(const std::string& flag, const std::string& s, 
   return out;
 }
 
-void checkUnit(const std::string& flag, double v) {
-  if (!(v >= 0.0 && v <= 1.0)) throw InputError{flag + ": roughness " + std::to_string(v) + " is outside [0, 1]"};
-}
-
 }  // namespace
 
-void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
-  // Every scene flag is in the group "Scene": its own part of --help, and how givenSceneFlags finds them.
+void addSceneOptions(CLI::App& app, SceneOptions& o, unsigned command) {
+  // Every scene flag is in the group "Scene": its own part of --help.
+  if (command != kViewer) o.values.windowWidth = 800, o.values.windowHeight = 600;  // render's default size
+  addSettingFlags(app, o.values, command, kSceneFlagGroup);
   auto scene = [](CLI::Option* opt) { return opt->group(kSceneFlagGroup); };
-  if (positionalScene) scene(app.add_option("scene", o.scene, "a .gltf/.glb model, or 'sphere' (default)"));
-  scene(app.add_option("--env", o.env,
-                       "environment: Radiance .hdr or OpenEXR lat-long file, or an installed name "
-                       "(e.g. courtyard); default: the built-in one"));
-  scene(app.add_option("--size", o.size, "image size WxH (default 800x600)"));
-  scene(app.add_option("--roughness", o.roughness, "uniform roughness t in [0, 1] everywhere"));
-  scene(app.add_option("--checker", o.checker, "checker of two roughness values A,B over the UVs (the paper's fig 5)"));
-  scene(app.add_option("--checker-scale", o.checkerScale, "checker squares per UV unit (default 8)"));
   scene(app.add_option("--camera", o.camera,
                        "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)"));
-  scene(app.add_option("--exposure", o.exposure, "exposure in EV for tone-mapped output (default 0)"));
-  scene(app.add_option("--tonemap", o.tonemap, "tone curve: " + joinNames(kTonemapNames) + " (default aces)"))
-      ->transform(tonemapNames());
-  scene(app.add_option("--method", o.method, "estimator: paper (default), stratified, filtered, prefiltered"))
-      ->transform(CLI::IsMember(kMethodNames, CLI::ignore_case));
-  scene(app.add_option("--samples", o.samples, "cone samples per pixel per frame (default 16)"))
-      ->check(CLI::Range(1u, 65536u));
-  scene(app.add_option("--seed", o.seed, "seed of the sample sequence (default 1)"));
-  scene(app.add_flag("--no-background", o.noBackground, "black background (alpha 0) instead of the environment"));
-  scene(app.add_option("--env-rotation", o.envRotation,
-                       "turn the environment about +Y by DEG degrees (the lookup for direction d reads the map at "
-                       "R_y(-DEG) d; default 0)"));
-  scene(app.add_option("--luminance-clamp", o.luminanceClamp, "cap each sample's luminance (0: off, the default)"));
-  scene(app.add_flag("--no-normal-maps", o.noNormalMaps,
-                     "ignore the materials' normal maps (they are not even opened), to compare with and without"));
-  scene(app.add_option("--tint", o.tint,
-                       "none (default: the paper's model, the reflection alone) or basecolor (the reflection times "
-                       "the material's base colour, factor x texture)"))
-      ->transform(CLI::IsMember(kTintNames, CLI::ignore_case));
   scene(app.add_option("--pyramid", o.pyramid,
                        "prefiltered method's pyramid: nodes=N,density=D,tolerance=E,build=auto|cpu|gpu "
                        "(grid nodes per cone half-angle, quadrature nodes per texel, level spacing error; default "
@@ -84,31 +56,27 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, bool positionalScene) {
                        "override), or what SCENE takes"));
   // After parsing (the option values are stored by then): --scene vs SCENE, then a named scene's defaults.
   CLI::App* self = &app;
-  app.final_callback([self, &o, positionalScene] {
+  app.final_callback([self, &o] {
     auto given = [self](const std::string& name) {
       const CLI::Option* opt = self->get_option_no_throw(name);
       return opt && opt->count() > 0;
     };
     if (given("--scene")) {
-      if (positionalScene && given("scene") && o.scene != o.sceneFlag)
-        throw CLI::ValidationError("--scene", "the scene is given twice ('" + o.scene + "' and '" + o.sceneFlag + "')");
-      o.scene = o.sceneFlag;
+      if (given("scene") && o.values.model != o.sceneFlag)
+        throw CLI::ValidationError("--scene",
+                                   "the scene is given twice ('" + o.values.model + "' and '" + o.sceneFlag + "')");
+      o.values.model = o.sceneFlag;
       o.implied.insert("scene");
     }
     applyNamedSceneDefaults(o, given);
   });
 }
 
-CLI::IsMember tonemapNames() {
-  std::vector<std::string> names(kTonemapNames.begin(), kTonemapNames.end());
-  names.push_back("none");  // = clamp
-  return CLI::IsMember(names, CLI::ignore_case);
-}
-
 std::set<std::string> givenSceneFlags(const CLI::App& app) {
   std::set<std::string> given;
   for (const CLI::Option* opt : app.get_options())
-    if (opt->get_group() == kSceneFlagGroup && opt->count() > 0) given.insert(opt->get_name());
+    if ((opt->get_group() == kSceneFlagGroup || findSettingFlag(opt->get_name())) && opt->count() > 0)
+      given.insert(opt->get_name());
   return given;
 }
 
@@ -120,6 +88,8 @@ Size parseSize(const std::string& s) {
   if (w < 1 || h < 1 || w > 16384 || h > 16384) throw InputError{"--size: " + s + " is outside 1x1 .. 16384x16384"};
   return {w, h};
 }
+
+Size sizeOf(const ViewerSettings& s) { return {uint32_t(s.windowWidth), uint32_t(s.windowHeight)}; }
 
 Scene loadSceneOption(const std::string& scene) { return loadSceneOption(scene, SceneContent{}); }
 
@@ -157,60 +127,11 @@ Environment loadEnvironmentOption(const std::string& env) {
   return r.take();
 }
 
-ShadingSettings shadingFrom(const SceneOptions& o) {
-  ShadingSettings s;
-  if (o.roughness && !o.checker.empty()) throw InputError{"--roughness and --checker exclude each other"};
-  if (o.roughness) {
-    checkUnit("--roughness", *o.roughness);
-    s.roughnessMode = RoughnessMode::Uniform;
-    s.uniformRoughness = *o.roughness;
-  }
-  if (!o.checker.empty()) {
-    auto ab = parseNumbers("--checker", o.checker, 2);
-    checkUnit("--checker", ab[0]);
-    checkUnit("--checker", ab[1]);
-    s.roughnessMode = RoughnessMode::Checker;
-    s.checkerA = float(ab[0]);
-    s.checkerB = float(ab[1]);
-  }
-  if (!(std::isfinite(o.checkerScale) && o.checkerScale > 0.0f && o.checkerScale <= 1e6f))
-    throw InputError{"--checker-scale: must be a positive number of squares per UV unit"};
-  s.checkerScale = o.checkerScale;
-  std::optional<uint32_t> method = methodFromName(o.method);
-  if (!method) throw InputError{"--method: '" + o.method + "' is not one of " + joinNames(kMethodNames)};
-  s.method = *method;
-  s.samples = o.samples;
-  s.seed = o.seed;
-  s.background = !o.noBackground;
-  if (!(std::isfinite(o.luminanceClamp) && o.luminanceClamp >= 0.0f))
-    throw InputError{"--luminance-clamp: must be a non-negative number (0 = off)"};
-  s.luminanceClamp = o.luminanceClamp;
-  if (!std::isfinite(o.envRotation) || std::fabs(o.envRotation) > 1e6)
-    throw InputError{"--env-rotation: must be a number of degrees in -1e6 .. 1e6"};
-  s.envRotationDeg = float(wrapDegrees(o.envRotation));  // wrapped in double first: 3600.5 stays 0.5 exactly
-  s.normalMaps = !o.noNormalMaps;
-  std::optional<uint32_t> tint = tintFromName(o.tint);
-  if (!tint) throw InputError{"--tint: '" + o.tint + "' is not one of " + joinNames(kTintNames)};
-  s.tint = *tint;
-  return s;
-}
-
 SceneContent contentFrom(const ShadingSettings& s) {
   SceneContent c;
   c.normalMaps = s.normalMaps;
   c.baseColor = s.tint == DE_TINT_BASECOLOR;
   return c;
-}
-
-DisplaySettings displayFrom(const SceneOptions& o) {
-  DisplaySettings d;
-  if (!(std::isfinite(o.exposure) && std::fabs(o.exposure) <= 40.0f))
-    throw InputError{"--exposure: must be in -40 .. 40 EV"};
-  d.exposureEv = o.exposure;
-  std::optional<uint32_t> tonemap = tonemapFromName(o.tonemap);
-  if (!tonemap) throw InputError{"--tonemap: '" + o.tonemap + "' is not one of " + joinNames(kTonemapNames)};
-  d.tonemap = *tonemap;
-  return d;
 }
 
 PyramidQuality pyramidFrom(const SceneOptions& o) { return parsePyramidQuality(o.pyramid); }

@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/recipe.h"
+#include "app/cli/settings.h"
 #include "app/demo/layout.h"
 #include "app/demo/timeline.h"
-#include "app/cli/settings.h"
 
 namespace diffenv {
 namespace {
@@ -68,6 +68,7 @@ struct RenderInputs {
 };
 RenderInputs renderInputs(const std::string& file) {
   RenderInputs in;
+  in.scene.values.windowWidth = 800, in.scene.values.windowHeight = 600;  // render's default size
   applyRecipe(loadRecipe(file), {}, in.scene, in.frames, in.camera);
   return in;
 }
@@ -76,12 +77,13 @@ void expectRender(const std::string& name) {
   SCOPED_TRACE(name);
   const json e = expected("render:" + name);
   const RenderInputs in = renderInputs(kDir + name);
-  EXPECT_EQ(in.scene.scene, e.at("scene"));
-  EXPECT_EQ(in.scene.env, e.at("env"));
-  EXPECT_EQ(in.scene.size, e.at("size"));
+  const ViewerSettings& v = in.scene.values;
+  EXPECT_EQ(v.model, e.at("scene"));
+  EXPECT_EQ(v.env, e.at("env"));
+  EXPECT_EQ(std::to_string(v.windowWidth) + "x" + std::to_string(v.windowHeight), e.at("size"));
   EXPECT_EQ(in.frames, e.at("frames").get<uint32_t>());
-  expectShading(shadingFrom(in.scene), e.at("shading"), false, name);
-  const DisplaySettings d = displayFrom(in.scene);
+  expectShading(v.shading, e.at("shading"), false, name);
+  const DisplaySettings& d = v.display;
   EXPECT_EQ(d.exposureEv, asFloat(e.at("exposure")));
   EXPECT_EQ(d.tonemap, e.at("tonemap").get<uint32_t>());
   ASSERT_EQ(in.camera.has_value(), e.contains("camera"));

@@ -155,17 +155,16 @@ HeadlessPlan planHeadlessDemo(const HeadlessDemoOptions& o, EnvCache& envs) {
   p.accumulate = std::max(1u, d.accumulate);
   if (o.frames > kMaxDemoFrames) throw InputError{"--frames: must be at most " + std::to_string(kMaxDemoFrames)};
   p.frames = o.frames ? o.frames : uint32_t(std::max(1.0, std::ceil(p.timeline.duration() * p.fps - 1e-9)));
-  // The size: --size, a named scene's own, else 1280x720.
+  // The size: --size, a named scene's own, else the viewer's default window (1280x720).
   p.scene = o.scene;
-  if (!o.given.count("--size") && p.scene.size == SceneOptions{}.size) p.scene.size = kDemoHeadlessSize;
-  p.size = parseSize(p.scene.size);
-  p.base = shadingFrom(p.scene);
-  p.display = displayFrom(p.scene);
+  p.size = sizeOf(p.scene.values);
+  p.base = p.scene.values.shading;
+  p.display = p.scene.values.display;
   if (!d.video.empty()) p.ffmpeg = checkVideoOutput(d.video);
-  p.model = loadSceneOption(p.scene.scene, contentFrom(p.base));
+  p.model = loadSceneOption(p.scene.values.model, contentFrom(p.base));
   p.home = cameraFrom(p.scene, p.model, double(p.size.width) / double(p.size.height));
-  p.envs = knownEnvironments(p.scene.env);
-  const std::string& userEnv = p.scene.env;
+  p.envs = knownEnvironments(p.scene.values.env);
+  const std::string& userEnv = p.scene.values.env;
   if (!userEnv.empty()) {  // a bad --env fails now, not minutes in (knownEnvironments lists it by its stem)
     KnownEnv user{userEnv, userEnv};
     const std::string stem = userEnv == "builtin" ? "builtin" : fs::path(userEnv).stem().string();
@@ -210,7 +209,7 @@ void renderHeadlessDemo(const HeadlessDemoOptions& o, const HeadlessPlan& p, Env
   std::string shownEnv;
   Progress progress{p.frames};
   for (uint32_t i = 0; i < p.frames; ++i) {
-    const DemoFrame f = evaluateTimeline(p.timeline, p.envs, p.scene.env, double(i) / p.fps);
+    const DemoFrame f = evaluateTimeline(p.timeline, p.envs, p.scene.values.env, double(i) / p.fps);
     if (f.env.spec != shownEnv) {
       setEnvironment(r, envs.get(f.env));
       shownEnv = f.env.spec;

@@ -26,7 +26,6 @@ struct DemoOptions {
 };
 
 inline constexpr double kDefaultDemoFps = 30.0;
-inline constexpr const char* kDemoHeadlessSize = "1280x720";
 
 // Adds --demo, --headless, --fps, -o, --video, --timeline, --force, --accumulate to the viewer's command line.
 void addDemoOptions(CLI::App& app, DemoOptions& o);

@@ -12,6 +12,7 @@
 #include "app/bench/bench.h"
 #include "app/cli/commands.h"
 #include "app/cli/recipe.h"
+#include "app/cli/settings_table.h"
 #include "app/demo/demo.h"
 #include "app/demo/player.h"
 #include "app/viewer/viewer.h"
@@ -63,7 +64,7 @@ struct Commands {
 void addRender(CLI::App& app, Commands& c) {
   RenderOptions& o = c.render;
   c.renderCmd = app.add_subcommand("render", "render a scene headless to a PNG (tone-mapped) or EXR (linear)");
-  addSceneOptions(*c.renderCmd, o.scene);
+  addSceneOptions(*c.renderCmd, o.scene, kRender);
   c.renderCmd->add_option("-o,--output", o.output, "output .png or .exr")->required();
   c.renderCmd->add_option("--frames", o.frames, "frames accumulated into a running mean (default 1)")
       ->check(CLI::Range(1u, 10000000u));
@@ -95,7 +96,7 @@ void addReference(CLI::App& app, Commands& c) {
   ReferenceCommandOptions& o = c.ref;
   c.refCmd =
       app.add_subcommand("reference", "compute the exact expectation of the paper's kernel per pixel on the CPU");
-  addSceneOptions(*c.refCmd, o.scene);
+  addSceneOptions(*c.refCmd, o.scene, kReference);
   c.refCmd->add_option("-o,--output", o.output, "output .exr (or .png)")->required();
   c.refCmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   c.refCmd->add_option("--density", o.density, "quadrature nodes per texel spacing (default 2)");
@@ -107,9 +108,7 @@ void addCompare(CLI::App& app, Commands& c) {
   c.cmpCmd = app.add_subcommand("compare", "print RMSE (linear) and PSNR (tone-mapped) between two images");
   c.cmpCmd->add_option("a", o.a, "first image")->required();
   c.cmpCmd->add_option("b", o.b, "second image")->required();
-  c.cmpCmd->add_option("--exposure", o.display.exposure, "exposure in EV for the tone mapping (default 0)");
-  c.cmpCmd->add_option("--tonemap", o.display.tonemap, "tone curve: " + joinNames(kTonemapNames) + " (default aces)")
-      ->transform(tonemapNames());
+  addSettingFlags(*c.cmpCmd, o.settings, kCompare, "");  // --exposure, --tonemap
   c.cmpCmd->add_option("--min-psnr", o.minPsnr, "fail (exit 1, a FAIL: line) when the PSNR in dB is below P")
       ->check(CLI::Range(0.0, 1000.0));
   c.cmpCmd->add_option("--max-rmse", o.maxRmse, "fail (exit 1, a FAIL: line) when the linear RMSE is above R")
@@ -129,7 +128,7 @@ void addCompare(CLI::App& app, Commands& c) {
 // No subcommand: the interactive viewer, with the same scene flags (they override the settings file).
 void addViewer(CLI::App& app, Commands& c) {
   ViewerOptions& o = c.viewer;
-  addSceneOptions(app, o.scene);
+  addSceneOptions(app, o.scene, kViewer);  // and the viewer's settings: --hide-panel, --no-frame-budget, ...
   app.add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
   app.add_option("--frames", o.frames, "viewer: stop accumulating after K frames (default 4096)")
       ->check(CLI::Range(0u, 10000000u));
@@ -143,15 +142,10 @@ void addViewer(CLI::App& app, Commands& c) {
                  "viewer: hot-reload shaders from this folder (default: the source tree's)");
   app.add_flag("--no-hot-reload", o.noHotReload, "viewer: do not watch the shader folder");
   app.add_flag("--vsync", o.vsync, "viewer: FIFO presentation instead of mailbox/immediate");
-  app.add_flag("--hide-panel", o.hidePanel, "viewer: start with the panel hidden (H toggles it)");
   app.add_flag("-v,--verbose", o.verbose, "viewer: status lines on stderr");
   app.add_option("--frame-target", o.frameTargetText,
                  "viewer: the frame budget's target interval in ms while the view moves (default 33; "
                  "--benchmark-interaction also takes `mirror`: the mirror frame measured first)");
-  app.add_flag("--no-frame-budget", o.noFrameBudget,
-               "viewer: no frame budget (the preview scale while dragging, the chosen estimator always)");
-  app.add_flag("--pin-estimator", o.pinEstimator,
-               "viewer: the frame budget keeps the chosen estimator while moving (--method pins it too)");
   app.add_flag("--benchmark-interaction", o.benchmark,
                "viewer: play a fixed input script (orbit, slider sweep, still, checker) and write -o DIR/frames.csv "
                "and summary.json; exits 0");
@@ -195,8 +189,8 @@ int dispatch(const CLI::App& app, Commands& c, int argc, char** argv) {
     checkDemoOptions(d);
     if (!d.enabled) return runViewer(v);
     if (v.benchmark) throw InputError{"--benchmark-interaction and --demo cannot be combined"};
-    if (d.headless) return runDemoHeadless({v.scene, v.given, v.frames, v.device, d});  // no window
-    const std::unique_ptr<ViewerDriver> demo = createDemoPlayer(d, v.scene.env);  // the demo drives the viewer
+    if (d.headless) return runDemoHeadless({v.scene, v.given, v.frames, v.device, d});   // no window
+    const std::unique_ptr<ViewerDriver> demo = createDemoPlayer(d, v.scene.values.env);  // the demo drives the viewer
     return runViewer(v, demo.get());
   });
 }

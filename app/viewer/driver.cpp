@@ -62,7 +62,7 @@ void drawBoxedLine(ImDrawList* dl, ImFont* font, const OverlayText& l, float toW
 void drawLabels(ViewerSession& s, ImDrawList* dl, ImFont* font, float fbW, float fbH, float toWindow) {
   if (s.settings.shading.roughnessMode != RoughnessMode::Material || !isNamedScene(s.settings.model)) return;
   SceneOptions o;
-  o.scene = s.settings.model;
+  o.values.model = s.settings.model;
   const std::vector<FigureLabel> labels = figureLabels(o);
   if (labels.empty()) return;
   const uint32_t tw = std::max(1u, s.renderer.target.width), th = std::max(1u, s.renderer.target.height);

@@ -136,7 +136,7 @@ OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std:
 
 namespace {
 
-// --frame-target MS|mirror, --no-frame-budget, --pin-estimator over the saved frame budget.
+// --frame-target MS|mirror over the saved frame budget (and the flags' --no-frame-budget).
 void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
   if (!o.frameTargetText.empty()) {
     if (o.frameTargetText == "mirror") {
@@ -151,12 +151,10 @@ void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
       o.frameTargetMs = float(v);
     }
   }
-  if (o.noFrameBudget && (o.frameTargetMs || o.frameTargetMirror))
+  if (o.given.count("--no-frame-budget") && (o.frameTargetMs || o.frameTargetMirror))
     throw InputError{"--no-frame-budget and --frame-target cannot be combined"};
   if (o.frameTargetMs) b.targetMs = *o.frameTargetMs;
   if (o.frameTargetMs || o.frameTargetMirror) b.enabled = true;
-  if (o.noFrameBudget) b.enabled = false;
-  if (o.pinEstimator) b.pinEstimator = true;
 }
 
 }  // namespace
@@ -167,9 +165,8 @@ int runViewer(const ViewerOptions& given0, ViewerDriver* driver) {
   std::shared_ptr<InteractionBench> bench = o.benchmark ? createInteractionBench(o) : nullptr;
   // A driven viewer (the demo) and the benchmark neither read nor write the settings file: they start from
   // the defaults and leave no trace.
-  std::string path = o.noSettings || driver || o.benchmark
-                         ? ""
-                         : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
+  std::string path =
+      o.noSettings || driver || o.benchmark ? "" : (o.settingsPath.empty() ? defaultSettingsPath() : o.settingsPath);
   ViewerSettings saved;
   if (!path.empty()) {
     std::string warning;
@@ -183,7 +180,6 @@ int runViewer(const ViewerOptions& given0, ViewerDriver* driver) {
   applyBudgetFlags(o, settings.budget);
   if (o.scene.roughnessSource && !o.given.count("--roughness") && !o.given.count("--checker"))
     settings.shading.roughnessMode = *o.scene.roughnessSource;
-  if (o.hidePanel) settings.showPanel = false;
   if (!o.screenshot.empty()) checkOutputPath(o.screenshot);
   if (o.quitAfterScreenshot && o.screenshot.empty())
     throw InputError{"--quit-after-screenshot needs --screenshot PATH"};
@@ -191,8 +187,8 @@ int runViewer(const ViewerOptions& given0, ViewerDriver* driver) {
     std::printf("%s\n", settingsToJson(settings).dump(2).c_str());
     return 0;
   }
-  shaderDirFor(o);       // a bad --shader-dir is a usage error, before any window opens
-  pyramidFrom(o.scene);  // so is a bad --pyramid
+  shaderDirFor(o);             // a bad --shader-dir is a usage error, before any window opens
+  pyramidFrom(o.scene);        // so is a bad --pyramid
   if (driver) driver->open();  // so is a bad timeline
 
   std::string why = initGlfw();

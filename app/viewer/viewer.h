@@ -22,14 +22,12 @@ struct ViewerOptions {
   bool printSettings = false;  // print the effective settings as JSON and exit
   std::string shaderDir;       // hot reload source; "" = DIFFENV_SHADER_DIR when it exists
   bool noHotReload = false;
-  bool vsync = false;  // FIFO instead of MAILBOX/IMMEDIATE
-  bool hidePanel = false;
+  bool vsync = false;    // FIFO instead of MAILBOX/IMMEDIATE
   bool verbose = false;  // status lines on stderr (start, swapchain changes, loads)
-  // The frame budget (app/viewer/budget.h); unset: the settings file's.
+  // The frame budget's target (app/viewer/budget.h); unset: the settings file's. (--no-frame-budget and
+  // --pin-estimator are settings flags: app/cli/settings_table.cpp.)
   std::string frameTargetText;         // --frame-target MS|mirror, parsed by runViewer
   std::optional<float> frameTargetMs;  // --frame-target MS
-  bool noFrameBudget = false;          // --no-frame-budget
-  bool pinEstimator = false;           // --pin-estimator: keep the estimator while moving
   // --benchmark-interaction -o DIR: plays a fixed input script in the window and writes DIR/frames.csv
   // and DIR/summary.json (app/viewer/interaction_bench.h); never reads or writes the settings file.
   bool benchmark = false;
