@@ -63,6 +63,7 @@ std::string numberText(double v) {
 class SettingValue {
  public:
   virtual ~SettingValue() = default;
+  virtual SettingKind kind() const = 0;
   virtual json write(const ViewerSettings& s) const = 0;
   virtual std::string read(const json& v, ViewerSettings& s) const = 0;  // "" or what is wrong
   virtual void copy(const ViewerSettings& from, ViewerSettings& to) const = 0;
@@ -110,6 +111,7 @@ std::optional<long long> parseWhole(const std::string& t) {
 class NumberValue final : public SettingValue {
  public:
   NumberValue(Field<float> f, Interval r, double (*normalize)(double)) : f_(f), r_(r), normalize_(normalize) {}
+  SettingKind kind() const override { return SettingKind::Number; }
   json write(const ViewerSettings& s) const override { return shortestFloat(at(f_, s)); }
   std::string read(const json& v, ViewerSettings& s) const override {
     if (!v.is_number() || !r_.contains(v.get<double>())) return "must be " + domain();
@@ -156,6 +158,7 @@ template <class T>
 class WholeValue final : public SettingValue {
  public:
   WholeValue(Field<T> f, long long lo, long long hi) : f_(f), lo_(lo), hi_(hi) {}
+  SettingKind kind() const override { return SettingKind::Whole; }
   json write(const ViewerSettings& s) const override { return at(f_, s); }
   std::string read(const json& v, ViewerSettings& s) const override {
     const bool whole = v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi_));
@@ -185,6 +188,7 @@ class WholeValue final : public SettingValue {
 class BoolValue final : public SettingValue {
  public:
   BoolValue(Field<bool> f, bool flagSets) : f_(f), flagSets_(flagSets) {}
+  SettingKind kind() const override { return SettingKind::Bool; }
   json write(const ViewerSettings& s) const override { return at(f_, s); }
   std::string read(const json& v, ViewerSettings& s) const override {
     if (!v.is_boolean()) return "must be " + domain();
@@ -211,6 +215,7 @@ class ChoiceValue final : public SettingValue {
   using Alias = ChoiceAlias;
   ChoiceValue(Field<T> f, std::span<const char* const> names, std::vector<Alias> aliases = {})
       : f_(f), names_(names), aliases_(std::move(aliases)) {}
+  SettingKind kind() const override { return SettingKind::Choice; }
   json write(const ViewerSettings& s) const override {
     const uint32_t i = uint32_t(at(f_, s));
     return names_[i < names_.size() ? i : 0];
@@ -246,6 +251,7 @@ class ChoiceValue final : public SettingValue {
 class TextValue final : public SettingValue {
  public:
   TextValue(Field<std::string> f, bool nonEmpty) : f_(f), nonEmpty_(nonEmpty) {}
+  SettingKind kind() const override { return SettingKind::Text; }
   json write(const ViewerSettings& s) const override { return at(f_, s); }
   std::string read(const json& v, ViewerSettings& s) const override {
     if (!v.is_string() || (nonEmpty_ && v.get<std::string>().empty())) return "must be " + domain();
@@ -266,6 +272,7 @@ class PairValue final : public SettingValue {
   PairValue(std::shared_ptr<const SettingValue> a, std::shared_ptr<const SettingValue> b, const char* separators,
             const char* form)
       : a_(std::move(a)), b_(std::move(b)), separators_(separators), form_(form) {}
+  SettingKind kind() const override { return SettingKind::Pair; }
   json write(const ViewerSettings& s) const override { return json::array({a_->write(s), b_->write(s)}); }
   std::string read(const json& v, ViewerSettings& s) const override {
     ViewerSettings t = s;
@@ -595,6 +602,7 @@ std::string Setting::domain() const { return value->domain(); }
 std::string Setting::readFlagText(const std::string& text, ViewerSettings& s) const {
   return value->read(value->fromText(text), s);
 }
+SettingKind Setting::kind() const { return value->kind(); }
 bool Setting::isSwitch() const { return value->isSwitch(); }
 bool Setting::switchSets() const { return value->switchValue(); }
 

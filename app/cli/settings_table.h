@@ -53,6 +53,9 @@ struct TimelineField {
   bool adds = false;  // the demo adds it to the viewer's (or the command line's) value instead of replacing it
 };
 
+// What kind of value a setting holds.
+enum class SettingKind { Number, Whole, Bool, Choice, Text, Pair };
+
 class SettingValue;  // the type of a setting: what it accepts, how it is read and written (settings_table.cpp)
 using SettingValuePtr = std::shared_ptr<const SettingValue>;
 
@@ -102,6 +105,7 @@ struct Setting {
   std::string read(const nlohmann::json& v, ViewerSettings& s) const;  // "" or what is wrong (s unchanged then)
   // The flag's text, read as the JSON value it stands for ("0.3" as 0.3, "0,0.6" as [0, 0.6]).
   std::string readFlagText(const std::string& text, ViewerSettings& s) const;
+  SettingKind kind() const;
   bool isSwitch() const;    // a flag without a value (--no-background, --pin-estimator)
   bool switchSets() const;  // what such a flag sets the field to (false for a --no-X flag)
   void copy(const ViewerSettings& from, ViewerSettings& to) const;  // this setting's field(s) only

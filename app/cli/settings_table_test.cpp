@@ -86,14 +86,14 @@ TEST(SettingTable, KeysAndFlagsAreUniqueAndEveryRowSaysWhatItIs) {
   for (const Setting& row : settingTable()) {
     EXPECT_TRUE(row.key || row.flag);
     ASSERT_TRUE(row.value);
-    if (row.key) EXPECT_TRUE(keys.insert(row.key).second) << row.key;
+    if (row.key) { EXPECT_TRUE(keys.insert(row.key).second) << row.key; }
     if (row.flag) {
       EXPECT_TRUE(flags.insert(row.flag).second) << row.flag;
       EXPECT_TRUE(row.help && *row.help) << row.flag;
       EXPECT_NE(row.commands, 0u) << row.flag;
     }
-    if (row.widget.kind != SettingWidget::None) EXPECT_TRUE(row.widget.label) << row.key;
-    if (row.timeline.key) EXPECT_TRUE(row.key) << row.timeline.key;
+    if (row.widget.kind != SettingWidget::None) { EXPECT_TRUE(row.widget.label) << row.key; }
+    if (row.timeline.key) { EXPECT_TRUE(row.key) << row.timeline.key; }
   }
   EXPECT_TRUE(keys.count("envRotation") && flags.count("--env-rotation"));
   // The defaults are valid values.
@@ -155,7 +155,7 @@ TEST(SettingTable, ABadValueReadsTheSameFromEveryReader) {
         ViewerSettings values;
         EXPECT_EQ(parseFlags({row.flag, flagText(bad)}, values, anyCommandOf(row)),
                   std::string(row.flag) + ": " + flagWhat);
-        if (bad.is_string()) EXPECT_EQ(flagWhat, what);
+        if (bad.is_string()) { EXPECT_EQ(flagWhat, what); }
       }
       ++checked;
     }

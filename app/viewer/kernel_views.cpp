@@ -13,6 +13,7 @@
 
 #include "app/cli/compare.h"
 #include "app/viewer/session.h"
+#include "app/viewer/ui.h"
 #include "renderer/core/shading.h"
 
 namespace diffenv {
@@ -45,14 +46,7 @@ uint32_t splitColumn(const Renderer& r) {
 // ---- split view ----------------------------------------------------------------------------------------
 
 void splitSection(ViewerSession& s) {
-  ViewSettings& v = s.settings.views;
-  ImGui::Checkbox("split view", &v.splitView);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("left: the estimator above; right: this one; same camera, same samples; drag the divider");
-  if (!v.splitView) return;
-  int m = int(v.splitMethod);
-  if (ImGui::Combo("right estimator", &m, kMethodNames.data(), int(kMethodNames.size()))) v.splitMethod = uint32_t(m);
-  ImGui::SliderFloat("divider", &v.splitPosition, 0.05f, 0.95f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  for (const char* key : {"splitView", "splitMethod", "splitPosition"}) settingWidget(s.settings, key);
 }
 
 // The divider line, the names of the two sides, and a grip to drag it by (an ImGui window, so dragging it
@@ -209,16 +203,9 @@ void colourBar(double scale) {
 }
 
 void errorSection(ViewerSession& s) {
-  ViewSettings& v = s.settings.views;
-  ImGui::Checkbox("error view", &v.errorView);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("heat map of the display error against the exact expectation (CPU reference, background)");
+  const ViewSettings& v = s.settings.views;
+  for (const char* key : {"errorView", "errorReduction", "errorOpacity", "errorScale"}) settingWidget(s.settings, key);
   if (!v.errorView) return;
-  ImGui::SliderInt("reference 1/k", &v.errorReduction, 2, 16, "1/%d", ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the reference is computed at 1/k of the window per side");
-  ImGui::SliderFloat("heat map opacity", &v.errorOpacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  ImGui::SliderFloat("error scale", &v.errorScale, 0.0f, 1.0f, v.errorScale > 0.0f ? "%.3f" : "auto",
-                     ImGuiSliderFlags_AlwaysClamp | ImGuiSliderFlags_Logarithmic);
   const ErrorView& e = s.views.error;
   if (!e.message.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, kRed);
@@ -441,7 +428,7 @@ void drawKernelViews(ViewerSession& s) {
     ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
     if (ImGui::CollapsingHeader("kernel and error views", ImGuiTreeNodeFlags_DefaultOpen)) {
       splitSection(s);
-      ImGui::Checkbox("cone view (click a pixel)", &v.coneView);
+      settingWidget(s.settings, "coneView");
       errorSection(s);
     }
     ImGui::PopItemWidth();

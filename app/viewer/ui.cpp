@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <cfloat>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include "app/cli/settings_table.h"
 #include "renderer/core/settings.h"
 #include "shading_params.h"
 
@@ -37,53 +40,23 @@ void fileRow(const char* label, const std::string& shown, bool loading, const st
 }
 
 void shadingSection(ViewerSettings& s) {
-  ShadingSettings& sh = s.shading;
-  int source = int(sh.roughnessMode);
-  if (ImGui::Combo("roughness source", &source, kRoughnessSourceNames.data(), int(kRoughnessSourceNames.size())))
-    setRoughnessSource(sh, RoughnessMode(source));
-  float t = sh.uniformRoughness;
-  if (ImGui::SliderFloat("roughness", &t, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp)) setSliderRoughness(sh, t);
-  if (sh.roughnessMode == RoughnessMode::Checker) {
-    ImGui::SliderFloat("checker A", &sh.checkerA, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
-    ImGui::SliderFloat("checker B", &sh.checkerB, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
-    ImGui::SliderFloat("checker scale", &sh.checkerScale, 0.5f, 64.0f, "%.1f",
-                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
-  }
-  int method = int(sh.method);
-  if (ImGui::Combo("estimator", &method, kMethodNames.data(), int(kMethodNames.size()))) sh.method = uint32_t(method);
-  int spp = int(sh.samples);
-  if (ImGui::SliderInt("samples / pixel", &spp, 1, 1024, "%d",
-                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
-    sh.samples = uint32_t(std::clamp(spp, 1, 65536));
-  ImGui::Checkbox("normal maps", &sh.normalMaps);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the materials' normal maps (off: the interpolated normals)");
-  int tint = int(sh.tint);
-  const char* tints[] = {"none", "base colour"};
-  if (ImGui::Combo("tint", &tint, tints, 2)) sh.tint = uint32_t(tint);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("none: the paper's model, the reflection alone; base colour: times the material's base colour");
+  for (const char* key : {"roughnessSource", "roughness", "checkerA", "checkerB", "checkerScale", "method", "samples",
+                          "normalMaps", "tint"})
+    settingWidget(s, key);
 }
 
 void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
-  ImGui::Checkbox("accumulate", &s.accumulate);
+  settingWidget(s, "accumulate");
   unsigned long long samples = (unsigned long long)st.accumulated * s.shading.samples;
   const bool done = s.accumulate && st.accumulated >= st.frameLimit;
   ImGui::TextColored(done ? kGreen : ImGui::GetStyleColorVec4(ImGuiCol_Text),
                      "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
   if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
-  ImGui::SliderFloat("preview scale", &s.previewScale, 0.25f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("internal resolution while dragging (1 = off)");  // budget off
+  settingWidget(s, "previewScale");  // with the frame budget off
 }
 
 void displaySection(ViewerSettings& s) {
-  ImGui::SliderFloat("exposure (EV)", &s.display.exposureEv, -10.0f, 10.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  int tm = int(s.display.tonemap);
-  if (ImGui::Combo("tone mapper", &tm, kTonemapNames.data(), int(kTonemapNames.size())))
-    s.display.tonemap = uint32_t(tm);
-  ImGui::Checkbox("background", &s.shading.background);
-  ImGui::SliderFloat("environment rotation", &s.shading.envRotationDeg, -180.0f, 180.0f, "%.1f deg",
-                     ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("about +Y; Shift + left drag in the view turns it too");
+  for (const char* key : {"exposure", "tonemap", "background", "envRotation"}) settingWidget(s, key);
 }
 
 void statsSection(const ViewerStatus& st) {
@@ -133,14 +106,8 @@ void messagesSection(const ViewerStatus& st) {
 
 // The controller's row: on/off, the target, pinning, and what it chose for the last frame.
 void budgetSection(ViewerSettings& s, const ViewerStatus& st) {
-  FrameBudget& b = s.budget;
-  ImGui::Checkbox("frame budget", &b.enabled);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("while the view moves, pick size, samples and estimator to hold the target interval");
-  ImGui::SliderFloat("target (ms)", &b.targetMs, kMinTargetMs, 200.0f, "%.0f",
-                     ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
-  ImGui::Checkbox("pin estimator", &b.pinEstimator);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("keep the chosen estimator while moving (--method pins it too)");
+  const FrameBudget& b = s.budget;
+  for (const char* key : {"frameBudget", "frameTargetMs", "pinEstimator"}) settingWidget(s, key);
   const RenderChoice& c = st.choice;
   ImGui::PushStyleColor(ImGuiCol_Text, kDim);
   if (!b.enabled) ImGui::TextWrapped("off: preview scale while dragging");
@@ -154,6 +121,49 @@ void budgetSection(ViewerSettings& s, const ViewerStatus& st) {
 }
 
 }  // namespace
+
+bool settingWidget(ViewerSettings& s, const Setting& row) {
+  const SettingWidget& w = row.widget;
+  if (w.kind == SettingWidget::None || (w.shown && !w.shown(s))) return false;
+  const ImGuiSliderFlags flags = ImGuiSliderFlags_AlwaysClamp | (w.logarithmic ? ImGuiSliderFlags_Logarithmic : 0);
+  const double now = settingNumber(row, s);
+  bool changed = false;
+  double v = now;
+  switch (w.kind) {
+    case SettingWidget::Slider:
+      if (row.kind() == SettingKind::Whole) {
+        int i = int(now);
+        changed = ImGui::SliderInt(w.label, &i, int(w.lo), int(w.hi), w.format, flags);
+        v = i;
+      } else {
+        float f = float(now);
+        const char* format = w.zeroFormat && f == 0.0f ? w.zeroFormat : w.format;
+        changed = ImGui::SliderFloat(w.label, &f, float(w.lo), float(w.hi), format, flags);
+        v = f;
+      }
+      break;
+    case SettingWidget::Checkbox: {
+      bool b = now != 0.0;
+      changed = ImGui::Checkbox(w.label, &b);
+      v = b ? 1.0 : 0.0;
+      break;
+    }
+    case SettingWidget::Combo: {
+      std::vector<const char*> labels = w.labels;
+      if (labels.empty()) labels.assign(settingNames(row).begin(), settingNames(row).end());
+      int i = int(now);
+      changed = ImGui::Combo(w.label, &i, labels.data(), int(labels.size()));
+      v = i;
+      break;
+    }
+    case SettingWidget::None: break;
+  }
+  if (w.tooltip && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", w.tooltip);
+  if (changed) setSettingNumber(row, s, v);
+  return changed;
+}
+
+bool settingWidget(ViewerSettings& s, const char* key) { return settingWidget(s, setting(key)); }
 
 void setSliderRoughness(ShadingSettings& sh, float roughness) {
   sh.uniformRoughness = std::clamp(roughness, 0.0f, 1.0f);

@@ -8,6 +8,13 @@ namespace diffenv {
 // Draws the panel (between ImGui::NewFrame and ImGui::Render); edits `s` in place.
 UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& status, UiText& text);
 
+struct Setting;
+
+// The control of a row of the table of settings (app/cli/settings_table.h: its widget), by the row or its key;
+// true when the user changed it (then set with the row's onSet, as its flag would).
+bool settingWidget(ViewerSettings& s, const Setting& row);
+bool settingWidget(ViewerSettings& s, const char* key);
+
 // What the panel's roughness slider and source combo do to the settings; scripted input (the
 // interaction benchmark) sets them through these too. Moving the slider selects the uniform source.
 void setSliderRoughness(ShadingSettings& sh, float roughness);
