@@ -374,7 +374,8 @@ constexpr unsigned kScene = kSceneCommands;
 #define FIELD DIFFENV_FIELD
 
 // ================================================================================================================
-// THE TABLE. One row per setting, in the order messages and --help list them.
+// THE TABLE. One row per setting, in the order messages and --help list them (in sections: the scene, the
+// roughness, the rest of the shading, the display, the viewer, the kernel views).
 //
 // How to add a setting: add its member to the struct it belongs in (ShadingSettings, DisplaySettings in
 // renderer/core/settings.h; ViewerSettings, ViewSettings, FrameBudget in app/cli/settings.h), then ONE row here:
@@ -397,9 +398,8 @@ constexpr unsigned kScene = kSceneCommands;
 // a README line and a test; the flag, the file, the recipe, --print-settings and the panel follow from the row
 // (app/cli/settings_table_test.cpp checks every row).
 // ================================================================================================================
-std::vector<Setting> makeTable() {
+std::vector<Setting> sceneRows() {
   return {
-      // ---- scene
       {.key = "model",
        .flag = "scene",
        .flagArg = "SCENE",
@@ -418,7 +418,11 @@ std::vector<Setting> makeTable() {
        .help = "image size WxH (default 800x600)",
        .commands = kScene,
        .value = pair(whole(FIELD(windowWidth), 1, 16384), whole(FIELD(windowHeight), 1, 16384), "xX", "WxH")},
-      // ---- shading
+  };
+}
+
+std::vector<Setting> roughnessRows() {
+  return {
       {.key = "roughnessSource",
        .value = choice(FIELD(shading.roughnessMode), kRoughnessSourceNames),
        .widget = combo("roughness source")},
@@ -452,6 +456,11 @@ std::vector<Setting> makeTable() {
        .value = number(FIELD(shading.checkerScale), {0, 1e6, true}),
        .widget = shownIf(logSlider("checker scale", 0.5, 64, "%.1f"), checkerShown),
        .timeline = {.key = "checker_scale", .where = TimelineField::Both}},
+  };
+}
+
+std::vector<Setting> shadingRows() {
+  return {
       {.key = "method",
        .flag = "--method",
        .flagArg = "NAME",
@@ -512,7 +521,11 @@ std::vector<Setting> makeTable() {
        .value = choice(FIELD(shading.tint), kTintNames),
        .widget = combo("tint", {"none", "base colour"},
                        "none: the paper's model, the reflection alone; base colour: times the material's base colour")},
-      // ---- display
+  };
+}
+
+std::vector<Setting> displayRows() {
+  return {
       {.key = "exposure",
        .flag = "--exposure",
        .flagArg = "EV",
@@ -527,7 +540,11 @@ std::vector<Setting> makeTable() {
        .commands = kScene | kBench | kCompare,
        .value = choice(FIELD(display.tonemap), kTonemapNames, {{"none", DE_TONEMAP_CLAMP}}),
        .widget = combo("tone mapper")},
-      // ---- the viewer
+  };
+}
+
+std::vector<Setting> viewerRows() {
+  return {
       {.key = "accumulate", .value = boolean(FIELD(accumulate)), .widget = checkbox("accumulate")},
       {.key = "previewScale",
        .value = number(FIELD(previewScale), {0.1, 1}),
@@ -556,7 +573,12 @@ std::vector<Setting> makeTable() {
        .value = boolean(FIELD(showPanel), false)},
       {.key = "windowWidth", .value = whole(FIELD(windowWidth), 64, 16384)},
       {.key = "windowHeight", .value = whole(FIELD(windowHeight), 64, 16384)},
-      // ---- the kernel views (app/viewer/kernel_views.cpp)
+  };
+}
+
+// The kernel views (app/viewer/kernel_views.cpp).
+std::vector<Setting> viewRows() {
+  return {
       {.key = "splitView",
        .value = boolean(FIELD(views.splitView)),
        .widget = checkbox("split view",
@@ -589,6 +611,13 @@ std::vector<Setting> makeTable() {
              return w;
            }()},
   };
+}
+
+std::vector<Setting> makeTable() {
+  std::vector<Setting> table;
+  for (auto rows : {sceneRows, roughnessRows, shadingRows, displayRows, viewerRows, viewRows})
+    for (Setting& row : rows()) table.push_back(std::move(row));
+  return table;
 }
 
 }  // namespace
@@ -754,6 +783,16 @@ void applyTimelineFields(const ViewerSettings& timeline, ViewerSettings& base) {
     if (row->timeline.adds) row->value->setNumber(base, row->value->number(base) + row->value->number(timeline));
     else row->copy(timeline, base);
   }
+}
+
+void copyAddedFields(const ViewerSettings& from, ViewerSettings& to) {
+  for (const Setting* row : timelineSettings())
+    if (row->timeline.adds) row->copy(from, to);
+}
+
+void addedFieldsBase(const ViewerSettings& shown, const ViewerSettings& timeline, ViewerSettings& base) {
+  for (const Setting* row : timelineSettings())
+    if (row->timeline.adds) row->value->setNumber(base, row->value->number(shown) - row->value->number(timeline));
 }
 
 }  // namespace diffenv

@@ -161,6 +161,10 @@ std::string readTimelineField(const Setting& row, const nlohmann::json& v, Viewe
 void blendTimelineFields(const ViewerSettings& from, const ViewerSettings& to, double e, ViewerSettings& out);
 // `base` with the timeline fields of `timeline`: replaced, or added where the field says so.
 void applyTimelineFields(const ViewerSettings& timeline, ViewerSettings& base);
+// The added fields (TimelineField::adds) only: copied from `from`; and the `base` they add to for which
+// applyTimelineFields(timeline, base) gives `shown` (the demo resuming from where the user left them).
+void copyAddedFields(const ViewerSettings& from, ViewerSettings& to);
+void addedFieldsBase(const ViewerSettings& shown, const ViewerSettings& timeline, ViewerSettings& base);
 
 // Builds the rows' widgets.
 SettingWidget slider(const char* label, double lo, double hi, const char* format, const char* tooltip = nullptr);

@@ -112,7 +112,7 @@ void expectTimeline(const std::string& name) {
   const DemoTimeline tl = loadTimeline(kDir + name);
   EXPECT_EQ(tl.duration(), e.at("duration").get<double>());
   EXPECT_EQ(tl.orbitPerLoop(), e.at("orbitPerLoop").get<double>());
-  EXPECT_EQ(tl.seed, e.at("seed").get<uint32_t>());
+  EXPECT_EQ(tl.defaults.shading.seed, e.at("seed").get<uint32_t>());
   EXPECT_EQ(tl.segments.size(), e.at("segments").get<size_t>());
   // The environments and the base shading the expected frames were evaluated with.
   const std::vector<KnownEnv> envs{

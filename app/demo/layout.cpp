@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/cli/settings_table.h"
 #include "app/cli/text_overlay.h"
 
 namespace diffenv {
@@ -66,18 +67,15 @@ void drawDemoCaptions(ImageRGBA& image, const DisplaySettings& display, const De
   }
 }
 
-ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSettings& t) {
-  ShadingSettings s = base;
-  s.roughnessMode = t.roughnessMode;
-  s.uniformRoughness = t.uniformRoughness;
-  s.checkerA = t.checkerA;
-  s.checkerB = t.checkerB;
-  s.checkerScale = t.checkerScale;
-  s.method = t.method;
-  s.samples = t.samples;
-  s.seed = t.seed;
-  s.envRotationDeg = float(wrapDegrees(double(base.envRotationDeg) + double(t.envRotationDeg)));
-  return s;
+ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSettings& timeline) {
+  ViewerSettings b, t;
+  b.shading = base;
+  t.shading = timeline;
+  applyTimelineFields(t, b);  // the table's timeline fields: replaced, or added (app/cli/settings_table.cpp)
+  b.shading.roughnessMode = timeline.roughnessMode;  // and what the checker's fade made of them
+  b.shading.checkerA = timeline.checkerA;
+  b.shading.checkerB = timeline.checkerB;
+  return b.shading;
 }
 
 }  // namespace diffenv

@@ -31,8 +31,8 @@ DemoLayout demoLayout(int width, int height, const DemoCaption& c);
 // Draws the layout into a linear image (blended in display space, app/cli/text_overlay.h).
 void drawDemoCaptions(ImageRGBA& image, const DisplaySettings& display, const DemoCaption& c);
 
-// `base` (background, luminance clamp, ...) with what the timeline sets: roughness source and values,
-// checker, estimator, samples, seed.
+// `base` (background, luminance clamp, ...) with what the timeline sets: its fields from the table of settings
+// (replaced, or added: the environment's turn adds to the viewer's), the roughness source and the checker.
 ShadingSettings applyDemoShading(const ShadingSettings& base, const ShadingSettings& timeline);
 
 }  // namespace diffenv

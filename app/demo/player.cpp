@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "app/cli/scene_options.h"
+#include "app/cli/settings_table.h"
 #include "app/demo/layout.h"
 #include "app/demo/timeline.h"
 #include "renderer/core/result.h"
@@ -97,10 +98,10 @@ class DemoPlayer final : public ViewerDriver {
 
   void apply(DriverFrame& f) {
     frame_ = evaluateTimeline(timeline_, envs_, userEnv_, clock_);
-    if (!envRotationOffset_) envRotationOffset_ = f.settings.shading.envRotationDeg;
-    ShadingSettings base = f.settings.shading;
-    base.envRotationDeg = float(*envRotationOffset_);
-    f.settings.shading = applyDemoShading(base, frame_.shading);
+    if (!added_) added_ = f.settings;
+    ViewerSettings base = f.settings;
+    copyAddedFields(*added_, base);
+    f.settings.shading = applyDemoShading(base.shading, frame_.shading);
     double yaw = std::fmod(f.home.yawDeg + frame_.yawDeg + yawOffset_, 360.0);
     f.camera.yawDeg = yaw < -180.0 ? yaw + 360.0 : yaw > 180.0 ? yaw - 360.0 : yaw;
     const KnownEnv& want = frame_.env;
@@ -126,7 +127,10 @@ class DemoPlayer final : public ViewerDriver {
     paused_ = false;
     const DemoFrame now = evaluateTimeline(timeline_, envs_, userEnv_, clock_);
     yawOffset_ = f.camera.yawDeg - (f.home.yawDeg + now.yawDeg);  // the orbit carries on from the user's view
-    envRotationOffset_ = wrapDegrees(double(f.settings.shading.envRotationDeg) - double(now.shading.envRotationDeg));
+    if (!added_) added_ = f.settings;
+    ViewerSettings timeline;
+    timeline.shading = now.shading;
+    addedFieldsBase(f.settings, timeline, *added_);  // and the fields the timeline adds to, as the orbit
     shownEnv_.clear();  // the timeline's environment again, whatever the user opened meanwhile
     f.settings.showPanel = false;
     if (f.verbose) std::fprintf(stderr, "diffenv: demo resumed at %.1f s\n", clock_);
@@ -143,9 +147,9 @@ class DemoPlayer final : public ViewerDriver {
   double lastNow_ = -1.0;
   bool paused_ = false;
   double yawOffset_ = 0.0;  // where the user left the orbit, kept on resume
-  // The environment rotation the timeline's env_rotation_deg adds to: the viewer's at the first frame,
-  // where the user left it on resume (as the orbit).
-  std::optional<double> envRotationOffset_;
+  // What the timeline's added fields (the environment's turn) add to: the viewer's values at the first frame,
+  // where the user left them on resume (as the orbit).
+  std::optional<ViewerSettings> added_;
   bool haveCursor_ = false;
   double cursorX_ = 0.0, cursorY_ = 0.0;
   DemoFrame frame_;

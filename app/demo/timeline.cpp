@@ -10,7 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli/scene_options.h"
+#include "app/cli/json_file.h"
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 #include "renderer/core/settings.h"
 #include "renderer/core/strings.h"
@@ -40,35 +41,14 @@ double number(const std::string& src, const std::string& field, const json& v, d
   return d;
 }
 
-// A number (held) or [from, to] (interpolated), each in [lo, hi].
-void range2(const std::string& src, const std::string& field, const json& v, double lo, double hi, const char* range,
-            float out[2]) {
-  const std::string why = std::string("must be a number or [from, to], each in ") + range;
-  auto one = [&](const json& x) {
-    if (!x.is_number()) bad(src, field, why);
-    double d = x.get<double>();
-    if (!(std::isfinite(d) && d >= lo && d <= hi)) bad(src, field, why);
-    return float(d);
-  };
-  if (v.is_array()) {
-    if (v.size() != 2) bad(src, field, why);
-    out[0] = one(v[0]);
-    out[1] = one(v[1]);
-    return;
-  }
-  out[0] = out[1] = one(v);
-}
-
 void checkKeys(const std::string& src, const std::string& where, const json& obj,
-               std::initializer_list<const char*> known) {
+               const std::vector<std::string>& known) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     const std::string& k = it.key();
     if (!k.empty() && k[0] == '_') continue;  // "_comment" and the like: JSON has no comments
-    bool ok = false;
-    for (const char* n : known) ok = ok || k == n;
-    if (!ok) {
+    if (std::find(known.begin(), known.end(), k) == known.end()) {
       std::string list;
-      for (const char* n : known) list += (list.empty() ? "" : ", ") + std::string(n);
+      for (const std::string& n : known) list += (list.empty() ? "" : ", ") + n;
       bad(src, where.empty() ? k : where + "." + k, "unknown field (known: " + list + ")");
     }
   }
@@ -130,111 +110,119 @@ std::string defaultTimelinePath() {
 }
 
 DemoTimeline loadTimeline(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError{path + ": no such timeline file"};
-  if (!fs::is_regular_file(path, ec)) throw InputError{path + ": not a file"};
-  if (fs::file_size(path, ec) > (16u << 20)) throw InputError{path + ": timeline file larger than 16 MB"};
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream text;
-  text << f.rdbuf();
-  if (!f && !f.eof()) throw InputError{path + ": cannot read the timeline file"};
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::parse_error& e) {
-    throw InputError{path + ": not valid JSON (at byte " + std::to_string(e.byte) + ")"};
-  }
-  return parseTimeline(j, path);
+  return parseTimeline(readJsonFile(path, 16u << 20, "timeline"), path);
 }
+
+namespace {
+
+// The keys of the table's timeline fields at `where` (a segment, or the top of the file), after `own`.
+std::vector<std::string> timelineKeys(std::vector<std::string> own, TimelineField::Where where) {
+  for (const Setting* row : timelineSettings())
+    if (row->timeline.where == where || row->timeline.where == TimelineField::Both) own.push_back(row->timeline.key);
+  return own;
+}
+
+// The table's timeline fields present in `o` (at `where`), read into `from` and `to`.
+void readSettingFields(const std::string& src, const std::string& at, const json& o, TimelineField::Where where,
+                       ViewerSettings& from, ViewerSettings& to) {
+  for (const Setting* row : timelineSettings()) {
+    if (row->timeline.where != where && row->timeline.where != TimelineField::Both) continue;
+    auto it = o.find(row->timeline.key);
+    if (it == o.end()) continue;
+    const std::string field = at.empty() ? row->timeline.key : at + "." + row->timeline.key;
+    if (std::string what = readTimelineField(*row, *it, from, to); !what.empty()) bad(src, field, what);
+  }
+}
+
+// "checker": [a, b] (the values of --checker's row) or null; not inherited.
+void readChecker(const std::string& src, const std::string& at, const json& o, DemoSegment& s) {
+  s.checker = false;
+  if (!o.contains("checker") || o["checker"].is_null()) return;
+  const Setting& row = *findSettingFlag("--checker");
+  if (std::string what = row.read(o["checker"], s.from); !what.empty()) bad(src, at + ".checker", what + " or null");
+  s.checker = true;
+}
+
+// "checker_mix": a number (held) or [from, to], each in [0, 1].
+void readCheckerMix(const std::string& src, const std::string& at, const json& o, DemoSegment& s) {
+  s.checkerMix[0] = s.checkerMix[1] = 1.0f;
+  if (!o.contains("checker_mix")) return;
+  const json& v = o["checker_mix"];
+  const std::string field = at + ".checker_mix", why = "must be a number or [from, to], each in [0, 1]";
+  auto one = [&](const json& x) {
+    if (!x.is_number() || !(x.get<double>() >= 0.0 && x.get<double>() <= 1.0)) bad(src, field, why);
+    return float(x.get<double>());
+  };
+  if (v.is_array() && v.size() != 2) bad(src, field, why);
+  s.checkerMix[0] = one(v.is_array() ? v[0] : v);
+  s.checkerMix[1] = one(v.is_array() ? v[1] : v);
+}
+
+void readCaption(const std::string& src, const std::string& at, const json& o, DemoSegment& s) {
+  s.caption = "";
+  if (!o.contains("caption")) return;
+  if (!o["caption"].is_string()) bad(src, at + ".caption", "must be a string");
+  s.caption = o["caption"].get<std::string>();
+  if (s.caption.find('\n') != std::string::npos) bad(src, at + ".caption", "must be one line");
+}
+
+void readEnv(const std::string& src, const std::string& at, const json& o, DemoSegment& s) {
+  if (o.contains("env")) {
+    if (!o["env"].is_string())
+      bad(src, at + ".env", "must be a string (builtin, courtyard, main, next, a name or a file)");
+    s.env = resolveEnv(src, at + ".env", o["env"].get<std::string>());
+  }
+  s.nextRepeats = !o.contains("env") && s.env == "next";  // stays on the environment the last "next" chose
+}
+
+// Segment `at`: what it says over what `prev` left.
+DemoSegment parseSegment(const std::string& src, const std::string& at, const json& o, const DemoSegment& prev) {
+  if (!o.is_object()) bad(src, at, "must be an object");
+  static const std::vector<std::string> known = timelineKeys(
+      {"duration_s", "caption", "env", "checker", "checker_mix", "orbit_deg_per_s", "ease"}, TimelineField::Segment);
+  checkKeys(src, at, o, known);
+  DemoSegment s = prev;
+  s.from = s.to = prev.to;  // hold where the last one ended
+  if (!o.contains("duration_s")) bad(src, at + ".duration_s", "missing (seconds, > 0)");
+  s.duration = number(src, at + ".duration_s", o["duration_s"], 0.0, kMaxSegmentSeconds, "(0, 3600]");
+  if (!(s.duration > 0.0)) bad(src, at + ".duration_s", "must be a number in (0, 3600]");
+  readCaption(src, at, o, s);
+  readEnv(src, at, o, s);
+  readSettingFields(src, at, o, TimelineField::Segment, s.from, s.to);
+  readChecker(src, at, o, s);
+  readCheckerMix(src, at, o, s);
+  if (o.contains("orbit_deg_per_s"))
+    s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
+  s.smooth = true;
+  if (o.contains("ease")) {
+    std::string e = o["ease"].is_string() ? asciiLower(o["ease"].get<std::string>()) : "";
+    if (e != "smooth" && e != "linear") bad(src, at + ".ease", "must be \"smooth\" or \"linear\"");
+    s.smooth = e == "smooth";
+  }
+  return s;
+}
+
+}  // namespace
 
 DemoTimeline parseTimeline(const json& j, const std::string& src) {
   if (!j.is_object()) throw InputError{src + ": the timeline must be a JSON object with a \"segments\" list"};
-  checkKeys(src, "", j, {"version", "seed", "checker_scale", "segments"});
+  checkKeys(src, "", j, timelineKeys({"version", "segments"}, TimelineField::Top));
   DemoTimeline tl;
   tl.source = src;
   if (j.contains("version") && !(j["version"].is_number_integer() && j["version"].get<long long>() == 1))
     bad(src, "version", "must be 1");
-  if (j.contains("seed")) tl.seed = uint32_t(number(src, "seed", j["seed"], 0, 4294967295.0, "0 .. 4294967295"));
-  float checkerScale = 8.0f;
-  if (j.contains("checker_scale"))
-    checkerScale = float(number(src, "checker_scale", j["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
+  ViewerSettings ignored;
+  readSettingFields(src, "", j, TimelineField::Top, tl.defaults, ignored);
   if (!j.contains("segments")) bad(src, "segments", "missing (a list of segments)");
   const json& list = j["segments"];
   if (!list.is_array() || list.empty()) bad(src, "segments", "must be a non-empty list of segments");
   if (list.size() > kMaxSegments) bad(src, "segments", "more than " + std::to_string(kMaxSegments) + " segments");
-
   DemoSegment prev;
   prev.env = "main";
-  prev.method = DE_METHOD_PAPER;
-  prev.checkerScale = checkerScale;
+  prev.to = tl.defaults;
   for (size_t i = 0; i < list.size(); ++i) {
-    const std::string at = "segments[" + std::to_string(i) + "]";
-    const json& o = list[i];
-    if (!o.is_object()) bad(src, at, "must be an object");
-    checkKeys(src, at, o,
-              {"duration_s", "caption", "env", "method", "samples", "roughness", "checker", "checker_mix",
-               "checker_scale", "orbit_deg_per_s", "ease", "env_rotation_deg"});
-    DemoSegment s = prev;
-    s.roughness[0] = s.roughness[1] = prev.roughness[1];  // hold where the last one ended
-    s.envRotation[0] = s.envRotation[1] = prev.envRotation[1];
-    s.checker = false;
-    s.checkerMix[0] = s.checkerMix[1] = 1.0f;
-    s.smooth = true;
-    if (!o.contains("duration_s")) bad(src, at + ".duration_s", "missing (seconds, > 0)");
-    s.duration = number(src, at + ".duration_s", o["duration_s"], 0.0, kMaxSegmentSeconds, "(0, 3600]");
-    if (!(s.duration > 0.0)) bad(src, at + ".duration_s", "must be a number in (0, 3600]");
-    s.caption = "";
-    if (o.contains("caption")) {
-      if (!o["caption"].is_string()) bad(src, at + ".caption", "must be a string");
-      s.caption = o["caption"].get<std::string>();
-      if (s.caption.find('\n') != std::string::npos) bad(src, at + ".caption", "must be one line");
-    }
-    if (o.contains("env")) {
-      if (!o["env"].is_string())
-        bad(src, at + ".env", "must be a string (builtin, courtyard, main, next, a name or a file)");
-      s.env = resolveEnv(src, at + ".env", o["env"].get<std::string>());
-    }
-    s.nextRepeats = !o.contains("env") && s.env == "next";  // stays on the environment the last "next" chose
-    if (o.contains("method")) {
-      if (!o["method"].is_string()) bad(src, at + ".method", "must be one of " + joinNames(kMethodNames));
-      std::optional<uint32_t> method = methodFromName(o["method"].get<std::string>());
-      if (!method)
-        bad(src, at + ".method", "'" + o["method"].get<std::string>() + "' is not one of " + joinNames(kMethodNames));
-      s.method = *method;
-    }
-    if (o.contains("samples")) {
-      const json& v = o["samples"];
-      if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 4096)
-        bad(src, at + ".samples", "must be a whole number in 1 .. 4096");
-      s.samples = uint32_t(v.get<long long>());
-    }
-    if (o.contains("roughness")) range2(src, at + ".roughness", o["roughness"], 0.0, 1.0, "[0, 1]", s.roughness);
-    if (o.contains("checker") && !o["checker"].is_null()) {
-      const json& v = o["checker"];
-      if (!v.is_array() || v.size() != 2)
-        bad(src, at + ".checker", "must be [a, b] (two roughness values in [0, 1]) or null");
-      s.checker = true;
-      s.checkerAB[0] = float(number(src, at + ".checker", v[0], 0.0, 1.0, "[0, 1]"));
-      s.checkerAB[1] = float(number(src, at + ".checker", v[1], 0.0, 1.0, "[0, 1]"));
-    }
-    if (o.contains("checker_mix")) range2(src, at + ".checker_mix", o["checker_mix"], 0.0, 1.0, "[0, 1]", s.checkerMix);
-    if (o.contains("checker_scale"))
-      s.checkerScale = float(number(src, at + ".checker_scale", o["checker_scale"], 0.01, 1e6, "(0, 1e6]"));
-    if (o.contains("orbit_deg_per_s"))
-      s.orbitDegPerS = number(src, at + ".orbit_deg_per_s", o["orbit_deg_per_s"], -360.0, 360.0, "[-360, 360]");
-    if (o.contains("env_rotation_deg")) {
-      float rot[2];
-      range2(src, at + ".env_rotation_deg", o["env_rotation_deg"], -36000.0, 36000.0, "[-36000, 36000]", rot);
-      s.envRotation[0] = rot[0];
-      s.envRotation[1] = rot[1];
-    }
-    if (o.contains("ease")) {
-      std::string e = o["ease"].is_string() ? asciiLower(o["ease"].get<std::string>()) : "";
-      if (e != "smooth" && e != "linear") bad(src, at + ".ease", "must be \"smooth\" or \"linear\"");
-      s.smooth = e == "smooth";
-    }
-    tl.segments.push_back(s);
-    prev = s;
+    tl.segments.push_back(parseSegment(src, "segments[" + std::to_string(i) + "]", list[i], prev));
+    prev = tl.segments.back();
   }
   if (tl.duration() > 86400.0) bad(src, "segments", "longer than 24 hours in all");
   return tl;
@@ -258,86 +246,105 @@ std::vector<KnownEnv> knownEnvironments(const std::string& userEnv) {
   return out;
 }
 
-DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv,
-                           double time) {
-  DemoFrame f;
-  if (tl.segments.empty()) return f;
-  if (!std::isfinite(time) || time < 0.0) time = 0.0;
+namespace {
+
+// Where time `time` falls: the loop, the segment and how far into it, and the orbit and "next"s so far.
+struct TimelinePlace {
+  int loop = 0;
+  size_t segment = 0;
+  double into = 0.0;  // seconds into the segment
+  double yaw = 0.0;   // degrees of orbit since the start
+  int nextsBefore = 0, nextsPerLoop = 0;
+};
+
+TimelinePlace locate(const DemoTimeline& tl, double time) {
+  TimelinePlace p;
   const double total = tl.duration();
-  f.time = time;
   double loops = std::floor(time / total);
   double local = time - loops * total;
   if (local >= total) local = 0.0, loops += 1.0;  // rounding at the very end of a loop
-  f.loop = int(std::min(loops, 1e9));
-  double yaw = loops * tl.orbitPerLoop();
-
-  size_t i = 0;
-  double start = 0.0;
-  int nextsBefore = 0, nextsPerLoop = 0;
+  p.loop = int(std::min(loops, 1e9));
+  p.yaw = loops * tl.orbitPerLoop();
   auto advances = [](const DemoSegment& s) { return s.env == "next" && !s.nextRepeats; };
-  for (const DemoSegment& s : tl.segments) nextsPerLoop += advances(s);
-  for (; i + 1 < tl.segments.size() && local >= start + tl.segments[i].duration; ++i) {
-    start += tl.segments[i].duration;
-    yaw += tl.segments[i].duration * tl.segments[i].orbitDegPerS;
-    nextsBefore += advances(tl.segments[i]);
+  for (const DemoSegment& s : tl.segments) p.nextsPerLoop += advances(s);
+  double start = 0.0;
+  for (; p.segment + 1 < tl.segments.size() && local >= start + tl.segments[p.segment].duration; ++p.segment) {
+    const DemoSegment& s = tl.segments[p.segment];
+    start += s.duration;
+    p.yaw += s.duration * s.orbitDegPerS;
+    p.nextsBefore += advances(s);
   }
-  const DemoSegment& s = tl.segments[i];
-  const double into = std::clamp(local - start, 0.0, s.duration);
-  yaw += into * s.orbitDegPerS;
-  double u = into / s.duration;
-  double e = s.smooth ? u * u * (3.0 - 2.0 * u) : u;
-  f.segment = int(i);
-  f.yawDeg = std::fmod(yaw, 360.0);
+  const DemoSegment& s = tl.segments[p.segment];
+  p.into = std::clamp(local - start, 0.0, s.duration);
+  p.yaw += p.into * s.orbitDegPerS;
+  return p;
+}
 
+// The shading at eased progress `e`: the table's fields blended, then the checker faded in by its mix.
+ShadingSettings segmentShading(const DemoSegment& s, double e) {
+  ViewerSettings out;
+  blendTimelineFields(s.from, s.to, e, out);
+  ShadingSettings sh = out.shading;
   auto lerp = [e](float a, float b) { return float(double(a) + (double(b) - double(a)) * e); };
-  ShadingSettings& sh = f.shading;
-  sh.method = s.method;
-  sh.samples = s.samples;
-  sh.seed = tl.seed;
-  sh.checkerScale = s.checkerScale;
-  sh.envRotationDeg = float(wrapDegrees(s.envRotation[0] + (s.envRotation[1] - s.envRotation[0]) * e));
-  const float r = std::clamp(lerp(s.roughness[0], s.roughness[1]), 0.0f, 1.0f);
+  const float r = sh.uniformRoughness;
   const float mix = std::clamp(lerp(s.checkerMix[0], s.checkerMix[1]), 0.0f, 1.0f);
-  sh.uniformRoughness = r;
   if (s.checker && mix > 0.0f) {
     sh.roughnessMode = RoughnessMode::Checker;
-    sh.checkerA = std::clamp(r + (s.checkerAB[0] - r) * mix, 0.0f, 1.0f);
-    sh.checkerB = std::clamp(r + (s.checkerAB[1] - r) * mix, 0.0f, 1.0f);
+    sh.checkerA = std::clamp(r + (s.from.shading.checkerA - r) * mix, 0.0f, 1.0f);
+    sh.checkerB = std::clamp(r + (s.from.shading.checkerB - r) * mix, 0.0f, 1.0f);
   } else {
     sh.roughnessMode = RoughnessMode::Uniform;
   }
+  return sh;
+}
 
+// The environment segment `s` shows at place `p`.
+KnownEnv segmentEnv(const DemoSegment& s, const TimelinePlace& p, const std::vector<KnownEnv>& envs,
+                    const std::string& userEnv) {
   auto byName = [&](const std::string& name) -> const KnownEnv* {
     for (const KnownEnv& k : envs)
       if (k.name == name) return &k;
     return nullptr;
   };
   if (s.env == "next" && !envs.empty()) {
-    long long j = (long long)f.loop * nextsPerLoop + nextsBefore - (s.nextRepeats ? 1 : 0);
-    if (j < 0) j = 0;
-    f.env = envs[size_t(j % (long long)envs.size())];
-  } else if (s.env == "main" || s.env == "next") {
-    if (!userEnv.empty()) {
-      f.env = {stemOf(userEnv), userEnv};
-      for (const KnownEnv& k : envs)
-        if (k.name == stemOf(userEnv)) f.env = k;
-    } else if (const KnownEnv* c = byName("courtyard")) {
-      f.env = *c;
-    } else {
-      f.env = {"builtin", "builtin"};
-    }
-  } else if (s.env == "builtin") {
-    f.env = {"builtin", "builtin"};
-  } else if (const KnownEnv* k = s.env == "courtyard" ? byName("courtyard") : nullptr) {
-    f.env = *k;
-  } else {
-    f.env = {stemOf(s.env), s.env};
+    long long j = (long long)p.loop * p.nextsPerLoop + p.nextsBefore - (s.nextRepeats ? 1 : 0);
+    return envs[size_t(std::max(j, 0ll) % (long long)envs.size())];
   }
+  if (s.env == "main" || s.env == "next") {
+    if (!userEnv.empty()) {
+      KnownEnv user{stemOf(userEnv), userEnv};
+      for (const KnownEnv& k : envs)
+        if (k.name == stemOf(userEnv)) user = k;
+      return user;
+    }
+    if (const KnownEnv* c = byName("courtyard")) return *c;
+    return {"builtin", "builtin"};
+  }
+  if (s.env == "builtin") return {"builtin", "builtin"};
+  if (const KnownEnv* k = s.env == "courtyard" ? byName("courtyard") : nullptr) return *k;
+  return {stemOf(s.env), s.env};
+}
 
+}  // namespace
+
+DemoFrame evaluateTimeline(const DemoTimeline& tl, const std::vector<KnownEnv>& envs, const std::string& userEnv,
+                           double time) {
+  DemoFrame f;
+  if (tl.segments.empty()) return f;
+  if (!std::isfinite(time) || time < 0.0) time = 0.0;
+  f.time = time;
+  const TimelinePlace p = locate(tl, time);
+  const DemoSegment& s = tl.segments[p.segment];
+  const double u = p.into / s.duration;
+  f.segment = int(p.segment);
+  f.loop = p.loop;
+  f.yawDeg = std::fmod(p.yaw, 360.0);
+  f.shading = segmentShading(s, s.smooth ? u * u * (3.0 - 2.0 * u) : u);
+  f.env = segmentEnv(s, p, envs, userEnv);
   f.caption = s.caption;
-  replaceAll(f.caption, "{t}", roughnessText(sh));
-  replaceAll(f.caption, "{method}", methodName(sh.method));
-  replaceAll(f.caption, "{samples}", std::to_string(sh.samples));
+  replaceAll(f.caption, "{t}", roughnessText(f.shading));
+  replaceAll(f.caption, "{method}", methodName(f.shading.method));
+  replaceAll(f.caption, "{samples}", std::to_string(f.shading.samples));
   replaceAll(f.caption, "{env}", f.env.name);
   return f;
 }

@@ -1,22 +1,22 @@
 // timeline.h — the presentation demo's timeline: a JSON file of segments, evaluated as a pure function of time.
 //
-// The file (default: assets/demo/timeline.json; --timeline FILE for another):
+// The file (default: assets/demo/timeline.json; --timeline FILE for another; the fields: README, "Demo"):
 //
 //   {"version": 1, "seed": 1, "checker_scale": 8,
 //    "segments": [
 //      {"duration_s": 6, "caption": "A mirror: t = 0", "env": "main", "method": "paper", "samples": 16,
-//       "roughness": [0, 0], "checker": null, "checker_mix": [0, 1], "orbit_deg_per_s": 12, "ease": "smooth",
-//       "env_rotation_deg": [0, 90]},
+//       "roughness": [0, 0], "checker": null, "checker_mix": [0, 1], "orbit_deg_per_s": 12, "ease": "smooth"},
 //      ...]}
 //
-// Per segment only duration_s is required; a missing field keeps the previous segment's value (roughness:
-// its end value), so a segment names only what changes. "checker" is not inherited: null or absent means no
-// checker. Numbers given as [from, to] are interpolated over the segment ("ease": "smooth" (default) or
-// "linear"); a single number holds. "env": "builtin", "courtyard" (shipped), "main" (the --env environment,
-// or courtyard without one), "next" (the next of the environments the demo knows, in turn), an installed
-// name, or a file (relative paths from the timeline's folder first). Captions may use {t}, {method},
-// {samples} and {env}. "env_rotation_deg" turns the environment about +Y (added to --env-rotation; like
-// roughness, a missing one holds where the last segment ended). The demo loops: time past the end starts it again, the orbit carrying on.
+// Per segment only duration_s is required; a missing field keeps the previous segment's value (a ramp: its end
+// value), so a segment names only what changes. "checker" is not inherited: null or absent means no checker.
+// Numbers given as [from, to] are interpolated over the segment ("ease": "smooth" (default) or "linear"); a
+// single number holds. The fields that are settings (roughness, samples, method, checker_scale, the seed, the
+// environment's turn) are the rows of the table of settings with a timeline field (app/cli/settings_table.cpp):
+// they are read and checked as every reader of settings does. "env": "builtin", "courtyard" (shipped), "main"
+// (the --env environment, or courtyard without one), "next" (the next of the environments the demo knows, in
+// turn), an installed name, or a file (relative paths from the timeline's folder first). Captions may use {t},
+// {method}, {samples} and {env}. The demo loops: time past the end starts it again, the orbit carrying on.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -24,6 +24,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "app/cli/settings.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
@@ -33,22 +34,19 @@ struct DemoSegment {
   std::string caption;
   std::string env;           // "main", "next", "builtin", "courtyard", or a spec for loadEnvironmentOption
   bool nextRepeats = false;  // env inherited from a "next" segment: keep the environment it chose
-  uint32_t method = 0;       // DE_METHOD_*
-  uint32_t samples = 16;
-  float roughness[2] = {0.25f, 0.25f};  // from, to
+  // The fields that are settings, at the segment's start and its end (the same but for a ramp [from, to]),
+  // as their rows in the table store them; `from` also holds the checker's two values (checkerA, checkerB).
+  ViewerSettings from, to;
   bool checker = false;
-  float checkerAB[2] = {0.0f, 0.6f};
-  float checkerMix[2] = {1.0f, 1.0f};  // 0: uniform at `roughness`, 1: the checker's two values
-  float checkerScale = 8.0f;
+  float checkerMix[2] = {1.0f, 1.0f};  // 0: uniform at the roughness, 1: the checker's two values
   double orbitDegPerS = 10.0;
-  double envRotation[2] = {0.0, 0.0};  // from, to: degrees about +Y, added to the base rotation
   bool smooth = true;
 };
 
 struct DemoTimeline {
   std::string source;  // the file it came from, for messages
   std::vector<DemoSegment> segments;
-  uint32_t seed = 1;
+  ViewerSettings defaults;      // the top-level fields (seed, checker_scale): where the first segment starts
   double duration() const;      // one loop, seconds
   double orbitPerLoop() const;  // degrees of yaw one loop adds
 };
@@ -74,7 +72,7 @@ struct DemoFrame {
   int loop = 0;
   std::string caption;  // placeholders filled in
   KnownEnv env;
-  ShadingSettings shading;  // roughness mode uniform or checker, values, method, samples, seed, env rotation
+  ShadingSettings shading;  // the timeline's fields; roughness source uniform or checker, and its values
   double yawDeg = 0.0;      // orbit since the start, added to the camera's yaw
 };
 // `envs`: knownEnvironments(); `userEnv`: the --env value ("" if none). Pure: the same inputs, the same frame.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 #include "shading_params.h"
 
@@ -32,14 +33,16 @@ TEST(DemoTimeline, SegmentsInheritWhatTheyDoNotSay) {
       {"duration_s": 1, "checker": [0, 1]},
       {"duration_s": 1}]})");
   ASSERT_EQ(tl.segments.size(), 3u);
-  EXPECT_EQ(tl.seed, 3u);
+  EXPECT_EQ(tl.defaults.shading.seed, 3u);
   EXPECT_DOUBLE_EQ(tl.duration(), 4.0);
   EXPECT_DOUBLE_EQ(tl.orbitPerLoop(), 40.0);
   const DemoSegment& b = tl.segments[1];
-  EXPECT_EQ(b.method, uint32_t(DE_METHOD_STRATIFIED));
-  EXPECT_EQ(b.samples, 8u);
-  EXPECT_FLOAT_EQ(b.roughness[0], 0.5f);  // holds the last end value
-  EXPECT_FLOAT_EQ(b.roughness[1], 0.5f);
+  EXPECT_EQ(b.from.shading.method, uint32_t(DE_METHOD_STRATIFIED));
+  EXPECT_EQ(b.to.shading.samples, 8u);
+  EXPECT_FLOAT_EQ(b.from.shading.uniformRoughness, 0.5f);  // holds the last end value
+  EXPECT_FLOAT_EQ(b.to.shading.uniformRoughness, 0.5f);
+  EXPECT_EQ(tl.segments[0].from.shading.uniformRoughness, 0.0f);
+  EXPECT_EQ(tl.segments[0].to.shading.uniformRoughness, 0.5f);
   EXPECT_TRUE(b.checker);
   EXPECT_FALSE(tl.segments[2].checker);  // checker does not carry over
 }
@@ -104,7 +107,13 @@ TEST(DemoTimeline, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 0}]})"),
             "t.json: segments[0].duration_s: must be a number in (0, 3600]");
   EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "samples": 2.5}]})"),
-            "t.json: segments[0].samples: must be a whole number in 1 .. 4096");
+            "t.json: segments[0].samples: must be a whole number in 1 .. 65536");
+  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "method": 3}]})"),
+            "t.json: segments[0].method: must be one of paper, stratified, filtered, prefiltered");
+  EXPECT_EQ(errorOf(R"({"seed": -1, "segments": [{"duration_s": 1}]})"),
+            "t.json: seed: must be a whole number in 0 .. 4294967295");
+  EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "checker": [0, 2]}]})"),
+            "t.json: segments[0].checker: must be A,B, two numbers in [0, 1] or null");
   EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "ease": "bounce"}]})"),
             "t.json: segments[0].ease: must be \"smooth\" or \"linear\"");
   EXPECT_EQ(errorOf(R"({"segments": [{"duration_s": 1, "checker_mix": [0, 1, 2]}]})"),
@@ -131,13 +140,38 @@ TEST(DemoTimeline, EnvironmentRotationSweepsAndHolds) {
             std::string::npos);
 }
 
+// The fields that are settings are read by the table's rows: a bad value reads as it does in a settings file.
+TEST(DemoTimeline, SettingFieldsReadAsTheTableSays) {
+  int checked = 0;
+  for (const Setting* row : timelineSettings()) {
+    for (const json& bad : {json("x"), json(-1e9), json(2.5), json(true)}) {
+      ViewerSettings s;
+      const std::string what = row->read(bad, s);
+      if (what.empty()) continue;
+      const bool top = row->timeline.where == TimelineField::Top;
+      json t = {{"segments", {{{"duration_s", 1}}}}};
+      (top ? t : t["segments"][0])[row->timeline.key] = bad;
+      const std::string field = top ? row->timeline.key : "segments[0]." + std::string(row->timeline.key);
+      std::string error;
+      try {
+        parseTimeline(t, "t.json");
+      } catch (const InputError& e) { error = e.message; }
+      const std::string want =
+          row->timeline.ramp ? "must be a number or [from, to], each in " : what;  // a ramp says it takes two
+      EXPECT_EQ(error.rfind("t.json: " + field + ": " + want, 0), 0u) << error;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10);
+}
+
 TEST(DemoTimeline, TheShippedTimelineLoads) {
   DemoTimeline tl = loadTimeline(defaultTimelinePath());
   EXPECT_GT(tl.duration(), 30.0);
   bool checker = false, prefiltered = false, next = false;
   for (const DemoSegment& s : tl.segments) {
     checker = checker || s.checker;
-    prefiltered = prefiltered || s.method == DE_METHOD_PREFILTERED;
+    prefiltered = prefiltered || s.from.shading.method == DE_METHOD_PREFILTERED;
     next = next || s.env == "next";
   }
   EXPECT_TRUE(checker && prefiltered && next);
