@@ -28,7 +28,8 @@ struct BenchOptions {
   int device = -1;                   // --device
   std::string pyramid;               // --pyramid: the prefiltered estimator's quality (renderer/cpu/pyramid.h)
   bool force = false;                // --force: replace an existing DIR/results.csv
-  ViewerSettings settings;           // --env-rotation (every scene's environment), --tonemap (the PSNR's display curve)
+  ViewerSettings settings;  // the setting flags bench takes (app/cli/settings_table.cpp): the environments' turn, the
+                            // tone curve the PSNR is measured through
   std::string commandLine;           // for the report
 };
 

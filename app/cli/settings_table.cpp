@@ -361,6 +361,10 @@ SettingWidget shownIf(SettingWidget w, bool (*shown)(const ViewerSettings&)) {
   w.shown = shown;
   return w;
 }
+SettingWidget panel(const char* section, SettingWidget w) {
+  w.section = section;
+  return w;
+}
 
 namespace {
 
@@ -425,14 +429,14 @@ std::vector<Setting> roughnessRows() {
   return {
       {.key = "roughnessSource",
        .value = choice(FIELD(shading.roughnessMode), kRoughnessSourceNames),
-       .widget = combo("roughness source")},
+       .widget = panel("shading", combo("roughness source"))},
       {.key = "roughness",
        .flag = "--roughness",
        .flagArg = "T",
        .help = "uniform roughness t in [0, 1] everywhere",
        .commands = kScene,
        .value = number(FIELD(shading.uniformRoughness), {0, 1}),
-       .widget = slider("roughness", 0, 1, "%.3f"),
+       .widget = panel("shading", slider("roughness", 0, 1, "%.3f")),
        .timeline = {.key = "roughness", .ramp = true},
        .onSet = selectUniform},
       {.flag = "--checker",
@@ -444,17 +448,17 @@ std::vector<Setting> roughnessRows() {
        .excludes = "--roughness"},
       {.key = "checkerA",
        .value = number(FIELD(shading.checkerA), {0, 1}),
-       .widget = shownIf(slider("checker A", 0, 1, "%.3f"), checkerShown)},
+       .widget = panel("shading", shownIf(slider("checker A", 0, 1, "%.3f"), checkerShown))},
       {.key = "checkerB",
        .value = number(FIELD(shading.checkerB), {0, 1}),
-       .widget = shownIf(slider("checker B", 0, 1, "%.3f"), checkerShown)},
+       .widget = panel("shading", shownIf(slider("checker B", 0, 1, "%.3f"), checkerShown))},
       {.key = "checkerScale",
        .flag = "--checker-scale",
        .flagArg = "S",
        .help = "checker squares per UV unit (default 8)",
        .commands = kScene,
        .value = number(FIELD(shading.checkerScale), {0, 1e6, true}),
-       .widget = shownIf(logSlider("checker scale", 0.5, 64, "%.1f"), checkerShown),
+       .widget = panel("shading", shownIf(logSlider("checker scale", 0.5, 64, "%.1f"), checkerShown)),
        .timeline = {.key = "checker_scale", .where = TimelineField::Both}},
   };
 }
@@ -467,7 +471,7 @@ std::vector<Setting> shadingRows() {
        .help = "estimator: paper (default), stratified, filtered, prefiltered",
        .commands = kScene,
        .value = choice(FIELD(shading.method), kMethodNames),
-       .widget = combo("estimator"),
+       .widget = panel("shading", combo("estimator")),
        .timeline = {.key = "method"}},
       {.key = "samples",
        .flag = "--samples",
@@ -475,7 +479,7 @@ std::vector<Setting> shadingRows() {
        .help = "cone samples per pixel per frame (default 16)",
        .commands = kScene,
        .value = whole(FIELD(shading.samples), 1, 65536),
-       .widget = logSlider("samples / pixel", 1, 1024, "%d"),
+       .widget = panel("shading", logSlider("samples / pixel", 1, 1024, "%d")),
        .timeline = {.key = "samples"}},
       {.key = "seed",
        .flag = "--seed",
@@ -484,22 +488,6 @@ std::vector<Setting> shadingRows() {
        .commands = kScene,
        .value = whole(FIELD(shading.seed), 0, 4294967295ll),
        .timeline = {.key = "seed", .where = TimelineField::Top}},
-      {.key = "background",
-       .flag = "--no-background",
-       .help = "black background (alpha 0) instead of the environment",
-       .commands = kScene,
-       .value = boolean(FIELD(shading.background), false),
-       .widget = checkbox("background")},
-      {.key = "envRotation",
-       .flag = "--env-rotation",
-       .flagArg = "DEG",
-       .help = "turn the environment about +Y by DEG degrees (the lookup for direction d reads the map at R_y(-DEG) "
-               "d; default 0)",
-       .commands = kScene | kBench,
-       .value = number(FIELD(shading.envRotationDeg), {-1e6, 1e6}, wrapDegrees),
-       .widget = slider("environment rotation", -180, 180, "%.1f deg",
-                        "about +Y; Shift + left drag in the view turns it too"),
-       .timeline = {.key = "env_rotation_deg", .ramp = true, .adds = true}},
       {.key = "luminanceClamp",
        .flag = "--luminance-clamp",
        .flagArg = "L",
@@ -511,7 +499,8 @@ std::vector<Setting> shadingRows() {
        .help = "ignore the materials' normal maps (they are not even opened), to compare with and without",
        .commands = kScene,
        .value = boolean(FIELD(shading.normalMaps), false),
-       .widget = checkbox("normal maps", "the materials' normal maps (off: the interpolated normals)")},
+       .widget =
+           panel("shading", checkbox("normal maps", "the materials' normal maps (off: the interpolated normals)"))},
       {.key = "tint",
        .flag = "--tint",
        .flagArg = "NAME",
@@ -519,8 +508,10 @@ std::vector<Setting> shadingRows() {
                "material's base colour, factor x texture)",
        .commands = kScene,
        .value = choice(FIELD(shading.tint), kTintNames),
-       .widget = combo("tint", {"none", "base colour"},
-                       "none: the paper's model, the reflection alone; base colour: times the material's base colour")},
+       .widget = panel(
+           "shading",
+           combo("tint", {"none", "base colour"},
+                 "none: the paper's model, the reflection alone; base colour: times the material's base colour"))},
   };
 }
 
@@ -532,14 +523,30 @@ std::vector<Setting> displayRows() {
        .help = "exposure in EV for tone-mapped output (default 0)",
        .commands = kScene | kCompare,
        .value = number(FIELD(display.exposureEv), {-40, 40}),
-       .widget = slider("exposure (EV)", -10, 10, "%.2f")},
+       .widget = panel("display", slider("exposure (EV)", -10, 10, "%.2f"))},
       {.key = "tonemap",
        .flag = "--tonemap",
        .flagArg = "NAME",
        .help = "tone curve: aces, reinhard, clamp, neutral, agx (default aces)",
        .commands = kScene | kBench | kCompare,
        .value = choice(FIELD(display.tonemap), kTonemapNames, {{"none", DE_TONEMAP_CLAMP}}),
-       .widget = combo("tone mapper")},
+       .widget = panel("display", combo("tone mapper"))},
+      {.key = "background",
+       .flag = "--no-background",
+       .help = "black background (alpha 0) instead of the environment",
+       .commands = kScene,
+       .value = boolean(FIELD(shading.background), false),
+       .widget = panel("display", checkbox("background"))},
+      {.key = "envRotation",
+       .flag = "--env-rotation",
+       .flagArg = "DEG",
+       .help = "turn the environment about +Y by DEG degrees (the lookup for direction d reads the map at R_y(-DEG) "
+               "d; default 0)",
+       .commands = kScene | kBench,
+       .value = number(FIELD(shading.envRotationDeg), {-1e6, 1e6}, wrapDegrees),
+       .widget = panel("display", slider("environment rotation", -180, 180, "%.1f deg",
+                                         "about +Y; Shift + left drag in the view turns it too")),
+       .timeline = {.key = "env_rotation_deg", .ramp = true, .adds = true}},
   };
 }
 
@@ -554,18 +561,20 @@ std::vector<Setting> viewerRows() {
        .help = "viewer: no frame budget (the preview scale while dragging, the chosen estimator always)",
        .commands = kViewer,
        .value = boolean(FIELD(budget.enabled), false),
-       .widget = checkbox("frame budget",
-                          "while the view moves, pick size, samples and estimator to hold the target interval")},
+       .widget = panel("frame budget",
+                       checkbox("frame budget",
+                                "while the view moves, pick size, samples and estimator to hold the target interval"))},
       // Its flag is the viewer's --frame-target MS|mirror (ViewerOptions: `mirror` is the benchmark's).
       {.key = "frameTargetMs",
        .value = number(FIELD(budget.targetMs), {kMinTargetMs, kMaxTargetMs}),
-       .widget = logSlider("target (ms)", kMinTargetMs, 200, "%.0f")},
+       .widget = panel("frame budget", logSlider("target (ms)", kMinTargetMs, 200, "%.0f"))},
       {.key = "pinEstimator",
        .flag = "--pin-estimator",
        .help = "viewer: the frame budget keeps the chosen estimator while moving (--method pins it too)",
        .commands = kViewer,
        .value = boolean(FIELD(budget.pinEstimator)),
-       .widget = checkbox("pin estimator", "keep the chosen estimator while moving (--method pins it too)")},
+       .widget = panel("frame budget",
+                       checkbox("pin estimator", "keep the chosen estimator while moving (--method pins it too)"))},
       {.key = "showPanel",
        .flag = "--hide-panel",
        .help = "viewer: start with the panel hidden (H toggles it)",
@@ -581,32 +590,38 @@ std::vector<Setting> viewRows() {
   return {
       {.key = "splitView",
        .value = boolean(FIELD(views.splitView)),
-       .widget = checkbox("split view",
-                          "left: the estimator above; right: this one; same camera, same samples; drag the divider")},
+       .widget =
+           panel("split view",
+                 checkbox("split view",
+                          "left: the estimator above; right: this one; same camera, same samples; drag the divider"))},
       {.key = "splitMethod",
        .value = choice(FIELD(views.splitMethod), kMethodNames),
-       .widget = shownIf(combo("right estimator"), splitShown)},
+       .widget = panel("split view", shownIf(combo("right estimator"), splitShown))},
       {.key = "splitPosition",
        .value = number(FIELD(views.splitPosition), {0.05, 0.95}),
-       .widget = shownIf(slider("divider", 0.05, 0.95, "%.2f"), splitShown)},
-      {.key = "coneView", .value = boolean(FIELD(views.coneView)), .widget = checkbox("cone view (click a pixel)")},
+       .widget = panel("split view", shownIf(slider("divider", 0.05, 0.95, "%.2f"), splitShown))},
+      {.key = "coneView",
+       .value = boolean(FIELD(views.coneView)),
+       .widget = panel("cone view", checkbox("cone view (click a pixel)"))},
       {.key = "errorView",
        .value = boolean(FIELD(views.errorView)),
-       .widget = checkbox("error view",
-                          "heat map of the display error against the exact expectation (CPU reference, background)")},
+       .widget =
+           panel("error view",
+                 checkbox("error view",
+                          "heat map of the display error against the exact expectation (CPU reference, background)"))},
       {.key = "errorReduction",
        .value = whole(FIELD(views.errorReduction), 2, 16),
-       .widget =
-           shownIf(slider("reference 1/k", 2, 16, "1/%d", "the reference is computed at 1/k of the window per side"),
-                   errorShown)},
+       .widget = panel("error view", shownIf(slider("reference 1/k", 2, 16, "1/%d",
+                                                    "the reference is computed at 1/k of the window per side"),
+                                             errorShown))},
       {.key = "errorOpacity",
        .value = number(FIELD(views.errorOpacity), {0, 1}),
-       .widget = shownIf(slider("heat map opacity", 0, 1, "%.2f"), errorShown)},
+       .widget = panel("error view", shownIf(slider("heat map opacity", 0, 1, "%.2f"), errorShown))},
       {.key = "errorScale",
        .value = number(FIELD(views.errorScale), {0, 1}),
        .widget =
            [] {
-             SettingWidget w = shownIf(logSlider("error scale", 0, 1, "%.3f"), errorShown);
+             SettingWidget w = panel("error view", shownIf(logSlider("error scale", 0, 1, "%.3f"), errorShown));
              w.zeroFormat = "auto";
              return w;
            }()},

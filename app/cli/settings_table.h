@@ -42,6 +42,9 @@ struct SettingWidget {
   std::vector<const char*> labels;   // a combo's entries (default: the setting's names)
   const char* tooltip = nullptr;
   bool (*shown)(const ViewerSettings&) = nullptr;  // drawn only when this says so (nullptr: always)
+  // The panel's section it is drawn in, in the table's order (app/viewer/ui.cpp: settingWidgets); nullptr:
+  // only where the panel asks for it by its key.
+  const char* section = nullptr;
 };
 
 // A field of the demo timeline (app/demo/timeline.h) that is this setting.
@@ -172,6 +175,7 @@ SettingWidget logSlider(const char* label, double lo, double hi, const char* for
 SettingWidget checkbox(const char* label, const char* tooltip = nullptr);
 SettingWidget combo(const char* label, std::vector<const char*> labels = {}, const char* tooltip = nullptr);
 SettingWidget shownIf(SettingWidget w, bool (*shown)(const ViewerSettings&));
+SettingWidget panel(const char* section, SettingWidget w);  // drawn in that section of the panel
 
 // The shortest decimal that reads back as the same float (0.6, not 0.6000000238418579) or double: for the
 // settings file, flag strings and messages.

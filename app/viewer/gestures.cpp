@@ -15,9 +15,13 @@ void orbit(OrbitCamera& cam, double dx, double dy) {
   cam.pitchDeg = std::clamp(cam.pitchDeg + dy * kOrbitDegPerPixel, -90.0, 90.0);
 }
 
-double rotateEnvironment(double envRotationDeg, double dx) {
-  if (!std::isfinite(dx) || !std::isfinite(envRotationDeg)) return wrapDegrees(envRotationDeg);
-  return wrapDegrees(envRotationDeg - dx * kOrbitDegPerPixel);  // +rho moves the map's features to lower u
+double rotateEnvironment(double degrees, double dx) {
+  if (!std::isfinite(dx) || !std::isfinite(degrees)) return wrapDegrees(degrees);
+  return wrapDegrees(degrees - dx * kOrbitDegPerPixel);  // +rho moves the map's features to lower u
+}
+
+void rotateEnvironment(ShadingSettings& s, double dx) {
+  s.envRotationDeg = float(rotateEnvironment(s.envRotationDeg, dx));
 }
 
 double effectiveDistance(const OrbitCamera& cam, int fbWidth, int fbHeight) {

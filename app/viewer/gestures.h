@@ -1,6 +1,7 @@
 // gestures.h — mouse gestures on the orbit camera: orbit, pan, zoom, frame; no flip at the poles.
 #pragma once
 #include "renderer/core/camera.h"
+#include "renderer/core/settings.h"
 
 namespace diffenv {
 
@@ -15,7 +16,8 @@ void orbit(OrbitCamera& cam, double dx, double dy);
 // Shift + left drag by dx window pixels: the environment's rotation about +Y (degrees, kept in (-180, 180]),
 // at the orbit's rate. Dragging right moves the reflections and the background right, with the cursor,
 // seen from the default camera (looking down -Z, where the map's u grows to the right).
-double rotateEnvironment(double envRotationDeg, double dx);
+double rotateEnvironment(double degrees, double dx);
+void rotateEnvironment(ShadingSettings& s, double dx);  // the same, on the shading's rotation
 
 // Right/middle drag by (dx, dy) framebuffer pixels: the point under the cursor follows it (target moves
 // in the view plane). `fbHeight` is the framebuffer height in pixels.

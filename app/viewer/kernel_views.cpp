@@ -46,7 +46,7 @@ uint32_t splitColumn(const Renderer& r) {
 // ---- split view ----------------------------------------------------------------------------------------
 
 void splitSection(ViewerSession& s) {
-  for (const char* key : {"splitView", "splitMethod", "splitPosition"}) settingWidget(s.settings, key);
+  settingWidgets(s.settings, "split view");
 }
 
 // The divider line, the names of the two sides, and a grip to drag it by (an ImGui window, so dragging it
@@ -204,7 +204,7 @@ void colourBar(double scale) {
 
 void errorSection(ViewerSession& s) {
   const ViewSettings& v = s.settings.views;
-  for (const char* key : {"errorView", "errorReduction", "errorOpacity", "errorScale"}) settingWidget(s.settings, key);
+  settingWidgets(s.settings, "error view");
   if (!v.errorView) return;
   const ErrorView& e = s.views.error;
   if (!e.message.empty()) {
@@ -428,7 +428,7 @@ void drawKernelViews(ViewerSession& s) {
     ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
     if (ImGui::CollapsingHeader("kernel and error views", ImGuiTreeNodeFlags_DefaultOpen)) {
       splitSection(s);
-      settingWidget(s.settings, "coneView");
+      settingWidgets(s.settings, "cone view");
       errorSection(s);
     }
     ImGui::PopItemWidth();

@@ -93,8 +93,7 @@ void screenshots(ViewerSession& s) {
 
 void handleInput(ViewerSession& s, const WindowInput& in, int fw, int fh, double now) {
   orbit(s.camera, in.orbitDx, in.orbitDy);
-  if (in.rotateDx != 0.0)
-    s.settings.shading.envRotationDeg = float(rotateEnvironment(s.settings.shading.envRotationDeg, in.rotateDx));
+  if (in.rotateDx != 0.0) rotateEnvironment(s.settings.shading, in.rotateDx);
   pan(s.camera, in.panDx, in.panDy, fw, fh);
   if (in.scroll != 0.0) {
     zoom(s.camera, in.scroll, fw, fh);

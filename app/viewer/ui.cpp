@@ -39,12 +39,6 @@ void fileRow(const char* label, const std::string& shown, bool loading, const st
   }
 }
 
-void shadingSection(ViewerSettings& s) {
-  for (const char* key : {"roughnessSource", "roughness", "checkerA", "checkerB", "checkerScale", "method", "samples",
-                          "normalMaps", "tint"})
-    settingWidget(s, key);
-}
-
 void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
   settingWidget(s, "accumulate");
   unsigned long long samples = (unsigned long long)st.accumulated * s.shading.samples;
@@ -53,10 +47,6 @@ void accumulationSection(ViewerSettings& s, const ViewerStatus& st) {
                      "accumulated: %u frames x %u spp = %llu samples", st.accumulated, s.shading.samples, samples);
   if (done && ImGui::IsItemHovered()) ImGui::SetTooltip("stopped at the frame limit (%u)", st.frameLimit);
   settingWidget(s, "previewScale");  // with the frame budget off
-}
-
-void displaySection(ViewerSettings& s) {
-  for (const char* key : {"exposure", "tonemap", "background", "envRotation"}) settingWidget(s, key);
 }
 
 void statsSection(const ViewerStatus& st) {
@@ -107,7 +97,7 @@ void messagesSection(const ViewerStatus& st) {
 // The controller's row: on/off, the target, pinning, and what it chose for the last frame.
 void budgetSection(ViewerSettings& s, const ViewerStatus& st) {
   const FrameBudget& b = s.budget;
-  for (const char* key : {"frameBudget", "frameTargetMs", "pinEstimator"}) settingWidget(s, key);
+  settingWidgets(s, "frame budget");
   const RenderChoice& c = st.choice;
   ImGui::PushStyleColor(ImGuiCol_Text, kDim);
   if (!b.enabled) ImGui::TextWrapped("off: preview scale while dragging");
@@ -165,6 +155,13 @@ bool settingWidget(ViewerSettings& s, const Setting& row) {
 
 bool settingWidget(ViewerSettings& s, const char* key) { return settingWidget(s, setting(key)); }
 
+bool settingWidgets(ViewerSettings& s, const char* section) {
+  bool changed = false;
+  for (const Setting& row : settingTable())
+    if (row.widget.section && std::string(row.widget.section) == section) changed = settingWidget(s, row) || changed;
+  return changed;
+}
+
 void setSliderRoughness(ShadingSettings& sh, float roughness) {
   sh.uniformRoughness = std::clamp(roughness, 0.0f, 1.0f);
   sh.roughnessMode = RoughnessMode::Uniform;
@@ -190,10 +187,10 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
     ImGui::TextColored(kDim, "or drop a file on the window");
   }
   if (ImGui::CollapsingHeader("shading", ImGuiTreeNodeFlags_DefaultOpen)) {
-    shadingSection(s);
+    settingWidgets(s, "shading");
     accumulationSection(s, st);
   }
-  if (ImGui::CollapsingHeader("display", ImGuiTreeNodeFlags_DefaultOpen)) displaySection(s);
+  if (ImGui::CollapsingHeader("display", ImGuiTreeNodeFlags_DefaultOpen)) settingWidgets(s, "display");
   if (ImGui::CollapsingHeader("statistics", ImGuiTreeNodeFlags_DefaultOpen)) statsSection(st);
   buttonsRow(req);
   if (ImGui::CollapsingHeader("help")) {

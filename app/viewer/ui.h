@@ -14,6 +14,8 @@ struct Setting;
 // true when the user changed it (then set with the row's onSet, as its flag would).
 bool settingWidget(ViewerSettings& s, const Setting& row);
 bool settingWidget(ViewerSettings& s, const char* key);
+// The controls of a section of the panel ("shading", "display", ...: the rows' widget.section), in the table's order.
+bool settingWidgets(ViewerSettings& s, const char* section);
 
 // What the panel's roughness slider and source combo do to the settings; scripted input (the
 // interaction benchmark) sets them through these too. Moving the slider selects the uniform source.
