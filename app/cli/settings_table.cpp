@@ -161,10 +161,13 @@ class WholeValue final : public SettingValue {
   SettingKind kind() const override { return SettingKind::Whole; }
   json write(const ViewerSettings& s) const override { return at(f_, s); }
   std::string read(const json& v, ViewerSettings& s) const override {
-    const bool whole = v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi_));
-    if (!whole || v.get<long long>() < lo_ || v.get<long long>() > hi_) return "must be " + domain();
+    if (!accepts(v)) return "must be " + domain();
     f_(s) = T(v.get<long long>());
     return "";
+  }
+  bool accepts(const json& v) const {
+    const bool whole = v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi_));
+    return whole && v.get<long long>() >= lo_ && v.get<long long>() <= hi_;
   }
   void copy(const ViewerSettings& from, ViewerSettings& to) const override { f_(to) = at(f_, from); }
   std::string domain() const override {
@@ -305,6 +308,56 @@ class PairValue final : public SettingValue {
   const char* form_;
 };
 
+// A whole number or none.
+class OptionalWholeValue final : public SettingValue {
+ public:
+  OptionalWholeValue(Field<std::optional<int>> f, long long lo, long long hi) : f_(f), whole_(nullptr, lo, hi) {}
+  SettingKind kind() const override { return SettingKind::Whole; }
+  json write(const ViewerSettings& s) const override {
+    const std::optional<int>& v = at(f_, s);
+    return v ? json(*v) : json(nullptr);
+  }
+  std::string read(const json& v, ViewerSettings& s) const override {
+    if (v.is_null()) return f_(s).reset(), "";
+    if (!whole_.accepts(v)) return "must be " + domain();
+    f_(s) = int(v.get<long long>());
+    return "";
+  }
+  void copy(const ViewerSettings& from, ViewerSettings& to) const override { f_(to) = at(f_, from); }
+  std::string domain() const override { return whole_.domain() + ", or null (none)"; }
+  json fromText(const std::string& t) const override { return t == "none" ? json(nullptr) : whole_.fromText(t); }
+  double number(const ViewerSettings& s) const override {
+    const std::optional<int>& v = at(f_, s);
+    return v ? double(*v) : -1.0;
+  }
+  void setNumber(ViewerSettings& s, double v) const override {
+    if (v < 0.0) f_(s).reset();
+    else f_(s) = int(std::llround(v));
+  }
+
+ private:
+  Field<std::optional<int>> f_;
+  WholeValue<int> whole_;  // the checks
+};
+
+// Any JSON shape: the codec's own reader and writer.
+class CustomValue final : public SettingValue {
+ public:
+  explicit CustomValue(SettingCodec c) : c_(c) {}
+  SettingKind kind() const override { return SettingKind::Custom; }
+  json write(const ViewerSettings& s) const override { return c_.write(s); }
+  std::string read(const json& v, ViewerSettings& s) const override { return c_.read(v, s); }
+  void copy(const ViewerSettings& from, ViewerSettings& to) const override { c_.copy(from, to); }
+  std::string domain() const override { return c_.domain; }
+  json fromText(const std::string& t) const override {  // a flag's text is the JSON itself
+    json v = json::parse(t, nullptr, false);
+    return v.is_discarded() ? json(t) : v;
+  }
+
+ private:
+  SettingCodec c_;
+};
+
 }  // namespace
 
 // ---- the types and widgets the rows are made of
@@ -324,6 +377,10 @@ SettingValuePtr choice(Field<RoughnessMode> f, std::span<const char* const> name
   return std::make_shared<ChoiceValue<RoughnessMode>>(f, names);
 }
 SettingValuePtr text(Field<std::string> f, bool nonEmpty) { return std::make_shared<TextValue>(f, nonEmpty); }
+SettingValuePtr optionalWhole(Field<std::optional<int>> f, long long lo, long long hi) {
+  return std::make_shared<OptionalWholeValue>(f, lo, hi);
+}
+SettingValuePtr custom(SettingCodec codec) { return std::make_shared<CustomValue>(codec); }
 SettingValuePtr pair(SettingValuePtr a, SettingValuePtr b, const char* separators, const char* form) {
   return std::make_shared<PairValue>(std::move(a), std::move(b), separators, form);
 }
@@ -381,26 +438,38 @@ constexpr unsigned kScene = kSceneCommands;
 // THE TABLE. One row per setting, in the order messages and --help list them (in sections: the scene, the
 // roughness, the rest of the shading, the display, the viewer, the kernel views).
 //
-// How to add a setting: add its member to the struct it belongs in (ShadingSettings, DisplaySettings in
-// renderer/core/settings.h; ViewerSettings, ViewSettings, FrameBudget in app/cli/settings.h), then ONE row here:
+// How to add a setting: give it a member in the struct it belongs to (ShadingSettings or DisplaySettings in
+// renderer/core/settings.h, what the renderer reads; ViewerSettings, ViewSettings or FrameBudget in
+// app/cli/settings.h), with its default as the member's initial value; then add ONE row to a section below:
 //
-//   {.key = "backgroundRoughness",                 // its key in the viewer's settings file and in recipes
-//    .flag = "--background-roughness", .flagArg = "T", .help = "blur the background like roughness T",
-//    .commands = kRender | kViewer,                 // which commands take the flag (kSceneCommands: all three)
-//    .value = number(FIELD(shading.backgroundRoughness), {0, 1}),   // its type, range and member
-//    .widget = slider("background roughness", 0, 1, "%.3f")},      // its panel control, if it has one
+//   {.key = "backgroundRoughness",                // in the viewer's settings file and recipes' "settings"
+//    .flag = "--background-roughness",            // its flag ("--no-x" for a boolean that the flag turns off)
+//    .flagArg = "T",                              // the flag's argument in --help
+//    .help = "blur the background as a surface of roughness T (default 0)",
+//    .commands = kRender | kViewer,               // the commands that take the flag (kSceneCommands: render,
+//                                                 // reference and the viewer; kBench, kCompare)
+//    .value = number(FIELD(shading.backgroundRoughness), {0, 1}),        // its type, range, member
+//    .widget = panel("display", slider("background roughness", 0, 1, "%.3f"))},  // its control, if any
 //
-// Types: number(FIELD, {lo, hi}) (a float; {0, 1e6, true} is open below, {0, kInf} has no top; a third
-// argument normalises, e.g. wrapDegrees), whole(FIELD, lo, hi) (an int or uint32_t), boolean(FIELD) (a flag
-// without a value that sets true; boolean(FIELD, false) for a --no-X flag that sets false), choice(FIELD,
-// kNames) (one of a list of names, in any case: an enum), text(FIELD) (a path or a name; text(FIELD, true):
-// not empty), pair(a, b, "x", "WxH") (two values given as one flag). A row without .key is a flag only; one
-// without .flag is a file field only; .widget kinds: slider, logSlider, checkbox, combo (shownIf(w, predicate)
-// shows it only sometimes); .timeline makes it a field of the demo timeline; .onSet is what a flag or the panel
-// also changes when they set it. The default is the struct member's initial value. Then use it in the renderer
-// or the shader, draw the widget in the panel (app/viewer/ui.cpp: settingWidget(s, "backgroundRoughness")), add
-// a README line and a test; the flag, the file, the recipe, --print-settings and the panel follow from the row
-// (app/cli/settings_table_test.cpp checks every row).
+// That is all the flag, the settings file, the recipe, --print-settings and the panel need: the flag is parsed
+// and checked by the row, the file and the recipe read and write the key, the flags given override a file, the
+// panel draws the widget in its section. Then use the value in the renderer or the shader, add a README line,
+// and a test of what it does (app/cli/settings_table_test.cpp already checks every row's reading, writing and
+// flag). The types:
+//   number(FIELD(m), {lo, hi})        a float; {0, 1e6, true}: open below; {0, kInf}: no top; a third argument
+//                                     normalises what is read (wrapDegrees: an angle in (-180, 180])
+//   whole(FIELD(m), lo, hi)           an int or uint32_t
+//   optionalWhole(FIELD(m), lo, hi)   a std::optional<int>: JSON null and the flag's "none" unset it
+//   boolean(FIELD(m))                 a flag without a value that sets true; boolean(FIELD(m), false): --no-x
+//   choice(FIELD(m), kNames)          one of the names (an enum, stored as the index; read in any case)
+//   text(FIELD(m))                    a path or a name; text(FIELD(m), true): not empty
+//   pair(a, b, ",", "A,B")            two of the above as one flag ("--checker A,B"; [a, b] in a timeline)
+//   custom({write, read, copy, domain})  any JSON shape (a map of bookmarks per model): the functions say how
+// A row without .key is a flag only (--checker, --size: they set keyed rows); one without .flag a file field
+// only. Widgets: slider, logSlider, checkbox, combo; panel("section", w) draws it with its section (ui.cpp
+// draws the others where it names their key); shownIf(w, predicate) only sometimes. .timeline makes it a field
+// of the demo timeline (TimelineField: its key there, a ramp [from, to], added to the viewer's value); .onSet is
+// what a flag or the panel also changes when they set it (--roughness: the uniform source).
 // ================================================================================================================
 std::vector<Setting> sceneRows() {
   return {

@@ -6,6 +6,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -57,7 +58,7 @@ struct TimelineField {
 };
 
 // What kind of value a setting holds.
-enum class SettingKind { Number, Whole, Bool, Choice, Text, Pair };
+enum class SettingKind { Number, Whole, Bool, Choice, Text, Pair, Custom };
 
 class SettingValue;  // the type of a setting: what it accepts, how it is read and written (settings_table.cpp)
 using SettingValuePtr = std::shared_ptr<const SettingValue>;
@@ -86,6 +87,16 @@ SettingValuePtr choice(SettingField<uint32_t> f, std::span<const char* const> na
                        std::vector<ChoiceAlias> aliases = {});
 SettingValuePtr choice(SettingField<RoughnessMode> f, std::span<const char* const> names);
 SettingValuePtr text(SettingField<std::string> f, bool nonEmpty = false);
+// A whole number or none (JSON null; the flag's text "none"): a setting that may be unset.
+SettingValuePtr optionalWhole(SettingField<std::optional<int>> f, long long lo, long long hi);
+// Any JSON shape (a map of bookmarks per model, say): the row's reader, writer and copy written out.
+struct SettingCodec {
+  nlohmann::json (*write)(const ViewerSettings&);
+  std::string (*read)(const nlohmann::json& v, ViewerSettings& s);  // "" or what is wrong; s unchanged then
+  void (*copy)(const ViewerSettings& from, ViewerSettings& to);
+  const char* domain;  // what it accepts, for messages: "an object of model -> [bookmark, ...]"
+};
+SettingValuePtr custom(SettingCodec codec);
 // Two values as one flag ("A,B" split at `separators`, `form` in messages) and [a, b] in a file.
 SettingValuePtr pair(SettingValuePtr a, SettingValuePtr b, const char* separators, const char* form);
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -250,6 +251,69 @@ TEST(SettingTable, ARowOfATestTableShowsUpInTheFlagsTheFileAndPrintSettings) {
   applyGivenFlags(values, {"--test-samples"}, saved, table);
   EXPECT_EQ(saved.shading.samples, 7u);
   EXPECT_TRUE(saved.views.coneView == ViewerSettings{}.views.coneView);
+}
+
+// The kinds the next settings need beyond those above: a value that may be unset (--camera-index N), and any
+// JSON shape (bookmarks per model: a map). Test-only fields stand in for the members those settings will have.
+std::optional<int>& testIndex(ViewerSettings&) {
+  static std::optional<int> v;
+  return v;
+}
+using Marks = std::map<std::string, std::vector<double>>;
+Marks& testMarks() {
+  static Marks m;
+  return m;
+}
+std::string readMarks(const json& v, ViewerSettings&) {
+  const std::string why = "must be an object of model -> [number, ...]";
+  if (!v.is_object()) return why;
+  Marks m;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (!it.value().is_array()) return why;
+    for (const json& x : it.value())
+      if (!x.is_number()) return why;
+    m[it.key()] = it.value().get<std::vector<double>>();
+  }
+  testMarks() = m;
+  return "";
+}
+
+TEST(SettingTable, OptionalValuesAndMapsAreRowsToo) {
+  const std::vector<Setting> table{
+      {.key = "testCameraIndex",
+       .flag = "--test-camera-index",
+       .flagArg = "N",
+       .help = "a test-only optional setting",
+       .commands = kRender,
+       .value = optionalWhole(testIndex, 0, 9)},
+      {.key = "testBookmarks",
+       .value = custom({[](const ViewerSettings&) { return json(testMarks()); }, readMarks,
+                        [](const ViewerSettings&, ViewerSettings&) {}, "an object of model -> [number, ...]"})},
+  };
+  ViewerSettings s;
+  testIndex(s).reset();
+  testMarks().clear();
+  EXPECT_EQ(writeSettings(s, table), json::parse(R"({"testCameraIndex": null, "testBookmarks": {}})"));
+  EXPECT_TRUE(
+      readSettings(json::parse(R"({"testCameraIndex": 3, "testBookmarks": {"a.glb": [1, 2.5]}})"), s, table).empty());
+  EXPECT_EQ(testIndex(s), 3);
+  EXPECT_EQ(writeSettings(s, table), json::parse(R"({"testCameraIndex": 3, "testBookmarks": {"a.glb": [1, 2.5]}})"));
+  const std::vector<SettingProblem> p =
+      readSettings(json::parse(R"({"testCameraIndex": 10, "testBookmarks": [1]})"), s, table);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].what, "must be a whole number in 0 .. 9, or null (none)");
+  EXPECT_EQ(p[1].what, "must be an object of model -> [number, ...]");
+  EXPECT_EQ(testIndex(s), 3);  // kept
+  EXPECT_EQ(testMarks().size(), 1u);
+  EXPECT_TRUE(readSettings(json::parse(R"({"testCameraIndex": null})"), s, table).empty());
+  EXPECT_FALSE(testIndex(s));
+  ViewerSettings values;
+  EXPECT_EQ(parseFlags({"--test-camera-index", "7"}, values, kRender, table), "");
+  EXPECT_EQ(testIndex(values), 7);
+  EXPECT_EQ(parseFlags({"--test-camera-index", "none"}, values, kRender, table), "");
+  EXPECT_FALSE(testIndex(values));
+  EXPECT_EQ(parseFlags({"--test-camera-index", "x"}, values, kRender, table),
+            "--test-camera-index: must be a whole number in 0 .. 9, or null (none)");
 }
 
 TEST(SettingTable, NumbersAreWrittenShortAndReadExactly) {
