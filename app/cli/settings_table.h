@@ -1,8 +1,9 @@
 // settings_table.h — the table of settings: one row per setting (app/cli/settings_table.cpp, where the comment
 // at the table says how to add one). From the rows come the command-line flags of every command, the viewer's
 // settings file and the screenshot recipe (reader and writer), --print-settings, the panel's widgets
-// (app/viewer/ui.cpp) and the demo timeline's fields (app/demo/timeline.cpp). Every reader checks a value with
-// the same function, so a bad value reads the same everywhere: "FILE: FIELD: what is wrong".
+// (app/viewer/ui.cpp) and the demo timeline's fields (app/demo/timeline.cpp), by app/cli/setting_types.cpp.
+// Every reader checks a value with the same function, so a bad value reads the same everywhere:
+// "FILE: FIELD: what is wrong".
 #pragma once
 #include <cstdint>
 #include <memory>
