@@ -28,6 +28,8 @@ diffenv_cli_test(cli_gltf_extensions gltf_extensions_test.sh "cli;gpu;assets")
 # with the libraries' own encoders: `build/make_test_gltf tests/data` (tests/gltf/test_assets.h).
 add_executable(make_test_gltf ${CMAKE_SOURCE_DIR}/tests/gltf/make_test_gltf.cpp)
 target_link_libraries(make_test_gltf PRIVATE diffenv_io)
+# Settings files, recipes and timelines of diffenv 0.1.0 (tests/data/compat) load and render as they did.
+diffenv_cli_test(compat compat_test.sh "cli;gpu")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)

@@ -93,8 +93,7 @@ void screenshots(ViewerSession& s) {
 
 void handleInput(ViewerSession& s, const WindowInput& in, int fw, int fh, double now) {
   orbit(s.camera, in.orbitDx, in.orbitDy);
-  if (in.rotateDx != 0.0)
-    s.settings.shading.envRotationDeg = float(rotateEnvironment(s.settings.shading.envRotationDeg, in.rotateDx));
+  if (in.rotateDx != 0.0) rotateEnvironment(s.settings.shading, in.rotateDx);
   pan(s.camera, in.panDx, in.panDy, fw, fh);
   if (in.scroll != 0.0) {
     zoom(s.camera, in.scroll, fw, fh);
@@ -464,7 +463,7 @@ void runFrameLoop(ViewerSession& s) {
     }
     WindowInput input = takeInput(s.window);
     handleInput(s, input, fw, fh, now);
-    if (s.demo) updateDemo(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
+    if (s.driver) driveViewer(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
     finishLoads(s);
     hotReload(s, now);
     if (!keepSwapchainCurrent(s, loop, VkExtent2D{uint32_t(fw), uint32_t(fh)})) {

@@ -1,5 +1,5 @@
-// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; `--demo` plays the
-// presentation loop in it (or headless, app/demo/demo.h).
+// viewer.h — the interactive viewer: `diffenv [SCENE] [flags]` opens a window on the scene; a driver
+// (app/viewer/driver.h: the demo) may play in it.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -7,7 +7,6 @@
 #include <string>
 
 #include "app/cli/scene_options.h"
-#include "app/demo/demo.h"
 
 namespace diffenv {
 
@@ -23,27 +22,26 @@ struct ViewerOptions {
   bool printSettings = false;  // print the effective settings as JSON and exit
   std::string shaderDir;       // hot reload source; "" = DIFFENV_SHADER_DIR when it exists
   bool noHotReload = false;
-  bool vsync = false;  // FIFO instead of MAILBOX/IMMEDIATE
-  bool hidePanel = false;
+  bool vsync = false;    // FIFO instead of MAILBOX/IMMEDIATE
   bool verbose = false;  // status lines on stderr (start, swapchain changes, loads)
-  // The frame budget (app/viewer/budget.h); unset: the settings file's.
+  // The frame budget's target (app/viewer/budget.h); unset: the settings file's. (--no-frame-budget and
+  // --pin-estimator are settings flags: app/cli/settings_table.cpp.)
   std::string frameTargetText;         // --frame-target MS|mirror, parsed by runViewer
   std::optional<float> frameTargetMs;  // --frame-target MS
-  bool noFrameBudget = false;          // --no-frame-budget
-  bool pinEstimator = false;           // --pin-estimator: keep the estimator while moving
   // --benchmark-interaction -o DIR: plays a fixed input script in the window and writes DIR/frames.csv
   // and DIR/summary.json (app/viewer/interaction_bench.h); never reads or writes the settings file.
   bool benchmark = false;
   std::string benchmarkDir;
   bool benchmarkQuick = false;     // --quick: the script at a fifth of its length (CI smoke test)
   bool frameTargetMirror = false;  // --frame-target mirror: the target is the mirror frame measured first
-  DemoOptions demo;                // --demo: the presentation loop (headless: frames instead of a window)
 };
 
 inline constexpr uint32_t kDefaultFrameLimit = 4096;
 
+struct ViewerDriver;
+
 // Returns the exit code; throws InputError for bad flags or files named on the command line.
-// Without a display: one line on stderr and exit code 1.
-int runViewer(const ViewerOptions& o);
+// Without a display: one line on stderr and exit code 1. `driver` (the demo), if any, drives the loop.
+int runViewer(const ViewerOptions& o, ViewerDriver* driver = nullptr);
 
 }  // namespace diffenv
