@@ -17,6 +17,7 @@
 #include "app/bench/system.h"
 #include "app/cli/commands.h"
 #include "app/cli/scene_options.h"
+#include "app/cli/settings_table.h"
 #include "renderer/core/result.h"
 #include "renderer/core/settings.h"
 #include "renderer/cpu/reference.h"
@@ -29,7 +30,9 @@ namespace diffenv {
 
 namespace {
 
-const char* kVersion = "diffenv 0.1.0";
+// The reference cache's key and the CSV's version column: the version the build defines (CMake's
+// PROJECT_VERSION), so a new release never reads an old release's references.
+const std::string kVersion = std::string("diffenv ") + DIFFENV_VERSION;
 
 // What a mode runs; flags override parts of it.
 struct Plan {
@@ -63,11 +66,8 @@ Plan makePlan(const BenchOptions& o) {
                                                         DE_METHOD_PREFILTERED}
                                 : methodIds(o.methods);
   if (!o.spp.empty()) p.spp = sortedUnique(o.spp);
-  SceneOptions flags;  // the scene flags' own checks, one message for the same mistake everywhere
-  flags.envRotation = o.envRotation;
-  flags.tonemap = o.tonemap;
-  p.envRotationDeg = shadingFrom(flags).envRotationDeg;
-  p.display.tonemap = displayFrom(flags).tonemap;
+  p.envRotationDeg = o.settings.shading.envRotationDeg;  // checked by the table's flags
+  p.display.tonemap = o.settings.display.tonemap;
   if (o.frames > 0) {
     p.minFrames = o.frames;
     p.maxFrames = std::max(p.maxFrames, o.frames);
@@ -156,9 +156,8 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
     if (!c) throw std::runtime_error("bench: " + c.error());
     return psnrOverCoverage(c->psnrDisplay, coverage);
   };
-  // One estimator run: frames in 2 s from its frame time at the primary size, then 1 frame and 2 s of
-  // accumulation at the reference size.
-  // One estimator run: 1 frame and `frames2s` frames of accumulation at the reference size.
+  // One estimator run at the reference size: its first frame and the mean of `frames2s` frames (the frames
+  // that fit in 2 s at the primary size, worked out below).
   auto estimate = [&](float cap, uint32_t frames2s, double& psnr1, double& psnr2s) {
     ShadingSettings sh = s.shading;
     sh.method = DE_METHOD_STRATIFIED;
@@ -500,9 +499,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchOptions& o) {
   cmd->add_option("--device", o.device, "Vulkan device index (see `diffenv devices`)");
   cmd->add_option("--pyramid", o.pyramid, "prefiltered: the pyramid's quality, as for render (nodes=N,...)");
   cmd->add_flag("--force", o.force, "replace an existing results.csv in the output folder");
-  cmd->add_option("--env-rotation", o.envRotation, "turn every environment about +Y by DEG degrees (default 0)");
-  cmd->add_option("--tonemap", o.tonemap, "the display curve the PSNR is measured through (default aces)")
-      ->transform(tonemapNames());
+  addSettingFlags(*cmd, o.settings, kBench, "");  // --env-rotation, --tonemap (the PSNR's display curve)
   return cmd;
 }
 

@@ -33,6 +33,7 @@ namespace {
 
 constexpr double kDragPixelsPerSecond = 240.0;  // a steady drag: one turn (1200 px at 0.3 deg/px) in 5 s
 constexpr uint32_t kCaptureEvery = 10;          // moving frames between two captures
+constexpr uint32_t kQuickCaptureEvery = 2;      // --quick: the 1st, 3rd, ... (a loaded CI machine draws few)
 constexpr double kRestCapS = 120.0;             // the rest phase stops waiting for convergence (quick: a fifth)
 constexpr uint32_t kMaxReferenceFrames = 64;    // a converged image's corrected frames at most
 
@@ -106,8 +107,10 @@ struct InteractionBench {
   size_t enteredPhase = size_t(-1);  // the phase whose entry has been done
   std::vector<Row> rows;
   uint32_t scriptPresented = 0;  // frames presented since the script began
-  // Moving frames of orbit and slider: every kCaptureEvery-th is captured at the next iteration's top.
+  // Moving frames of orbit and slider, counted per phase: every kCaptureEvery-th (--quick: from the first,
+  // every kQuickCaptureEvery-th) is captured at the next iteration's top.
   uint32_t moving = 0;
+  size_t movingPhase = size_t(-1);
   std::optional<Capture> due;
   std::vector<Capture> captures;
   GrabSchedule grab;
@@ -166,7 +169,6 @@ double psnr8(const uint8_t* a, const uint8_t* b, size_t values) {
 
 std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o) {
   if (o.benchmarkDir.empty()) throw InputError{"--benchmark-interaction needs -o DIR"};
-  if (o.demo.enabled) throw InputError{"--benchmark-interaction and --demo cannot be combined"};
   if (!o.screenshot.empty()) throw InputError{"--benchmark-interaction and --screenshot cannot be combined"};
   std::error_code ec;
   if (fs::exists(o.benchmarkDir, ec) && !fs::is_directory(o.benchmarkDir, ec))
@@ -373,8 +375,11 @@ void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt) 
   if (b.firstScriptRow) r.f.intervalMs = (presentedAt - b.t0) * 1000.0;  // not across the mirror measurement
   b.firstScriptRow = false;
   b.rows.push_back(r);
-  if ((phase == "orbit" || phase == "slider") && f.rendered && f.interactive && ++b.moving % kCaptureEvery == 0)
-    b.due = Capture{phase, {}, {}, f.method, f.samples, {}};
+  if ((phase == "orbit" || phase == "slider") && f.rendered && f.interactive) {
+    if (b.movingPhase != b.injectedPhase) b.moving = 0, b.movingPhase = b.injectedPhase;
+    const uint32_t every = b.quick ? kQuickCaptureEvery : kCaptureEvery;
+    if (++b.moving % every == (b.quick ? 1u : 0u)) b.due = Capture{phase, {}, {}, f.method, f.samples, {}};
+  }
   if (b.awaitingGrab && f.rendered && f.interactive) {
     b.grabs.back().latencyMs = (presentedAt - b.t0 - b.grabs.back().at) * 1000.0;
     b.awaitingGrab = false;
@@ -601,8 +606,9 @@ void writeBenchResults(InteractionBench& b, ViewerSession& s) {
                 {{"enabled", s.settings.budget.enabled},
                  {"target_ms", round2(s.settings.budget.targetMs)},
                  {"pin_estimator", s.settings.budget.pinEstimator}}},
-               {"estimator", s.options->scene.method},  // the user's, before the grab and rest phases change it
-               {"samples", s.options->scene.samples},
+               // The user's, before the grab and rest phases change them.
+               {"estimator", methodName(s.options->scene.values.shading.method)},
+               {"samples", s.options->scene.values.shading.samples},
                {"pyramid", pyramidReport(s.renderer)}};
   const std::string path = (fs::path(b.dir) / "summary.json").string();
   std::ofstream f(path, std::ios::binary | std::ios::trunc);

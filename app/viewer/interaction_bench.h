@@ -8,8 +8,8 @@
 // 0.5 s (the latency from the press to the first frame drawn with it); rest: the estimator switched to
 // prefiltered, still until the view has converged, then 5 s more (the process's CPU time, the frames
 // drawn). Each phase lasts at least one frame, three with --quick, which runs it at a fifth of the length.
-// Then the mirror frame again, the converged image of every 10th moving frame's state (orbit and slider)
-// against what the window showed, and the viewer exits 0. DIR/frames.csv has one row per presented frame,
+// Then the mirror frame again, the converged image of every 10th moving frame's state (orbit and slider;
+// --quick: every 2nd) against what the window showed, and the viewer exits 0. DIR/frames.csv has one row per presented frame,
 // DIR/summary.json the percentiles per phase, DIR/moving/NNNN.png and .json the frames compared and their
 // recipes (benchmark figures, never a test).
 #pragma once

@@ -56,12 +56,23 @@ using mat4 = glm::mat4;
 #define DE_BINDING_MATERIAL 1       // MaterialParams
 #define DE_BINDING_NORMAL_TEX 2     // normal map (RGB linear)
 #define DE_BINDING_BASECOLOR_TEX 3  // base colour (linear after the sampler)
+// prefilter.comp's set 1 (set 0 is the frame's, for the environment).
+#define DE_BINDING_PREFILTER_ATLAS 0       // rgba32f storage image: the pyramid's atlas, written
+#define DE_BINDING_PREFILTER_RING_NODES 1  // storage buffer: nodes per ring for every node row, read
+// present.frag's set 0.
+#define DE_BINDING_PRESENT_TARGET 0  // the image tone-mapped (the renderer's HDR target, or the preview's)
 
 // Specialisation constants of shade.frag (renderer/gpu/pipelines.h): fixed per pipeline, so a pixel pays only
 // for the code its draw uses (lavapipe runs both sides of a branch on a uniform).
 #define DE_SPEC_METHOD 0      // DE_METHOD_*
 #define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
 #define DE_SPEC_TINT 2        // bool: --tint basecolor
+#define DE_SPEC_UV1 3         // bool: the draw has a second UV set (TEXCOORD_1, read by some texture of its material)
+// ... of present.frag (app/viewer/presenter.cpp), the same reason.
+#define DE_PRESENT_SPEC_STRETCH 0          // bool: the target is smaller than the swapchain (preview): bilinear
+#define DE_PRESENT_SPEC_ENCODE_SRGB 1      // bool: UNORM swapchain, the shader encodes sRGB
+#define DE_PRESENT_SPEC_TONEMAP 2          // DE_TONEMAP_*
+#define DE_PRESENT_SPEC_STRETCH_DISPLAY 3  // bool: the preview's second half, an already tone-mapped image
 
 // The roughness pyramid: at most this many levels (level 0, t = 0, is the environment itself): room for the
 // levels of every t (19-27 for a 1024x512 map) beside a scene's own (kernel.glsl finds its two levels in
@@ -101,6 +112,12 @@ struct PrefilterParams {
   vec4 source;  // x: environment width, y: height (level 0)
 };
 
+// Push constants of present.frag: the tone-map pass into the window (app/viewer/presenter.cpp).
+struct PresentParams {
+  vec4 display;  // x: exposure scale (2^EV)
+  uvec4 mode;    // x: DE_TONEMAP_*, y: 1 = encode sRGB (UNORM swapchain), 0 = linear (SRGB swapchain), zw: size
+};
+
 // Per-material parameters: uniform buffer at set 1, binding DE_BINDING_MATERIAL. Each texture slot's
 // KHR_texture_transform as two rows: uv' = (dot(row[0].xyz, (u, v, 1)), dot(row[1].xyz, (u, v, 1))).
 struct MaterialParams {
@@ -109,6 +126,8 @@ struct MaterialParams {
   vec4 baseColorUv[2];
   vec4 baseColor;  // baseColorFactor, linear RGBA
   vec4 normal;     // x: normalTexture.scale
+  vec4 texCoord;   // x, y, z: the UV set the roughness, normal, base colour texture reads (1: TEXCOORD_1, else 0)
+  vec4 roughness;  // x: offset of t with a roughness texture, t = x + factor x texel (spec-gloss; else 0)
 };
 
 // Per-draw parameters: push constants.
@@ -139,11 +158,15 @@ DE_CHECK_MEMBER(PyramidParams, node);
 DE_CHECK_MEMBER(PrefilterParams, rect);
 DE_CHECK_MEMBER(PrefilterParams, kernel);
 DE_CHECK_MEMBER(PrefilterParams, source);
+DE_CHECK_MEMBER(PresentParams, display);
+DE_CHECK_MEMBER(PresentParams, mode);
 DE_CHECK_MEMBER(MaterialParams, roughnessUv);
 DE_CHECK_MEMBER(MaterialParams, normalUv);
 DE_CHECK_MEMBER(MaterialParams, baseColorUv);
 DE_CHECK_MEMBER(MaterialParams, baseColor);
 DE_CHECK_MEMBER(MaterialParams, normal);
+DE_CHECK_MEMBER(MaterialParams, texCoord);
+DE_CHECK_MEMBER(MaterialParams, roughness);
 DE_CHECK_MEMBER(DrawParams, material);
 DE_CHECK_MEMBER(DrawParams, center);
 DE_CHECK_MEMBER(DrawParams, frame);
