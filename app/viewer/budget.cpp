@@ -52,7 +52,10 @@ double RecentSamples::estimate() const {
 }
 
 std::vector<Rung> qualityLadder(uint32_t method, uint32_t maxSamples) {
-  static constexpr float kScales[] = {0.25f, 0.35f, 0.5f, 0.6f, 0.7f, 0.85f, 1.0f};
+  // Prefiltered spends the whole budget on resolution, so its rungs are fine above half size (where the
+  // sharpness is decided: 640x360 38 dB, 960x540 41 dB stretched at 1280x720, issue 17): no rung wastes
+  // more than ~12 % of the pixels the target leaves.
+  static constexpr float kScales[] = {0.25f, 0.35f, 0.5f, 0.6f, 0.7f, 0.75f, 0.8f, 0.85f, 0.9f, 1.0f};
   static constexpr Rung kSampling[] = {{0.25f, 1}, {0.35f, 1}, {0.5f, 1}, {0.5f, 2}, {0.6f, 2}, {0.7f, 2},
                                        {0.7f, 4},  {0.85f, 4}, {1.0f, 4}, {1.0f, 8}, {1.0f, 16}};
   std::vector<Rung> out;

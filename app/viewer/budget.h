@@ -30,7 +30,7 @@ struct RenderChoice {
 };
 
 // One rung of the quality ladder: cheapest first. Sampling estimators climb in scale and samples;
-// prefiltered (one lookup pair per pixel) in scale only.
+// prefiltered (one lookup pair per pixel) in scale only, in steps of at most 0.1 above half size.
 struct Rung {
   float scale;
   uint32_t samples;

@@ -64,6 +64,16 @@ TEST(FrameBudget, LadderIsCheapestFirstAndRespectsTheSampleCap) {
     }
 }
 
+TEST(FrameBudget, PrefilteredClimbsInFineStepsAboveHalfSize) {
+  // A moving prefiltered frame's sharpness is its resolution: a coarse step would leave much of the
+  // target unspent (0.7 -> 0.85 is 47 % more pixels).
+  const std::vector<Rung> l = qualityLadder(DE_METHOD_PREFILTERED, 16);
+  for (size_t i = 1; i < l.size(); ++i) {
+    EXPECT_EQ(l[i].samples, 1u);
+    if (l[i - 1].scale >= 0.5f) EXPECT_LE(l[i].scale - l[i - 1].scale, 0.1f + 1e-6f) << i;
+  }
+}
+
 TEST(FrameBudget, StillOrOffGivesTheUsersSettingsAtFullSize) {
   BudgetController c;
   FrameBudget b;
