@@ -1174,6 +1174,37 @@ TEST_F(GpuMirror, PyramidOfEveryTInTheBackground) {
   EXPECT_LT(rms, 3.0 * PyramidQuality{}.tolerance);
 }
 
+// Issue 17: a heavy still frame drawn in bands of rows over several submissions (the viewer's grab) is
+// exactly the frame drawn whole, the first frame of a mean and one accumulated onto it, background too.
+TEST_F(GpuMirror, FrameInBandsIsTheWholeFrame) {
+  Case c = uniform(base(), 0.3, DE_METHOD_PAPER);
+  c.s.samples = 4;
+  c.s.background = true;
+  c.w = 96, c.h = 61;  // bands of unequal height
+  Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
+  Renderer& r = *renderer;
+  setEnvironment(r, *c.env);
+  setScene(r, *c.scene);
+  const FrameInputs in{cameraMatrices(c.cam, c.w, c.h), c.s};
+  renderFrames(r, in, 2);
+  const ImageRGBA whole = readbackTarget(r);
+  resizeTarget(r, uint32_t(c.w), uint32_t(c.h));  // a new target: undefined contents, cleared band by band
+  updateFrameParams(r, in);
+  const uint32_t cuts[] = {0, 7, 30, 31, uint32_t(c.h)};
+  for (int frame = 0; frame < 2; ++frame)
+    for (size_t b = 0; b + 1 < std::size(cuts); ++b) {
+      submitNow(gpu().ctx,
+                [&](VkCommandBuffer cmd) { recordFrame(r, cmd, frame == 0 && b == 0, cuts[b], cuts[b + 1]); });
+      EXPECT_EQ(r.accumulated, uint32_t(b + 2 < std::size(cuts) ? frame : frame + 1))
+          << "counts once, with its last band";
+    }
+  const ImageRGBA banded = readbackTarget(r);
+  ASSERT_EQ(banded.rgba.size(), whole.rgba.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < whole.rgba.size(); ++i) differ += banded.rgba[i] != whole.rgba[i];
+  EXPECT_EQ(differ, 0u) << "of " << whole.rgba.size() << " values";
+}
+
 // The GPU build (prefilter.comp, for real GPUs) computes the CPU build's sums: node for node in float.
 TEST_F(GpuMirror, PyramidGpuBuildIsTheCpuBuild) {
   static const Environment env = makeBuiltinEnvironment(64);
