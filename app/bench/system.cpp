@@ -1,6 +1,7 @@
 // system.cpp — machine name, CPU model, thread count, load average, UTC time and starting the plotter.
 #include "app/bench/system.h"
 
+#include "renderer/core/parallel.h"
 #include "renderer/io/data_dirs.h"
 
 #include <fcntl.h>
@@ -13,7 +14,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 
 extern char** environ;
 
@@ -44,8 +44,7 @@ int benchThreads() {
     long n = std::strtol(v, &end, 10);
     if (end && !*end && n >= 0 && n <= 1024) return int(n);
   }
-  unsigned n = std::thread::hardware_concurrency();
-  return n ? int(n) : 1;
+  return hardwareThreads();
 }
 
 std::string loadAverage() {

@@ -105,8 +105,6 @@ double psnrOfColumns(const std::vector<float>& map, int width, int height, int x
 
 namespace {
 
-struct Cancelled {};
-
 // Only ever lowers the priority, which needs no privilege; the reference's workers inherit it.
 void idlePriority() {
   sched_param p{};
@@ -125,13 +123,12 @@ ReferenceJob::ReferenceJob(std::shared_ptr<const Scene> scene, std::shared_ptr<c
     o.width = width;
     o.height = height;
     o.threads = threads;
-    o.progress = [this](double f) {
-      progress_ = f;
-      if (cancelled_) throw Cancelled{};
-    };
+    o.progress = [this](double f) { progress_ = f; };
+    o.cancel = &cancelled_;  // the pixels not started are left out: an empty image
     try {
       if (!cancelled_) image_ = renderReference(*scene, *env, camera, shading, o);
-    } catch (const Cancelled&) { image_ = ImageRGBA{}; } catch (const std::exception& e) {
+      if (cancelled_) image_ = ImageRGBA{};
+    } catch (const std::exception& e) {
       image_ = ImageRGBA{};
       error_ = std::string("reference failed: ") + e.what();
     }

@@ -56,7 +56,7 @@ Result<ErrorFigures> errorFigures(const ImageRGBA& estimate, const ImageRGBA& re
 double psnrOfColumns(const std::vector<float>& map, int width, int height, int x0, int x1);
 
 // One background renderReference: its own thread at idle priority (SCHED_IDLE, else nice 19) with
-// `threads` workers, which inherit it. cancel() makes it give up within one progress tick (~0.2 s);
+// `threads` workers (parallelFor's), which inherit it. cancel() makes it give up after the pixels it is on;
 // the destructor cancels and joins.
 class ReferenceJob {
  public:

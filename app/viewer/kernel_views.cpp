@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <thread>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -13,6 +12,7 @@
 
 #include "app/cli/compare.h"
 #include "app/viewer/session.h"
+#include "renderer/core/parallel.h"
 #include "renderer/core/shading.h"
 
 namespace diffenv {
@@ -150,8 +150,8 @@ void updateErrorView(ViewerSession& s, double now) {
   if (!e.key && still && s.renderer.accumulated > 0) {
     e.grid = errorGrid(int(k.width), int(k.height), k.k);
     e.threads =
-        referenceThreads(std::thread::hardware_concurrency(),
-                         s.ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU, std::getenv("LP_NUM_THREADS"));
+        referenceThreads(unsigned(hardwareThreads()), s.ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU,
+                         std::getenv("LP_NUM_THREADS"));
     const CameraMatrices cam = gridCamera(s.shown->camera, int(k.width), int(k.height), e.grid);
     e.job = std::make_unique<ReferenceJob>(s.views.scene, s.views.env, cam, k.shading, e.grid.width, e.grid.height,
                                            e.threads, [] { glfwPostEmptyEvent(); });

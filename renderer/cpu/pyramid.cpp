@@ -8,8 +8,8 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
+#include "renderer/core/parallel.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {
@@ -204,15 +204,7 @@ std::vector<double> levelsForDistribution(const Environment& env, const Roughnes
       cum[size_t(p) * stride + m + 1] = sum / double(m + 1);
     }
   };
-  const int nThreads = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < nThreads; ++w)
-      pool.emplace_back([&, w] {
-        for (int p = w; p < nProbe; p += nThreads) probe(p);
-      });
-    for (auto& th : pool) th.join();
-  }
+  parallelFor(0, nProbe, threads, [&](int64_t p) { probe(int(p)); });
   std::vector<glm::dvec3> disp(cum.size());
   for (size_t i = 0; i < cum.size(); ++i) disp[i] = display(cum[i]);
 

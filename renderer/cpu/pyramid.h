@@ -167,6 +167,15 @@ class CpuLevelBuild {
 
 PyramidLevelData buildLevelCpu(const Environment& env, double t, PyramidGrid grid, double density, int threads = 0);
 
+// The build's inner loops (acc += a L for a symmetric footprint, acc += conj(w) L otherwise, K bins of 3
+// channels' re and im planes), in the baseline and the AVX2 version; the build uses AVX2 where the CPU has it.
+namespace pyramid_simd {
+bool avx2Available();  // the CPU has AVX2
+bool avx2Used();       // the build picked it
+void macReal(bool avx2, double* acc, const double* a, const double* L, int k);
+void macComplex(bool avx2, double* acc, const double* w, const double* L, int k);
+}  // namespace pyramid_simd
+
 // prefilterNode (kernel.glsl) in double on level-0 bilinear lookups: one node by direct summation (tests).
 glm::dvec3 prefilterNodeCpu(const Environment& env, glm::dvec2 uv, double t, double density);
 

@@ -22,8 +22,9 @@
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 
+#include "renderer/core/parallel.h"
+#include "renderer/cpu/fast_atan.h"
 #include "renderer/cpu/pyramid.h"
 
 namespace diffenv {
@@ -155,38 +156,6 @@ ProbeRow probeRow(int m, PyramidGrid g) {
   return {fu / g.width, (i + fv) / g.height};
 }
 
-// atan2 without a library call (the build's inner loop takes two per node): octant reduction to |z| <=
-// tan(pi/8) and atan(z)/z as a polynomial in z^2 (the degree-13 Chebyshev fit of reference.cpp's atan2x2,
-// error < 1e-19), signs and quadrants as std::atan2.
-inline double fastAtan2(double y, double x) {
-  constexpr double c[14] = {1.0,
-                            -0.33333333333333393,
-                            0.20000000000018645,
-                            -0.14285714288086482,
-                            0.1111111126625738,
-                            -0.09090915111049401,
-                            0.076924576156322019,
-                            -0.066691696229370753,
-                            0.059109543782610137,
-                            -0.054872834844370125,
-                            0.059433998593156914,
-                            -0.083266137656494321,
-                            0.11557302565540804,
-                            -0.089610866622024415};
-  const double ax = std::abs(x), ay = std::abs(y);
-  const bool swap = ay > ax;
-  const double mx = swap ? ay : ax, mn = swap ? ax : ay;
-  if (!(mx > 0.0)) return std::atan2(y, x);  // zero (or NaN) arguments: the library's conventions
-  const bool big = mn > 0.41421356237309504880 * mx;
-  const double z = big ? (mn - mx) / (mn + mx) : mn / mx, q = z * z;
-  double p = c[13];
-  for (int k = 12; k >= 0; --k) p = p * q + c[k];
-  double a = z * p + (big ? 0.25 * DE_PI : 0.0);
-  if (swap) a = 0.5 * DE_PI - a;
-  if (std::signbit(x)) a = DE_PI - a;
-  return std::signbit(y) ? -a : a;
-}
-
 // dirToLatLong (kernel.glsl) with fastAtan2.
 inline void latLong(double dx, double dy, double dz, double& u, double& v) {
   const double rxz = std::sqrt(dx * dx + dz * dz);
@@ -215,8 +184,8 @@ inline void splat(double* fp, int n, int h, int y0, uint8_t* touched, double u, 
 }
 
 // acc += a * L for the 3 channels' real and imaginary planes (a real: a symmetric footprint row's DCT).
-__attribute__((target_clones("avx2", "default"))) void macReal(double* __restrict acc, const double* __restrict a,
-                                                               const double* __restrict L, int k) {
+inline __attribute__((always_inline)) void macRealBody(double* __restrict acc, const double* __restrict a,
+                                                       const double* __restrict L, int k) {
   for (int p = 0; p < 6; ++p) {
     double* ap = acc + size_t(p) * k;
     const double* lp = L + size_t(p) * k;
@@ -225,8 +194,8 @@ __attribute__((target_clones("avx2", "default"))) void macReal(double* __restric
 }
 
 // acc += conj(w) * L, w = (re K, im K) (a footprint row without symmetry: the probe rows, odd widths).
-__attribute__((target_clones("avx2", "default"))) void macComplex(double* __restrict acc, const double* __restrict w,
-                                                                  const double* __restrict L, int k) {
+inline __attribute__((always_inline)) void macComplexBody(double* __restrict acc, const double* __restrict w,
+                                                          const double* __restrict L, int k) {
   const double* wr = w;
   const double* wi = w + k;
   for (int c = 0; c < 3; ++c) {
@@ -241,7 +210,54 @@ __attribute__((target_clones("avx2", "default"))) void macComplex(double* __rest
   }
 }
 
+// Each kernel twice, for the baseline and for AVX2, and the one to use picked on first use through a
+// pointer (__builtin_cpu_supports). Not target_clones: its ifunc resolvers run before the sanitizers'
+// runtimes are up (ThreadSanitizer crashes there). AVX2 without FMA: no contraction of a * b + c, so both
+// versions round alike and give the same bits (PyramidSimd.BothPathsAgree).
+void macRealBase(double* acc, const double* a, const double* L, int k) { macRealBody(acc, a, L, k); }
+void macComplexBase(double* acc, const double* w, const double* L, int k) { macComplexBody(acc, w, L, k); }
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx2"))) void macRealAvx2(double* acc, const double* a, const double* L, int k) {
+  macRealBody(acc, a, L, k);
+}
+__attribute__((target("avx2"))) void macComplexAvx2(double* acc, const double* w, const double* L, int k) {
+  macComplexBody(acc, w, L, k);
+}
+#endif
+
+using MacFn = void (*)(double*, const double*, const double*, int);
+struct MacKernels {
+  MacFn real, complex;
+};
+MacKernels macKernels(bool avx2) {
+#if defined(__x86_64__) || defined(__i386__)
+  if (avx2) return {macRealAvx2, macComplexAvx2};
+#endif
+  (void)avx2;
+  return {macRealBase, macComplexBase};
+}
+const MacKernels& chosenKernels() {
+  static const MacKernels k = macKernels(pyramid_simd::avx2Available());  // thread-safe static initialisation
+  return k;
+}
+
 }  // namespace
+
+namespace pyramid_simd {
+bool avx2Available() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+bool avx2Used() { return chosenKernels().real != macRealBase; }
+void macReal(bool avx2, double* acc, const double* a, const double* L, int k) { macKernels(avx2).real(acc, a, L, k); }
+void macComplex(bool avx2, double* acc, const double* w, const double* L, int k) {
+  macKernels(avx2).complex(acc, w, L, k);
+}
+}  // namespace pyramid_simd
 
 struct CpuLevelBuild::Impl {
   std::shared_ptr<const PyramidSpectra> spectra;
@@ -251,7 +267,7 @@ struct CpuLevelBuild::Impl {
   int block = 1;   // row pairs per work item
   int blocks = 0;  // items 0 .. blocks - 1; then kProbeRows probe rows (each with its mirror)
   int items = 0;
-  std::atomic<int> next{0};  // next item to take
+  int next = 0;  // the first item not built (items are built in order, by parallelFor)
   std::atomic<int> finished{0};
   std::vector<double> probe;  // kProbeRows x 2 rows x W x 3: the exact values off the nodes
   Plan c2r;
@@ -282,7 +298,7 @@ struct CpuLevelBuild::Impl {
   void footprint(Job& j, int slot, Scratch& s);
   void convolve(std::vector<Job>& jobs, Scratch& s);
   void buildItem(int item, Scratch& s);
-  void work(std::chrono::steady_clock::time_point deadline, bool bounded);
+  std::unique_ptr<Scratch> makeScratch() const;
   void estimateErrors();
 };
 
@@ -367,7 +383,7 @@ void CpuLevelBuild::Impl::convolve(std::vector<Job>& jobs, Scratch& s) {
       if (y < j.y0 || y > j.y1 || !s.used[k][y - j.y0]) continue;
       const size_t stride = size_t(j.symmetric ? 1 : 2) * bins;
       const double* a = s.spec[k].get() + size_t(y - j.y0) * stride;
-      auto mac = j.symmetric ? macReal : macComplex;
+      const MacFn mac = j.symmetric ? chosenKernels().real : chosenKernels().complex;
       mac(s.acc[2 * k].get(), a, L, bins);
       if (j.mirror) mac(s.acc[2 * k + 1].get(), a, Lm, bins);
     }
@@ -450,28 +466,23 @@ void CpuLevelBuild::Impl::buildItem(int item, Scratch& s) {
   convolve(jobs, s);
 }
 
-void CpuLevelBuild::Impl::work(std::chrono::steady_clock::time_point deadline, bool bounded) {
+std::unique_ptr<CpuLevelBuild::Impl::Scratch> CpuLevelBuild::Impl::makeScratch() const {
   const PyramidSpectra& sp = *spectra;
-  Scratch s;
+  auto s = std::make_unique<Scratch>();
   const int n = sp.width(), h = sp.height(), bins = sp.bins();
-  s.footprint = fftwArray<double>(size_t(n) * h);
-  s.touched.resize(h);
-  s.rowIn = fftwArray<double>(n);
-  s.rowOut = fftwArray<fftw_complex>(bins);
-  s.dctIn = fftwArray<double>(std::max(1, n / 2));
-  s.dctOut = fftwArray<double>(std::max(1, n / 2));
-  s.spec.resize(block);
-  s.used.resize(block);
-  s.acc.resize(2 * size_t(block));
-  for (auto& a : s.acc) a = fftwArray<double>(size_t(6) * bins);
-  s.folded = fftwArray<fftw_complex>(grid.width / 2 + 1);
-  s.result = fftwArray<double>(grid.width);
-  while (!(bounded && std::chrono::steady_clock::now() >= deadline)) {
-    int i = next.fetch_add(1);
-    if (i >= items) break;
-    buildItem(i, s);
-    finished.fetch_add(1);
-  }
+  s->footprint = fftwArray<double>(size_t(n) * h);
+  s->touched.resize(h);
+  s->rowIn = fftwArray<double>(n);
+  s->rowOut = fftwArray<fftw_complex>(bins);
+  s->dctIn = fftwArray<double>(std::max(1, n / 2));
+  s->dctOut = fftwArray<double>(std::max(1, n / 2));
+  s->spec.resize(block);
+  s->used.resize(block);
+  s->acc.resize(2 * size_t(block));
+  for (auto& a : s->acc) a = fftwArray<double>(size_t(6) * bins);
+  s->folded = fftwArray<fftw_complex>(grid.width / 2 + 1);
+  s->result = fftwArray<double>(grid.width);
+  return s;
 }
 
 CpuLevelBuild::CpuLevelBuild(std::shared_ptr<const PyramidSpectra> spectra, double t, PyramidGrid grid, double density)
@@ -516,24 +527,18 @@ bool CpuLevelBuild::step(double budgetMs, int threads) {
   const auto start = std::chrono::steady_clock::now();
   const bool bounded = budgetMs >= 0.0;
   const auto deadline = start + std::chrono::microseconds(int64_t(std::max(0.0, budgetMs) * 1000.0));
-  int nThreads = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  nThreads = std::max(1, std::min(nThreads, m.items - m.next.load()));
-  std::vector<std::thread> pool;
-  std::exception_ptr error;
-  std::mutex errorLock;
-  auto run = [&] {
-    try {
-      m.work(deadline, bounded);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(errorLock);
-      if (!error) error = std::current_exception();
-      m.next.store(m.items);  // the others stop after their item
-    }
-  };
-  for (int k = 1; k < nThreads; ++k) pool.emplace_back(run);
-  run();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+  // Items from m.next on, until the budget is spent (asked before each item): each worker its own scratch.
+  const int nThreads = std::max(1, std::min(resolveThreads(threads), m.items - m.next));
+  std::vector<std::unique_ptr<Impl::Scratch>> scratch(static_cast<size_t>(nThreads));
+  ParallelOptions po;
+  po.threads = nThreads;
+  if (bounded) po.stop = [deadline] { return std::chrono::steady_clock::now() >= deadline; };
+  m.next = int(parallelFor(m.next, m.items, po, [&](int64_t item, int worker) {
+    std::unique_ptr<Impl::Scratch>& s = scratch[size_t(worker)];
+    if (!s) s = m.makeScratch();
+    m.buildItem(int(item), *s);
+    m.finished.fetch_add(1);
+  }));
   if (done() && !m.estimated) {
     m.estimateErrors();
     m.estimated = true;

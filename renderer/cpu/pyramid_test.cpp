@@ -105,6 +105,50 @@ TEST(Pyramid, FftBuildIsTheDirectSumAtEveryNode) {
   }
 }
 
+TEST(PyramidSimd, BothPathsAgree) {
+  // The AVX2 and baseline inner loops give the same bits (no FMA contraction in either), on odd and
+  // even bin counts (the vector loops' remainders) and with accumulators already holding values.
+  std::printf("AVX2 %s on this CPU, %s by the build\n", pyramid_simd::avx2Available() ? "available" : "not available",
+              pyramid_simd::avx2Used() ? "used" : "not used");
+  if (!pyramid_simd::avx2Available()) GTEST_SKIP() << "no AVX2 on this CPU: only the baseline path runs";
+  EXPECT_TRUE(pyramid_simd::avx2Used());
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-3e4, 3e4);
+  for (int k : {1, 3, 4, 17, 64, 257, 1025}) {
+    std::vector<double> L(size_t(6) * k), w(size_t(2) * k), acc0(size_t(6) * k);
+    for (double& x : L) x = u(rng);
+    for (double& x : w) x = u(rng) * 1e-5;
+    for (double& x : acc0) x = u(rng);
+    std::vector<double> a = acc0, b = acc0;
+    pyramid_simd::macReal(false, a.data(), w.data(), L.data(), k);
+    pyramid_simd::macReal(true, b.data(), w.data(), L.data(), k);
+    EXPECT_EQ(a, b) << "macReal, k " << k;
+    EXPECT_NE(a, acc0);
+    a = acc0, b = acc0;
+    pyramid_simd::macComplex(false, a.data(), w.data(), L.data(), k);
+    pyramid_simd::macComplex(true, b.data(), w.data(), L.data(), k);
+    EXPECT_EQ(a, b) << "macComplex, k " << k;
+  }
+}
+
+TEST(Pyramid, SameLevelForAnyThreadCountAndSlicing) {
+  // parallelFor hands the rows out in any order: the level is the same bits for 1 thread, 3 threads, and
+  // a build in slices of no time at all (one item per step at most, on 2 threads).
+  const Environment env = detailedEnv(64, 32);
+  const PyramidGrid grid{32, 16};
+  const PyramidLevelData one = buildLevelCpu(env, 0.3, grid, 1.0, 1);
+  const PyramidLevelData three = buildLevelCpu(env, 0.3, grid, 1.0, 3);
+  EXPECT_EQ(one.rgb, three.rgb);
+  CpuLevelBuild b(makePyramidSpectra(env), 0.3, grid, 1.0);
+  int steps = 0;
+  while (!b.step(0.0, 2) && steps < 10000) {
+    ++steps;
+    if (steps % 7 == 0) b.step(1.0, 2);  // now and then a slice that builds something
+  }
+  EXPECT_GT(steps, 1);
+  EXPECT_EQ(b.take().rgb, one.rgb);
+}
+
 // The kernel's closed forms: E[d] = (sin a / a) b and E[d d^T] = l_b b b^T + l_perp (I - b b^T) with
 // l_b = 1/2 + sin 2a / (4a), l_perp = (1 - l_b) / 2 (BRIEF; docs/numerics.md).
 double firstMoment(double t) {

@@ -3,21 +3,17 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
+#include "renderer/core/parallel.h"
 #include "renderer/core/shading.h"
 #include "renderer/cpu/bvh.h"
+#include "renderer/cpu/fast_atan.h"
 
 namespace diffenv {
 
@@ -40,25 +36,7 @@ inline D2 sqrt2(D2 x) {
 #endif
 }
 
-// atan(z)/z = sum c_k s^k, s = z^2 <= tan^2(pi/8): Chebyshev interpolation of degree 13 in s, computed in
-// long double (40 nodes) and expanded in monomials; error < 1e-19, below double rounding.
-constexpr double kAtanPoly[14] = {1.0,
-                                  -0.33333333333333393,
-                                  0.20000000000018645,
-                                  -0.14285714288086482,
-                                  0.1111111126625738,
-                                  -0.09090915111049401,
-                                  0.076924576156322019,
-                                  -0.066691696229370753,
-                                  0.059109543782610137,
-                                  -0.054872834844370125,
-                                  0.059433998593156914,
-                                  -0.083266137656494321,
-                                  0.11557302565540804,
-                                  -0.089610866622024415};
-constexpr double kTanPi8 = 0.41421356237309504880;
-
-// atan2 per lane, branch-free: one division (z = min/max, or (min - max)/(min + max) past tan(pi/8), then
+// atan2 per lane by fast_atan.h's table, branch-free: one division (z = min/max, or (min - max)/(min + max) past tan(pi/8), then
 // + pi/4), Estrin's scheme for the polynomial, octant and sign fixes as std::atan2 (signed zeros too).
 inline __attribute__((always_inline)) D2 atan2x2(D2 y, D2 x) {
   const M2 signBit = (M2)splat(-0.0);
@@ -464,11 +442,8 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
   image.width = std::max(0, options.width);
   image.height = std::max(0, options.height);
   image.rgba.assign(size_t(image.width) * image.height * 4, 0.0f);
-  auto report = [&](double f) {
-    if (options.progress) options.progress(f);
-  };
   if (image.width == 0 || image.height == 0) {
-    report(1.0);
+    if (options.progress) options.progress(1.0);
     return image;
   }
   const PixelTracer tracer{scene,
@@ -481,60 +456,19 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
                            glm::dvec3(camera.eye),
                            envRotationCosSin(shading.envRotationDeg)};
 
-  // Rows from an atomic counter; each pixel depends on nothing else, so any thread count gives the same image.
-  std::atomic<int> nextRow{0};
-  std::atomic<int> doneRows{0};
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (int y; (y = nextRow.fetch_add(1)) < image.height;) {
-      try {
-        for (int x = 0; x < image.width; ++x) {
-          const glm::dvec4 c = tracer.trace(x, y);
-          float* out = &image.rgba[(size_t(y) * image.width + x) * 4];
-          for (int k = 0; k < 4; ++k) out[k] = float(c[k]);
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        nextRow = image.height;
-        cv.notify_all();
-      }
-      if (doneRows.fetch_add(1) + 1 == image.height) {
-        std::lock_guard<std::mutex> lock(mutex);
-        cv.notify_all();
-      }
-    }
-  };
-  unsigned threads =
-      options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<unsigned>(threads, unsigned(image.height));
-  {
-    // The workers are joined on every way out of this block; should a thread fail to start or the
-    // progress callback throw, the rest of the rows are given up first.
-    struct Workers {
-      std::vector<std::thread> pool;
-      std::atomic<int>& nextRow;
-      int rows;
-      int exceptions = std::uncaught_exceptions();  // in flight before this block
-      ~Workers() {
-        if (std::uncaught_exceptions() > exceptions) nextRow = rows;
-        for (std::thread& th : pool) th.join();
-      }
-    } workers{{}, nextRow, image.height};
-    for (unsigned i = 0; i < threads; ++i) workers.pool.emplace_back(worker);
-    report(0.0);
-    std::unique_lock<std::mutex> lock(mutex);
-    auto finished = [&] { return doneRows.load() >= image.height || error != nullptr; };
-    while (!cv.wait_for(lock, std::chrono::milliseconds(200), finished)) {
-      lock.unlock();
-      report(double(doneRows.load()) / image.height);
-      lock.lock();
-    }
-  }
-  if (error) std::rethrow_exception(error);
-  report(1.0);
+  // Pixels by parallelFor, 8 at a time (a cancellation waits for at most that); each pixel depends on
+  // nothing else, so any thread count gives the same image.
+  ParallelOptions po;
+  po.threads = options.threads;
+  po.chunk = 8;
+  po.progress = options.progress;  // the caller watches and reports; else it takes pixels too
+  if (options.cancel) po.stop = [c = options.cancel] { return c->load(); };
+  const int64_t pixels = int64_t(image.width) * image.height;
+  const int64_t done = parallelFor(0, pixels, po, [&](int64_t i, int) {
+    const glm::dvec4 c = tracer.trace(int(i % image.width), int(i / image.width));
+    for (int k = 0; k < 4; ++k) image.rgba[size_t(i) * 4 + k] = float(c[k]);
+  });
+  if (done < pixels) return ImageRGBA{};  // cancelled
   return image;
 }
 

@@ -1,5 +1,6 @@
 // reference.h — the CPU ground truth: the exact expectation of the paper's kernel at every pixel.
 #pragma once
+#include <atomic>
 #include <functional>
 
 #include "renderer/core/camera.h"
@@ -16,6 +17,10 @@ struct ReferenceOptions {
   int threads = 0;                                // 0: all hardware threads
   double samplesPerTexel = 2.0;                   // quadrature density: nodes per level-0 texel spacing along each axis
   std::function<void(double fraction)> progress;  // called from the calling thread, now and then
+  // When *cancel turns true the pixels not yet started are left out and renderReference returns an empty
+  // (0 x 0) image (the workers finish the 8 pixels they are on); a progress callback that throws is another
+  // way out (the exception reaches the caller).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Traces one ray through each pixel centre (x + 0.5, y + 0.5) with the camera's matrices, finds the

@@ -10,10 +10,10 @@
 #include <memory>
 #include <new>
 #include <system_error>
-#include <thread>
 
 #include <OpenImageIO/imageio.h>
 
+#include "renderer/core/parallel.h"
 #include "renderer/core/strings.h"
 #include "renderer/io/data_dirs.h"
 #include "renderer/io/hdr_header.h"
@@ -346,14 +346,12 @@ Environment makeBuiltinEnvironment(int width) {
   level.rgba.assign(size_t(level.width) * level.height * 4, 0.0f);
   const Grid grid = makeGrid(level.width, level.height);
   const SunModel sun = makeSun(width);
-  // Rows are independent: split them over a few threads; the result does not depend on the split.
-  const int threads = std::clamp(int(std::thread::hardware_concurrency()), 1, std::min(8, level.height));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    int y0 = level.height * t / threads, y1 = level.height * (t + 1) / threads;
-    pool.emplace_back(renderRows, std::ref(level), std::cref(grid), std::cref(sun), y0, y1);
-  }
-  for (std::thread& t : pool) t.join();
+  // Rows are independent: blocks of them over a few threads; the result does not depend on the split.
+  ParallelOptions po;
+  po.threads = std::min(8, hardwareThreads());
+  po.chunk = 16;
+  parallelForChunks(0, level.height, po,
+                    [&](int64_t y0, int64_t y1, int) { renderRows(level, grid, sun, int(y0), int(y1)); });
   sanitizeLevel(level, env.report);
   buildMips(env);
   return env;
