@@ -19,6 +19,8 @@ diffenv_cli_test(cli_usage usage_test.sh "cli")
 diffenv_cli_test(cli_render render_test.sh "cli;gpu")
 diffenv_cli_test(cli_compare compare_test.sh "cli;gpu")
 diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
+# The reference covers exactly the pixels the rasteriser covers (alpha masks of render and reference).
+diffenv_cli_test(coverage coverage_test.sh "gpu;accuracy")
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
@@ -56,3 +58,4 @@ set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRON
 set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
 set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
 set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment PROPERTIES COST 45)
+set_tests_properties(coverage PROPERTIES COST 70)

@@ -204,8 +204,9 @@ void clampStudy(Renderer& r, const BenchScene& s, const BenchEnv& e, const Image
     refShading.luminanceClamp = float(cap);
     char tag[32];
     std::snprintf(tag, sizeof tag, "-clamp%gx", multiple);
-    ImageRGBA clamped = cachedReference(s, e.env, e.name + tag, e.key, refShading, int(plan.refW), int(plan.refH),
-                                        plan.refDensity, refsDir, kVersion);
+    ImageRGBA clamped =
+        cachedReference(s, e.env, e.name + tag, e.key, refShading, int(plan.refW), int(plan.refH), plan.refDensity,
+                        refsDir, kVersion, nullptr, int(r.ctx->properties.limits.subPixelPrecisionBits));
     c.biasPsnr = psnrOf(clamped);
     estimate(float(cap), frames2s, c.psnr1, c.psnr2s);
     c.plainPsnr1 = plain1;
@@ -405,7 +406,7 @@ class MatrixRun {
       }
       for (const BenchScene& s : b_.scenes) {
         setScene(r, s.scene);
-        const Reference ref = reference(s, e);
+        const Reference ref = reference(r, s, e);
         for (uint32_t method : b_.plan.methods) {
           if (method == DE_METHOD_PREFILTERED) {  // this scene's levels, from scratch
             info_.pyramids.push_back(benchScenePyramid(r, e.name, s.name, s.shading));
@@ -418,19 +419,20 @@ class MatrixRun {
         writeCsv(b_.csvPath, rows_, info_);  // after every scene: a partial run leaves its rows
       }
       if (!b_.scenes.empty() && b_.scenes[0].name == "sphere-checker")
-        clampStudy(r, b_.scenes[0], e, reference(b_.scenes[0], e).image, b_.plan,
+        clampStudy(r, b_.scenes[0], e, reference(r, b_.scenes[0], e).image, b_.plan,
                    o.quick ? std::vector<double>{64} : std::vector<double>{8, 64, 512}, o.quick ? 4 : 16, b_.refsDir,
                    info_);
     }
   }
 
  private:
-  Reference reference(const BenchScene& s, const BenchEnv& e) const {
+  Reference reference(const Renderer& r, const BenchScene& s, const BenchEnv& e) const {
     ShadingSettings refShading = s.shading;
     refShading.background = false;
     Reference ref;
-    ref.image = cachedReference(s, e.env, e.name, e.key, refShading, int(b_.plan.refW), int(b_.plan.refH),
-                                b_.plan.refDensity, b_.refsDir, kVersion);
+    ref.image =
+        cachedReference(s, e.env, e.name, e.key, refShading, int(b_.plan.refW), int(b_.plan.refH), b_.plan.refDensity,
+                        b_.refsDir, kVersion, nullptr, int(r.ctx->properties.limits.subPixelPrecisionBits));
     ref.coverage = fractionCovered(ref.image);
     return ref;
   }

@@ -17,7 +17,7 @@
 namespace diffenv {
 
 std::string referenceKey(const BenchScene& s, const std::string& envKey, const ShadingSettings& shading, int w, int h,
-                         double density, const std::string& version) {
+                         double density, const std::string& version, int subPixelBits) {
   std::ostringstream k;
   k.precision(17);
   k << "diffenv-bench-reference 1\n"
@@ -31,7 +31,8 @@ std::string referenceKey(const BenchScene& s, const std::string& envKey, const S
     << " " << s.camera.target.x << " " << s.camera.target.y << " " << s.camera.target.z << " " << s.camera.radius
     << "\n"
     << "size " << w << "x" << h << "\n"
-    << "density " << density << "\n";
+    << "density " << density << "\n"
+    << "coverage raster " << subPixelBits << "\n";
   return k.str();
 }
 
@@ -49,11 +50,11 @@ std::string readAll(const std::string& path) {
 
 ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std::string& envName,
                           const std::string& envKey, const ShadingSettings& shading, int w, int h, double density,
-                          const std::string& refsDir, const std::string& version, bool* reused) {
+                          const std::string& refsDir, const std::string& version, bool* reused, int subPixelBits) {
   std::filesystem::create_directories(refsDir);
   std::string stem = refsDir + "/" + s.name + "-" + envName + "-" + std::to_string(w) + "x" + std::to_string(h);
   std::string exr = stem + ".exr", keyPath = stem + ".key";
-  std::string key = referenceKey(s, envKey, shading, w, h, density, version);
+  std::string key = referenceKey(s, envKey, shading, w, h, density, version, subPixelBits);
   if (reused) *reused = false;
   if (readAll(keyPath) == key) {
     Result<LoadedImage> img = readImage(exr);
@@ -67,6 +68,7 @@ ImageRGBA cachedReference(const BenchScene& s, const Environment& env, const std
   ro.width = w;
   ro.height = h;
   ro.samplesPerTexel = density;
+  ro.subPixelBits = subPixelBits;
   const bool tty = isatty(fileno(stderr));
   int lastDecile = -1;
   auto start = std::chrono::steady_clock::now();

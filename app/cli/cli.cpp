@@ -97,6 +97,11 @@ void addReference(CLI::App& app, Commands& c) {
   c.refCmd->add_option("-o,--output", o.output, "output .exr (or .png)")->required();
   c.refCmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   c.refCmd->add_option("--density", o.density, "quadrature nodes per texel spacing (default 2)");
+  c.refCmd
+      ->add_option("--subpixel-bits", o.subPixelBits,
+                   "the GPU's sub-pixel precision to mirror (VkPhysicalDeviceLimits::subPixelPrecisionBits; default "
+                   "8, lavapipe's; diffenv devices prints it)")
+      ->check(CLI::Range(0, 16));
   c.refCmd->add_flag("--exr-float", o.exrFloat, "write 32-bit float EXR instead of half");
 }
 

@@ -153,6 +153,7 @@ int runReference(const ReferenceCommandOptions& o) {
   ro.height = int(size.height);
   ro.threads = o.threads;
   ro.samplesPerTexel = o.density;
+  ro.subPixelBits = o.subPixelBits;
   const bool tty = isatty(fileno(stderr));
   auto start = std::chrono::steady_clock::now();
   int lastPercent = -1;
@@ -196,7 +197,7 @@ int runCompare(const CompareOptions& o) {
     std::fprintf(stderr, "diffenv: error map written to %s (colour bar 0 .. %.3g)\n", o.diff.c_str(), scale);
   }
   if (!o.minPsnr && !o.maxRmse) {
-    std::printf("rmse=%.6g psnr=%.2f\n", c->rmseLinear, c->psnrDisplay);
+    std::printf("rmse=%.6g psnr=%.2f%s\n", c->rmseLinear, c->psnrDisplay, coverageFields(*c).c_str());
     return 0;
   }
   CompareVerdict v = judgeComparison(*c, CompareThresholds{o.minPsnr, o.maxRmse}, o.a, o.b);
@@ -211,8 +212,9 @@ int runDevices() {
     return 1;
   }
   for (const DeviceInfo& d : devices)
-    std::printf("%d: %s (%s, Vulkan %u.%u, driver %s)\n", d.index, d.name.c_str(), d.type.c_str(),
-                VK_API_VERSION_MAJOR(d.apiVersion), VK_API_VERSION_MINOR(d.apiVersion), d.driver.c_str());
+    std::printf("%d: %s (%s, Vulkan %u.%u, driver %s, %u sub-pixel bits)\n", d.index, d.name.c_str(), d.type.c_str(),
+                VK_API_VERSION_MAJOR(d.apiVersion), VK_API_VERSION_MINOR(d.apiVersion), d.driver.c_str(),
+                d.subPixelBits);
   return 0;
 }
 

@@ -26,6 +26,7 @@ struct ReferenceCommandOptions {
   std::string output;
   int threads = 0;
   double density = 2.0;
+  int subPixelBits = 8;  // the rasteriser's sub-pixel grid to mirror (lavapipe's)
   bool exrFloat = false;
 };
 

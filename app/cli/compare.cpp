@@ -44,6 +44,16 @@ void setDisplayPixel(ImageRGBA& img, int x, int y, const float rgb[3]) {
 
 }  // namespace
 
+std::string coverageFields(const CompareResult& r) {
+  if (r.coverageDiffers < 0) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf,
+                std::isfinite(r.psnrSameCoverage) ? " coverage_differs=%d psnr_same_coverage=%.2f"
+                                                  : " coverage_differs=%d psnr_same_coverage=%g",
+                r.coverageDiffers, r.psnrSameCoverage);
+  return buf;
+}
+
 CompareVerdict judgeComparison(const CompareResult& r, const CompareThresholds& t, const std::string& a,
                                const std::string& b) {
   char psnr[32], rmse[32];
@@ -60,12 +70,14 @@ CompareVerdict judgeComparison(const CompareResult& r, const CompareThresholds& 
   if (!v.pass) {
     v.line = "FAIL: " + pair + misses[0];
     for (size_t i = 1; i < misses.size(); ++i) v.line += "; " + misses[i];
+    if (r.coverageDiffers >= 0) v.line += ";" + coverageFields(r);
     return v;
   }
   v.line = "ok: " + pair + "psnr=" + psnr + " dB";
   if (t.minPsnr) v.line += " (>= " + number(*t.minPsnr) + ")";
   v.line += std::string(", rmse=") + rmse;
   if (t.maxRmse) v.line += " (<= " + number(*t.maxRmse) + ")";
+  if (r.coverageDiffers >= 0) v.line += "," + coverageFields(r);
   return v;
 }
 

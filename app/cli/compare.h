@@ -22,6 +22,10 @@ struct CompareVerdict {
 CompareVerdict judgeComparison(const CompareResult& r, const CompareThresholds& t, const std::string& a,
                                const std::string& b);
 
+// With both images' alpha (CompareResult::coverageDiffers >= 0): " coverage_differs=N psnr_same_coverage=P"
+// (P in dB, inf or nan), else "". Its names hold no "psnr=", so scripts reading psnr= find the whole's.
+std::string coverageFields(const CompareResult& r);
+
 // The inferno colour map (matplotlib's, CC0) at x in [0, 1]: display sRGB in [0, 1].
 void infernoColor(double x, float rgb[3]);
 

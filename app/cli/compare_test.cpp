@@ -39,6 +39,22 @@ TEST(Compare, VerdictFailsNamingTheFigureAndTheThreshold) {
   EXPECT_FALSE(v.pass);
 }
 
+TEST(Compare, CoverageFiguresBesideTheWholeImages) {
+  CompareResult r = result(40.61, 0.01);
+  EXPECT_EQ(coverageFields(r), "");  // not both with alpha
+  r.coverageDiffers = 2;
+  r.psnrSameCoverage = 47.034;
+  EXPECT_EQ(coverageFields(r), " coverage_differs=2 psnr_same_coverage=47.03");
+  // The names hold no "psnr=": scripts that take the last psnr= on the line still read the whole image's.
+  EXPECT_EQ(coverageFields(r).find("psnr="), std::string::npos);
+  CompareVerdict v = judgeComparison(r, {40.0, std::nullopt}, "a", "b");
+  EXPECT_EQ(v.line, "ok: a vs b: psnr=40.61 dB (>= 40), rmse=0.01, coverage_differs=2 psnr_same_coverage=47.03");
+  v = judgeComparison(r, {45.0, std::nullopt}, "a", "b");
+  EXPECT_EQ(v.line, "FAIL: a vs b: psnr=40.61 dB is below --min-psnr 45; coverage_differs=2 psnr_same_coverage=47.03");
+  r.psnrSameCoverage = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(coverageFields(r), " coverage_differs=2 psnr_same_coverage=inf");
+}
+
 TEST(Compare, InfernoEndsAndMonotoneLightness) {
   float lo[3], hi[3], mid[3];
   infernoColor(0.0, lo);

@@ -16,6 +16,7 @@
 #include "renderer/core/result.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/cpu/raster.h"
 #include "renderer/io/environment.h"
 #include "renderer/io/image_io.h"
 
@@ -28,7 +29,8 @@ struct ErrorGrid {
 };
 ErrorGrid errorGrid(int targetWidth, int targetHeight, int k);
 
-// The camera whose width x height pixel centres (grid.width x grid.height) are the grid's target pixels.
+// The camera whose width x height pixel centres (grid.width x grid.height) are the grid's target pixels
+// (rays only: the reference's coverage needs the full frame's camera, ReferenceJob).
 CameraMatrices gridCamera(const CameraMatrices& full, int targetWidth, int targetHeight, const ErrorGrid& g);
 
 // The first grid column whose target pixel is at or right of target column x (the split view's divider).
@@ -60,8 +62,17 @@ double psnrOfColumns(const std::vector<float>& map, int width, int height, int x
 // the destructor cancels and joins.
 class ReferenceJob {
  public:
+  // The grid `g` of a targetWidth x targetHeight frame seen through that frame's camera: the reference's
+  // rasteriser works on the frame's own pixels (raster.h), so the grid covers what the frame covers there;
+  // subPixelBits: the device's VkPhysicalDeviceLimits::subPixelPrecisionBits.
   ReferenceJob(std::shared_ptr<const Scene> scene, std::shared_ptr<const Environment> env, const CameraMatrices& camera,
-               const ShadingSettings& shading, int width, int height, int threads, std::function<void()> onDone);
+               const ShadingSettings& shading, int targetWidth, int targetHeight, const ErrorGrid& g, int threads,
+               std::function<void()> onDone, int subPixelBits = kLavapipeSubPixelBits);
+  // A whole width x height frame.
+  ReferenceJob(std::shared_ptr<const Scene> scene, std::shared_ptr<const Environment> env, const CameraMatrices& camera,
+               const ShadingSettings& shading, int width, int height, int threads, std::function<void()> onDone)
+      : ReferenceJob(std::move(scene), std::move(env), camera, shading, width, height, ErrorGrid{1, 0, width, height},
+                     threads, std::move(onDone)) {}
   ~ReferenceJob();
   ReferenceJob(const ReferenceJob&) = delete;
   ReferenceJob& operator=(const ReferenceJob&) = delete;

@@ -110,6 +110,21 @@ TEST(ErrorView, JobGivesTheReferenceAndCancels) {
     EXPECT_TRUE(job.error().empty());
     EXPECT_EQ(called.load(), 1);
   }
+  // A grid of a bigger frame: exactly the frame's reference at the grid's pixels, coverage and colour
+  // (the same rays, the rasteriser on the frame's own pixels).
+  {
+    const int W = 61, H = 47;
+    const ErrorGrid g = errorGrid(W, H, 4);
+    const CameraMatrices full = cameraMatrices(defaultCamera(*scene), W, H);
+    ReferenceJob job(scene, env, full, s, W, H, g, 2, nullptr);
+    ReferenceOptions o;
+    o.width = W, o.height = H, o.threads = 2;
+    const ImageRGBA expected = sampleGrid(renderReference(*scene, *env, full, s, o), g);
+    for (int i = 0; i < 4000 && !job.done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(job.done());
+    EXPECT_EQ(job.image().width, g.width);
+    EXPECT_EQ(job.image().rgba, expected.rgba);
+  }
   // A big job on a big map, cancelled at once: done within a progress tick or two, no image.
   auto bigEnv = std::make_shared<const Environment>(makeBuiltinEnvironment(1024));
   s.uniformRoughness = 0.9f;

@@ -152,9 +152,9 @@ void updateErrorView(ViewerSession& s, double now) {
     e.threads =
         referenceThreads(unsigned(hardwareThreads()), s.ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU,
                          std::getenv("LP_NUM_THREADS"));
-    const CameraMatrices cam = gridCamera(s.shown->camera, int(k.width), int(k.height), e.grid);
-    e.job = std::make_unique<ReferenceJob>(s.views.scene, s.views.env, cam, k.shading, e.grid.width, e.grid.height,
-                                           e.threads, [] { glfwPostEmptyEvent(); });
+    e.job = std::make_unique<ReferenceJob>(
+        s.views.scene, s.views.env, s.shown->camera, k.shading, int(k.width), int(k.height), e.grid, e.threads,
+        [] { glfwPostEmptyEvent(); }, int(s.ctx.properties.limits.subPixelPrecisionBits));
     e.key = k;
     e.message.clear();
   }

@@ -12,8 +12,8 @@
 
 #include "renderer/core/parallel.h"
 #include "renderer/core/shading.h"
-#include "renderer/cpu/bvh.h"
 #include "renderer/cpu/fast_atan.h"
+#include "renderer/cpu/raster.h"
 
 namespace diffenv {
 
@@ -394,31 +394,48 @@ SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1,
 
 namespace {
 
+// The barycentric weights (b1, b2) of the point where the ray o + s d meets the plane of triangle
+// (p0, p1, p2), inside the triangle or not: what perspective-correct interpolation gives at a pixel
+// centre, also where the rasteriser's snapped edges put the centre just outside the exact triangle.
+glm::dvec2 planeBarycentrics(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& p0, const glm::dvec3& p1,
+                             const glm::dvec3& p2) {
+  const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(d, e2);
+  const double det = glm::dot(e1, pv);
+  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return glm::dvec2(1.0 / 3.0);  // seen exactly edge-on
+  const glm::dvec3 tv = o - p0, qv = glm::cross(tv, e1);
+  return glm::dvec2(glm::dot(tv, pv) / det, glm::dot(d, qv) / det);
+}
+
 struct PixelTracer {
   const Scene& scene;
   const Environment& env;
   const ShadingSettings& shading;
   const ReferenceOptions& options;
-  const Bvh bvh;
+  const RasterGrid grid;
+  const std::vector<RasterHit> hits;  // the rasteriser's nearest fragment per output pixel
   const Level0 level;
   const glm::dmat4 invViewProj;
   const glm::dvec3 eye;
   const glm::dvec2 envRot;  // kernel.glsl envFromWorld: world directions into the map's frame
 
   glm::dvec4 trace(int px, int py) const {
-    const glm::dvec2 ndc((px + 0.5) / options.width * 2.0 - 1.0, (py + 0.5) / options.height * 2.0 - 1.0);
+    // The centre of the frame's pixel this output pixel stands for.
+    const double fx = double(grid.k) * px + grid.offset + 0.5, fy = double(grid.k) * py + grid.offset + 0.5;
+    const glm::dvec2 ndc(fx / grid.targetWidth * 2.0 - 1.0, fy / grid.targetHeight * 2.0 - 1.0);
     glm::dvec4 nearH = invViewProj * glm::dvec4(ndc, 0.0, 1.0), farH = invViewProj * glm::dvec4(ndc, 1.0, 1.0);
     const glm::dvec3 nearP = glm::dvec3(nearH) / nearH.w, farP = glm::dvec3(farH) / farH.w;
     const glm::dvec3 dir = glm::normalize(farP - nearP);
-    // From the eye, clipped to the depth range [0, 1] like the rasteriser.
-    RayQuery ray{eye, dir, glm::dot(nearP - eye, dir), glm::dot(farP - eye, dir), true};
-    const BvhHit hit = bvh.closestHit(ray);
+    const RasterHit& hit = hits[size_t(py) * grid.width + px];
     if (!hit.hit()) {
       if (!shading.background || !level.valid()) return glm::dvec4(0.0);
       return glm::dvec4(level.lookup(sh::envFromWorld(dir, envRot), 0.0), 1.0);  // background.frag: opaque, unclamped
     }
-    const Primitive& prim = scene.primitives[hit.primitive];
-    const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
+    const Primitive& prim = scene.primitives[size_t(hit.primitive)];
+    const uint32_t* tri = &prim.indices[3 * size_t(hit.triangle)];
+    const glm::dvec2 bary =
+        planeBarycentrics(eye, dir, glm::dvec3(prim.vertices[tri[0]].position),
+                          glm::dvec3(prim.vertices[tri[1]].position), glm::dvec3(prim.vertices[tri[2]].position));
+    const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), bary.x, bary.y);
     const glm::dvec3 v = glm::normalize(sp.position - eye);
     const ShadingPoint p = shadingPoint(scene, prim, sp, hit.frontFace, v, shading);
     const double t = p.t;
@@ -446,11 +463,17 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
     if (options.progress) options.progress(1.0);
     return image;
   }
+  // The frame the output samples: itself, or the error view's reduced grid of a bigger one.
+  RasterGrid grid = RasterGrid::full(image.width, image.height);
+  if (options.targetWidth > 0 && options.targetHeight > 0)
+    grid = RasterGrid{options.targetWidth, options.targetHeight, std::max(1, options.gridK),
+                      options.gridOffset,  image.width,          image.height};
   const PixelTracer tracer{scene,
                            env,
                            shading,
                            options,
-                           Bvh(scene),
+                           grid,
+                           rasterizeScene(scene, camera.viewProj, grid, options.subPixelBits),
                            Level0(env),
                            glm::dmat4(camera.invViewProj),
                            glm::dvec3(camera.eye),

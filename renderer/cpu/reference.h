@@ -6,6 +6,7 @@
 #include "renderer/core/camera.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/cpu/raster.h"
 #include "renderer/io/environment.h"
 #include "renderer/io/image_io.h"
 
@@ -21,11 +22,20 @@ struct ReferenceOptions {
   // (0 x 0) image (the workers finish the 8 pixels they are on); a progress callback that throws is another
   // way out (the exception reaches the caller).
   const std::atomic<bool>* cancel = nullptr;
+  // The rasteriser's sub-pixel grid: the device's VkPhysicalDeviceLimits::subPixelPrecisionBits where it is
+  // known, lavapipe's 8 by default (the reference itself runs without Vulkan).
+  int subPixelBits = kLavapipeSubPixelBits;
+  // A reduced grid of a bigger frame (the error view): output pixel (x, y) is then pixel (gridK x +
+  // gridOffset, gridK y + gridOffset) of a targetWidth x targetHeight frame seen through the camera, and
+  // is covered exactly when the rasteriser covers that pixel of the frame. 0: the output is the frame.
+  int targetWidth = 0, targetHeight = 0;
+  int gridK = 1, gridOffset = 0;
 };
 
-// Traces one ray through each pixel centre (x + 0.5, y + 0.5) with the camera's matrices, finds the
-// nearest triangle (front faces only unless the material is double-sided, as the rasteriser culls),
-// interpolates normal, UV and tangent with barycentrics, evaluates the normal map, roughness source and
+// Finds what each pixel centre (x + 0.5, y + 0.5) shows as the device's rasteriser does (raster.h: the
+// same pixels covered, the nearest depth, back faces of single-sided materials culled), meets the plane
+// of that triangle with the ray through the centre (the camera's matrices, double precision),
+// interpolates normal, UV and tangent with those barycentrics, evaluates the normal map, roughness source and
 // tint exactly as the shader does (shadingPoint) and integrates the kernel of kernel.glsl over
 // (theta, phi) with a deterministic quadrature on bilinear level-0 lookups. Misses see the environment
 // along the ray (or black, alpha 0, without background). Alpha is 1 on the model.

@@ -288,6 +288,7 @@ Result<LoadedImage> readImage(const std::string& path) {
       return failFor<LoadedImage>(path, bad);
     expandToRgba(out.image.rgba, channels);
     out.isDisplay = !spec.format.is_floating_point();
+    out.hasAlpha = spec.alpha_channel >= 0 || channels == 2 || channels == 4;
     return Result<LoadedImage>::ok(std::move(out));
   } catch (const std::bad_alloc&) {
     return failFor<LoadedImage>(path, "out of memory");
@@ -311,6 +312,25 @@ Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, 
   // OIIO's PSNR uses the larger of 1 and the image's peak value; ours is always 10 log10(1 / MSE).
   r.psnrDisplay = disp.rms_error > 0.0 ? -20.0 * std::log10(disp.rms_error) : std::numeric_limits<double>::infinity();
   r.maxDisplayError = disp.maxerror;
+  if (a.hasAlpha && b.hasAlpha) {
+    const size_t n = size_t(ia.width) * ia.height;
+    double sum = 0.0;
+    size_t same = 0;
+    r.coverageDiffers = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if ((ia.rgba[4 * i + 3] > 0.5f) != (ib.rgba[4 * i + 3] > 0.5f)) {
+        ++r.coverageDiffers;
+        continue;
+      }
+      ++same;
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(pa.display[3 * i + c]) - pb.display[3 * i + c];
+        sum += d * d;
+      }
+    }
+    const double mse = same ? sum / (3.0 * double(same)) : std::nan("");
+    r.psnrSameCoverage = mse > 0.0 ? -10.0 * std::log10(mse) : (mse == 0.0 ? INFINITY : mse);
+  }
   return Result<CompareResult>::ok(r);
 }
 

@@ -35,6 +35,7 @@ std::vector<unsigned char> toDisplay8(const ImageRGBA& image, const DisplaySetti
 struct LoadedImage {
   ImageRGBA image;  // as stored, channels expanded to RGBA
   bool isDisplay = false;
+  bool hasAlpha = false;  // the file has an alpha channel (else alpha is 1)
 };
 Result<LoadedImage> readImage(const std::string& path);
 
@@ -44,9 +45,15 @@ struct CompareResult {
   double maxDisplayError = 0;
   int width = 0;
   int height = 0;
+  // When both images have alpha: the pixels covered (alpha > 1/2) in one and not in the other, and the
+  // PSNR over the pixels covered alike (inf when they are identical; nan when there are none). A pixel on
+  // a silhouette that only one image covers, model against background, can outweigh all the rest.
+  int coverageDiffers = -1;  // -1: not both with alpha
+  double psnrSameCoverage = 0;
 };
 
-// RMSE on linear values and PSNR on tone-mapped images, with OIIO's ImageBufAlgo::compare.
+// RMSE on linear values and PSNR on tone-mapped images, with OIIO's ImageBufAlgo::compare; the coverage
+// figures when both have alpha.
 // Float images are tone-mapped with `display`; display images are used as they are for PSNR and
 // decoded with the sRGB curve for RMSE. Sizes must match.
 Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, const DisplaySettings& display = {});

@@ -361,6 +361,44 @@ TEST(ImageIoCompare, FloatImagesUseTheDisplayTransform) {
   EXPECT_NEAR(c->maxDisplayError, maxErr, 1e-6);
 }
 
+TEST(ImageIoCompare, CoverageThatDiffersIsCountedAndLeftOutOfItsPsnr) {
+  // Two images with alpha: a silhouette pixel covered in one only (model against background) dominates
+  // the whole image's PSNR; the PSNR over the pixels covered alike is that of the rest.
+  ImageRGBA a = constantImage(10, 10, 0.5f), b = a;
+  for (size_t i = 0; i < 100; ++i) a.rgba[4 * i + 3] = b.rgba[4 * i + 3] = i < 50 ? 1.0f : 0.0f;
+  b.rgba[4 * 3 + 0] += 0.01f;                             // a covered pixel, a little off
+  b.rgba[4 * 77 + 3] = 1.0f, b.rgba[4 * 77 + 0] = 40.0f;  // covered in b only, bright
+  a.rgba[4 * 20 + 3] = 0.0f;                              // covered in b only, same colour
+  auto c = compareImages(LoadedImage{a, false, true}, LoadedImage{b, false, true});
+  ASSERT_TRUE(c) << c.error();
+  EXPECT_EQ(c->coverageDiffers, 2);
+  EXPECT_GT(c->psnrSameCoverage, c->psnrDisplay + 20.0);
+  b.rgba[4 * 3 + 0] = a.rgba[4 * 3 + 0];
+  c = compareImages(LoadedImage{a, false, true}, LoadedImage{b, false, true});
+  EXPECT_TRUE(std::isinf(c->psnrSameCoverage));
+  EXPECT_TRUE(std::isfinite(c->psnrDisplay));
+  // Without alpha on both sides there are no coverage figures.
+  c = compareImages(LoadedImage{a, false, false}, LoadedImage{b, false, true});
+  EXPECT_EQ(c->coverageDiffers, -1);
+}
+
+TEST(ImageIoCompare, FilesKnowTheirAlpha) {
+  TempDir dir;
+  ImageRGBA img = randomImage(5, 4, 1, 2.0f);
+  ASSERT_TRUE(writeImage(dir.file("a.exr"), img));
+  ASSERT_TRUE(writeImage(dir.file("a.png"), img));
+  auto exr = readImage(dir.file("a.exr")), png = readImage(dir.file("a.png"));
+  ASSERT_TRUE(exr && png);
+  EXPECT_TRUE(exr->hasAlpha);
+  EXPECT_TRUE(png->hasAlpha);
+  ImageRGBA grey = constantImage(3, 3, 0.5f);
+  WriteOptions o;
+  ASSERT_TRUE(writeImage(dir.file("g.jpg"), grey, o));
+  auto jpg = readImage(dir.file("g.jpg"));
+  ASSERT_TRUE(jpg) << jpg.error();
+  EXPECT_FALSE(jpg->hasAlpha);
+}
+
 TEST(ImageIoCompare, SizeMismatchFails) {
   auto c = compareImages(displayImage(4, 4, 0.1f), displayImage(4, 5, 0.1f));
   ASSERT_FALSE(c);

@@ -145,7 +145,8 @@ std::vector<DeviceInfo> listDevices() {
   for (size_t i = 0; i < devices.size(); ++i) {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(devices[i], &p);
-    out.push_back({int(i), p.deviceName, typeName(p.deviceType), driverOf(devices[i], p.apiVersion), p.apiVersion});
+    out.push_back({int(i), p.deviceName, typeName(p.deviceType), driverOf(devices[i], p.apiVersion), p.apiVersion,
+                   p.limits.subPixelPrecisionBits});
   }
   return out;
 }

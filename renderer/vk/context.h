@@ -40,6 +40,7 @@ struct DeviceInfo {
   std::string type;    // "discrete", "integrated", "virtual", "cpu", "other"
   std::string driver;  // driver name and info
   uint32_t apiVersion;
+  uint32_t subPixelBits = 0;  // VkPhysicalDeviceLimits::subPixelPrecisionBits (reference --subpixel-bits)
 };
 
 // Throws VulkanError (no device, no layer, ...) with a clear message.
