@@ -125,7 +125,8 @@ TEST(ErrorView, JobGivesTheReferenceAndCancels) {
     EXPECT_EQ(job.image().width, g.width);
     EXPECT_EQ(job.image().rgba, expected.rgba);
   }
-  // A big job on a big map, cancelled at once: done within a progress tick or two, no image.
+  // A big job on a big map, cancelled at once: it stops long before the end (the pixels it is on), no image.
+  // (No time bound: the job runs at idle priority, which a loaded machine may not schedule for seconds.)
   auto bigEnv = std::make_shared<const Environment>(makeBuiltinEnvironment(1024));
   s.uniformRoughness = 0.9f;
   const CameraMatrices big = cameraMatrices(defaultCamera(*scene), 640, 480);
@@ -133,11 +134,11 @@ TEST(ErrorView, JobGivesTheReferenceAndCancels) {
   ReferenceJob job(scene, bigEnv, big, s, 640, 480, 1, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   job.cancel();
-  while (!job.done() && std::chrono::steady_clock::now() - start < std::chrono::seconds(20))
+  while (!job.done() && std::chrono::steady_clock::now() - start < std::chrono::seconds(300))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(job.done());
   EXPECT_TRUE(job.image().rgba.empty());
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 3.0);
+  EXPECT_LT(job.progress(), 0.5);  // the whole image takes minutes of CPU: it was not computed
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ endfunction()
 # The Release run keeps every hand-made case and a third of the bitflips and truncations (the fuzz stage
 # mutates the same loaders far more): it keeps CI under its time limit.
 set(DIFFENV_CORPUS_ARGS --sample 3)
-if(DIFFENV_SANITIZE)
+if(DIFFENV_SANITIZER)
   set(DIFFENV_CORPUS_ARGS --sample 3 --max-input-mb 1 --time-limit 90 --max-rss-mb 3072 --no-strace)
 endif()
 diffenv_robustness_test(robustness_corpus ${DIFFENV_ROBUSTNESS_DIR}/corpus_test.sh "robustness" 900
@@ -45,6 +45,8 @@ diffenv_robustness_test(robustness_outputs ${DIFFENV_ROBUSTNESS_DIR}/output_file
 diffenv_robustness_test(soak_headless ${DIFFENV_ROBUSTNESS_DIR}/../soak/soak_headless.sh "soak" 600)
 diffenv_robustness_test(soak_window ${DIFFENV_ROBUSTNESS_DIR}/../soak/soak_window.sh "soak;window" 600)
 
-if(DIFFENV_SANITIZE)
+if(DIFFENV_SANITIZER STREQUAL "address")
   include(${CMAKE_SOURCE_DIR}/tests/asan/asan.cmake)
+elseif(DIFFENV_SANITIZER STREQUAL "thread")
+  include(${CMAKE_SOURCE_DIR}/tests/tsan/tsan.cmake)
 endif()
