@@ -45,7 +45,7 @@ void setDisplayPixel(ImageRGBA& img, int x, int y, const float rgb[3]) {
 }  // namespace
 
 std::string coverageFields(const CompareResult& r) {
-  if (r.coverageDiffers < 0) return "";
+  if (r.coverageDiffers <= 0) return "";
   char buf[96];
   std::snprintf(buf, sizeof buf,
                 std::isfinite(r.psnrSameCoverage) ? " coverage_differs=%d psnr_same_coverage=%.2f"
@@ -70,14 +70,14 @@ CompareVerdict judgeComparison(const CompareResult& r, const CompareThresholds& 
   if (!v.pass) {
     v.line = "FAIL: " + pair + misses[0];
     for (size_t i = 1; i < misses.size(); ++i) v.line += "; " + misses[i];
-    if (r.coverageDiffers >= 0) v.line += ";" + coverageFields(r);
+    if (r.coverageDiffers > 0) v.line += ";" + coverageFields(r);
     return v;
   }
   v.line = "ok: " + pair + "psnr=" + psnr + " dB";
   if (t.minPsnr) v.line += " (>= " + number(*t.minPsnr) + ")";
   v.line += std::string(", rmse=") + rmse;
   if (t.maxRmse) v.line += " (<= " + number(*t.maxRmse) + ")";
-  if (r.coverageDiffers >= 0) v.line += "," + coverageFields(r);
+  if (r.coverageDiffers > 0) v.line += "," + coverageFields(r);
   return v;
 }
 

@@ -22,8 +22,9 @@ struct CompareVerdict {
 CompareVerdict judgeComparison(const CompareResult& r, const CompareThresholds& t, const std::string& a,
                                const std::string& b);
 
-// With both images' alpha (CompareResult::coverageDiffers >= 0): " coverage_differs=N psnr_same_coverage=P"
-// (P in dB, inf or nan), else "". Its names hold no "psnr=", so scripts reading psnr= find the whole's.
+// Where pixels are covered differently (CompareResult::coverageDiffers > 0): " coverage_differs=N
+// psnr_same_coverage=P" (P in dB, inf or nan), else "" (identical coverage: the line is as it always was).
+// Its names hold no "psnr=", so scripts reading psnr= find the whole image's.
 std::string coverageFields(const CompareResult& r);
 
 // The inferno colour map (matplotlib's, CC0) at x in [0, 1]: display sRGB in [0, 1].

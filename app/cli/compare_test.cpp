@@ -42,6 +42,9 @@ TEST(Compare, VerdictFailsNamingTheFigureAndTheThreshold) {
 TEST(Compare, CoverageFiguresBesideTheWholeImages) {
   CompareResult r = result(40.61, 0.01);
   EXPECT_EQ(coverageFields(r), "");  // not both with alpha
+  r.coverageDiffers = 0;
+  EXPECT_EQ(coverageFields(r), "");  // covered alike: nothing to add
+  EXPECT_EQ(judgeComparison(r, {40.0, std::nullopt}, "a", "b").line, "ok: a vs b: psnr=40.61 dB (>= 40), rmse=0.01");
   r.coverageDiffers = 2;
   r.psnrSameCoverage = 47.034;
   EXPECT_EQ(coverageFields(r), " coverage_differs=2 psnr_same_coverage=47.03");

@@ -16,32 +16,29 @@ int hardwareThreads() { return int(std::max(1u, std::thread::hardware_concurrenc
 
 int resolveThreads(int requested) { return requested > 0 ? requested : hardwareThreads(); }
 
-int64_t parallelForChunks(int64_t begin, int64_t end, const ParallelOptions& options,
-                          const std::function<void(int64_t, int64_t, int)>& body) {
-  const bool watch = bool(options.progress);
-  if (end <= begin) {
-    if (watch) options.progress(1.0);
-    return begin;
-  }
-  const int64_t chunk = std::max<int64_t>(1, options.chunk);
-  const int64_t chunks = (end - begin - 1) / chunk + 1;
-  const int threads = int(std::min<int64_t>(resolveThreads(options.threads), chunks));
+namespace {
 
-  std::atomic<int64_t> next{0};             // the next chunk to hand out
-  std::atomic<int64_t> done{0};             // indices finished
-  std::atomic<bool> finished{false};        // no chunk will be handed out any more
-  std::atomic<int> running{watch ? 0 : 1};  // workers in their loop (the caller too, when it works)
+// One call's shared state: the hand-out, the count done, the first error, the workers still in their loop.
+struct Loop {
+  int64_t begin, end, chunk, chunks;
+  const ParallelOptions& options;
+  const std::function<void(int64_t, int64_t, int)>& body;
+  std::atomic<int64_t> next{0};       // the next chunk to hand out
+  std::atomic<int64_t> done{0};       // indices finished
+  std::atomic<bool> finished{false};  // no chunk will be handed out any more
+  std::atomic<int> running{0};        // workers in their loop
   std::mutex mutex;
   std::condition_variable cv;  // a worker left its loop (the watching caller waits for all of them)
   std::exception_ptr error;
-  auto fail = [&](std::exception_ptr e) {
+
+  void fail(std::exception_ptr e) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (!error) error = std::move(e);
     }
     finished = true;
-  };
-  auto work = [&](int worker) {
+  }
+  void work(int worker) {
     try {
       while (!finished.load()) {
         if (options.stop && options.stop()) break;
@@ -56,46 +53,71 @@ int64_t parallelForChunks(int64_t begin, int64_t end, const ParallelOptions& opt
     std::lock_guard<std::mutex> lock(mutex);
     running.fetch_sub(1);
     cv.notify_all();
-  };
-
-  {
-    // Joined on every way out, also when starting a thread or the progress callback throws.
-    struct Workers {
-      std::vector<std::thread> pool;
-      std::atomic<bool>& finished;
-      ~Workers() {
-        finished = true;
-        for (std::thread& t : pool) t.join();
-      }
-    } workers{{}, finished};
+  }
+  // The calling thread with a progress callback: reports until every worker has left its loop.
+  void watch() {
     try {
-      for (int w = watch ? 0 : 1; w < threads; ++w) {  // without progress the caller is worker 0
-        running.fetch_add(1);
+      options.progress(0.0);
+      std::unique_lock<std::mutex> lock(mutex);
+      const auto interval = std::chrono::duration<double>(std::max(1e-3, options.progressSeconds));
+      while (!cv.wait_for(lock, interval, [&] { return running.load() == 0; })) {
+        lock.unlock();
+        options.progress(double(done.load()) / double(end - begin));
+        lock.lock();
+      }
+    } catch (...) { fail(std::current_exception()); }
+  }
+};
+
+// The started threads, joined on every way out (also when starting one or the progress callback throws).
+struct Workers {
+  std::vector<std::thread> pool;
+  Loop& loop;
+  ~Workers() {
+    loop.finished = true;
+    for (std::thread& t : pool) t.join();
+  }
+  void start(int first, int threads) {
+    try {
+      for (int w = first; w < threads; ++w) {
+        loop.running.fetch_add(1);
         try {
-          workers.pool.emplace_back(work, w);
+          pool.emplace_back([this, w] { loop.work(w); });
         } catch (...) {
-          running.fetch_sub(1);
+          loop.running.fetch_sub(1);
           throw;
         }
       }
-    } catch (...) { fail(std::current_exception()); }
-    if (!watch) {
-      work(0);
-    } else {
-      try {
-        options.progress(0.0);
-        std::unique_lock<std::mutex> lock(mutex);
-        const auto interval = std::chrono::duration<double>(std::max(1e-3, options.progressSeconds));
-        while (!cv.wait_for(lock, interval, [&] { return running.load() == 0; })) {
-          lock.unlock();
-          options.progress(double(done.load()) / double(end - begin));
-          lock.lock();
-        }
-      } catch (...) { fail(std::current_exception()); }
+    } catch (...) { loop.fail(std::current_exception()); }
+  }
+};
+
+}  // namespace
+
+int64_t parallelForChunks(int64_t begin, int64_t end, const ParallelOptions& options,
+                          const std::function<void(int64_t, int64_t, int)>& body) {
+  const bool watch = bool(options.progress);
+  if (end <= begin) {
+    if (watch) options.progress(1.0);
+    return begin;
+  }
+  const int64_t chunk = std::max<int64_t>(1, options.chunk);
+  const int64_t chunks = (end - begin - 1) / chunk + 1;
+  const int threads = int(std::min<int64_t>(resolveThreads(options.threads), chunks));
+  Loop loop{begin, end, chunk, chunks, options, body};
+  {
+    Workers workers{{}, loop};
+    if (watch) {
+      workers.start(0, threads);
+      loop.watch();
+    } else {  // the caller is worker 0
+      loop.running = 1;
+      workers.start(1, threads);
+      loop.work(0);
     }
   }
-  if (error) std::rethrow_exception(error);
-  const int64_t ran = std::min(next.load(), chunks);  // every chunk handed out ran to its end
+  if (loop.error) std::rethrow_exception(loop.error);
+  const int64_t ran = std::min(loop.next.load(), chunks);  // every chunk handed out ran to its end
   const int64_t last = std::min(end, begin + ran * chunk);
   if (watch && last == end) options.progress(1.0);
   return last;

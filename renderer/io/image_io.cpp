@@ -312,8 +312,13 @@ Result<CompareResult> compareImages(const LoadedImage& a, const LoadedImage& b, 
   // OIIO's PSNR uses the larger of 1 and the image's peak value; ours is always 10 log10(1 / MSE).
   r.psnrDisplay = disp.rms_error > 0.0 ? -20.0 * std::log10(disp.rms_error) : std::numeric_limits<double>::infinity();
   r.maxDisplayError = disp.maxerror;
-  if (a.hasAlpha && b.hasAlpha) {
-    const size_t n = size_t(ia.width) * ia.height;
+  const size_t n = size_t(ia.width) * ia.height;
+  auto uncovered = [n](const ImageRGBA& im) {
+    for (size_t i = 0; i < n; ++i)
+      if (!(im.rgba[4 * i + 3] > 0.5f)) return true;
+    return false;
+  };
+  if (a.hasAlpha && b.hasAlpha && (uncovered(ia) || uncovered(ib))) {
     double sum = 0.0;
     size_t same = 0;
     r.coverageDiffers = 0;

@@ -45,10 +45,11 @@ struct CompareResult {
   double maxDisplayError = 0;
   int width = 0;
   int height = 0;
-  // When both images have alpha: the pixels covered (alpha > 1/2) in one and not in the other, and the
-  // PSNR over the pixels covered alike (inf when they are identical; nan when there are none). A pixel on
-  // a silhouette that only one image covers, model against background, can outweigh all the rest.
-  int coverageDiffers = -1;  // -1: not both with alpha
+  // When both images have alpha and a pixel of either is not covered (alpha <= 1/2): the pixels covered
+  // (alpha > 1/2) in one and not in the other, and the PSNR over the pixels covered alike (inf when they
+  // are identical; nan when there are none). A pixel on a silhouette that only one image covers, model
+  // against background, can outweigh all the rest.
+  int coverageDiffers = -1;  // -1: not both with alpha, or both covered everywhere
   double psnrSameCoverage = 0;
 };
 

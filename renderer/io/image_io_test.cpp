@@ -377,8 +377,11 @@ TEST(ImageIoCompare, CoverageThatDiffersIsCountedAndLeftOutOfItsPsnr) {
   c = compareImages(LoadedImage{a, false, true}, LoadedImage{b, false, true});
   EXPECT_TRUE(std::isinf(c->psnrSameCoverage));
   EXPECT_TRUE(std::isfinite(c->psnrDisplay));
-  // Without alpha on both sides there are no coverage figures.
+  // Without alpha on both sides, or covered everywhere in both, there are no coverage figures.
   c = compareImages(LoadedImage{a, false, false}, LoadedImage{b, false, true});
+  EXPECT_EQ(c->coverageDiffers, -1);
+  ImageRGBA full = constantImage(10, 10, 0.5f);
+  c = compareImages(LoadedImage{full, false, true}, LoadedImage{full, false, true});
   EXPECT_EQ(c->coverageDiffers, -1);
 }
 

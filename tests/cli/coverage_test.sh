@@ -3,7 +3,8 @@
 # the two are identical, pixel for pixel, on every shipped sample model and on hard geometry made here
 # (make_hard_geometry.py: slivers, shared edges, grazing silhouettes, triangles across the near plane, edges
 # and vertices exactly on pixel centres), from several cameras. Mirror shading (t = 0) keeps the reference
-# fast; coverage does not depend on the roughness. `compare` reports the count (coverage_differs=N).
+# fast; coverage does not depend on the roughness. `compare` adds the count (coverage_differs=N) when N > 0;
+# both images have alpha (checked), so no count means 0 (masks alike, or both covered everywhere).
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=120
 HARD=$OUT/hard
@@ -23,10 +24,14 @@ mask() {
   local line n
   line=$("$DIFFENV" compare "$OUT/$name.gpu.exr" "$OUT/$name.ref.exr" 2>&1)
   n=$(echo "$line" | sed -n 's/.*coverage_differs=\([0-9]*\).*/\1/p')
+  echo "$line" | grep -q '^rmse=' && n=${n:-0}
   local px  # the covered fraction: the reference's mean alpha ("Stats Avg: r g b a")
   px=$(oiiotool --stats "$OUT/$name.ref.exr" | sed -n 's/.*Stats Avg: [^ ]* [^ ]* [^ ]* \([^ ]*\).*/\1/p')
+  local alpha=0 f  # both with 4 channels: compare counts coverage only then
+  for f in "$OUT/$name.gpu.exr" "$OUT/$name.ref.exr"; do oiiotool --info "$f" | grep -q ' 4 channel' && alpha=$((alpha + 1)); done
   checked=$((checked + 1))
-  if [ -z "$n" ]; then fail "$name: compare printed no coverage: $line"
+  if [ -z "$n" ]; then fail "$name: compare failed: $line"
+  elif [ $alpha -ne 2 ]; then fail "$name: an image without alpha"
   elif [ "$n" -ne 0 ]; then fail "$name: $n pixels covered differently ($line)"
   else pass "$name: masks identical (covered fraction $px; $line)"; awk -v p="$px" 'BEGIN { exit !(p > 0) }' && covered=$((covered + 1)); fi
 }

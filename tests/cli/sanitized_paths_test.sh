@@ -30,8 +30,8 @@ clean render_pyramid_gpu "$DIFFENV" render --size 64x48 --method prefiltered --p
   -o "$OUT/pre-gpu.exr"
 clean render_cube "$DIFFENV" render "$MODEL" --size 40x30 --no-background --env "$ENV" -o "$OUT/cube-gpu.exr"
 clean compare_coverage "$DIFFENV" compare "$OUT/cube-gpu.exr" "$OUT/cube.exr"
-grep -q "coverage_differs=" "$OUT/compare_coverage.out" && pass "compare: $(cat "$OUT/compare_coverage.out")" ||
-  fail "compare printed no coverage: $(cat "$OUT/compare_coverage.out")"
+grep -q "coverage_differs=" "$OUT/compare_coverage.out" && fail "coverage differs: $(cat "$OUT/compare_coverage.out")" ||
+  pass "compare: $(cat "$OUT/compare_coverage.out")"
 # 9 frames 10 s apart: every estimator and the environments going by (loaded in the background).
 clean demo_headless "$DIFFENV" --demo --headless --frames 9 --fps 0.1 --size 96x54 -o "$OUT/demo"
 clean bench_one_scene "$DIFFENV" bench --quick --scenes fig6 --methods stratified,prefiltered --spp 1 \

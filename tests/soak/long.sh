@@ -1,0 +1,158 @@
+#!/usr/bin/env bash
+# long.sh MINUTES [OUT] — a long soak of the viewer, outside CI: for MINUTES it cycles through an orbit, a
+# roughness slider drag, an environment and a model opened by path (two of each, alternately: .hdr / .exr,
+# .glb / .gltf with a texture) and a screenshot (P), as a user would (xdotool under its own Xvfb), and
+# records over time the viewer's resident memory and what the renderer holds in device memory: the live
+# vkAllocateMemory allocations (count, bytes) seen by tests/soak/vk_memory_shim.c (preloaded), and
+# VK_EXT_memory_budget's usage where the device has it (lavapipe 22.3 does not; its device memory is host
+# memory, inside the RSS too). Writes OUT/memory.tsv (one row per 10 s), OUT/summary.txt, and prints both
+# summaries: start (after a 3-minute warm-up, or a tenth of the run if shorter), end, peak, growth.
+# Exits 0 when every step landed, the viewer exited 0 after Esc with no validation message (leaked Vulkan
+# objects are reported at exit) and both memories are flat: growth within SOAK_RSS_BOUND_MB (default 32) and
+# SOAK_DEVICE_BOUND_MB (default 8). Loads the machine (lavapipe on LP_NUM_THREADS cores, default 2).
+# DIFFENV=path/to/diffenv (default build/diffenv); OUT defaults to build/soak-long.
+set -uo pipefail
+MINUTES=${1:?usage: tests/soak/long.sh MINUTES [OUT]}
+ROOT_=$(cd "$(dirname "$0")/../.." && pwd)
+set -- "${DIFFENV:-$ROOT_/build/diffenv}" "$ROOT_" "${2:-$ROOT_/build/soak-long}"
+source "$ROOT_/tests/window/lib.sh"   # $OUT is made afresh; the working directory is $OUT
+source "$ROOT_/tests/soak/rss.sh"
+cc -shared -fPIC -O2 -o "$OUT/vk_memory_shim.so" "$ROOT/tests/soak/vk_memory_shim.c" -ldl -lpthread ||
+  { echo "FAIL: could not build the memory shim" >&2; exit 1; }
+start_xvfb
+RSS_BOUND=${SOAK_RSS_BOUND_MB:-32}
+DEV_BOUND=${SOAK_DEVICE_BOUND_MB:-8}
+MODEL_FIELD=(150 85) ENV_FIELD=(150 125)  # the panel's path fields (window/files_test.sh)
+SLIDER_Y=210                               # the roughness slider, x 18 .. 170
+ENVS=("$DATA/hdri/courtyard.hdr" "$ASSETS/hdri/studio.exr")
+MODELS=("$ASSETS/gltf/Box/glTF-Binary/Box.glb" "$ASSETS/gltf/Cube/glTF/Cube.gltf")
+for f in "${ENVS[@]}" "${MODELS[@]}"; do [ -f "$f" ] || { fail "$f missing"; finish; }; done
+
+# ImGui 1.86's GLFW backend loses a key pressed and released between two frames (window/smoke_test.sh): the
+# editing keys are held across frames.
+hold() { xdotool keydown "$1" sleep 0.6 keyup "$1"; }
+open_path() {  # FIELD_X FIELD_Y PATH
+  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.3 click 1 sleep 0.5
+  xdotool keydown ctrl keydown a sleep 0.6 keyup a keyup ctrl
+  hold BackSpace
+  xdotool type --delay 8 "$3"
+  hold Return
+  xdotool mousemove --window "$WID" 700 450
+}
+title() { xdotool getwindowname "$WID" 2>/dev/null; }
+open() {  # FIELD_X FIELD_Y PATH: up to 3 tries (a key dropped under load gives a refused typo), 60 s each
+  local want; want=$(basename "$3")
+  for _ in 1 2 3; do
+    open_path "$1" "$2" "$3"
+    for _ in $(seq 1 600); do case "$(title)" in *"$want"*) return 0 ;; esac; sleep 0.1; done
+    RETRIES=$((RETRIES + 1))
+  done
+  return 1
+}
+screenshot() {  # P, then wait for the file (removed again: the disk stays flat too; names never repeat)
+  xdotool mousemove --window "$WID" 600 300 key --window "$WID" p
+  for _ in $(seq 1 100); do ls "$OUT"/diffenv-*.png >/dev/null 2>&1 && break; sleep 0.1; done
+  ls "$OUT"/diffenv-*.png >/dev/null 2>&1 || return 1
+  SHOTS=$((SHOTS + 1))
+  rm -f "$OUT"/diffenv-*
+}
+drag() {  # X0 Y0 X1 Y1: a left drag in 8 steps
+  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.2 mousedown 1
+  for k in 1 2 3 4 5 6 7 8; do
+    xdotool mousemove --window "$WID" $(($1 + ($3 - $1) * k / 8)) $(($2 + ($4 - $2) * k / 8)) sleep 0.05
+  done
+  xdotool mouseup 1
+}
+
+export MALLOC_MMAP_THRESHOLD_=131072  # as soak_window.sh: large buffers go back on free, RSS tracks live memory
+RETRIES=0 CYCLES=0 SHOTS=0 LOADS=0 bad=0
+# The shim for the viewer alone (an assignment before a function call reaches the commands it starts).
+if DIFFENV_MEMLOG="$OUT/device.log" LD_PRELOAD="$OUT/vk_memory_shim.so" start_viewer long --settings "$OUT/settings.json" --size 800x600 --frames 16 \
+  --roughness 0.25 sphere; then
+  sample_rss "$VIEWER_PID" "$OUT/rss.txt" 2 &
+  SAMPLER=$!
+  # The panel's "saved FILE" line (after the first screenshot, for good) moves everything below it down:
+  # one screenshot first, then the files header's row says by how much (35 without the line).
+  screenshot
+  shot panel
+  dy=$(python3 - "$OUT/panel.png" "$HERE" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[2])
+import xshot
+w, h, rgb = xshot.read_png(sys.argv[1])
+for y in range(20, 300):
+    i = (y * w + 200) * 3
+    if all(abs(rgb[i + k] - c) <= 6 for k, c in enumerate((39, 65, 96))):  # the header bar (ImGui dark)
+        print(y - 35)
+        break
+else:
+    print(0)
+PY
+)
+  MODEL_FIELD=(150 $((85 + dy))) ENV_FIELD=(150 $((125 + dy))) SLIDER_Y=$((210 + dy))
+  echo "panel moved down by $dy px after the first screenshot"
+  end=$(( $(date +%s) + MINUTES * 60 ))
+  while [ "$(date +%s)" -lt "$end" ] && alive; do
+    i=$((CYCLES % 2))
+    drag 600 300 700 340                                   # orbit
+    drag 60 "$SLIDER_Y" 150 "$SLIDER_Y"; drag 150 "$SLIDER_Y" 40 "$SLIDER_Y"  # roughness up and back
+    open "${ENV_FIELD[@]}" "${ENVS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${ENVS[$i]} not opened"; bad=1; }
+    open "${MODEL_FIELD[@]}" "${MODELS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${MODELS[$i]} not opened"; bad=1; }
+    sleep 2
+    screenshot || { fail "cycle $CYCLES: no screenshot"; bad=1; }
+    sleep 3
+    CYCLES=$((CYCLES + 1))
+  done
+  alive || { fail "the viewer died after $CYCLES cycles: $(tail -3 "$OUT/long.err")"; bad=1; }
+  # The figures stop here: what follows is the shutdown.
+  rss_rows=$(wc -l <"$OUT/rss.txt") dev_rows=$(wc -l <"$OUT/device.log")
+  rss_end=$(awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$VIEWER_PID/status" 2>/dev/null)
+  quit_viewer long
+  kill "$SAMPLER" 2>/dev/null; wait "$SAMPLER" 2>/dev/null
+fi
+
+# One row per 10 s: time, RSS, live device allocations and bytes, budget usage; then the summary.
+python3 - "$OUT/rss.txt" "$OUT/device.log" "$OUT/memory.tsv" "$MINUTES" "$RSS_BOUND" "$DEV_BOUND" "${rss_rows:-0}" \
+  "${dev_rows:-0}" >"$OUT/summary.txt" <<'PY'
+import statistics, sys
+rss = [tuple(map(float, l.split())) for l in open(sys.argv[1]).readlines()[:int(sys.argv[7])] if len(l.split()) == 2]
+dev = [tuple(map(float, l.split())) for l in open(sys.argv[2]).readlines()[:int(sys.argv[8])] if len(l.split()) == 5]
+minutes, rss_bound, dev_bound = float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6])
+def at(rows, ms, col):
+    best = min(rows, key=lambda r: abs(r[0] - ms)) if rows else None
+    return best[col] if best else float("nan")
+end = max(rss[-1][0] if rss else 0, dev[-1][0] if dev else 0)
+with open(sys.argv[3], "w") as f:
+    f.write("t_s\trss_mb\tdevice_allocations\tdevice_mb\tbudget_used_mb\n")
+    for ms in range(0, int(end) + 1, 10000):
+        b = at(dev, ms, 4)
+        f.write("%d\t%.1f\t%d\t%.1f\t%s\n" % (ms // 1000, at(rss, ms, 1) / 1024, at(dev, ms, 1), at(dev, ms, 2) / 2**20,
+                                             "n/a" if b < 0 else "%.1f" % (b / 2**20)))
+warm = min(180000.0, 0.1 * end)
+def flat(rows, col, scale):
+    v = [r[col] / scale for r in rows if r[0] >= warm]
+    if len(v) < 10: return None
+    k = max(1, len(v) // 10)
+    return statistics.median(v[:k]), statistics.median(v[-k:]), max(r[col] / scale for r in rows)
+ok = True
+for name, rows, col, scale, bound in (("RSS", rss, 1, 1024.0, rss_bound), ("device memory (live vkAllocateMemory)", dev, 2, 2.0**20, dev_bound)):
+    f = flat(rows, col, scale)
+    if f is None:
+        print("%s: too few samples" % name); ok = False; continue
+    start, last, peak = f
+    grew = last - start
+    print("%s: %.1f MB after warm-up, %.1f MB at the end, peak %.1f MB, growth %+.1f MB (bound %g MB)" % (name, start, last, peak, grew, bound))
+    ok = ok and grew <= bound
+if dev:
+    print("device allocations: %d live at the end of the run, %d made in all" % (dev[-1][1], dev[-1][3]))
+    budget = [r[4] for r in dev if r[4] >= 0]
+    print("VK_EXT_memory_budget: " + ("heap usage %.1f .. %.1f MB" % (min(budget) / 2**20, max(budget) / 2**20) if budget else "not on this device"))
+print("run: %.1f minutes of cycles (the viewer's clock)" % (end / 60000.0))
+sys.exit(0 if ok else 3)
+PY
+flat_rc=$?
+{ echo "cycles: $CYCLES, files opened: $LOADS, screenshots: $SHOTS, retyped paths: $RETRIES"; } >>"$OUT/summary.txt"
+cat "$OUT/summary.txt"
+[ $flat_rc -eq 0 ] && pass "memory flat" || fail "memory grew (or too few samples): see $OUT/memory.tsv"
+[ $bad -eq 0 ] || fail "some steps failed"
+finish
