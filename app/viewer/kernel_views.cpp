@@ -12,6 +12,7 @@
 
 #include "app/cli/compare.h"
 #include "app/viewer/session.h"
+#include "app/viewer/ui.h"
 #include "renderer/core/parallel.h"
 #include "renderer/core/shading.h"
 
@@ -45,14 +46,7 @@ uint32_t splitColumn(const Renderer& r) {
 // ---- split view ----------------------------------------------------------------------------------------
 
 void splitSection(ViewerSession& s) {
-  ViewSettings& v = s.settings.views;
-  ImGui::Checkbox("split view", &v.splitView);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("left: the estimator above; right: this one; same camera, same samples; drag the divider");
-  if (!v.splitView) return;
-  int m = int(v.splitMethod);
-  if (ImGui::Combo("right estimator", &m, kMethodNames.data(), int(kMethodNames.size()))) v.splitMethod = uint32_t(m);
-  ImGui::SliderFloat("divider", &v.splitPosition, 0.05f, 0.95f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  settingWidgets(s.settings, "split view");
 }
 
 // The divider line, the names of the two sides, and a grip to drag it by (an ImGui window, so dragging it
@@ -97,7 +91,7 @@ void divider(ViewerSession& s) {
 // The renderer draws what the settings say; a change restarts the running mean.
 void applySplit(ViewerSession& s) {
   const ViewSettings& v = s.settings.views;
-  const float at = v.splitView && !s.demo ? v.splitPosition : -1.0f;
+  const float at = v.splitView && !s.driver ? v.splitPosition : -1.0f;
   Renderer& r = s.renderer;
   if (at != r.splitAt || (at >= 0.0f && v.splitMethod != r.splitMethod)) {
     r.splitAt = at;
@@ -140,7 +134,7 @@ void collectJob(ViewerSession& s) {
 void updateErrorView(ViewerSession& s, double now) {
   ErrorView& e = s.views.error;
   std::erase_if(e.retired, [](const std::unique_ptr<ReferenceJob>& j) { return j->done(); });
-  if (!s.settings.views.errorView || s.demo || !s.views.scene || !s.views.env || !s.shown) {
+  if (!s.settings.views.errorView || s.driver || !s.views.scene || !s.views.env || !s.shown) {
     if (e.key) resetErrorView(e);
     return;
   }
@@ -209,16 +203,9 @@ void colourBar(double scale) {
 }
 
 void errorSection(ViewerSession& s) {
-  ViewSettings& v = s.settings.views;
-  ImGui::Checkbox("error view", &v.errorView);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("heat map of the display error against the exact expectation (CPU reference, background)");
+  const ViewSettings& v = s.settings.views;
+  settingWidgets(s.settings, "error view");
   if (!v.errorView) return;
-  ImGui::SliderInt("reference 1/k", &v.errorReduction, 2, 16, "1/%d", ImGuiSliderFlags_AlwaysClamp);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the reference is computed at 1/k of the window per side");
-  ImGui::SliderFloat("heat map opacity", &v.errorOpacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  ImGui::SliderFloat("error scale", &v.errorScale, 0.0f, 1.0f, v.errorScale > 0.0f ? "%.3f" : "auto",
-                     ImGuiSliderFlags_AlwaysClamp | ImGuiSliderFlags_Logarithmic);
   const ErrorView& e = s.views.error;
   if (!e.message.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, kRed);
@@ -434,14 +421,14 @@ void kernelViewsSetEnvironment(KernelViews& k, Environment env) {
 void updateKernelViews(ViewerSession& s, double now) { updateErrorView(s, now); }
 
 void drawKernelViews(ViewerSession& s) {
-  if (s.demo) return;
+  if (s.driver) return;
   ViewSettings& v = s.settings.views;
   if (s.settings.showPanel) {
     ImGui::Begin("diffenv");  // appends this section to the panel
     ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
     if (ImGui::CollapsingHeader("kernel and error views", ImGuiTreeNodeFlags_DefaultOpen)) {
       splitSection(s);
-      ImGui::Checkbox("cone view (click a pixel)", &v.coneView);
+      settingWidgets(s.settings, "cone view");
       errorSection(s);
     }
     ImGui::PopItemWidth();

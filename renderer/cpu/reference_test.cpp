@@ -12,29 +12,13 @@
 #include <gtest/gtest.h>
 
 #include "renderer/core/shading.h"
+#include "renderer/io/test_environment.h"
 
 namespace diffenv {
 namespace {
 namespace sh = shading;
+using glm::dvec2;
 using glm::dvec3;
-
-// Level 0 only (all the quadrature reads), texel values from the direction of each texel centre.
-Environment makeEnv(int w, int h, const std::function<dvec3(dvec3, glm::dvec2)>& f) {
-  Environment env;
-  env.levels.resize(1);
-  EnvLevel& l = env.levels[0];
-  l.width = w;
-  l.height = h;
-  l.rgba.resize(size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      glm::dvec2 uv((x + 0.5) / w, (y + 0.5) / h);
-      dvec3 c = f(sh::latLongToDir(uv), uv);
-      float* p = &l.rgba[(size_t(y) * w + x) * 4];
-      p[0] = float(c.x), p[1] = float(c.y), p[2] = float(c.z), p[3] = 1.0f;
-    }
-  return env;
-}
 
 // Realistic high contrast: dim sky and ground, 60 random bright rectangles (some across the u = 0/1 seam,
 // some at the poles) and a sun of 0.6 degrees radius at 40000.
@@ -56,7 +40,7 @@ const Environment& highContrastEnv() {
                        dvec3(d[6], d[7], d[8]) * (0.5 + 30.0 * d[9] * d[9])});
     }
     const dvec3 sun = sh::latLongToDir(glm::dvec2(0.3, 0.22));
-    return makeEnv(1024, 512, [=](dvec3 d, glm::dvec2 uv) {
+    return environmentFrom(1024, 512, [=](dvec3 d, glm::dvec2 uv) {
       dvec3 c =
           d.y > 0 ? dvec3(0.2, 0.3, 0.6) * (0.3 + d.y) : dvec3(0.12, 0.1, 0.08) * (1.0 + 0.5 * std::sin(40 * uv.x));
       for (const Rect& r : rects)
@@ -129,7 +113,7 @@ const std::vector<NamedAxis>& testAxes() {
 }
 
 TEST(Reference, ConstantEnvironmentIsExact) {
-  Environment env = makeEnv(64, 32, [](dvec3, glm::dvec2) { return dvec3(1.5, 2.5, 0.5); });
+  Environment env = environmentFrom(64, 32, [](dvec3, glm::dvec2) { return dvec3(1.5, 2.5, 0.5); });
   for (double t : {0.0, 1e-6, 0.01, 0.3, 0.77, 1.0})
     for (const NamedAxis& a : testAxes())
       EXPECT_LT(relDiff(kernelExpectation(env, a.d, t, 2.0), dvec3(1.5, 2.5, 0.5)), 1e-12);
@@ -139,7 +123,7 @@ TEST(Reference, LinearEnvironmentMatchesClosedForm) {
   // L(d) = c + g.d per channel: E = c + (g.b) sin(A)/A, as E[cos a] = sin(A)/A and E[sin a cos th] = 0.
   const dvec3 c(2.0, 1.5, 1.0), gx(0.5, -0.7, 0.3), gy(-0.2, 0.6, 0.5), gz(0.9, 0.1, -0.4);
   auto L = [&](dvec3 d) { return c + dvec3(glm::dot(gx, d), glm::dot(gy, d), glm::dot(gz, d)); };
-  Environment env = makeEnv(2048, 1024, [&](dvec3 d, glm::dvec2) { return L(d); });
+  Environment env = environmentFrom(2048, 1024, [&](dvec3 d, glm::dvec2) { return L(d); });
   double worst = 0.0;
   for (double t : {0.01, 0.1, 0.25, 0.5, 0.8, 1.0})
     for (const NamedAxis& a : testAxes()) {
@@ -295,10 +279,29 @@ TEST(Reference, ColourTexturesMirrorVulkanSampler) {
   EXPECT_EQ(srgbToLinear16(10), uint16_t(std::lround(10.0 / 255.0 / 12.92 * 65535.0)));  // the linear segment
 }
 
+// A 2 x 1 one-channel texture, 0 and 1, clamped at the edges.
+Texture blackAndWhite() {
+  Texture t;
+  t.width = 2;
+  t.height = 1;
+  t.texels = {0, 255};
+  t.wrapS = t.wrapT = Wrap::ClampToEdge;
+  return t;
+}
+
+// One primitive, one material (index 0), its textures; bounds updated.
+Scene sceneOf(const Primitive& p, const Material& m, std::vector<Texture> textures) {
+  Scene s;
+  s.textures = std::move(textures);
+  s.materials.push_back(m);
+  s.primitives.push_back(p);
+  updateBounds(s);
+  return s;
+}
+
 // shadingPoint, as shade.frag: the normal map in the interpolated frame, then the back face's reversal; the
 // roughness texture at its transformed UV; the tint = factor x base colour texel.
 TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
-  Scene s;
   Primitive p;
   for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)})
     p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), c * 0.5f + 0.5f});
@@ -310,15 +313,10 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   normal.width = normal.height = 1;
   normal.channels = 4;
   normal.texels = {204, 128, 230, 255};
-  Texture rough;  // 2 x 1: 0 and 1
-  rough.width = 2;
-  rough.height = 1;
-  rough.texels = {0, 255};
-  rough.wrapS = rough.wrapT = Wrap::ClampToEdge;
+  Texture rough = blackAndWhite();
   Texture base = normal;
   base.srgb = true;
   base.texels = {255, 128, 0, 255};
-  s.textures = {normal, rough, base};
   Material m;
   m.normalTexture = 0;
   m.normalScale = 0.5f;
@@ -327,9 +325,7 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   m.baseColorTexture = 2;
   m.baseColorFactor = glm::vec4(0.5f, 1.0f, 1.0f, 1.0f);
   m.doubleSided = true;
-  s.materials.push_back(m);
-  s.primitives.push_back(p);
-  updateBounds(s);
+  Scene s = sceneOf(p, m, {normal, rough, base});
   ShadingSettings on;
   on.tint = DE_TINT_BASECOLOR;
   const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
@@ -354,11 +350,53 @@ TEST(Reference, ShadingPointAppliesNormalMapsAndTint) {
   EXPECT_FALSE(normalMapped(s, s.primitives[0], on));
 }
 
+// Each texture at the UV set it names (TEXCOORD_1: Primitive::uv1, interpolated like uv), and the roughness
+// offset of spec-gloss materials: t = offset + factor x texel. A primitive without uv1 reads set 0 there.
+TEST(Reference, ShadingPointReadsEachTexturesUvSet) {
+  Primitive p;
+  for (glm::vec2 c : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)}) {
+    p.vertices.push_back(Vertex{glm::vec3(c, 0.0f), glm::vec3(0, 0, 1), glm::vec2(0.0f)});  // set 0: texel 0
+    p.uv1.push_back(glm::vec2(1.0f));                                                       // set 1: texel 1
+  }
+  p.indices = {0, 1, 2, 0, 2, 3};
+  p.hasUv = true;
+  p.material = 0;
+  Texture rough = blackAndWhite();
+  Texture base = rough;
+  base.channels = 4;
+  base.texels = {0, 0, 0, 255, 255, 255, 255, 255};
+  Material m;
+  m.roughnessTexture = 0;
+  m.roughnessSet = 1;
+  m.roughnessFactor = 0.6f;
+  m.roughnessOffset = 0.25f;
+  m.baseColorTexture = 1;
+  Scene s = sceneOf(p, m, {rough, base});
+  ShadingSettings tint;
+  tint.tint = DE_TINT_BASECOLOR;
+  const SurfacePoint sp = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
+  EXPECT_EQ(sp.uv1, dvec2(1.0));
+  ShadingPoint a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), tint);
+  EXPECT_EQ(a.uv1, dvec2(1.0));
+  EXPECT_NEAR(a.t, 0.25 + 0.6f * 1.0, 1e-7);  // set 1: texel 1
+  EXPECT_EQ(a.tint, dvec3(0.0));              // the base colour on set 0: texel 0
+  s.materials[0].baseColorSet = 1;
+  a = shadingPoint(s, s.primitives[0], sp, true, dvec3(0, 0, -1), tint);
+  EXPECT_EQ(a.tint, dvec3(1.0));
+  // Without TEXCOORD_1 the set-1 slots read TEXCOORD_0.
+  s.primitives[0].uv1.clear();
+  const SurfacePoint sp0 = interpolateHit(s.primitives[0], 0, 0.25, 0.25);
+  a = shadingPoint(s, s.primitives[0], sp0, true, dvec3(0, 0, -1), tint);
+  EXPECT_EQ(a.uv1, a.uv);
+  EXPECT_NEAR(a.t, 0.25, 1e-7);
+  EXPECT_EQ(a.tint, dvec3(0.0));
+}
+
 // ---- renderReference ------------------------------------------------------------------------------------
 
 // A small environment for renders (cheap quadrature): sky gradient, a few bright blocks.
 const Environment& smallEnv() {
-  static const Environment env = makeEnv(128, 64, [](dvec3 d, glm::dvec2 uv) {
+  static const Environment env = environmentFrom(128, 64, [](dvec3 d, glm::dvec2 uv) {
     dvec3 c = dvec3(0.3, 0.4, 0.7) * (1.2 + d.y) + dvec3(0.2 * d.x, 0.0, 0.1 * d.z);
     if (std::fmod(uv.x * 6.0, 1.0) < 0.3 && uv.y > 0.3 && uv.y < 0.45) c += dvec3(8.0, 6.0, 3.0);
     return c;
@@ -403,7 +441,7 @@ glm::dvec4 pixel(const ImageRGBA& im, int x, int y) {
 
 TEST(Reference, ConstantEnvironmentRendersTheConstant) {
   Render r;
-  Environment env = makeEnv(64, 32, [](dvec3, glm::dvec2) { return dvec3(0.25, 0.5, 2.0); });
+  Environment env = environmentFrom(64, 32, [](dvec3, glm::dvec2) { return dvec3(0.25, 0.5, 2.0); });
   r.env = &env;
   r.shading.uniformRoughness = 0.3f;
   ImageRGBA im = r.run();
@@ -421,8 +459,8 @@ TEST(Reference, ConstantEnvironmentRendersTheConstant) {
 
 TEST(Reference, MirrorIsTheReflectedLookup) {
   Render r;
-  Environment smooth =
-      makeEnv(256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
+  Environment smooth = environmentFrom(
+      256, 128, [](dvec3 d, glm::dvec2) { return dvec3(1.0 + 0.5 * d.x, 1.0 + 0.3 * d.y * d.y, 1.2 - d.z); });
   r.env = &smooth;
   r.shading.uniformRoughness = 0.0f;
   ImageRGBA im = r.run();

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cstring>
 
+#include "renderer/gpu/pipelines.h"
 #include "renderer/vk/check.h"
+#include "renderer/vk/descriptors.h"
 #include "renderer/vk/lifetime.h"
 #include "shading_params.h"
 
@@ -87,116 +89,162 @@ gpu::MaterialParams materialParams(const Material& m) {
   p.baseColorUv[0] = row(m.baseColorUv.row0), p.baseColorUv[1] = row(m.baseColorUv.row1);
   p.baseColor = m.baseColorFactor;
   p.normal = gpu::vec4(m.normalScale, 0.0f, 0.0f, 0.0f);
+  p.texCoord = gpu::vec4(float(m.roughnessSet), float(m.normalSet), float(m.baseColorSet), 0.0f);
+  p.roughness = gpu::vec4(m.roughnessOffset, 0.0f, 0.0f, 0.0f);
   return p;
+}
+
+// The scene's primitives one after the other, as the GPU buffers hold them.
+struct SceneGeometry {
+  std::vector<Vertex> vertices;
+  std::vector<uint32_t> indices;
+  std::vector<glm::vec4> tangents;  // of the normal-mapped draws only
+  std::vector<glm::vec2> uv1;       // TEXCOORD_1 of the draws that read it only
+};
+
+// A primitive's draw, its material resolved (an invalid index draws with the default material, last).
+GpuDraw drawOf(const Scene& scene, const Primitive& p, const SceneGeometry& before) {
+  GpuDraw d;
+  d.firstIndex = uint32_t(before.indices.size());
+  d.indexCount = uint32_t(p.indices.size());
+  d.vertexOffset = int32_t(before.vertices.size());
+  const bool valid = p.material >= 0 && p.material < int(scene.materials.size());
+  const Material m = valid ? scene.materials[p.material] : Material{};
+  d.materialSet = valid ? uint32_t(p.material) : uint32_t(scene.materials.size());
+  d.roughnessFactor = m.roughnessFactor;
+  d.hasTexture = m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size());
+  d.hasUv = p.hasUv;
+  d.doubleSided = m.doubleSided;
+  d.normalMapped =
+      m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) && p.tangents.size() == p.vertices.size();
+  d.tangentOffset = uint32_t(before.tangents.size());
+  d.uv1 = p.uv1.size() == p.vertices.size() && !p.uv1.empty();
+  d.uv1Offset = uint32_t(before.uv1.size());
+  d.center = p.bounds.center();
+  return d;
+}
+
+SceneGeometry gatherDraws(const Scene& scene, std::vector<GpuDraw>& draws) {
+  SceneGeometry geo;
+  for (const Primitive& p : scene.primitives) {
+    if (p.indices.empty()) continue;
+    const GpuDraw d = drawOf(scene, p, geo);
+    if (d.normalMapped) geo.tangents.insert(geo.tangents.end(), p.tangents.begin(), p.tangents.end());
+    if (d.uv1) geo.uv1.insert(geo.uv1.end(), p.uv1.begin(), p.uv1.end());
+    geo.vertices.insert(geo.vertices.end(), p.vertices.begin(), p.vertices.end());
+    geo.indices.insert(geo.indices.end(), p.indices.begin(), p.indices.end());
+    draws.push_back(d);
+  }
+  return geo;
+}
+
+void uploadGeometry(const VulkanContext& ctx, GpuScene& g, const SceneGeometry& geo) {
+  if (!geo.vertices.empty()) {
+    g.vertices =
+        uploadBuffer(ctx, geo.vertices.data(), geo.vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.indices =
+        uploadBuffer(ctx, geo.indices.data(), geo.indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    g.bytes += g.vertices.size + g.indices.size;
+  }
+  if (!geo.tangents.empty()) {
+    g.tangents = uploadBuffer(ctx, geo.tangents.data(), geo.tangents.size() * sizeof(glm::vec4),
+                              VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.bytes += g.tangents.size;
+  }
+  if (!geo.uv1.empty()) {
+    g.uv1 = uploadBuffer(ctx, geo.uv1.data(), geo.uv1.size() * sizeof(glm::vec2), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    g.bytes += g.uv1.size;
+  }
+  const glm::vec4 zero(0.0f);
+  g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+}
+
+// The scene's textures with a sampler each (their wrap modes), and the 1x1 stand-ins for missing ones.
+void uploadTextures(const VulkanContext& ctx, GpuScene& g, const Scene& scene) {
+  const bool wide = wideTextures(ctx);
+  g.flatNormal = uploadTexture(ctx, constantTexture(128, 128, 255, false), wide);
+  g.white = uploadTexture(ctx, constantTexture(255, 255, 255, true), wide);
+  for (const Texture& t : scene.textures) {
+    g.textures.push_back(uploadTexture(ctx, t, wide));
+    g.bytes += g.textures.back().bytes;
+    SamplerDesc sd;
+    sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    sd.u = addressMode(t.wrapS);
+    sd.v = addressMode(t.wrapT);
+    sd.maxLod = 0.0f;
+    g.samplers.push_back(createSampler(ctx, sd));
+  }
+}
+
+// Material i of the sets (the last one: the default material).
+Material materialOf(const Scene& scene, uint32_t i) {
+  return i < scene.materials.size() ? scene.materials[i] : Material{};
+}
+
+// Every set's MaterialParams in one uniform buffer, materialStride apart.
+void uploadMaterials(const VulkanContext& ctx, GpuScene& g, const Scene& scene, uint32_t setCount) {
+  const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
+  g.materialStride = (sizeof(gpu::MaterialParams) + align - 1) / align * align;
+  std::vector<unsigned char> params(size_t(g.materialStride * setCount), 0);
+  for (uint32_t i = 0; i < setCount; ++i) {
+    const gpu::MaterialParams p = materialParams(materialOf(scene, i));
+    std::memcpy(&params[size_t(i * g.materialStride)], &p, sizeof(p));
+  }
+  g.materialUbo = uploadBuffer(ctx, params.data(), params.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+  g.bytes += g.materialUbo.size;
+}
+
+void writeMaterialSets(const VulkanContext& ctx, GpuScene& g, const Scene& scene, uint32_t setCount,
+                       VkDescriptorSetLayout materialLayout, const Image& fallback, VkSampler fallbackSampler) {
+  g.pool = createDescriptorPool(ctx, materialSetBindings(), setCount);
+  g.materialSets.resize(setCount);
+  allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
+  for (uint32_t i = 0; i < setCount; ++i) {
+    const Material m = materialOf(scene, i);
+    DescriptorWriter w;
+    auto image = [&](uint32_t binding, int tex, const Image& none) {  // a missing texture: `none`
+      const bool has = tex >= 0 && tex < int(g.textures.size());
+      w.sampledImage(binding, has ? g.samplers[size_t(tex)] : fallbackSampler,
+                     has ? g.textures[size_t(tex)].view : none.view);
+    };
+    image(DE_BINDING_ROUGHNESS_TEX, m.roughnessTexture, fallback);
+    image(DE_BINDING_NORMAL_TEX, m.normalTexture, g.flatNormal);
+    image(DE_BINDING_BASECOLOR_TEX, m.baseColorTexture, g.white);
+    w.buffer(DE_BINDING_MATERIAL, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, g.materialUbo.buffer, i * g.materialStride,
+             sizeof(gpu::MaterialParams));
+    w.update(ctx, g.materialSets[i]);
+  }
 }
 
 }  // namespace
 
+VertexInput sceneVertexInput(bool normalMapped, bool uv1) {
+  VertexInput v;
+  // Binding 1: the tangents of a normal-mapped draw, binding 2: TEXCOORD_1 of a draw that reads it; else one
+  // constant (stride 0): one vertex shader for all.
+  v.bindings = {{kVertexBinding, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX},
+                {kTangentBinding, normalMapped ? uint32_t(sizeof(glm::vec4)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX},
+                {kUv1Binding, uv1 ? uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
+  // The locations of scene.vert's inputs.
+  v.attributes = {
+      {0, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, position))},
+      {1, kVertexBinding, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(offsetof(Vertex, normal))},
+      {2, kVertexBinding, VK_FORMAT_R32G32_SFLOAT, uint32_t(offsetof(Vertex, uv))},
+      {3, kTangentBinding, VK_FORMAT_R32G32B32A32_SFLOAT, 0},
+      {4, kUv1Binding, VK_FORMAT_R32G32_SFLOAT, 0},
+  };
+  return v;
+}
+
 GpuScene createGpuScene(const VulkanContext& ctx, const Scene& scene, VkDescriptorSetLayout materialLayout,
                         const Image& fallback, VkSampler fallbackSampler) {
   GpuScene g;
-  OnFailure undo{[&] { destroyGpuScene(ctx, g); }};
-  {  // the parts, all undone by destroyGpuScene should one fail
-    std::vector<Vertex> vertices;
-    std::vector<uint32_t> indices;
-    std::vector<glm::vec4> tangents;
-    for (const Primitive& p : scene.primitives) {
-      if (p.indices.empty()) continue;
-      GpuDraw d;
-      d.firstIndex = uint32_t(indices.size());
-      d.indexCount = uint32_t(p.indices.size());
-      d.vertexOffset = int32_t(vertices.size());
-      bool valid = p.material >= 0 && p.material < int(scene.materials.size());
-      Material m = valid ? scene.materials[p.material] : Material{};
-      d.materialSet = valid ? uint32_t(p.material) : uint32_t(scene.materials.size());
-      d.roughnessFactor = m.roughnessFactor;
-      d.hasTexture = m.roughnessTexture >= 0 && m.roughnessTexture < int(scene.textures.size());
-      d.hasUv = p.hasUv;
-      d.doubleSided = m.doubleSided;
-      d.normalMapped = m.normalTexture >= 0 && m.normalTexture < int(scene.textures.size()) &&
-                       p.tangents.size() == p.vertices.size();
-      d.tangentOffset = uint32_t(tangents.size());
-      if (d.normalMapped) tangents.insert(tangents.end(), p.tangents.begin(), p.tangents.end());
-      d.center = p.bounds.center();
-      vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
-      indices.insert(indices.end(), p.indices.begin(), p.indices.end());
-      g.draws.push_back(d);
-    }
-    if (!vertices.empty()) {
-      g.vertices =
-          uploadBuffer(ctx, vertices.data(), vertices.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-      g.indices =
-          uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
-      g.bytes += g.vertices.size + g.indices.size;
-    }
-    if (!tangents.empty()) {
-      g.tangents =
-          uploadBuffer(ctx, tangents.data(), tangents.size() * sizeof(glm::vec4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-      g.bytes += g.tangents.size;
-    }
-    const glm::vec4 zero(0.0f);
-    g.noTangent = uploadBuffer(ctx, &zero, sizeof(zero), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    const bool wide = wideTextures(ctx);
-    g.flatNormal = uploadTexture(ctx, constantTexture(128, 128, 255, false), wide);
-    g.white = uploadTexture(ctx, constantTexture(255, 255, 255, true), wide);
-    for (const Texture& t : scene.textures) {
-      g.textures.push_back(uploadTexture(ctx, t, wide));
-      g.bytes += g.textures.back().bytes;
-      SamplerDesc sd;
-      sd.mipmap = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-      sd.u = addressMode(t.wrapS);
-      sd.v = addressMode(t.wrapT);
-      sd.maxLod = 0.0f;
-      g.samplers.push_back(createSampler(ctx, sd));
-    }
-
-    uint32_t setCount = uint32_t(scene.materials.size()) + 1;
-    const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
-    g.materialStride = (sizeof(gpu::MaterialParams) + align - 1) / align * align;
-    std::vector<unsigned char> params(size_t(g.materialStride * setCount), 0);
-    for (uint32_t i = 0; i < setCount; ++i) {
-      const gpu::MaterialParams p = materialParams(i < scene.materials.size() ? scene.materials[i] : Material{});
-      std::memcpy(&params[size_t(i * g.materialStride)], &p, sizeof(p));
-    }
-    g.materialUbo = uploadBuffer(ctx, params.data(), params.size(), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
-    g.bytes += g.materialUbo.size;
-
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * setCount},
-                                     {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
-    g.pool = createDescriptorPool(ctx, setCount, sizes, 2);
-    g.materialSets.resize(setCount);
-    allocateDescriptorSets(ctx, g.pool, materialLayout, setCount, g.materialSets.data());
-    for (uint32_t i = 0; i < setCount; ++i) {
-      const Material m = i < scene.materials.size() ? scene.materials[i] : Material{};
-      auto image = [&](int tex, const Image& none) {
-        bool has = tex >= 0 && tex < int(g.textures.size());
-        return VkDescriptorImageInfo{has ? g.samplers[size_t(tex)] : fallbackSampler,
-                                     has ? g.textures[size_t(tex)].view : none.view,
-                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      };
-      const VkDescriptorImageInfo images[3] = {image(m.roughnessTexture, fallback),
-                                               image(m.normalTexture, g.flatNormal),
-                                               image(m.baseColorTexture, g.white)};
-      const uint32_t bindings[3] = {DE_BINDING_ROUGHNESS_TEX, DE_BINDING_NORMAL_TEX, DE_BINDING_BASECOLOR_TEX};
-      const VkDescriptorBufferInfo ubo{g.materialUbo.buffer, i * g.materialStride, sizeof(gpu::MaterialParams)};
-      VkWriteDescriptorSet w[4]{};
-      for (int k = 0; k < 4; ++k) {
-        w[k].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-        w[k].dstSet = g.materialSets[i];
-        w[k].descriptorCount = 1;
-        if (k < 3) {
-          w[k].dstBinding = bindings[k];
-          w[k].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-          w[k].pImageInfo = &images[k];
-        } else {
-          w[k].dstBinding = DE_BINDING_MATERIAL;
-          w[k].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-          w[k].pBufferInfo = &ubo;
-        }
-      }
-      vkUpdateDescriptorSets(ctx.device, 4, w, 0, nullptr);
-    }
-  }
+  OnFailure undo{[&] { destroyGpuScene(ctx, g); }};  // every step's parts, should a later one fail
+  uploadGeometry(ctx, g, gatherDraws(scene, g.draws));
+  uploadTextures(ctx, g, scene);
+  const uint32_t setCount = uint32_t(scene.materials.size()) + 1;  // the default material last
+  uploadMaterials(ctx, g, scene, setCount);
+  writeMaterialSets(ctx, g, scene, setCount, materialLayout, fallback, fallbackSampler);
   return g;
 }
 
@@ -209,34 +257,38 @@ void destroyGpuScene(const VulkanContext& ctx, GpuScene& g) {
   destroyBuffer(ctx, g.vertices);
   destroyBuffer(ctx, g.indices);
   destroyBuffer(ctx, g.tangents);
+  destroyBuffer(ctx, g.uv1);
   destroyBuffer(ctx, g.noTangent);
   destroyBuffer(ctx, g.materialUbo);
   g = GpuScene{};
 }
 
 void recordDraws(VkCommandBuffer cmd, const GpuScene& s, VkPipelineLayout layout, bool normalMaps,
-                 const std::function<VkPipeline(bool, bool)>& pipeline, bool material, uint32_t frame) {
+                 const std::function<VkPipeline(bool, bool, bool)>& pipeline, bool material, uint32_t frame) {
   if (s.draws.empty()) return;
   vkCmdBindIndexBuffer(cmd, s.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
   VkPipeline bound = VK_NULL_HANDLE;
-  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant tangent at binding 1
+  bool plainBound = false;  // the whole vertex buffer at binding 0 and the constant at bindings 1 and 2
   for (const GpuDraw& d : s.draws) {
     const bool nm = normalMaps && d.normalMapped;
-    VkPipeline p = pipeline(nm, d.doubleSided);
+    VkPipeline p = pipeline(nm, d.uv1, d.doubleSided);
     if (p != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = p);
     int32_t vertexOffset = d.vertexOffset;
-    if (nm) {
-      // Both streams start at the draw's first vertex: the tangents are stored for normal-mapped draws only.
-      VkBuffer buffers[2] = {s.vertices.buffer, s.tangents.buffer};
-      VkDeviceSize offsets[2] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
-                                 VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4)};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    if (nm || d.uv1) {
+      // Every stream starts at the draw's first vertex: tangents and TEXCOORD_1 are stored for the draws that
+      // read them only.
+      VkBuffer buffers[3] = {s.vertices.buffer, nm ? s.tangents.buffer : s.noTangent.buffer,
+                             d.uv1 ? s.uv1.buffer : s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {VkDeviceSize(d.vertexOffset) * sizeof(Vertex),
+                                 nm ? VkDeviceSize(d.tangentOffset) * sizeof(glm::vec4) : 0,
+                                 d.uv1 ? VkDeviceSize(d.uv1Offset) * sizeof(glm::vec2) : 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       vertexOffset = 0;
       plainBound = false;
     } else if (!plainBound) {
-      VkBuffer buffers[2] = {s.vertices.buffer, s.noTangent.buffer};
-      VkDeviceSize offsets[2] = {0, 0};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+      VkBuffer buffers[3] = {s.vertices.buffer, s.noTangent.buffer, s.noTangent.buffer};
+      VkDeviceSize offsets[3] = {0, 0, 0};
+      vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
       plainBound = true;
     }
     gpu::DrawParams dp{};

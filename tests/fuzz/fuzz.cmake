@@ -5,8 +5,9 @@
 #   ctest --test-dir build-fuzz -L fuzz          (each fuzzer for DIFFENV_FUZZ_SECONDS, default 60)
 # Only the loader sources are compiled, with coverage and ASan + UBSan, plus tinygltf's implementation
 # (tinygltf_impl.cpp) so that libFuzzer sees inside it; they need OIIO, tinygltf's header, nlohmann, glm and
-# stb, not Vulkan. OIIO and its codecs are the system's shared libraries (not instrumented). A new target is
-# a file tests/fuzz/fuzz_KIND.cpp with its seeds in tests/fuzz/corpus_KIND/ and a dictionary KIND.dict.
+# stb, not Vulkan. OIIO and its codecs, draco and meshoptimizer are the system's shared libraries (not
+# instrumented). A new target is a file tests/fuzz/fuzz_KIND.cpp with its seeds in tests/fuzz/corpus_KIND/
+# and a dictionary KIND.dict.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DIFFENV_FUZZ needs clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
 endif()
