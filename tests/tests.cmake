@@ -37,7 +37,6 @@ include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
 diffenv_cli_test(bench_quick bench_test.sh "bench;gpu")
 
-# The paper's figures as named scenes (--scene figure5/figure6) and the presentation demo (--demo).
 # The sanitizer stages' end-to-end runs (tests/run: asan, tsan), only in a sanitizer build: the command-line
 # paths that start threads or decode files, small (sanitized_paths), and one viewer session (window_smoke).
 if(DIFFENV_SANITIZER)
@@ -47,6 +46,7 @@ if(DIFFENV_SANITIZER)
   endif()
 endif()
 
+# The paper's figures as named scenes (--scene figure5/figure6) and the presentation demo (--demo).
 diffenv_cli_test(figures figures_test.sh "cli;gpu;figures")
 diffenv_cli_test(demo demo_test.sh "cli;gpu;demo")
 if(COMMAND diffenv_window_test)

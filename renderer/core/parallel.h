@@ -11,7 +11,7 @@
 
 namespace diffenv {
 
-// std::thread::hardware_concurrency(), at least 1.
+// The hardware thread count the standard library reports, at least 1.
 int hardwareThreads();
 
 // `requested` if positive, else hardwareThreads().
