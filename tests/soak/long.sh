@@ -10,7 +10,8 @@
 # Exits 0 when every step landed, the viewer exited 0 after Esc with no validation message (leaked Vulkan
 # objects are reported at exit) and both memories are flat: growth within SOAK_RSS_BOUND_MB (default 32) and
 # SOAK_DEVICE_BOUND_MB (default 8). Loads the machine (lavapipe on LP_NUM_THREADS cores, default 2).
-# DIFFENV=path/to/diffenv (default build/diffenv); OUT defaults to build/soak-long.
+# DIFFENV=path/to/diffenv (default build/diffenv); OUT defaults to build/soak-long; SOAK_SIZE is the window
+# (default 640x480: small, so the soak leaves the machine's cores to others).
 set -uo pipefail
 MINUTES=${1:?usage: tests/soak/long.sh MINUTES [OUT]}
 ROOT_=$(cd "$(dirname "$0")/../.." && pwd)
@@ -22,8 +23,12 @@ cc -shared -fPIC -O2 -o "$OUT/vk_memory_shim.so" "$ROOT/tests/soak/vk_memory_shi
 start_xvfb
 RSS_BOUND=${SOAK_RSS_BOUND_MB:-32}
 DEV_BOUND=${SOAK_DEVICE_BOUND_MB:-8}
-MODEL_FIELD=(150 85) ENV_FIELD=(150 125)  # the panel's path fields (window/files_test.sh)
-SLIDER_Y=210                               # the roughness slider, x 18 .. 170
+SIZE=${SOAK_SIZE:-640x480} W=${SIZE%x*} H=${SIZE#*x}
+[ "$W" -ge 560 ] && [ "$H" -ge 400 ] || { echo "FAIL: SOAK_SIZE $SIZE: at least 560x400 (the panel and a free area)" >&2; exit 2; }
+OX=$((W * 3 / 4 - 50)) OY=$((H / 2))       # the orbit drag and the screenshot key: right of the panel
+# The panel's path fields are at y 85 and 125 and the roughness slider (x 18 .. 170) at 210 when its "files"
+# header is at y 35 (window/files_test.sh); PANEL_DY is how far the header sits below that now.
+PANEL_DY=0
 ENVS=("$DATA/hdri/courtyard.hdr" "$ASSETS/hdri/studio.exr")
 MODELS=("$ASSETS/gltf/Box/glTF-Binary/Box.glb" "$ASSETS/gltf/Cube/glTF/Cube.gltf")
 for f in "${ENVS[@]}" "${MODELS[@]}"; do [ -f "$f" ] || { fail "$f missing"; finish; }; done
@@ -32,28 +37,56 @@ for f in "${ENVS[@]}" "${MODELS[@]}"; do [ -f "$f" ] || { fail "$f missing"; fin
 # editing keys are held across frames.
 hold() { xdotool keydown "$1" sleep 0.6 keyup "$1"; }
 open_path() {  # FIELD_X FIELD_Y PATH
-  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.3 click 1 sleep 0.5
+  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.3 mousedown 1 sleep 0.6 mouseup 1 sleep 0.5  # held, as keys
   xdotool keydown ctrl keydown a sleep 0.6 keyup a keyup ctrl
   hold BackSpace
   xdotool type --delay 8 "$3"
   hold Return
-  xdotool mousemove --window "$WID" 700 450
+  xdotool mousemove --window "$WID" $((W - 20)) $((H - 20))
+}
+header_row() {  # PNG: the first row (20..300) of the panel's "files" header bar at x = 200, or -1 (no panel)
+  python3 - "$1" "$HERE" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[2])
+import xshot
+w, h, rgb = xshot.read_png(sys.argv[1])
+for y in range(20, min(300, h)):
+    i = (y * w + 200) * 3
+    if all(abs(rgb[i + k] - c) <= 6 for k, c in enumerate((39, 65, 96))):  # the header bar (ImGui dark)
+        print(y)
+        break
+else:
+    print(-1)
+PY
+}
+# A path typed while its field had no focus reaches the viewer's keys (H hides the panel): bring it back.
+ensure_panel() {
+  for _ in 1 2 3; do
+    local row
+    shot check && row=$(header_row "$OUT/check.png") && [ "$row" -ge 0 ] && { PANEL_DY=$((row - 35)); return 0; }
+    PANEL_RESTORED=$((PANEL_RESTORED + 1))
+    xdotool mousemove --window "$WID" "$OX" "$OY" keydown h sleep 0.4 keyup h sleep 1.5
+  done
+  return 1
 }
 title() { xdotool getwindowname "$WID" 2>/dev/null; }
-open() {  # FIELD_X FIELD_Y PATH: up to 3 tries (a key dropped under load gives a refused typo), 60 s each
-  local want; want=$(basename "$3")
+open() {  # model|env PATH: up to 3 tries (a key dropped under load gives a refused typo), 60 s each
+  local want; want=$(basename "$2")
   for _ in 1 2 3; do
-    open_path "$1" "$2" "$3"
+    ensure_panel  # the fields' rows follow the panel's header (the "saved FILE" line above it moves it)
+    if [ "$1" = model ]; then open_path 150 $((85 + PANEL_DY)) "$2"; else open_path 150 $((125 + PANEL_DY)) "$2"; fi
     for _ in $(seq 1 600); do case "$(title)" in *"$want"*) return 0 ;; esac; sleep 0.1; done
     RETRIES=$((RETRIES + 1))
   done
   return 1
 }
-screenshot() {  # P, then wait for the file (removed again: the disk stays flat too; names never repeat)
-  xdotool mousemove --window "$WID" 600 300 key --window "$WID" p
-  for _ in $(seq 1 100); do ls "$OUT"/diffenv-*.png >/dev/null 2>&1 && break; sleep 0.1; done
-  ls "$OUT"/diffenv-*.png >/dev/null 2>&1 || return 1
+screenshot() {  # P, then wait for the file (60 s); removed again (the disk stays flat too; names never repeat)
+  rm -f "$OUT"/diffenv-*
+  xdotool mousemove --window "$WID" "$OX" "$OY" keydown p sleep 0.4 keyup p
+  for _ in $(seq 1 600); do ls "$OUT"/diffenv-*.json >/dev/null 2>&1 && break; sleep 0.1; done
+  ls "$OUT"/diffenv-*.json >/dev/null 2>&1 || return 1
   SHOTS=$((SHOTS + 1))
+  sleep 0.5
   rm -f "$OUT"/diffenv-*
 }
 drag() {  # X0 Y0 X1 Y1: a left drag in 8 steps
@@ -65,39 +98,25 @@ drag() {  # X0 Y0 X1 Y1: a left drag in 8 steps
 }
 
 export MALLOC_MMAP_THRESHOLD_=131072  # as soak_window.sh: large buffers go back on free, RSS tracks live memory
-RETRIES=0 CYCLES=0 SHOTS=0 LOADS=0 bad=0
-# The shim for the viewer alone (an assignment before a function call reaches the commands it starts).
-if DIFFENV_MEMLOG="$OUT/device.log" LD_PRELOAD="$OUT/vk_memory_shim.so" start_viewer long --settings "$OUT/settings.json" --size 800x600 --frames 16 \
-  --roughness 0.25 sphere; then
+RETRIES=0 CYCLES=0 SHOTS=0 LOADS=0 PANEL_RESTORED=0 bad=0
+# The shim for the viewer alone: through a wrapper that execs it (same PID), since an assignment before a
+# shell function would reach every command the function starts (xdotool, the screenshot script).
+REAL_DIFFENV=$DIFFENV DIFFENV=$OUT/shimmed-diffenv  # not diffenv-*: screenshot() removes those
+printf '#!/bin/sh\nDIFFENV_MEMLOG="%s" LD_PRELOAD="%s" exec "%s" "$@"\n' "$OUT/device.log" "$OUT/vk_memory_shim.so" \
+  "$REAL_DIFFENV" >"$DIFFENV" && chmod +x "$DIFFENV"
+if start_viewer long --settings "$OUT/settings.json" --size "$SIZE" --frames 16 --roughness 0.25 sphere; then
   sample_rss "$VIEWER_PID" "$OUT/rss.txt" 2 &
   SAMPLER=$!
-  # The panel's "saved FILE" line (after the first screenshot, for good) moves everything below it down:
-  # one screenshot first, then the files header's row says by how much (35 without the line).
-  screenshot
-  shot panel
-  dy=$(python3 - "$OUT/panel.png" "$HERE" <<'PY'
-import sys
-sys.path.insert(0, sys.argv[2])
-import xshot
-w, h, rgb = xshot.read_png(sys.argv[1])
-for y in range(20, 300):
-    i = (y * w + 200) * 3
-    if all(abs(rgb[i + k] - c) <= 6 for k, c in enumerate((39, 65, 96))):  # the header bar (ImGui dark)
-        print(y - 35)
-        break
-else:
-    print(0)
-PY
-)
-  MODEL_FIELD=(150 $((85 + dy))) ENV_FIELD=(150 $((125 + dy))) SLIDER_Y=$((210 + dy))
-  echo "panel moved down by $dy px after the first screenshot"
+  screenshot  # the panel's "saved FILE" line appears above its header, for good
+  ensure_panel || { fail "no panel"; bad=1; }
+  echo "the panel's header is $PANEL_DY px lower after the first screenshot"
   end=$(( $(date +%s) + MINUTES * 60 ))
   while [ "$(date +%s)" -lt "$end" ] && alive; do
     i=$((CYCLES % 2))
-    drag 600 300 700 340                                   # orbit
-    drag 60 "$SLIDER_Y" 150 "$SLIDER_Y"; drag 150 "$SLIDER_Y" 40 "$SLIDER_Y"  # roughness up and back
-    open "${ENV_FIELD[@]}" "${ENVS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${ENVS[$i]} not opened"; bad=1; }
-    open "${MODEL_FIELD[@]}" "${MODELS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${MODELS[$i]} not opened"; bad=1; }
+    drag "$OX" "$OY" $((OX + 100)) $((OY + 40))            # orbit
+    ensure_panel; y=$((210 + PANEL_DY)); drag 60 $y 150 $y; drag 150 $y 40 $y  # roughness up and back
+    open env "${ENVS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${ENVS[$i]} not opened"; bad=1; }
+    open model "${MODELS[$i]}" && LOADS=$((LOADS + 1)) || { fail "cycle $CYCLES: ${MODELS[$i]} not opened"; bad=1; }
     sleep 2
     screenshot || { fail "cycle $CYCLES: no screenshot"; bad=1; }
     sleep 3
@@ -151,7 +170,7 @@ print("run: %.1f minutes of cycles (the viewer's clock)" % (end / 60000.0))
 sys.exit(0 if ok else 3)
 PY
 flat_rc=$?
-{ echo "cycles: $CYCLES, files opened: $LOADS, screenshots: $SHOTS, retyped paths: $RETRIES"; } >>"$OUT/summary.txt"
+{ echo "cycles: $CYCLES, files opened: $LOADS, screenshots: $SHOTS, retyped paths: $RETRIES, panel shown again: $PANEL_RESTORED"; } >>"$OUT/summary.txt"
 cat "$OUT/summary.txt"
 [ $flat_rc -eq 0 ] && pass "memory flat" || fail "memory grew (or too few samples): see $OUT/memory.tsv"
 [ $bad -eq 0 ] || fail "some steps failed"
