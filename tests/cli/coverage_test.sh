@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # coverage_test.sh — `reference` covers exactly the pixels `render` (the rasteriser) covers: the alpha masks of
-# the two are identical, pixel for pixel, on every shipped sample model and on hard geometry made here
-# (make_hard_geometry.py: slivers, shared edges, grazing silhouettes, triangles across the near plane, edges
-# and vertices exactly on pixel centres), from several cameras. Mirror shading (t = 0) keeps the reference
-# fast; coverage does not depend on the roughness. `compare` adds the count (coverage_differs=N) when N > 0;
-# both images have alpha (checked), so no count means 0 (masks alike, or both covered everywhere).
+# the two are identical, pixel for pixel, on every shipped sample model, the glTF test assets (tests/data/gltf)
+# and on hard geometry made here (make_hard_geometry.py: slivers, shared edges, grazing silhouettes, triangles
+# across the near plane, edges and vertices exactly on pixel centres), from several cameras. Mirror shading
+# (t = 0) keeps the reference fast; coverage does not depend on the roughness. `compare` adds the count
+# (coverage_differs=N) when N > 0; both images have alpha (checked), so no count means 0 (masks alike, or
+# both covered everywhere).
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=120
 HARD=$OUT/hard
@@ -36,13 +37,14 @@ mask() {
   else pass "$name: masks identical (covered fraction $px; $line)"; awk -v p="$px" 'BEGIN { exit !(p > 0) }' && covered=$((covered + 1)); fi
 }
 
-# Every shipped sample model, from the default camera and two others (one close, one from below).
+# Every shipped sample model and the glTF test assets (TEXCOORD_1, spec-gloss, Draco, meshopt), from the
+# default camera and two others (one close, one from below).
 while IFS= read -r model; do
   base=$(basename "$model")
   mask "$base" 160x120 "$model"
   mask "$base.close" 96x72 "$model" --camera 75,-35,1.2
   mask "$base.below" 120x80 "$model" --camera 200,-70,2.5
-done < <(find "$ASSETS/gltf" -name '*.gltf' -o -name '*.glb' | sort)
+done < <(find "$ASSETS/gltf" "$DATA/gltf" -name '*.gltf' -o -name '*.glb' | sort)
 mask sphere 160x120 sphere
 mask sphere.edge 97x61 sphere --camera 13,89,1.1
 
