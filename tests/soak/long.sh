@@ -33,12 +33,14 @@ ENVS=("$DATA/hdri/courtyard.hdr" "$ASSETS/hdri/studio.exr")
 MODELS=("$ASSETS/gltf/Box/glTF-Binary/Box.glb" "$ASSETS/gltf/Cube/glTF/Cube.gltf")
 for f in "${ENVS[@]}" "${MODELS[@]}"; do [ -f "$f" ] || { fail "$f missing"; finish; }; done
 
-# ImGui 1.86's GLFW backend loses a key pressed and released between two frames (window/smoke_test.sh): the
-# editing keys are held across frames.
-hold() { xdotool keydown "$1" sleep 0.6 keyup "$1"; }
+# ImGui 1.86's GLFW backend loses a key (or a click) pressed and released between two frames
+# (window/smoke_test.sh): the editing keys and clicks are held across frames, SOAK_HOLD seconds (default 2:
+# on a loaded 2-core machine a frame of the viewer took over a second; a held key may repeat, harmless here).
+HOLD=${SOAK_HOLD:-2}
+hold() { xdotool keydown "$1" sleep "$HOLD" keyup "$1"; }
 open_path() {  # FIELD_X FIELD_Y PATH
-  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.3 mousedown 1 sleep 0.6 mouseup 1 sleep 0.5  # held, as keys
-  xdotool keydown ctrl keydown a sleep 0.6 keyup a keyup ctrl
+  xdotool mousemove --window "$WID" "$1" "$2" sleep 0.3 mousedown 1 sleep "$HOLD" mouseup 1 sleep "$HOLD"
+  xdotool keydown ctrl keydown a sleep "$HOLD" keyup a keyup ctrl
   hold BackSpace
   xdotool type --delay 8 "$3"
   hold Return
@@ -65,7 +67,7 @@ ensure_panel() {
     local row
     shot check && row=$(header_row "$OUT/check.png") && [ "$row" -ge 0 ] && { PANEL_DY=$((row - 35)); return 0; }
     PANEL_RESTORED=$((PANEL_RESTORED + 1))
-    xdotool mousemove --window "$WID" "$OX" "$OY" keydown h sleep 0.4 keyup h sleep 1.5
+    xdotool mousemove --window "$WID" "$OX" "$OY" keydown h sleep 0.4 keyup h sleep "$HOLD"
   done
   return 1
 }
@@ -82,7 +84,7 @@ open() {  # model|env PATH: up to 3 tries (a key dropped under load gives a refu
 }
 screenshot() {  # P, then wait for the file (60 s); removed again (the disk stays flat too; names never repeat)
   rm -f "$OUT"/diffenv-*
-  xdotool mousemove --window "$WID" "$OX" "$OY" keydown p sleep 0.4 keyup p
+  xdotool mousemove --window "$WID" "$OX" "$OY" keydown p sleep 0.4 keyup p  # not held long: it repeats
   for _ in $(seq 1 600); do ls "$OUT"/diffenv-*.json >/dev/null 2>&1 && break; sleep 0.1; done
   ls "$OUT"/diffenv-*.json >/dev/null 2>&1 || return 1
   SHOTS=$((SHOTS + 1))
