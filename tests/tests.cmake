@@ -19,6 +19,8 @@ diffenv_cli_test(cli_usage usage_test.sh "cli")
 diffenv_cli_test(cli_render render_test.sh "cli;gpu")
 diffenv_cli_test(cli_compare compare_test.sh "cli;gpu")
 diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
+# The reference covers exactly the pixels the rasteriser covers (alpha masks of render and reference).
+diffenv_cli_test(coverage coverage_test.sh "gpu;accuracy")
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
@@ -34,6 +36,15 @@ diffenv_cli_test(compat compat_test.sh "cli;gpu")
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
 diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
 diffenv_cli_test(bench_quick bench_test.sh "bench;gpu")
+
+# The sanitizer stages' end-to-end runs (tests/run: asan, tsan), only in a sanitizer build: the command-line
+# paths that start threads or decode files, small (sanitized_paths), and one viewer session (window_smoke).
+if(DIFFENV_SANITIZER)
+  diffenv_cli_test(sanitized_paths sanitized_paths_test.sh "cli;gpu;sanitizer")
+  if(COMMAND diffenv_window_test)
+    diffenv_window_test(smoke smoke_test.sh 900)
+  endif()
+endif()
 
 # The paper's figures as named scenes (--scene figure5/figure6) and the presentation demo (--demo).
 diffenv_cli_test(figures figures_test.sh "cli;gpu;figures")
@@ -65,3 +76,4 @@ set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
 set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
 set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
                      PROPERTIES COST 45)
+set_tests_properties(coverage PROPERTIES COST 95)

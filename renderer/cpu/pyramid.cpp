@@ -8,8 +8,8 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
+#include "renderer/core/parallel.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {
@@ -218,15 +218,7 @@ RingMeans ringMeans(const Environment& env, double lo, double hi, int probes, in
       cum[size_t(p) * stride + m + 1] = sum / double(m + 1);
     }
   };
-  const int nThreads = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < nThreads; ++w)
-      pool.emplace_back([&, w] {
-        for (int p = w; p < nProbe; p += nThreads) probe(p);
-      });
-    for (auto& th : pool) th.join();
-  }
+  parallelFor(0, nProbe, threads, [&](int64_t p) { probe(int(p)); });
   r.disp.resize(cum.size());
   for (size_t i = 0; i < cum.size(); ++i) r.disp[i] = display(cum[i]);
   return r;

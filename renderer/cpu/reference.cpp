@@ -3,21 +3,17 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
+#include "renderer/core/parallel.h"
 #include "renderer/core/shading.h"
-#include "renderer/cpu/bvh.h"
+#include "renderer/cpu/fast_atan.h"
+#include "renderer/cpu/raster.h"
 
 namespace diffenv {
 
@@ -40,25 +36,7 @@ inline D2 sqrt2(D2 x) {
 #endif
 }
 
-// atan(z)/z = sum c_k s^k, s = z^2 <= tan^2(pi/8): Chebyshev interpolation of degree 13 in s, computed in
-// long double (40 nodes) and expanded in monomials; error < 1e-19, below double rounding.
-constexpr double kAtanPoly[14] = {1.0,
-                                  -0.33333333333333393,
-                                  0.20000000000018645,
-                                  -0.14285714288086482,
-                                  0.1111111126625738,
-                                  -0.09090915111049401,
-                                  0.076924576156322019,
-                                  -0.066691696229370753,
-                                  0.059109543782610137,
-                                  -0.054872834844370125,
-                                  0.059433998593156914,
-                                  -0.083266137656494321,
-                                  0.11557302565540804,
-                                  -0.089610866622024415};
-constexpr double kTanPi8 = 0.41421356237309504880;
-
-// atan2 per lane, branch-free: one division (z = min/max, or (min - max)/(min + max) past tan(pi/8), then
+// atan2 per lane by fast_atan.h's table, branch-free: one division (z = min/max, or (min - max)/(min + max) past tan(pi/8), then
 // + pi/4), Estrin's scheme for the polynomial, octant and sign fixes as std::atan2 (signed zeros too).
 inline __attribute__((always_inline)) D2 atan2x2(D2 y, D2 x) {
   const M2 signBit = (M2)splat(-0.0);
@@ -423,31 +401,48 @@ SurfacePoint interpolateHit(const Primitive& prim, uint32_t triangle, double b1,
 
 namespace {
 
+// The barycentric weights (b1, b2) of the point where the ray o + s d meets the plane of triangle
+// (p0, p1, p2), inside the triangle or not: what perspective-correct interpolation gives at a pixel
+// centre, also where the rasteriser's snapped edges put the centre just outside the exact triangle.
+glm::dvec2 planeBarycentrics(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& p0, const glm::dvec3& p1,
+                             const glm::dvec3& p2) {
+  const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(d, e2);
+  const double det = glm::dot(e1, pv);
+  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return glm::dvec2(1.0 / 3.0);  // seen exactly edge-on
+  const glm::dvec3 tv = o - p0, qv = glm::cross(tv, e1);
+  return glm::dvec2(glm::dot(tv, pv) / det, glm::dot(d, qv) / det);
+}
+
 struct PixelTracer {
   const Scene& scene;
   const Environment& env;
   const ShadingSettings& shading;
   const ReferenceOptions& options;
-  const Bvh bvh;
+  const RasterGrid grid;
+  const std::vector<RasterHit> hits;  // the rasteriser's nearest fragment per output pixel
   const Level0 level;
   const glm::dmat4 invViewProj;
   const glm::dvec3 eye;
   const glm::dvec2 envRot;  // kernel.glsl envFromWorld: world directions into the map's frame
 
   glm::dvec4 trace(int px, int py) const {
-    const glm::dvec2 ndc((px + 0.5) / options.width * 2.0 - 1.0, (py + 0.5) / options.height * 2.0 - 1.0);
+    // The centre of the frame's pixel this output pixel stands for.
+    const double fx = double(grid.k) * px + grid.offset + 0.5, fy = double(grid.k) * py + grid.offset + 0.5;
+    const glm::dvec2 ndc(fx / grid.targetWidth * 2.0 - 1.0, fy / grid.targetHeight * 2.0 - 1.0);
     glm::dvec4 nearH = invViewProj * glm::dvec4(ndc, 0.0, 1.0), farH = invViewProj * glm::dvec4(ndc, 1.0, 1.0);
     const glm::dvec3 nearP = glm::dvec3(nearH) / nearH.w, farP = glm::dvec3(farH) / farH.w;
     const glm::dvec3 dir = glm::normalize(farP - nearP);
-    // From the eye, clipped to the depth range [0, 1] like the rasteriser.
-    RayQuery ray{eye, dir, glm::dot(nearP - eye, dir), glm::dot(farP - eye, dir), true};
-    const BvhHit hit = bvh.closestHit(ray);
+    const RasterHit& hit = hits[size_t(py) * grid.width + px];
     if (!hit.hit()) {
       if (!shading.background || !level.valid()) return glm::dvec4(0.0);
       return glm::dvec4(level.lookup(sh::envFromWorld(dir, envRot), 0.0), 1.0);  // background.frag: opaque, unclamped
     }
-    const Primitive& prim = scene.primitives[hit.primitive];
-    const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);
+    const Primitive& prim = scene.primitives[size_t(hit.primitive)];
+    const uint32_t* tri = &prim.indices[3 * size_t(hit.triangle)];
+    const glm::dvec2 bary =
+        planeBarycentrics(eye, dir, glm::dvec3(prim.vertices[tri[0]].position),
+                          glm::dvec3(prim.vertices[tri[1]].position), glm::dvec3(prim.vertices[tri[2]].position));
+    const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), bary.x, bary.y);
     const glm::dvec3 v = glm::normalize(sp.position - eye);
     const ShadingPoint p = shadingPoint(scene, prim, sp, hit.frontFace, v, shading);
     const double t = p.t;
@@ -471,77 +466,39 @@ ImageRGBA renderReference(const Scene& scene, const Environment& env, const Came
   image.width = std::max(0, options.width);
   image.height = std::max(0, options.height);
   image.rgba.assign(size_t(image.width) * image.height * 4, 0.0f);
-  auto report = [&](double f) {
-    if (options.progress) options.progress(f);
-  };
   if (image.width == 0 || image.height == 0) {
-    report(1.0);
+    if (options.progress) options.progress(1.0);
     return image;
   }
+  // The frame the output samples: itself, or the error view's reduced grid of a bigger one.
+  RasterGrid grid = RasterGrid::full(image.width, image.height);
+  if (options.targetWidth > 0 && options.targetHeight > 0)
+    grid = RasterGrid{options.targetWidth, options.targetHeight, std::max(1, options.gridK),
+                      options.gridOffset,  image.width,          image.height};
   const PixelTracer tracer{scene,
                            env,
                            shading,
                            options,
-                           Bvh(scene),
+                           grid,
+                           rasterizeScene(scene, camera.viewProj, grid, options.subPixelBits),
                            Level0(env),
                            glm::dmat4(camera.invViewProj),
                            glm::dvec3(camera.eye),
                            envRotationCosSin(shading.envRotationDeg)};
 
-  // Rows from an atomic counter; each pixel depends on nothing else, so any thread count gives the same image.
-  std::atomic<int> nextRow{0};
-  std::atomic<int> doneRows{0};
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (int y; (y = nextRow.fetch_add(1)) < image.height;) {
-      try {
-        for (int x = 0; x < image.width; ++x) {
-          const glm::dvec4 c = tracer.trace(x, y);
-          float* out = &image.rgba[(size_t(y) * image.width + x) * 4];
-          for (int k = 0; k < 4; ++k) out[k] = float(c[k]);
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        nextRow = image.height;
-        cv.notify_all();
-      }
-      if (doneRows.fetch_add(1) + 1 == image.height) {
-        std::lock_guard<std::mutex> lock(mutex);
-        cv.notify_all();
-      }
-    }
-  };
-  unsigned threads =
-      options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<unsigned>(threads, unsigned(image.height));
-  {
-    // The workers are joined on every way out of this block; should a thread fail to start or the
-    // progress callback throw, the rest of the rows are given up first.
-    struct Workers {
-      std::vector<std::thread> pool;
-      std::atomic<int>& nextRow;
-      int rows;
-      int exceptions = std::uncaught_exceptions();  // in flight before this block
-      ~Workers() {
-        if (std::uncaught_exceptions() > exceptions) nextRow = rows;
-        for (std::thread& th : pool) th.join();
-      }
-    } workers{{}, nextRow, image.height};
-    for (unsigned i = 0; i < threads; ++i) workers.pool.emplace_back(worker);
-    report(0.0);
-    std::unique_lock<std::mutex> lock(mutex);
-    auto finished = [&] { return doneRows.load() >= image.height || error != nullptr; };
-    while (!cv.wait_for(lock, std::chrono::milliseconds(200), finished)) {
-      lock.unlock();
-      report(double(doneRows.load()) / image.height);
-      lock.lock();
-    }
-  }
-  if (error) std::rethrow_exception(error);
-  report(1.0);
+  // Pixels by parallelFor, 8 at a time (a cancellation waits for at most that); each pixel depends on
+  // nothing else, so any thread count gives the same image.
+  ParallelOptions po;
+  po.threads = options.threads;
+  po.chunk = 8;
+  po.progress = options.progress;  // the caller watches and reports; else it takes pixels too
+  if (options.cancel) po.stop = [c = options.cancel] { return c->load(); };
+  const int64_t pixels = int64_t(image.width) * image.height;
+  const int64_t done = parallelFor(0, pixels, po, [&](int64_t i, int) {
+    const glm::dvec4 c = tracer.trace(int(i % image.width), int(i / image.width));
+    for (int k = 0; k < 4; ++k) image.rgba[size_t(i) * 4 + k] = float(c[k]);
+  });
+  if (done < pixels) return ImageRGBA{};  // cancelled
   return image;
 }
 
