@@ -23,6 +23,7 @@ diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
 diffenv_cli_test(cli_gltf_extensions gltf_extensions_test.sh "cli;gpu;assets")
+diffenv_cli_test(cli_cameras cameras_test.sh "cli;gpu")
 
 # The glTF test assets of tests/data/gltf and their broken twins in tests/data/bad/gltf (committed), made
 # with the libraries' own encoders: `build/make_test_gltf tests/data` (tests/gltf/test_assets.h).

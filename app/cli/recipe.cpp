@@ -93,6 +93,7 @@ json recipeToJson(const ShotRecipe& r) {
          {"accumulatedFrames", r.frames},
          {"samplesPerPixel", uint64_t(r.frames) * r.settings.shading.samples},
          {"settings", settingsToJson(r.settings)}};
+  j["settings"].erase("bookmarks");  // the viewer's, not what made the image
   if (r.camera) {
     const OrbitCamera& c = *r.camera;
     j["camera"] = json{{"yawDeg", c.yawDeg},     {"pitchDeg", c.pitchDeg},
@@ -140,7 +141,7 @@ void applyRecipe(const ShotRecipe& r, const std::set<std::string>& given, SceneO
   if (!has("--size") && r.width) s.windowWidth = int(r.width), s.windowHeight = int(r.height);  // the image's size
   scene.values = s;
   if (!has("--frames") && r.frames) frames = r.frames;
-  if (!has("--camera") && r.camera) camera = r.camera;
+  if (!has("--camera") && !has("--camera-index") && r.camera) camera = r.camera;  // the exact camera, else those
   // The split view, unless --method asks for one estimator.
   scene.split.reset();
   if (s.views.splitView && !has("--method")) scene.split = std::pair{s.views.splitMethod, s.views.splitPosition};

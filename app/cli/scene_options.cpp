@@ -45,8 +45,9 @@ void addSceneOptions(CLI::App& app, SceneOptions& o, unsigned command) {
   if (command != kViewer) o.values.windowWidth = 800, o.values.windowHeight = 600;  // render's default size
   addSettingFlags(app, o.values, command, kSceneFlagGroup);
   auto scene = [](CLI::Option* opt) { return opt->group(kSceneFlagGroup); };
-  scene(app.add_option("--camera", o.camera,
-                       "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)"));
+  CLI::Option* camera = scene(app.add_option(
+      "--camera", o.camera, "YAW,PITCH,DIST: degrees, degrees, distance in bounding radii (0: frame the model)"));
+  if (CLI::Option* index = app.get_option_no_throw("--camera-index")) index->excludes(camera);
   scene(app.add_option("--pyramid", o.pyramid,
                        "prefiltered method's pyramid: nodes=N,density=D,tolerance=E,build=auto|cpu|gpu "
                        "(grid nodes per cone half-angle, quadrature nodes per texel, level spacing error; default "
@@ -140,6 +141,21 @@ OrbitCamera cameraFrom(const SceneOptions& o, const Scene& scene, double aspect)
   OrbitCamera cam = defaultCamera(scene);
   if (o.fovYDeg > 0.0) cam.fovYDeg = o.fovYDeg;  // a named scene's lens and aim (app/cli/figures.h)
   cam.target.y += o.targetOffsetY;
+  if (o.camera.empty() && o.values.cameraIndex) {  // the model's own camera (--camera-index N)
+    const int i = *o.values.cameraIndex;
+    const size_t n = scene.cameras.size();
+    if (i < 0 || size_t(i) >= n)
+      throw InputError{
+          scene.name + ": camera index " + std::to_string(i) + ": the model has " +
+          (n == 0 ? std::string("no cameras")
+                  : std::to_string(n) + (n == 1 ? " camera (0)" : " cameras (0 .. " + std::to_string(n - 1) + ")"))};
+    std::string note;
+    cam = orbitFromSceneCamera(scene.cameras[size_t(i)], scene, &note);
+    if (!note.empty())
+      std::fprintf(stderr, "diffenv: warning: %s: camera %d (%s): %s\n", scene.name.c_str(), i,
+                   scene.cameras[size_t(i)].name.c_str(), note.c_str());
+    return cam;
+  }
   if (!o.camera.empty()) {
     auto v = parseNumbers("--camera", o.camera, 3);
     if (v[1] < -90.0 || v[1] > 90.0) throw InputError{"--camera: pitch must be in -90 .. 90 degrees"};

@@ -2,6 +2,7 @@
 // each in app/cli/settings_table.cpp), the viewer's settings file (JSON, atomic save), the flags over it.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "renderer/core/camera.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
@@ -52,6 +54,10 @@ struct ViewerSettings {
   std::string env;                             // last environment: path, installed name, or "" (built-in)
   int windowWidth = 1280, windowHeight = 720;  // the window; render's image (--size)
   ViewSettings views;                          // split, cone and error views
+  bool watchFiles = true;                      // reload the model and the environment when they change on disk
+  std::optional<int> cameraIndex;              // the model's own camera N (glTF cameras) instead of the orbit's
+  // Ctrl+1..9 in the viewer: views kept per model (its path as `model` holds it), slot 1..9 -> the exact camera.
+  std::map<std::string, std::map<int, OrbitCamera>> bookmarks;
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "app/cli/bookmarks.h"
 #include "shading_params.h"
 
 namespace diffenv {
@@ -73,6 +74,13 @@ std::vector<Setting> sceneRows() {
                "the built-in one",
        .commands = kScene,
        .value = text(FIELD(env))},
+      {.key = "cameraIndex",
+       .flag = "--camera-index",
+       .flagArg = "N",
+       .help = "look through the model's own camera N (glTF cameras, from 0, in the order the scene reaches them); "
+               "none: the orbit camera (the default)",
+       .commands = kScene,
+       .value = optionalWhole(FIELD(cameraIndex), 0, 1023)},
       {.flag = "--size",
        .flagArg = "WxH",
        .help = "image size WxH (default 800x600)",
@@ -236,6 +244,16 @@ std::vector<Setting> viewerRows() {
        .help = "viewer: start with the panel hidden (H toggles it)",
        .commands = kViewer,
        .value = boolean(FIELD(showPanel), false)},
+      {.key = "watchFiles",
+       .flag = "--no-watch",
+       .help = "viewer: do not reload the model (its .gltf/.glb, buffers, textures) and the environment when they "
+               "change on disk",
+       .commands = kViewer,
+       .value = boolean(FIELD(watchFiles), false),
+       .widget =
+           checkbox("reload files when they change",
+                    "the model, its buffers and textures, and the environment; the camera and the settings stay")},
+      {.key = "bookmarks", .value = custom(bookmarksCodec())},  // Ctrl+1..9 (app/cli/bookmarks.h)
       {.key = "windowWidth", .value = whole(FIELD(windowWidth), 64, 16384)},
       {.key = "windowHeight", .value = whole(FIELD(windowHeight), 64, 16384)},
   };

@@ -42,6 +42,8 @@ struct TempFile {
 // A value the row takes that differs from its default (every kind has one among these).
 json sampleValue(const Setting& row) {
   std::vector<json> candidates{0.3, 0.7, 0.0625, 3, 12, 70, 100, 500, -45.5, true, false, "somewhere/model.glb"};
+  candidates.push_back(json::parse(R"({"/m.glb": {"3": {"yawDeg": 10, "pitchDeg": -5, "distance": 2.5,
+      "target": [0, 1, 0], "radius": 1.5, "fovYDeg": 40}}})"));  // a map of bookmarks
   for (const char* name : settingNames(row)) candidates.insert(candidates.begin(), name);
   const ViewerSettings defaults;
   for (const json& c : candidates) {
@@ -323,6 +325,45 @@ TEST(SettingTable, NumbersAreWrittenShortAndReadExactly) {
   EXPECT_EQ(numberText(1e-30), "1e-30");
   EXPECT_EQ(numberText(-40.0), "-40");
   EXPECT_EQ(numberText(0.05), "0.05");
+}
+
+}  // namespace
+}  // namespace diffenv
+
+namespace diffenv {
+namespace {
+
+TEST(SettingTable, BookmarksAreCheckedCamerasPerModel) {
+  const Setting& row = setting("bookmarks");
+  ViewerSettings s;
+  const json good = json::parse(R"({"/a.glb": {"1": {"yawDeg": 10, "pitchDeg": -5, "distance": 2.5,
+      "target": [0, 1, 0], "radius": 1.5, "fovYDeg": 40}}, "sphere": {}})");
+  ASSERT_EQ(row.read(good, s), "");
+  ASSERT_EQ(s.bookmarks.size(), 1u);  // an empty model holds nothing
+  const OrbitCamera& c = s.bookmarks.at("/a.glb").at(1);
+  EXPECT_EQ(c.yawDeg, 10.0);
+  EXPECT_EQ(c.target.y, 1.0);
+  EXPECT_EQ(c.radius, 1.5);
+  EXPECT_EQ(row.write(s), json::parse(R"({"/a.glb": {"1": {"yawDeg": 10.0, "pitchDeg": -5.0, "distance": 2.5,
+      "target": [0.0, 1.0, 0.0], "radius": 1.5, "fovYDeg": 40.0}}})"));
+  json bad = good;
+  bad["/a.glb"]["1"]["pitchDeg"] = 95;
+  EXPECT_EQ(row.read(bad, s), "/a.glb: 1: pitchDeg: must be a number in -90 .. 90");
+  bad = good;
+  bad["/a.glb"]["10"] = bad["/a.glb"]["1"];
+  EXPECT_EQ(row.read(bad, s), "must be an object of model -> {\"1\" .. \"9\": camera}");
+  bad = good;
+  bad["/a.glb"]["1"].erase("target");
+  EXPECT_EQ(row.read(bad, s), "/a.glb: 1: target: missing");
+  bad = good;
+  bad["/a.glb"]["1"]["lens"] = 1;
+  EXPECT_EQ(row.read(bad, s), "/a.glb: 1: lens: unknown field");
+  EXPECT_EQ(s.bookmarks.at("/a.glb").at(1).yawDeg, 10.0);  // a bad value keeps what was there
+  // A recipe leaves them out: they are the viewer's, not what made the image.
+  ShotRecipe r;
+  r.settings = s;
+  EXPECT_FALSE(recipeToJson(r).at("settings").contains("bookmarks"));
+  EXPECT_TRUE(recipeToJson(r).at("settings").contains("cameraIndex"));
 }
 
 }  // namespace

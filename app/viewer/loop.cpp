@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "app/cli/recipe.h"
+#include "app/viewer/cameras.h"
 #include "app/viewer/gestures.h"
 #include "app/viewer/screenshot.h"
 #include "app/viewer/session.h"
@@ -100,6 +101,7 @@ void handleInput(ViewerSession& s, const WindowInput& in, int fw, int fh, double
     s.lastScroll = now;
   }
   for (const KeyPress& k : in.keys) {
+    if (cameraKey(s, k)) continue;  // C, 1..9, Ctrl+1..9 (app/viewer/cameras.h)
     switch (k.key) {
       case GLFW_KEY_ESCAPE: requestClose(s.window); break;
       case GLFW_KEY_F: frameModel(s.camera, s.home); break;
@@ -145,6 +147,7 @@ void finishLoads(ViewerSession& s) {
         s.sceneContent = m->value->content;
         s.contentAsked.reset();
         const bool same = m->name == s.settings.model;  // the same file again (more content): same view
+        if (!same) s.settings.cameraIndex.reset();      // another model: its own framing first
         s.home = homeCameraFor(s, *m->value, m->name);
         if (!same) s.camera = s.home;
         s.lastChange = timeNow();  // a new model counts as motion for the frame budget
@@ -283,6 +286,8 @@ bool drawUi(ViewerSession& s) {
   UiRequests req;
   if (s.settings.showPanel) req = drawPanel(s.settings, s.status, s.text);
   drawKernelViews(s);  // split, cone and error views: their panel section and overlays
+  drawWatchPanel(s);   // app/viewer/watch.h
+  drawCameraPanel(s);  // app/viewer/cameras.h
   for (int i = 0; i < 2; ++i) s.window.panelMin[i] = req.panelMin[i], s.window.panelMax[i] = req.panelMax[i];
   drawViewerOverlays(s);  // demo captions, figure labels
   const bool uiActive = ImGui::IsAnyItemActive();
@@ -466,6 +471,7 @@ void runFrameLoop(ViewerSession& s) {
     if (s.driver) driveViewer(s, input, now);  // --demo: pauses on input, else sets camera, shading, environment
     finishLoads(s);
     hotReload(s, now);
+    followFiles(s, now);  // the model's and the environment's files (app/viewer/watch.h)
     if (!keepSwapchainCurrent(s, loop, VkExtent2D{uint32_t(fw), uint32_t(fh)})) {
       glfwWaitEventsTimeout(0.1);  // the surface is 0x0 right now: wait for it
       loop.lastPresent = -1.0;

@@ -16,6 +16,7 @@
 #include "app/viewer/state.h"
 #include "app/viewer/timing.h"
 #include "app/viewer/viewer.h"
+#include "app/viewer/watch.h"
 #include "app/viewer/window.h"
 #include "renderer/gpu/renderer.h"
 
@@ -55,6 +56,7 @@ struct ViewerSession {
   BudgetController budget;                  // the frame budget's measurements (app/viewer/budget.h)
   std::shared_ptr<InteractionBench> bench;  // --benchmark-interaction: the script and its records
   KernelViews views;                        // split, cone and error views (app/viewer/kernel_views.h)
+  FileFollow files;                         // the model's and the environment's files, reloaded on change (watch.h)
 
   SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
   std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)

@@ -17,6 +17,7 @@ struct ViewerStatus {
   bool shaderFailed = false;
   std::string screenshotMessage;
   bool screenshotFailed = false;
+  std::string cameraMessage;  // the last camera or bookmark key (app/viewer/cameras.h)
   std::string settingsPath;  // "" = not persisted
   uint32_t accumulated = 0;  // frames in the running mean
   uint32_t frameLimit = 0;   // accumulation stops here

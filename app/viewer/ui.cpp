@@ -197,6 +197,7 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
     ImGui::TextColored(
         kDim,
         "left drag: orbit  right/middle: pan\nwheel: zoom  F: frame  R: reset\nP: PNG  Shift+P: EXR screenshot\n"
+        "C: the model's cameras  Ctrl+1..9 / 1..9: bookmarks\n"
         "H: panel  F11: fullscreen  Esc: quit");
     if (!st.shaderDir.empty()) {
       ImGui::PushStyleColor(ImGuiCol_Text, kDim);

@@ -11,6 +11,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/figures.h"
+#include "app/viewer/cameras.h"
 #include "app/viewer/session.h"
 #include "renderer/gpu/shader_compiler.h"
 #include "renderer/io/data_dirs.h"
@@ -131,7 +132,9 @@ ViewerSession::~ViewerSession() {
 
 OrbitCamera homeCameraFor(const ViewerSession& s, const Scene& scene, const std::string& name) {
   const VkExtent2D e = s.presenter.swapchain.extent;  // never 0x0: createSwapchain refuses that
-  return cameraFrom(sceneOptionsFor(s.options->scene, name), scene, double(e.width) / double(std::max(e.height, 1u)));
+  SceneOptions o = sceneOptionsFor(s.options->scene, name);
+  o.values.cameraIndex.reset();  // the settings' index, checked where it was set (app/viewer/cameras.h)
+  return withSceneCamera(s, scene, cameraFrom(o, scene, double(e.width) / double(std::max(e.height, 1u))));
 }
 
 namespace {
@@ -155,6 +158,26 @@ void applyBudgetFlags(ViewerOptions& o, FrameBudget& b) {
     throw InputError{"--no-frame-budget and --frame-target cannot be combined"};
   if (o.frameTargetMs) b.targetMs = *o.frameTargetMs;
   if (o.frameTargetMs || o.frameTargetMirror) b.enabled = true;
+}
+
+// --camera-index N must name a camera of the model (exit 2); a remembered one that does not is dropped with a
+// warning, and --camera starts from the orbit camera whatever the settings file remembers.
+void checkCameraIndex(ViewerSession& s, const Scene& scene, const std::set<std::string>& given) {
+  std::optional<int>& i = s.settings.cameraIndex;
+  if (!i) return;
+  if (given.count("--camera-index")) {
+    cameraFrom(s.options->scene, scene, 1.0);  // throws InputError when out of range
+    return;
+  }
+  if (given.count("--camera")) {
+    i.reset();
+    return;
+  }
+  if (size_t(*i) >= scene.cameras.size()) {
+    std::fprintf(stderr, "diffenv: warning: camera index %d (remembered from the settings file): %s has %zu cameras\n",
+                 *i, scene.name.c_str(), scene.cameras.size());
+    i.reset();
+  }
 }
 
 }  // namespace
@@ -220,6 +243,7 @@ int runViewer(const ViewerOptions& given0, ViewerDriver* driver) {
       settings.env, given.count("--env") > 0, loadEnvironmentOption, [] { return makeBuiltinEnvironment(); },
       s.status.envError);
   if (!s.status.modelError.empty()) s.settings.model = "sphere";
+  checkCameraIndex(s, scene, given);
   if (!s.status.envError.empty()) s.settings.env = "";
   s.status.modelName = s.settings.model == "sphere" ? "sphere" : fs::path(s.settings.model).filename().string();
   s.status.envName = env.name.empty() ? "builtin" : env.name;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -20,6 +21,41 @@ OrbitCamera defaultCamera(const Scene& scene) {
   cam.target = glm::dvec3(scene.bounds.center());
   double r = scene.radius > 0.0f ? scene.radius : scene.bounds.radius();
   cam.radius = (std::isfinite(r) && r > 1e-12) ? r : 1.0;
+  return cam;
+}
+
+OrbitCamera orbitFromSceneCamera(const SceneCamera& c, const Scene& scene, std::string* note) {
+  OrbitCamera cam = defaultCamera(scene);
+  std::string notes;
+  const glm::dvec3 f = glm::normalize(c.forward);
+  double ahead = glm::dot(cam.target - c.eye, f);
+  if (!(ahead > 1e-3 * cam.radius)) ahead = cam.radius;
+  cam.target = c.eye + f * ahead;
+  cam.distance = std::clamp(ahead / cam.radius, 1e-3, 1e6);
+  // forward = Ry(yaw) Rx(-pitch) (0, 0, -1) = (-cos p sin y, -sin p, -cos p cos y) (cameraMatrices' view, inverted).
+  const double pitch = std::asin(std::clamp(-f.y, -1.0, 1.0));
+  double yaw = 0.0;
+  if (std::hypot(f.x, f.z) > 1e-9) yaw = std::atan2(-f.x, -f.z);
+  else if (pitch > 0.0) yaw = std::atan2(-c.up.x, -c.up.z);  // straight down: the up vector says the yaw
+  else yaw = std::atan2(c.up.x, c.up.z);
+  cam.yawDeg = glm::degrees(yaw);
+  cam.pitchDeg = glm::degrees(pitch);
+  if (c.orthographic) {
+    cam.fovYDeg = glm::degrees(2.0 * std::atan(std::abs(c.ymag) / ahead));
+    notes = "orthographic: drawn as a perspective camera of the same height at the target";
+  } else {
+    cam.fovYDeg = c.yfovDeg;
+  }
+  cam.fovYDeg = std::clamp(cam.fovYDeg, 1.0, 170.0);
+  // The orbit's up vector, Ry(yaw) Rx(-pitch) (0, 1, 0), against the camera's: the roll it cannot hold.
+  const glm::dvec3 up0(-std::sin(pitch) * std::sin(yaw), std::cos(pitch), -std::sin(pitch) * std::cos(yaw));
+  const double roll = glm::degrees(std::atan2(glm::dot(glm::cross(up0, c.up), f), glm::dot(up0, c.up)));
+  if (std::abs(roll) > 0.01) {
+    char text[96];
+    std::snprintf(text, sizeof text, "a roll of %.1f deg is not kept (the orbit camera keeps +Y up)", roll);
+    notes += (notes.empty() ? "" : "; ") + std::string(text);
+  }
+  if (note) *note = notes;
   return cam;
 }
 

@@ -119,6 +119,17 @@ struct Primitive {
   Bounds bounds;
 };
 
+// A camera of the file (glTF `cameras` reached from the scene's nodes), in world space after its node transform.
+struct SceneCamera {
+  std::string name;                    // the camera's name, else its node's, else "camera N"
+  glm::dvec3 eye{0.0};                 // position
+  glm::dvec3 forward{0.0, 0.0, -1.0};  // unit view direction (the node's -Z)
+  glm::dvec3 up{0.0, 1.0, 0.0};        // unit (the node's +Y)
+  bool orthographic = false;
+  double yfovDeg = 0.0;  // perspective: vertical field of view
+  double ymag = 0.0;     // orthographic: half the view's height (world units)
+};
+
 struct Scene {
   std::string name;  // file name, or "sphere"
   std::vector<Primitive> primitives;
@@ -128,6 +139,8 @@ struct Scene {
   Bounds bounds;
   float radius = 0.0f;                // of the smallest sphere about bounds.center() holding every vertex
   std::vector<std::string> warnings;  // repairs made at load (skipped triangles, generated normals, ...)
+  std::vector<SceneCamera> cameras;   // in the order the scene's nodes reach them (depth first)
+  std::vector<std::string> sourceFiles;  // the files the loader read, canonical (the viewer reloads when they change)
 };
 
 // The built-in scene: a UV sphere of radius 1 at the origin with UVs (u around +Y, v from the top).

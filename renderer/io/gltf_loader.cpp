@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include <tiny_gltf.h>
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -30,6 +31,7 @@ using gltf::quoteText;
 using u64 = unsigned long long;
 
 constexpr long long kMaxNodeInstances = 1ll << 20;  // a node DAG can reach 2^depth instances
+constexpr size_t kMaxCameras = 1024;                // cameras kept (the --camera-index range)
 
 std::string str(u64 v) { return std::to_string(v); }
 
@@ -857,6 +859,10 @@ class SceneBuilder {
 
   std::string visit(int nodeIndex, const glm::dmat4& world) {
     const tinygltf::Node& node = m_.nodes[size_t(nodeIndex)];
+    if (node.camera < -1 || node.camera >= int(m_.cameras.size()))  // tinygltf 2.7 does not check it
+      return "node " + std::to_string(nodeIndex) + " refers to camera " + std::to_string(node.camera) + " (there are " +
+             str(m_.cameras.size()) + ")";
+    if (node.camera >= 0) addCamera(nodeIndex, node, world);
     if (node.mesh < -1 || node.mesh >= int(m_.meshes.size()))
       return "node " + std::to_string(nodeIndex) + " refers to mesh " + std::to_string(node.mesh) + " (there are " +
              str(m_.meshes.size()) + ")";
@@ -882,6 +888,53 @@ class SceneBuilder {
   }
 
  private:
+  // The camera of node `nodeIndex` in world space: its -Z the view direction, +Y up. A camera whose lens or
+  // transform cannot give a view is skipped with a note, not refused (the model still draws).
+  void addCamera(int nodeIndex, const tinygltf::Node& node, const glm::dmat4& world) {
+    const tinygltf::Camera& c = m_.cameras[size_t(node.camera)];
+    const std::string who = "camera " + std::to_string(node.camera) + " (node " + std::to_string(nodeIndex) + ")";
+    if (scene_.cameras.size() >= kMaxCameras) {
+      if (!camerasCapped_) rep_.notes.push_back("more than " + str(kMaxCameras) + " cameras: the rest skipped");
+      camerasCapped_ = true;
+      return;
+    }
+    SceneCamera out;
+    out.name = !c.name.empty() ? c.name : !node.name.empty() ? node.name : "camera " + std::to_string(node.camera);
+    if (out.name.size() > 64) out.name = out.name.substr(0, 61) + "...";
+    const glm::dvec3 eye(world[3]), forward(-world[2]), up(world[1]);
+    const glm::dvec3 upOrtho = up - forward * (glm::dot(up, forward) / glm::dot(forward, forward));
+    const bool finite = fitsFloat(eye) && fitsFloat(forward) && fitsFloat(up);
+    if (!finite || glm::length(forward) < 1e-12 || glm::length(upOrtho) < 1e-12 * glm::length(up)) {
+      rep_.notes.push_back(who + ": degenerate node transform: camera skipped");
+      return;
+    }
+    out.eye = eye;
+    out.forward = glm::normalize(forward);
+    out.up = glm::normalize(upOrtho);
+    if (c.type == "perspective") {
+      const double yfov = c.perspective.yfov;
+      if (!(yfov > 0.0 && yfov < glm::pi<double>())) {
+        rep_.notes.push_back(who + ": yfov " + std::to_string(yfov) + " is not in (0, pi): camera skipped");
+        return;
+      }
+      out.yfovDeg = glm::degrees(yfov);
+    } else if (c.type == "orthographic") {
+      const double ymag = c.orthographic.ymag;
+      if (!(std::isfinite(ymag) && ymag != 0.0)) {
+        rep_.notes.push_back(who + ": ymag " + std::to_string(ymag) +
+                             " is not a finite non-zero number: camera skipped");
+        return;
+      }
+      out.orthographic = true;
+      out.ymag = std::abs(ymag);
+    } else {
+      rep_.notes.push_back(who + ": type " + quoteText(c.type) +
+                           " is neither perspective nor orthographic: camera skipped");
+      return;
+    }
+    scene_.cameras.push_back(std::move(out));
+  }
+
   // Primitive k of `mesh` in world space (no indices: nothing to draw); *overflow: a vertex overflows float.
   std::string instance(int mesh, size_t k, const glm::dmat4& world, Primitive* prim, bool* overflow) {
     const tinygltf::Primitive& p = m_.meshes[size_t(mesh)].primitives[k];
@@ -935,6 +988,7 @@ class SceneBuilder {
   Geometry geometry_;
   ReadOptions ro_;
   u64 triangles_ = 0;
+  bool camerasCapped_ = false;
 };
 
 std::string buildScene(Parsed& parsed, const GltfLimits& limits, const SceneContent& content, Scene* scene,
@@ -957,6 +1011,9 @@ Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std
   if (ext != ".gltf" && ext != ".glb")
     return fail("unsupported file extension " + quoteText(ext) + " (expected .gltf or .glb)");
   auto parsed = std::make_unique<Parsed>();
+  std::vector<std::string> read;  // the scene's sourceFiles
+  if (!opened) opened = &read;
+  const size_t firstOpened = opened->size();
   std::string problem = parseModel(path, ext == ".glb", limits, content, opened, parsed.get());
   if (!problem.empty()) return fail(problem);
   Scene scene;
@@ -966,6 +1023,9 @@ Result<Scene> loadChecked(const std::string& path, const GltfLimits& limits, std
   if (!problem.empty()) return fail(problem);
   updateBounds(scene);
   rep.report(scene.name, scene.warnings, scene.primitives.empty());
+  for (size_t i = firstOpened; i < opened->size(); ++i)
+    if (std::find(scene.sourceFiles.begin(), scene.sourceFiles.end(), (*opened)[i]) == scene.sourceFiles.end())
+      scene.sourceFiles.push_back((*opened)[i]);
   return Result<Scene>::ok(std::move(scene));
 }
 

@@ -2217,3 +2217,72 @@ TEST(GltfMeshopt, CorruptDataNeverCrashes) {
 
 }  // namespace
 }  // namespace diffenv
+
+// ---------------------------------------------------------------- cameras
+
+namespace diffenv {
+namespace {
+
+TEST(GltfCameras, AreReadWithTheirNodeTransformsInSceneOrder) {
+  TempDir dir;
+  json j = quadGltf();
+  // Node 1: a child of node 2 (translated +x 1), itself at z = 3 looking down -Z; node 3: turned 90 degrees
+  // about +Y (looks down -X) from x = 4; node 2 holds the orthographic camera.
+  j["nodes"] = R"([{"mesh": 0}, {"camera": 0, "translation": [0, 0, 3]},
+                   {"camera": 2, "translation": [1, 0, 0], "children": [1], "name": "rig"},
+                   {"camera": 1, "translation": [4, 0, 0], "rotation": [0, 0.7071067811865476, 0, 0.7071067811865476]}])"_json;
+  j["scenes"][0]["nodes"] = {0, 2, 3};
+  j["cameras"] = R"([{"type": "perspective", "name": "front", "perspective": {"yfov": 0.5, "znear": 0.1}},
+                     {"type": "perspective", "perspective": {"yfov": 1.0, "znear": 0.1, "aspectRatio": 1.5}},
+                     {"type": "orthographic", "orthographic": {"xmag": 2, "ymag": -1.5, "znear": 0.1, "zfar": 10}}])"_json;
+  writeText(dir / "cams.gltf", j.dump());
+  Result<Scene> r = loadGltf(dir / "cams.gltf");
+  ASSERT_TRUE(r) << r.error();
+  ASSERT_EQ(r->cameras.size(), 3u);
+  const SceneCamera &rig = r->cameras[0], &front = r->cameras[1], &side = r->cameras[2];
+  EXPECT_EQ(rig.name, "rig");  // no camera name: the node's
+  EXPECT_TRUE(rig.orthographic);
+  EXPECT_DOUBLE_EQ(rig.ymag, 1.5);
+  EXPECT_EQ(front.name, "front");
+  EXPECT_FALSE(front.orthographic);
+  EXPECT_NEAR(front.yfovDeg, glm::degrees(0.5), 1e-12);
+  EXPECT_NEAR(glm::length(front.eye - glm::dvec3(1, 0, 3)), 0.0, 1e-12);  // the parent's translation applied
+  EXPECT_NEAR(glm::length(front.forward - glm::dvec3(0, 0, -1)), 0.0, 1e-12);
+  EXPECT_EQ(side.name, "camera 1");
+  EXPECT_NEAR(glm::length(side.forward - glm::dvec3(-1, 0, 0)), 0.0, 1e-9);
+  EXPECT_NEAR(glm::length(side.up - glm::dvec3(0, 1, 0)), 0.0, 1e-9);
+  // The files the loader read: the viewer watches them.
+  ASSERT_EQ(r->sourceFiles.size(), 1u);
+  EXPECT_EQ(r->sourceFiles[0], dir / "cams.gltf");
+}
+
+TEST(GltfCameras, ABadCameraIndexIsRefusedABadLensSkipped) {
+  TempDir dir;
+  json j = quadGltf();
+  j["nodes"].push_back({{"camera", 2}});
+  j["scenes"][0]["nodes"] = {0, 1};
+  j["cameras"] = R"([{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}}])"_json;
+  writeText(dir / "bad.gltf", j.dump());
+  expectFailure(loadGltf(dir / "bad.gltf"), dir / "bad.gltf", "node 1 refers to camera 2 (there are 1)");
+  j["nodes"][1]["camera"] = -7;
+  writeText(dir / "bad.gltf", j.dump());
+  expectFailure(loadGltf(dir / "bad.gltf"), dir / "bad.gltf", "refers to camera -7");
+  j["nodes"][1]["camera"] = 0;
+  j["cameras"][0]["perspective"]["yfov"] = 4.0;  // more than pi: no view
+  writeText(dir / "lens.gltf", j.dump());
+  Result<Scene> r = loadGltf(dir / "lens.gltf");
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->cameras.empty());
+  ASSERT_FALSE(r->warnings.empty());
+  EXPECT_NE(r->warnings.back().find("camera 0 (node 1): yfov"), std::string::npos) << r->warnings.back();
+  j["cameras"][0]["perspective"]["yfov"] = 0.5;
+  j["nodes"][1]["scale"] = {0, 0, 0};
+  writeText(dir / "flat.gltf", j.dump());
+  r = loadGltf(dir / "flat.gltf");
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_TRUE(r->cameras.empty());
+  EXPECT_NE(r->warnings.back().find("degenerate node transform: camera skipped"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace diffenv

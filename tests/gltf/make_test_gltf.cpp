@@ -1,6 +1,7 @@
 // make_test_gltf.cpp — writes tests/data's glTF assets (TEXCOORD_1, spec-gloss, Draco, meshopt) and their broken twins.
 // Usage: make_test_gltf DATA_DIR (tests/data): DATA_DIR/gltf/*.glb and DATA_DIR/bad/gltf/*.glb. The files
 // are committed; rerun this after changing test_assets.h (Draco's encoder output may differ by version).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -98,6 +99,30 @@ Gltf striped(const Mesh& m, Make make) {
   return g;
 }
 
+// The striped sphere and three cameras: 0 "front" (z = 3.5, looking down -Z), 1 "high left" (the orbit
+// camera yaw 60, pitch 30 at 3.2 from the centre: `--camera 60,30,3.2` on this unit sphere), 2 "top" (orthographic,
+// looking straight down).
+Gltf cameras(const Mesh& m) {
+  Gltf g = striped(m, plainGltf);
+  const double pi = 3.14159265358979323846, yaw = 60.0 * pi / 180.0, pitch = 30.0 * pi / 180.0, d = 3.2;
+  // The orbit's camera-to-world rotation Ry(yaw) Rx(-pitch) as a quaternion (x, y, z, w), and its eye.
+  const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2), cx = std::cos(-pitch / 2), sx = std::sin(-pitch / 2);
+  const json q1 = {cy * sx, cx * sy, -sy * sx, cy * cx};
+  const json t1 = {d * std::cos(pitch) * std::sin(yaw), d * std::sin(pitch), d * std::cos(pitch) * std::cos(yaw)};
+  const double h = std::sqrt(0.5);
+  g.doc["nodes"].push_back({{"name", "front node"}, {"camera", 0}, {"translation", {0.0, 0.0, 3.5}}});
+  g.doc["nodes"].push_back({{"camera", 1}, {"translation", t1}, {"rotation", q1}});
+  g.doc["nodes"].push_back({{"camera", 2}, {"translation", {0.0, 4.0, 0.0}}, {"rotation", {-h, 0.0, 0.0, h}}});
+  g.doc["scenes"][0]["nodes"] = {0, 1, 2, 3};
+  g.doc["cameras"] = {
+      {{"type", "perspective"}, {"name", "front"}, {"perspective", {{"yfov", 0.6}, {"znear", 0.1}}}},
+      {{"type", "perspective"}, {"name", "high left"}, {"perspective", {{"yfov", 40.0 * pi / 180.0}, {"znear", 0.1}}}},
+      {{"type", "orthographic"},
+       {"name", "top"},
+       {"orthographic", {{"xmag", 1.3}, {"ymag", 1.3}, {"znear", 0.1}, {"zfar", 10.0}}}}};
+  return g;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,6 +138,7 @@ int main(int argc, char** argv) {
   write("gltf/sphere.glb", plain.glb());
   write("gltf/draco.glb", draco.glb());
   write("gltf/meshopt.glb", meshopt.glb());
+  write("gltf/cameras.glb", cameras(m).glb());
 
   // The broken twins: one lie each, the file otherwise consistent.
   Gltf g = draco;
@@ -136,5 +162,8 @@ int main(int argc, char** argv) {
   g = specgloss(m);
   g.doc["materials"][0]["extensions"]["KHR_materials_pbrSpecularGlossiness"]["specularGlossinessTexture"]["index"] = 5;
   write("bad/gltf/specgloss-texture.glb", g.glb());
+  g = cameras(m);
+  g.doc["nodes"][2]["camera"] = 3;
+  write("bad/gltf/camera-index.glb", g.glb());
   return 0;
 }
