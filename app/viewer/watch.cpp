@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -85,6 +86,50 @@ WatchEvent pollFileWatch(FileWatch& w, double now, bool canReport, double interv
   return ev;
 }
 
+WatchWaker::~WatchWaker() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void WatchWaker::watch(const std::vector<std::string>& paths) {
+  {
+    std::lock_guard lock(mutex_);
+    paths_ = paths;
+    ++generation_;
+  }
+  if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+}
+
+void WatchWaker::run() {
+  std::vector<std::string> paths;
+  std::vector<FileStamp> last;
+  uint64_t seen = ~0ull;
+  for (;;) {
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, std::chrono::duration<double>(kWatchPollS), [this] { return stop_; });
+      if (stop_) return;
+      if (seen != generation_) {  // a new set: its stamps now, no wake-up for them
+        seen = generation_;
+        paths = paths_;
+        last.clear();
+        for (const std::string& p : paths) last.push_back(stampOf(p));
+        continue;
+      }
+    }
+    bool changed = false;
+    for (size_t i = 0; i < paths.size(); ++i) {
+      const FileStamp now = stampOf(paths[i]);
+      if (!(now == last[i])) last[i] = now, changed = true;
+    }
+    if (changed) glfwPostEmptyEvent();  // thread-safe; the loop then polls the watch
+  }
+}
+
 namespace {
 
 bool isModelFile(const std::string& path) {
@@ -117,14 +162,17 @@ std::string names(const std::vector<std::string>& paths) {
 }
 
 // A reload asked for has finished: a new scene (or environment) means it is on screen from the next frame.
-void reportReload(FileFollow& f, bool& asked, uint64_t askedGen, uint64_t gen, int64_t changedNs, const char* what,
-                  const std::string& name) {
+void reportReload(FileFollow& f, bool& asked, uint64_t askedGen, uint64_t gen, int64_t changedNs, int64_t askedNs,
+                  const char* what, const std::string& name) {
   asked = false;
   if (gen == askedGen) return;  // it failed: finishLoads showed the error and kept the previous one
-  const double latency = changedNs > 0 ? double(realtimeNs() - changedNs) * 1e-9 : -1.0;
+  const int64_t now = realtimeNs();
+  const double latency = changedNs > 0 ? double(now - changedNs) * 1e-9 : -1.0;
   char line[256];
   if (latency >= 0.0)
-    std::snprintf(line, sizeof line, "reloaded %s %s (%.2f s after it changed on disk)", what, name.c_str(), latency);
+    std::snprintf(line, sizeof line,
+                  "reloaded %s %s (%.2f s after it changed on disk: settled after %.2f s, loaded in %.2f s)", what,
+                  name.c_str(), latency, double(askedNs - changedNs) * 1e-9, double(now - askedNs) * 1e-9);
   else std::snprintf(line, sizeof line, "reloaded %s %s", what, name.c_str());
   f.message = line;
   std::fprintf(stderr, "diffenv: %s\n", line);
@@ -139,19 +187,30 @@ void followFiles(ViewerSession& s, double now) {
     return;
   }
   if (f.modelAsked && !busy(s.loaders, true))
-    reportReload(f, f.modelAsked, f.askedSceneGen, s.views.sceneGen, f.modelChangedNs, "model", s.status.modelName);
+    reportReload(f, f.modelAsked, f.askedSceneGen, s.views.sceneGen, f.modelChangedNs, f.modelAskedNs, "model",
+                 s.status.modelName);
   if (f.envAsked && !busy(s.loaders, false))
-    reportReload(f, f.envAsked, f.askedEnvGen, s.views.envGen, f.envChangedNs, "environment", s.status.envName);
+    reportReload(f, f.envAsked, f.askedEnvGen, s.views.envGen, f.envChangedNs, f.envAskedNs, "environment",
+                 s.status.envName);
   // The sets follow what is shown: a new model or environment, or a reload that read other files.
-  if (f.sceneGen != s.views.sceneGen || f.modelName != s.settings.model) {
+  const bool modelSet = f.sceneGen != s.views.sceneGen || f.modelName != s.settings.model;
+  const bool envSet = f.envGen != s.views.envGen || f.envName != s.settings.env;
+  if (modelSet) {
     setWatchedFiles(f.model, modelFiles(s));
     f.sceneGen = s.views.sceneGen;
     f.modelName = s.settings.model;
   }
-  if (f.envGen != s.views.envGen || f.envName != s.settings.env) {
+  if (envSet) {
     setWatchedFiles(f.env, envFiles(s));
     f.envGen = s.views.envGen;
     f.envName = s.settings.env;
+  }
+  if (modelSet || envSet) {
+    std::vector<std::string> all;
+    for (const FileWatch* w : {&f.model, &f.env})
+      for (const FileWatch::Entry& e : w->files) all.push_back(e.path);
+    if (!f.waker) f.waker = std::make_unique<WatchWaker>();
+    f.waker->watch(all);
   }
   const WatchEvent m = pollFileWatch(f.model, now, !busy(s.loaders, true));
   if (!m.changed.empty()) {
@@ -160,6 +219,7 @@ void followFiles(ViewerSession& s, double now) {
     f.modelAsked = true;
     f.askedSceneGen = s.views.sceneGen;
     f.modelChangedNs = m.changedAtNs;
+    f.modelAskedNs = realtimeNs();
   }
   const WatchEvent e = pollFileWatch(f.env, now, !busy(s.loaders, false));
   if (!e.changed.empty()) {
@@ -168,6 +228,7 @@ void followFiles(ViewerSession& s, double now) {
     f.envAsked = true;
     f.askedEnvGen = s.views.envGen;
     f.envChangedNs = e.changedAtNs;
+    f.envAskedNs = realtimeNs();
   }
   // The loop sleeps up to 0.25 s between events when idle: keep it awake while a change settles.
   if (m.waiting || e.waiting) glfwPostEmptyEvent();

@@ -2,8 +2,12 @@
 // environment, re-stat'ed by path (so a file replaced by rename, as editors and exporters save, is followed) and
 // reported once a change has held still for a moment (a half-written file is not read until it stops growing).
 #pragma once
+#include <condition_variable>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace diffenv {
@@ -48,6 +52,27 @@ struct WatchEvent {
 WatchEvent pollFileWatch(FileWatch& w, double now, bool canReport, double interval = kWatchPollS,
                          double settle = kWatchSettleS);
 
+// Wakes the frame loop (glfwPostEmptyEvent) as soon as a watched file's stamp changes: an idle viewer sleeps up to
+// 0.25 s between events, and this way it notices a change within kWatchPollS instead. A thread of its own that
+// only stat(2)s the paths; the loop's pollFileWatch still decides what changed and when it has settled.
+class WatchWaker {
+ public:
+  WatchWaker() = default;
+  WatchWaker(const WatchWaker&) = delete;
+  WatchWaker& operator=(const WatchWaker&) = delete;
+  ~WatchWaker();
+  void watch(const std::vector<std::string>& paths);  // replaces the set; starts the thread the first time
+
+ private:
+  void run();
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::vector<std::string> paths_;
+  uint64_t generation_ = 0;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
 // The viewer's watch of the files shown (ViewerSession::files).
 struct FileFollow {
   FileWatch model, env;
@@ -56,6 +81,8 @@ struct FileFollow {
   bool modelAsked = false, envAsked = false;  // a reload is running
   uint64_t askedSceneGen = 0, askedEnvGen = 0;
   int64_t modelChangedNs = 0, envChangedNs = 0;  // the changed files' mtime
+  int64_t modelAskedNs = 0, envAskedNs = 0;      // when the reload was asked for
+  std::unique_ptr<WatchWaker> waker;             // made when the first set is watched
   std::string message;                           // the last reload, for the panel
 };
 

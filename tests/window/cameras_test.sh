@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # cameras_test.sh — bookmarks and glTF cameras in the viewer: Ctrl+1 stores the view, a drag moves it, 1 returns
 # to it exactly (the screenshots' recipes hold the exact camera); after a restart (at another --camera) 1 still
-# returns to it; C looks through the model's camera 0; --camera-index out of range is one line, exit 2.
+# returns to it; C looks through the model's camera 0; --camera-index 1 starts at camera 1 and R returns there;
+# --camera-index out of range is one line, exit 2.
 source "$(dirname "$0")/lib.sh"
 start_xvfb
 
@@ -13,6 +14,13 @@ wait_count() {
   return 1
 }
 press() { xdotool mousemove --window "$WID" 300 200 key --window "$WID" "$2"; }
+# drag: a left drag in the view (an orbit), in steps as a hand moves.
+drag() {
+  xdotool mousemove --window "$WID" 200 150 sleep 0.3 mousedown 1
+  for _ in $(seq 1 8); do xdotool mousemove_relative -- 9 4; sleep 0.03; done
+  xdotool mouseup 1
+  sleep 0.5
+}
 # camera NAME: P, then the recipe's exact camera as one line of JSON.
 camera() {
   local n; n=$(count "$1" "screenshot: ")
@@ -27,8 +35,7 @@ if start_viewer first --settings "$S" --size 400x300 --frames 1 --hide-panel "$M
   press first ctrl+1
   wait_count first "bookmark 1 stored" 1 10 && pass "Ctrl+1: $(grep -m1 'bookmark 1 stored' "$OUT/first.err")" ||
     fail "Ctrl+1: no bookmark line"
-  xdotool mousemove --window "$WID" 200 150 sleep 0.2 mousedown 1 mousemove --window "$WID" 260 190 sleep 0.2 mouseup 1
-  sleep 0.5
+  drag
   moved=$(camera first)
   [ "$moved" != "$home" ] && pass "the drag moved the camera" || fail "the drag did not move the camera: $moved"
   press first 1
@@ -45,7 +52,7 @@ import json, math, sys
 c = json.loads(sys.argv[1])
 ok = abs(c["yawDeg"]) < 1e-6 and abs(c["pitchDeg"]) < 1e-6 and abs(c["distance"] * c["radius"] - 3.5) < 1e-3 and \
      abs(c["fovYDeg"] - math.degrees(0.6)) < 1e-6
-sys.exit(0 if ok else 1)' "$cam0" && pass "C looks through the file'\''s camera 0: $cam0" || fail "C: camera $cam0"
+sys.exit(0 if ok else 1)' "$cam0" && pass "C looks through the model's camera 0: $cam0" || fail "C: camera $cam0"
   quit_viewer first
 fi
 python3 -c 'import json, sys; b = json.load(open(sys.argv[1]))["bookmarks"]; sys.exit(0 if any(k.endswith("cameras.glb") and "1" in v for k, v in b.items()) else 1)' "$S" &&
@@ -59,6 +66,24 @@ if start_viewer second --settings "$S" --size 400x300 --frames 1 --hide-panel --
   again=$(camera second)
   [ "$again" = "$home" ] && pass "after a restart 1 returns to the stored view" || fail "after restart: '$again' != '$home'"
   quit_viewer second
+fi
+
+# --camera-index in the viewer: it starts there (camera 1: the orbit camera yaw 60, pitch 30 at 3.2), R returns there.
+if start_viewer third --no-settings --size 400x300 --frames 1 --hide-panel --camera-index 1 "$M"; then
+  check1() {
+    python3 -c '
+import json, sys
+c = json.loads(sys.argv[1])
+sys.exit(0 if abs(c["yawDeg"] - 60) < 1e-6 and abs(c["pitchDeg"] - 30) < 1e-6 and abs(c["distance"] * c["radius"] - 3.2) < 1e-4 else 1)' "$1"
+  }
+  c=$(camera third)
+  check1 "$c" && pass "--camera-index 1 starts at camera 1: $c" || fail "--camera-index 1: $c"
+  drag
+  press third r
+  sleep 0.5
+  c=$(camera third)
+  check1 "$c" && pass "R returns to camera 1" || fail "R: $c"
+  quit_viewer third
 fi
 
 "$DIFFENV" --no-settings "$M" --camera-index 7 >"$OUT/bad.out" 2>"$OUT/bad.err"

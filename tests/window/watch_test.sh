@@ -26,29 +26,32 @@ recipe() {
   local png; png=$(sed -n 's/^diffenv: screenshot: //p' "$OUT/$1.err" | tail -1)
   python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); print(json.dumps(r["camera"], sort_keys=True), r["settings"]["roughness"])' "${png%.png}.json"
 }
-latency() { sed -n "s/.*reloaded $2 .*(\([0-9.]*\) s after it changed on disk).*/\1/p" "$OUT/$1.err" | tail -1; }
+latency() { sed -n "s/.*reloaded $2 .*(\([0-9.]*\) s after it changed on disk\(.*\)).*/\1 s\2/p" "$OUT/$1.err" | tail -1; }
 
 if start_viewer watch --settings "$OUT/viewer.json" --size 800x600 --frames 2 --roughness 0.3 "$OUT/model.glb" \
      --env "$OUT/env.hdr"; then
-  xdotool mousemove --window "$WID" 600 300 sleep 0.2 mousedown 1 mousemove --window "$WID" 660 320 sleep 0.2 mouseup 1
+  xdotool mousemove --window "$WID" 600 300 sleep 0.3 mousedown 1  # an orbit: the camera is no default
+  for _ in $(seq 1 8); do xdotool mousemove_relative -- 9 4; sleep 0.03; done
+  xdotool mouseup 1
   stable start
   before=$(recipe watch)
 
   replace "$BOX"
   if wait_count watch "reloaded model" 1 20; then
-    pass "model replaced by rename: reloaded, $(latency watch model) s after the change (reported by the viewer)"
+    pass "model replaced by rename: reloaded $(latency watch model) (reported by the viewer)"
   else fail "model not reloaded: $(tail -2 "$OUT/watch.err")"; fi
   stable box
   d=$(diff_of "$OUT/start.png" "$OUT/box.png" "${VIEW[@]}")
   gt "$d" 2 && pass "the new model is drawn (diff $d)" || fail "view unchanged after the reload ($d)"
   after=$(recipe watch)
+  case "$before" in *'"yawDeg": 30.0'*) fail "the drag did not orbit: $before" ;; esac
   [ -n "$before" ] && [ "$before" = "$after" ] && pass "camera and roughness stay: $after" ||
     fail "camera or settings changed: '$before' -> '$after'"
   [ "$(xdotool getwindowname "$WID")" = "diffenv - model.glb - env.hdr" ] || fail "title: $(xdotool getwindowname "$WID")"
 
   touch "$OUT/env.hdr"
   if wait_count watch "reloaded environment" 1 20; then
-    pass "touched environment: reloaded, $(latency watch environment) s after the change"
+    pass "touched environment: reloaded $(latency watch environment)"
   else fail "environment not reloaded: $(tail -2 "$OUT/watch.err")"; fi
 
   printf 'glTF\002\000\000\000half-written' >"$OUT/broken.glb"
@@ -63,7 +66,7 @@ if start_viewer watch --settings "$OUT/viewer.json" --size 800x600 --frames 2 --
   alive || fail "died on a broken file"
 
   replace "$DATA/gltf/sphere.glb"  # fixed: reloads, the error goes
-  wait_count watch "reloaded model" 2 20 && pass "fixed model reloaded, $(latency watch model) s after the change" ||
+  wait_count watch "reloaded model" 2 20 && pass "fixed model reloaded $(latency watch model)" ||
     fail "fixed model not reloaded"
   stable fixed
   red=$(count_of "$OUT/fixed.png" $RED_TEXT 10 0 0 420 600)
