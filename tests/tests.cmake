@@ -63,6 +63,6 @@ set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRON
 # CTest starts the tests of highest COST first. A clean clone has no timings of an earlier run, so without
 # these the longest tests would start last and leave a core idle at the end (seconds, roughly, on 2 cores).
 set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
-set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
-set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
+set_tests_properties(soak_window stability_gpu_mirror window_watch PROPERTIES COST 90)
+set_tests_properties(window_input window_cameras stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
                      PROPERTIES COST 45)
