@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -2282,6 +2283,28 @@ TEST(GltfCameras, ABadCameraIndexIsRefusedABadLensSkipped) {
   ASSERT_TRUE(r) << r.error();
   EXPECT_TRUE(r->cameras.empty());
   EXPECT_NE(r->warnings.back().find("degenerate node transform: camera skipped"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace diffenv
+
+namespace diffenv {
+namespace {
+
+// What the viewer's file watch follows: the .gltf, its buffers and the images the shading opened, each once,
+// canonical; not the images it left closed.
+TEST(GltfLoader, SourceFilesAreTheFilesRead) {
+  const std::string dir = fs::canonical(kGood + "Suzanne/glTF").string();
+  Result<Scene> r = loadGltf(kGood + "Suzanne/glTF/Suzanne.gltf", {}, nullptr, SceneContent{false, false});
+  ASSERT_TRUE(r) << r.error();
+  std::vector<std::string> want{dir + "/Suzanne.gltf", dir + "/Suzanne.bin", dir + "/Suzanne_MetallicRoughness.png"};
+  std::vector<std::string> got = r->sourceFiles;
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, want);
+  r = loadGltf(kGood + "Suzanne/glTF/Suzanne.gltf", {}, nullptr, SceneContent{false, true});  // + the base colour
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->sourceFiles.size(), 4u);
 }
 
 }  // namespace
