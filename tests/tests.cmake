@@ -25,6 +25,7 @@ diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")
 diffenv_cli_test(cli_normal_maps normal_maps_test.sh "cli;gpu")
 diffenv_cli_test(cli_gltf_extensions gltf_extensions_test.sh "cli;gpu;assets")
+diffenv_cli_test(cli_cameras cameras_test.sh "cli;gpu")
 
 # The glTF test assets of tests/data/gltf and their broken twins in tests/data/bad/gltf (committed), made
 # with the libraries' own encoders: `build/make_test_gltf tests/data` (tests/gltf/test_assets.h).
@@ -73,7 +74,7 @@ set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRON
 # CTest starts the tests of highest COST first. A clean clone has no timings of an earlier run, so without
 # these the longest tests would start last and leave a core idle at the end (seconds, roughly, on 2 cores).
 set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
-set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
-set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
+set_tests_properties(soak_window stability_gpu_mirror window_watch PROPERTIES COST 90)
+set_tests_properties(window_input window_cameras stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
                      PROPERTIES COST 45)
 set_tests_properties(coverage PROPERTIES COST 95)

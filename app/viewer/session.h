@@ -17,6 +17,7 @@
 #include "app/viewer/still_view.h"
 #include "app/viewer/timing.h"
 #include "app/viewer/viewer.h"
+#include "app/viewer/watch.h"
 #include "app/viewer/window.h"
 #include "renderer/gpu/renderer.h"
 
@@ -58,6 +59,7 @@ struct ViewerSession {
   KernelViews views;                        // split, cone and error views (app/viewer/kernel_views.h)
   StillView still;                          // the still view's convergence (app/viewer/still_view.h)
   double redrawUntil = 0.0;                 // draw the panel until then even if nothing else moves
+  FileFollow files;                         // the model's and the environment's files, reloaded on change (watch.h)
 
   SceneContent sceneContent;                 // what the model shown was loaded with (normal maps, base colour)
   std::optional<SceneContent> contentAsked;  // the last reload for more content (not repeated if it failed)
