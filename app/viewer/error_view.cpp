@@ -117,37 +117,36 @@ ReferenceJob::ReferenceJob(std::shared_ptr<const Scene> scene, std::shared_ptr<c
                            const CameraMatrices& camera, const ShadingSettings& shading, int targetWidth,
                            int targetHeight, const ErrorGrid& g, int threads, std::function<void()> onDone,
                            int subPixelBits) {
-  thread_ =
-      std::thread([this, scene, env, camera, shading, targetWidth, targetHeight, g, threads, onDone, subPixelBits] {
-        idlePriority();
-        const auto start = std::chrono::steady_clock::now();
-        ReferenceOptions o;
-        o.width = g.width;
-        o.height = g.height;
-        o.targetWidth = targetWidth;
-        o.targetHeight = targetHeight;
-        o.gridK = g.k;
-        o.gridOffset = g.offset;
-        o.subPixelBits = subPixelBits;
-        o.threads = threads;
-        o.progress = [this](double f) { progress_ = f; };
-        o.cancel = &cancelled_;  // the rows not started are left out: an empty image
-        try {
-          if (!cancelled_) image_ = renderReference(*scene, *env, camera, shading, o);
-          if (cancelled_) image_ = ImageRGBA{};
-        } catch (const std::exception& e) {
-          image_ = ImageRGBA{};
-          error_ = std::string("reference failed: ") + e.what();
-        }
-        seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        done_ = true;
-        if (onDone) onDone();
-      });
+  thread_.start([this, scene, env, camera, shading, targetWidth, targetHeight, g, threads, onDone, subPixelBits] {
+    idlePriority();
+    const auto start = std::chrono::steady_clock::now();
+    ReferenceOptions o;
+    o.width = g.width;
+    o.height = g.height;
+    o.targetWidth = targetWidth;
+    o.targetHeight = targetHeight;
+    o.gridK = g.k;
+    o.gridOffset = g.offset;
+    o.subPixelBits = subPixelBits;
+    o.threads = threads;
+    o.progress = [this](double f) { progress_ = f; };
+    o.cancel = &cancelled_;  // the rows not started are left out: an empty image
+    try {
+      if (!cancelled_) image_ = renderReference(*scene, *env, camera, shading, o);
+      if (cancelled_) image_ = ImageRGBA{};
+    } catch (const std::exception& e) {
+      image_ = ImageRGBA{};
+      error_ = std::string("reference failed: ") + e.what();
+    }
+    seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    done_ = true;
+    if (onDone) onDone();
+  });
 }
 
 ReferenceJob::~ReferenceJob() {
   cancel();
-  if (thread_.joinable()) thread_.join();
+  thread_.join();
 }
 
 void resetErrorView(ErrorView& e) {

@@ -9,10 +9,10 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "renderer/core/camera.h"
+#include "renderer/core/parallel.h"
 #include "renderer/core/result.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
@@ -91,7 +91,7 @@ class ReferenceJob {
   double seconds_ = 0.0;
   ImageRGBA image_;
   std::string error_;
-  std::thread thread_;
+  BackgroundThread thread_;  // last: joined before the members it writes go
 };
 
 // What the viewer keeps for the error view.

@@ -92,7 +92,7 @@ WatchWaker::~WatchWaker() {
     stop_ = true;
   }
   wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  thread_.join();
 }
 
 void WatchWaker::watch(const std::vector<std::string>& paths) {
@@ -101,7 +101,7 @@ void WatchWaker::watch(const std::vector<std::string>& paths) {
     paths_ = paths;
     ++generation_;
   }
-  if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+  if (!thread_.started()) thread_.start([this] { run(); });
 }
 
 void WatchWaker::run() {

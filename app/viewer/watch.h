@@ -7,8 +7,9 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "renderer/core/parallel.h"
 
 namespace diffenv {
 
@@ -70,7 +71,7 @@ class WatchWaker {
   std::vector<std::string> paths_;
   uint64_t generation_ = 0;
   bool stop_ = false;
-  std::thread thread_;
+  BackgroundThread thread_;
 };
 
 // The viewer's watch of the files shown (ViewerSession::files).

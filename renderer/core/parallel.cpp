@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -136,6 +137,25 @@ void parallelFor(int64_t begin, int64_t end, int threads, const std::function<vo
   parallelForChunks(begin, end, o, [&](int64_t b, int64_t e, int) {
     for (int64_t i = b; i < e; ++i) body(i);
   });
+}
+
+struct BackgroundThread::Impl {
+  std::thread thread;
+};
+
+BackgroundThread::BackgroundThread() : impl_(std::make_unique<Impl>()) {}
+
+BackgroundThread::~BackgroundThread() { join(); }
+
+void BackgroundThread::start(std::function<void()> body) {
+  if (impl_->thread.joinable()) throw std::logic_error("BackgroundThread::start: a thread is still running");
+  impl_->thread = std::thread(std::move(body));
+}
+
+bool BackgroundThread::started() const { return impl_->thread.joinable(); }
+
+void BackgroundThread::join() {
+  if (impl_->thread.joinable()) impl_->thread.join();
 }
 
 }  // namespace diffenv

@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <memory>
 
 namespace diffenv {
 
@@ -42,5 +43,23 @@ int64_t parallelForChunks(int64_t begin, int64_t end, const ParallelOptions& opt
 
 // The common case: body(i) on `threads` threads (<= 0: all), one index per hand-out.
 void parallelFor(int64_t begin, int64_t end, int threads, const std::function<void(int64_t i)>& body);
+
+// One long-lived thread of its own (the error view's reference job, the file watch's waker), for work that
+// is not a loop over indices: started once, joined by join() or at destruction, so no owner writes the
+// start/join pair by hand. The body must return by itself (the owner's stop flag or cancellation).
+class BackgroundThread {
+ public:
+  BackgroundThread();
+  ~BackgroundThread();  // joins
+  BackgroundThread(const BackgroundThread&) = delete;
+  BackgroundThread& operator=(const BackgroundThread&) = delete;
+  void start(std::function<void()> body);  // throws std::logic_error if one was started and not joined
+  bool started() const;
+  void join();  // waits for the body; no-op if none is running
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace diffenv

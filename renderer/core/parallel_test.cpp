@@ -1,4 +1,5 @@
-// parallel_test.cpp — parallelFor: every index once, chunks, workers, early stop, progress, exceptions reach the caller.
+// parallel_test.cpp — parallelFor: every index once, chunks, workers, early stop, progress, exceptions reach the
+// caller; BackgroundThread: runs its body off the caller, joins, refuses a second start.
 #include "renderer/core/parallel.h"
 
 #include <gtest/gtest.h>
@@ -213,6 +214,38 @@ TEST(Parallel, SimpleForm) {
   EXPECT_GE(hardwareThreads(), 1);
   EXPECT_EQ(resolveThreads(3), 3);
   EXPECT_EQ(resolveThreads(0), hardwareThreads());
+}
+
+TEST(BackgroundThread, RunsOffTheCallerAndJoins) {
+  std::atomic<bool> ran{false};
+  std::thread::id id;
+  BackgroundThread t;
+  EXPECT_FALSE(t.started());
+  t.start([&] {
+    id = std::this_thread::get_id();
+    ran = true;
+  });
+  EXPECT_TRUE(t.started());
+  EXPECT_THROW(t.start([] {}), std::logic_error);  // one at a time
+  t.join();
+  EXPECT_TRUE(ran);
+  EXPECT_NE(id, std::this_thread::get_id());
+  EXPECT_FALSE(t.started());
+  t.start([&] { ran = false; });  // joined: may start again
+  t.join();
+  EXPECT_FALSE(ran);
+}
+
+TEST(BackgroundThread, DestructionWaitsForTheBody) {
+  std::atomic<int> stage{0};
+  {
+    BackgroundThread t;
+    t.start([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      stage = 1;
+    });
+  }
+  EXPECT_EQ(stage, 1);
 }
 
 }  // namespace
