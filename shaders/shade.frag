@@ -10,11 +10,12 @@ layout(set = 1, binding = DE_BINDING_NORMAL_TEX) uniform sampler2D normalTex;
 layout(set = 1, binding = DE_BINDING_BASECOLOR_TEX) uniform sampler2D baseColorTex;
 layout(push_constant) uniform DrawBlock { DrawParams draw; };
 // Fixed per pipeline (renderer/gpu/pipelines.h), so the compiler keeps only the code a draw uses: the
-// estimator (DE_METHOD_*), the normal map (this draw's material has one, normal maps on), the tint.
+// estimator (DE_METHOD_*), the normal map (this draw's material has one, normal maps on), the tint, the view.
 layout(constant_id = DE_SPEC_METHOD) const uint kMethod = DE_METHOD_PAPER;
 layout(constant_id = DE_SPEC_NORMAL_MAP) const bool kNormalMap = false;
 layout(constant_id = DE_SPEC_TINT) const bool kTint = false;
 layout(constant_id = DE_SPEC_UV1) const bool kUv1 = false;
+layout(constant_id = DE_SPEC_VIEW) const uint kView = DE_VIEW_SHADED;  // a debug view: no estimator, no tint
 
 #include "lookups.glsl"
 #include "kernel.glsl"
@@ -46,6 +47,10 @@ void main() {
     materialT = material.roughness.x + materialT * textureLod(roughnessTex, at, 0.0).r;  // offset: spec-gloss
   }
   float t = surfaceRoughness(frame.sampling.w, frame.roughness, materialT, uv);
+  if (kView != DE_VIEW_SHADED) {  // what the kernel would be handed here (--view)
+    outColor = vec4(debugViewColor(kView, t, n, uv), 1.0);
+    return;
+  }
   uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
   vec3 c = shadeDiffused(n, v, t, kMethod, pixel, draw.frame.x, frame.sampling.x, frame.env.w,
                          frame.env.x, frame.env.y, frame.envRotation.xy);

@@ -18,6 +18,11 @@ endfunction()
 diffenv_cli_test(cli_usage usage_test.sh "cli")
 diffenv_cli_test(cli_render render_test.sh "cli;gpu")
 diffenv_cli_test(cli_compare compare_test.sh "cli;gpu")
+# Look-dev: the background blurred by the kernel (--background-roughness).
+diffenv_cli_test(cli_background background_test.sh "cli;gpu;accuracy")
+# Look-dev: the debug views (--view) and captures larger than the window (--scale).
+diffenv_cli_test(cli_views views_test.sh "cli;gpu")
+diffenv_cli_test(cli_scale scale_test.sh "cli;gpu")
 diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
 diffenv_cli_test(bad_inputs bad_inputs_test.sh "robustness")

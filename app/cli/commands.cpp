@@ -14,6 +14,7 @@
 
 #include "app/cli/figures.h"
 #include "app/cli/video.h"
+#include "app/cli/view_legend.h"
 #include "renderer/core/result.h"
 #include "renderer/core/strings.h"
 #include "renderer/cpu/reference.h"
@@ -86,7 +87,10 @@ void renderTurntable(const RenderOptions& o, Renderer& r, const OrbitCamera& sta
     renderFrames(r, in, o.frames);
     ImageRGBA img = readbackTarget(r);
     const std::string path = expandFramePattern(o.output, i);
-    if (lowerExtension(path) == ".png") drawFigureLabels(o.scene, in.camera, img, display);
+    if (lowerExtension(path) == ".png") {
+      drawFigureLabels(o.scene, in.camera, img, display);
+      drawViewLegend(img, shading.view);
+    }
     save(path, img, display, o.exrFloat);
     if (video->pipe) writeVideoFrame(*video, img, display);
   }
@@ -94,14 +98,25 @@ void renderTurntable(const RenderOptions& o, Renderer& r, const OrbitCamera& sta
   std::printf("%u frames: %s\n", o.turntable, o.output.c_str());
 }
 
+// --scale K: K times the size per side (the camera, and so the framing, is the same: cameraMatrices takes the
+// aspect ratio, which K keeps). The result must be a size --size accepts.
+Size scaledSize(Size size, uint32_t k) {
+  const uint64_t w = uint64_t(size.width) * k, h = uint64_t(size.height) * k;
+  if (w > 16384 || h > 16384)
+    throw InputError{"--scale: " + std::to_string(k) + " x " + std::to_string(size.width) + "x" +
+                     std::to_string(size.height) + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                     ", larger than 16384 per side"};
+  return Size{uint32_t(w), uint32_t(h)};
+}
+
 }  // namespace
 
 int runRender(const RenderOptions& o) {
   if (o.turntable || !o.video.empty()) checkTurntable(o);
   else checkOutputPath(o.output);
-  Size size = sizeOf(o.scene.values);
+  Size size = scaledSize(sizeOf(o.scene.values), o.scale);
   const ShadingSettings& shading = o.scene.values.shading;
-  const DisplaySettings& display = o.scene.values.display;
+  const DisplaySettings display = displayForView(o.scene.values.display, shading.view);  // a debug view: the values
   Scene scene = loadSceneOption(o.scene.values.model, contentFrom(shading));
   Environment env = loadEnvironmentOption(o.scene.values.env);
   OrbitCamera cam = o.camera ? *o.camera : cameraFrom(o.scene, scene, double(size.width) / double(size.height));
@@ -132,7 +147,10 @@ int runRender(const RenderOptions& o) {
   }
   std::vector<double> times = renderFrames(r, in, o.frames);
   ImageRGBA img = readbackTarget(r);
-  if (lowerExtension(o.output) == ".png") drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
+  if (lowerExtension(o.output) == ".png") {
+    drawFigureLabels(o.scene, in.camera, img, display);  // figure6's "t = ..."
+    drawViewLegend(img, shading.view);                   // the cone view's colour bar
+  }
   save(o.output, img, display, o.exrFloat);
   if (o.time) std::printf("%.3f ms\n", median(times));
   return 0;

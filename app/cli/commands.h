@@ -19,6 +19,7 @@ struct RenderOptions {
   uint32_t turntable = 0;  // --turntable N: N frames of one 360-degree orbit, -o a frame pattern
   std::string video;       // --video FILE (with --turntable): the frames through ffmpeg too
   double fps = 30.0;       // --fps: the video's frame rate
+  uint32_t scale = 1;      // --scale K: K times the size (the recipe's or --size) per side, the same framing
 };
 
 struct ReferenceCommandOptions {

@@ -52,6 +52,7 @@ struct ViewerSettings {
   std::string env;                             // last environment: path, installed name, or "" (built-in)
   int windowWidth = 1280, windowHeight = 720;  // the window; render's image (--size)
   ViewSettings views;                          // split, cone and error views
+  int screenshotScale = 1;  // a screenshot is this many times the window's size per side (same framing)
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

@@ -193,6 +193,16 @@ std::vector<Setting> displayRows() {
        .commands = kScene,
        .value = boolean(FIELD(shading.background), false),
        .widget = panel("display", checkbox("background"))},
+      {.key = "backgroundRoughness",
+       .flag = "--background-roughness",
+       .flagArg = "T",
+       .help = "blur the background by the paper's kernel at roughness T about the view ray, with the model's "
+               "estimator (default 0: sharp)",
+       .commands = kScene,
+       .value = number(FIELD(shading.backgroundRoughness), {0, 1}),
+       .widget = panel("display", slider("background roughness", 0, 1, "%.3f",
+                                         "the background blurred by the kernel that shades the model, at roughness T "
+                                         "about the view ray (0: sharp)"))},
       {.key = "envRotation",
        .flag = "--env-rotation",
        .flagArg = "DEG",
@@ -236,6 +246,15 @@ std::vector<Setting> viewerRows() {
        .help = "viewer: start with the panel hidden (H toggles it)",
        .commands = kViewer,
        .value = boolean(FIELD(showPanel), false)},
+      {.key = "screenshotScale",
+       .flag = "--screenshot-scale",
+       .flagArg = "K",
+       .help = "viewer: screenshots at K times the window's size per side (the same framing, your estimator "
+               "converged at that size; default 1)",
+       .commands = kViewer,
+       .value = whole(FIELD(screenshotScale), 1, 8),
+       .widget = slider("screenshot size", 1, 8, "%dx the window",
+                        "P, Shift+P and --screenshot render the view again at this factor per side, for slides")},
       {.key = "windowWidth", .value = whole(FIELD(windowWidth), 64, 16384)},
       {.key = "windowHeight", .value = whole(FIELD(windowHeight), 64, 16384)},
   };
@@ -244,6 +263,17 @@ std::vector<Setting> viewerRows() {
 // The kernel views (app/viewer/kernel_views.cpp).
 std::vector<Setting> viewRows() {
   return {
+      {.key = "view",
+       .flag = "--view",
+       .flagArg = "NAME",
+       .help = "shaded (default), or what the kernel is handed at each pixel: roughness (t as grey), cone (the "
+               "half-angle t pi/2, a colour map), normal (0.5 n + 0.5), uv",
+       .commands = kRender | kViewer,
+       .value = choice(FIELD(shading.view), kViewNames),
+       .widget = panel("debug view",
+                       combo("view", {"shaded", "roughness t", "cone half-angle", "shading normal", "UV"},
+                             "what the kernel is handed at each pixel (no estimator runs; the display is the value "
+                             "itself: no exposure, no tone curve)"))},
       {.key = "splitView",
        .value = boolean(FIELD(views.splitView)),
        .widget =

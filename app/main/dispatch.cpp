@@ -82,6 +82,11 @@ void addRender(CLI::App& app, Commands& c) {
   c.renderCmd->add_option("--video", o.video, "with --turntable: also an .mp4 (or any ffmpeg format) via ffmpeg");
   c.renderCmd->add_option("--fps", o.fps, "with --video: frames per second (default 30)")
       ->check(CLI::Range(1.0, 240.0));
+  c.renderCmd
+      ->add_option("--scale", o.scale,
+                   "K times the size (--size or the recipe's) per side, the same framing: a larger render, not an "
+                   "upscale (default 1)")
+      ->check(CLI::Range(1u, 16u));
 }
 
 // render --settings FILE: the file's values for every flag the user did not give.

@@ -1,4 +1,5 @@
-// kernel_views.cpp — the split, cone and error views in the window: panel section, divider, heat map, inset.
+// kernel_views.cpp — the debug view's legend, the split, cone and error views in the window: panel section,
+// divider, heat map, inset.
 #include "app/viewer/kernel_views.h"
 
 #include <algorithm>
@@ -41,6 +42,39 @@ ImU32 inferno(double x, float alpha) {
 uint32_t splitColumn(const Renderer& r) {
   if (r.splitAt < 0.0f) return r.target.width;
   return std::min(r.target.width, uint32_t(std::lround(std::min(r.splitAt, 1.0f) * r.target.width)));
+}
+
+// ---- debug views (--view) ---------------------------------------------------------------------------------
+
+// The view's combo and its legend: the cone view's colour bar (kernel.glsl's turboColor, as the view draws it),
+// the roughness view's grey ramp, what the normal and UV views' channels hold.
+void debugViewSection(ViewerSession& s) {
+  settingWidgets(s.settings, "debug view");
+  const uint32_t view = s.settings.shading.view;
+  if (view == DE_VIEW_SHADED) return;
+  if (view == DE_VIEW_NORMAL || view == DE_VIEW_UV) {
+    ImGui::TextColored(kDim, view == DE_VIEW_NORMAL ? "RGB = 0.5 n + 0.5 (world space, after the normal map)"
+                                                    : "R = fract(u), G = fract(v) (TEXCOORD_0)");
+    return;
+  }
+  const float w = ImGui::GetFontSize() * 16.0f, h = ImGui::GetFontSize() * 0.8f;
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  constexpr int kSteps = 48;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t = (i + 0.5) / kSteps;
+    const glm::dvec3 c = sh::debugViewDisplay(view, t, glm::dvec3(0.0), glm::dvec2(0.0));
+    dl->AddRectFilled(ImVec2(p.x + w * i / kSteps, p.y), ImVec2(p.x + w * (i + 1) / kSteps + 0.5f, p.y + h),
+                      ImGui::ColorConvertFloat4ToU32(ImVec4(float(c.x), float(c.y), float(c.z), 1.0f)));
+  }
+  ImGui::Dummy(ImVec2(w, h));
+  const bool cone = view == DE_VIEW_CONE;
+  ImGui::TextColored(kDim, cone ? "0 deg" : "t = 0");
+  ImGui::SameLine(w * 0.5f - ImGui::GetFontSize() * 1.5f);
+  ImGui::TextColored(kDim, cone ? "45 deg" : "0.5");
+  ImGui::SameLine(w - ImGui::GetFontSize() * 2.0f);
+  ImGui::TextColored(kDim, cone ? "90 deg" : "1");
+  ImGui::TextColored(kDim, cone ? "the cone's half-angle t pi/2" : "roughness t handed to the kernel");
 }
 
 // ---- split view ----------------------------------------------------------------------------------------
@@ -427,6 +461,7 @@ void drawKernelViews(ViewerSession& s) {
     ImGui::Begin("diffenv");  // appends this section to the panel
     ImGui::PushItemWidth(ImGui::GetFontSize() * 12.0f);
     if (ImGui::CollapsingHeader("kernel and error views", ImGuiTreeNodeFlags_DefaultOpen)) {
+      debugViewSection(s);
       splitSection(s);
       settingWidgets(s.settings, "cone view");
       errorSection(s);

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -63,11 +65,32 @@ ShotRecipe recipeOf(const ViewerSession& s, const std::string& image) {
 }
 
 // The image, and beside it its recipe (x.png -> x.json): `diffenv render --settings x.json` renders it again.
+// A screenshot size factor K > 1 (--screenshot-scale, the panel): the same view rendered again, headless, at K
+// times the target's size per side (the same camera, so the same framing) with the frames the window's mean
+// holds, the user's shading (not a preview); then the target goes back to its size and the window's mean
+// restarts. The recipe says the larger size, so `render --settings` of it renders the large image again.
 void takeScreenshot(ViewerSession& s, const std::string& path, const std::string& ext) {
-  Result<std::string> r = writeScreenshot(s.renderer, path, ext, s.settings.display);
-  if (r) {
+  const uint32_t k = uint32_t(std::clamp(s.settings.screenshotScale, 1, 8));
+  const uint32_t w = s.renderer.target.width, h = s.renderer.target.height;
+  Result<std::string> r = Result<std::string>::fail("");
+  std::optional<ShotRecipe> recipe;
+  try {
+    if (k > 1 && s.shown) {
+      const uint32_t frames = std::max(1u, s.renderer.accumulated);
+      resizeTarget(s.renderer, k * w, k * h);
+      renderFrames(s.renderer, FrameInputs{cameraMatrices(s.camera, int(k * w), int(k * h)), s.shown->shading}, frames);
+    }
+    r = writeScreenshot(s.renderer, path, ext, displayForView(s.settings.display, s.settings.shading.view));
+    if (r) recipe = recipeOf(s, *r);
+  } catch (const VulkanError& e) {  // the device cannot hold the larger target: said, and the view goes on
+    r = Result<std::string>::fail("screenshot at " + std::to_string(k) + "x: " + e.what());
+  } catch (const InputError& e) {
+    r = Result<std::string>::fail("screenshot at " + std::to_string(k) + "x: " + e.message);
+  }
+  if (s.renderer.target.width != w || s.renderer.target.height != h) resizeTarget(s.renderer, w, h);
+  if (recipe) {
     const std::string json = recipePathFor(*r);
-    if (std::string err = saveRecipe(json, recipeOf(s, *r)); !err.empty())
+    if (std::string err = saveRecipe(json, *recipe); !err.empty())
       std::fprintf(stderr, "diffenv: warning: %s\n", err.c_str());
   }
   s.status.screenshotFailed = !r;
@@ -236,7 +259,8 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, bool restart, bool rende
     s.shown = in;
   }
   gpuTimerStamp(s.timer, cmd, kStampRender);
-  recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, s.settings.display, [&](VkCommandBuffer c) {
+  const DisplaySettings display = displayForView(s.settings.display, s.settings.shading.view);  // a debug view: values
+  recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, display, [&](VkCommandBuffer c) {
     gpuTimerStamp(s.timer, c, kStampTonemap);
     imguiRecord(c);
     gpuTimerStamp(s.timer, c, kStampOverlay);

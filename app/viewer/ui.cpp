@@ -70,7 +70,8 @@ void statsSection(const ViewerStatus& st) {
   ImGui::PopStyleColor();
 }
 
-void buttonsRow(UiRequests& req) {
+void buttonsRow(ViewerSettings& s, UiRequests& req) {
+  settingWidget(s, "screenshotScale");
   if (ImGui::Button("Screenshot PNG")) req.screenshotPng = true;
   ImGui::SameLine();
   if (ImGui::Button("EXR")) req.screenshotExr = true;
@@ -192,7 +193,7 @@ UiRequests drawPanel(ViewerSettings& s, const ViewerStatus& st, UiText& text) {
   }
   if (ImGui::CollapsingHeader("display", ImGuiTreeNodeFlags_DefaultOpen)) settingWidgets(s, "display");
   if (ImGui::CollapsingHeader("statistics", ImGuiTreeNodeFlags_DefaultOpen)) statsSection(st);
-  buttonsRow(req);
+  buttonsRow(s, req);
   if (ImGui::CollapsingHeader("help")) {
     ImGui::TextColored(
         kDim,

@@ -1,5 +1,5 @@
 // settings.cpp — the names of estimators, tone curves, roughness sources and tints, both ways; the
-// environment rotation's angle.
+// environment rotation's angle; the display of debug views.
 #include "renderer/core/settings.h"
 
 #include <cmath>
@@ -31,6 +31,10 @@ glm::dvec2 envRotationCosSin(double degrees) {
   }
   const double r = glm::radians(d);
   return glm::dvec2(std::cos(r), std::sin(r));
+}
+
+DisplaySettings displayForView(const DisplaySettings& display, uint32_t view) {
+  return view == DE_VIEW_SHADED ? display : DisplaySettings{0.0f, DE_TONEMAP_CLAMP};
 }
 
 double wrapDegrees(double degrees) {

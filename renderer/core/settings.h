@@ -27,12 +27,17 @@ struct ShadingSettings {
   uint32_t samples = 16;  // cone samples per pixel per frame
   uint32_t seed = 1;
   bool background = true;
+  // The background blurred by the kernel at this roughness about the view ray (kernel.glsl shadeBackground);
+  // 0: the sharp environment.
+  float backgroundRoughness = 0.0f;
   float luminanceClamp = 0.0f;  // per-sample luminance cap, 0 = off
   float envRotationDeg = 0.0f;  // environment rotation about +Y in degrees (kernel.glsl envFromWorld)
   // Perturb normals with the materials' normal maps (where the scene has them).
   bool normalMaps = true;
   // DE_TINT_BASECOLOR: the reflection times the material's base colour (not the paper's model).
   uint32_t tint = DE_TINT_NONE;
+  // DE_VIEW_*: the shading, or a debug view of what the kernel is handed (roughness, cone, normal, UV).
+  uint32_t view = DE_VIEW_SHADED;
 
   bool operator==(const ShadingSettings&) const = default;  // every member: a change restarts accumulation
 };
@@ -52,6 +57,8 @@ inline constexpr std::array<const char*, DE_TONEMAP_COUNT> kTonemapNames = {"ace
                                                                             "agx"};
 inline constexpr std::array<const char*, 3> kRoughnessSourceNames = {"material", "uniform", "checker"};
 inline constexpr std::array<const char*, 2> kTintNames = {"none", "basecolor"};  // DE_TINT_*
+inline constexpr std::array<const char*, DE_VIEW_COUNT> kViewNames = {"shaded", "roughness", "cone", "normal",
+                                                                      "uv"};  // DE_VIEW_*
 
 // "paper, stratified, filtered, prefiltered": for messages.
 template <size_t N>
@@ -60,6 +67,10 @@ std::string joinNames(const std::array<const char*, N>& names) {
   for (const char* n : names) out += (out.empty() ? "" : ", ") + std::string(n);
   return out;
 }
+
+// How a debug view (DE_VIEW_* other than shaded) is displayed: no exposure, the clamp curve, sRGB, so a PNG
+// pixel is round(255 x its value) (kernel.glsl debugViewColor); a shaded view keeps `display`.
+DisplaySettings displayForView(const DisplaySettings& display, uint32_t view);
 
 // (cos rho, sin rho) of a rotation of `degrees` (FrameParams.envRotation.xy), exact at multiples of 90
 // degrees (cos 90 is 0, not 6e-17), for any finite angle; (1, 0) for a non-finite one.

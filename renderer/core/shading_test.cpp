@@ -417,3 +417,63 @@ TEST(Shading, TransformUvAndTint) {
 
 }  // namespace
 }  // namespace diffenv::shading
+
+namespace diffenv::shading {
+namespace {
+
+// --view: each debug view's display value, and the linear value it writes, which the display of debug views
+// (displayForView: no exposure, the clamp curve, sRGB) turns back into exactly that display value.
+TEST(Shading, DebugViewsShowTheirValuesThroughTheirDisplay) {
+  const DisplaySettings d = displayForView(DisplaySettings{3.0f, DE_TONEMAP_AGX}, DE_VIEW_NORMAL);
+  EXPECT_EQ(d.exposureEv, 0.0f);
+  EXPECT_EQ(d.tonemap, DE_TONEMAP_CLAMP);
+  EXPECT_EQ(displayForView(DisplaySettings{3.0f, DE_TONEMAP_AGX}, DE_VIEW_SHADED).tonemap, DE_TONEMAP_AGX);
+  const vec3 n = normalize(vec3(0.3, -0.8, 0.5));
+  const vec2 uv(1.25, -0.375);
+  for (uint view = DE_VIEW_ROUGHNESS; view < DE_VIEW_COUNT; ++view)
+    for (double t : {0.0, 0.1, 0.25, 0.5, 0.9, 1.0}) {
+      const vec3 shown = displayColor(debugViewColor(view, t, n, uv), 1.0, DE_TONEMAP_CLAMP);
+      const vec3 want = debugViewDisplay(view, t, n, uv);
+      EXPECT_NEAR(glm::length(shown - want), 0.0, 1e-12) << view << " " << t;
+    }
+  EXPECT_EQ(debugViewDisplay(DE_VIEW_ROUGHNESS, 0.3, n, uv), vec3(0.3));
+  EXPECT_NEAR(glm::length(debugViewDisplay(DE_VIEW_NORMAL, 0.3, n, uv) - (0.5 * n + 0.5)), 0.0, 1e-15);
+  EXPECT_NEAR(glm::length(debugViewDisplay(DE_VIEW_UV, 0.3, n, uv) - vec3(0.25, 0.625, 0.0)), 0.0, 1e-15);
+  // The cone view: the half-angle over 0 .. 90 degrees through turbo (dark blue at 0, dark red at 90 degrees,
+  // green-yellow in the middle), so t = 0.5 (45 degrees) is turbo(0.5).
+  EXPECT_EQ(debugViewDisplay(DE_VIEW_CONE, 0.5, n, uv), turboColor(0.5));
+  const vec3 lo = turboColor(0.0), mid = turboColor(0.5), hi = turboColor(1.0);
+  EXPECT_GT(lo.z, lo.x);
+  EXPECT_GT(hi.x, hi.z);
+  EXPECT_GT(mid.y, 0.8);
+  for (double x = 0.0; x <= 1.0; x += 0.01) {
+    const vec3 c = turboColor(x);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(c[k] >= 0.0 && c[k] <= 1.0);
+  }
+}
+
+// The blurred background is the estimator at the view ray as the axis: with t > 0 exactly what a surface whose
+// cone axis is v would get (estimateAtAxis), after the environment rotation.
+TEST(Shading, BackgroundIsTheKernelAboutTheViewRay) {
+  const vec3 v = normalize(vec3(0.2, 0.4, -0.9));
+  const vec2 rot(std::cos(0.7), std::sin(0.7));
+  struct Env {
+    static vec3 lookup(const void*, vec3 d, real) { return vec3(1.0 + d.x, 2.0 + d.y * d.y, 0.5 + 0.25 * d.z); }
+  };
+  LookupContext ctx;
+  ctx.env = Env::lookup;
+  ScopedLookup scope(ctx);
+  for (uint method : {uint(DE_METHOD_PAPER), uint(DE_METHOD_STRATIFIED), uint(DE_METHOD_FILTERED)}) {
+    const vec3 a = shadeBackground(v, 0.4, method, 17u, 3u, 32u, 0.0, 256.0, 128.0, rot);
+    const vec3 b = estimateAtAxis(envFromWorld(v, rot), 0.4, method, 17u, 3u, 32u, 0.0, 256.0, 128.0);
+    EXPECT_EQ(a, b) << method;
+    // The cone about v: the mean over it of a linear function is that function at a point along v (the
+    // kernel is symmetric about its axis), so x and z scale by the same factor.
+    const vec3 vm = envFromWorld(v, rot);
+    EXPECT_NEAR((a.x - 1.0) / vm.x, (a.z - 0.5) / (0.25 * vm.z), 0.2) << method;
+    EXPECT_GT((a.x - 1.0) / vm.x, 0.5) << method;  // along +v, not -v
+  }
+}
+
+}  // namespace
+}  // namespace diffenv::shading

@@ -147,6 +147,8 @@ PyramidNeeds pyramidNeeds(const RoughnessSummary& scene, const ShadingSettings& 
       n.textured = scene.textured;
       break;
   }
+  // The blurred background is the kernel at its roughness too (kernel.glsl shadeBackground).
+  if (shading.background) n.values.push_back(unit(shading.backgroundRoughness));
   n.values.erase(std::remove_if(n.values.begin(), n.values.end(), [](double t) { return !(t > 0.0); }), n.values.end());
   std::sort(n.values.begin(), n.values.end());
   n.values.erase(std::unique(n.values.begin(), n.values.end()), n.values.end());

@@ -64,8 +64,8 @@ struct RoughnessSummary {
 };
 RoughnessSummary summarizeRoughness(const Scene& scene);
 
-// What a shading shows: exact values (one level each) and a distribution (levels spaced by the error
-// they cause). t = 0 needs no level: it is the environment itself.
+// What a shading shows: exact values (one level each: the model's and a blurred background's roughness) and a
+// distribution (levels spaced by the error they cause). t = 0 needs no level: it is the environment itself.
 struct PyramidNeeds {
   std::vector<double> values;  // ascending, unique, in (0, 1]
   RoughnessDistribution textured;

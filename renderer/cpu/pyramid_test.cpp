@@ -225,6 +225,24 @@ TEST(Pyramid, LevelsTheSceneNeeds) {
   EXPECT_DOUBLE_EQ(n.textured.values[0].second, 0.5);
 }
 
+// A blurred background is the kernel at its roughness: its level too, only while the background is drawn.
+TEST(Pyramid, LevelOfTheBlurredBackground) {
+  RoughnessSummary none;
+  ShadingSettings s;
+  s.roughnessMode = RoughnessMode::Uniform;
+  s.uniformRoughness = 0.25f;
+  s.backgroundRoughness = 0.5f;
+  EXPECT_EQ(pyramidNeeds(none, s).values, (std::vector<double>{double(0.25f), 0.5}));
+  s.backgroundRoughness = 0.25f;  // the model's level serves it
+  EXPECT_EQ(pyramidNeeds(none, s).values, std::vector<double>{double(0.25f)});
+  s.backgroundRoughness = 0.5f;
+  s.background = false;
+  EXPECT_EQ(pyramidNeeds(none, s).values, std::vector<double>{double(0.25f)});
+  s.background = true;
+  s.backgroundRoughness = 0.0f;  // sharp: the environment itself
+  EXPECT_EQ(pyramidNeeds(none, s).values, std::vector<double>{double(0.25f)});
+}
+
 // A distribution of t: `n` values evenly over [lo, hi], or all but 10 % of the texels at `peak`.
 RoughnessDistribution spread(double lo, double hi, int n, double peak = -1.0) {
   RoughnessDistribution d;

@@ -444,7 +444,14 @@ struct PixelTracer {
     const BvhHit hit = bvh.closestHit(ray);
     if (!hit.hit()) {
       if (!shading.background || !level.valid()) return glm::dvec4(0.0);
-      return glm::dvec4(level.lookup(sh::envFromWorld(dir, envRot), 0.0), 1.0);  // background.frag: opaque, unclamped
+      const glm::dvec3 d = sh::envFromWorld(dir, envRot);
+      const double tb = std::min(double(shading.backgroundRoughness), 1.0);
+      // background.frag: opaque; sharp: one lookup, unclamped; blurred: the kernel at T about the view ray
+      // (kernel.glsl shadeBackground), each lookup clamped as the estimators do.
+      if (tb > 0.0)
+        return glm::dvec4(
+            kernelExpectationClamped(env, d, tb, options.samplesPerTexel, shading.luminanceClamp, nullptr), 1.0);
+      return glm::dvec4(level.lookup(d, 0.0), 1.0);
     }
     const Primitive& prim = scene.primitives[hit.primitive];
     const SurfacePoint sp = interpolateHit(prim, uint32_t(hit.triangle), hit.b1, hit.b2);

@@ -23,7 +23,8 @@ struct ReferenceOptions {
 // interpolates normal, UV and tangent with barycentrics, evaluates the normal map, roughness source and
 // tint exactly as the shader does (shadingPoint) and integrates the kernel of kernel.glsl over
 // (theta, phi) with a deterministic quadrature on bilinear level-0 lookups. Misses see the environment
-// along the ray (or black, alpha 0, without background). Alpha is 1 on the model.
+// along the ray, blurred by the kernel at shading.backgroundRoughness about it (or black, alpha 0, without
+// background). Alpha is 1 on the model.
 ImageRGBA renderReference(const Scene& scene, const Environment& env, const CameraMatrices& camera,
                           const ShadingSettings& shading, const ReferenceOptions& options);
 

@@ -557,6 +557,51 @@ TEST(Reference, MissesSeeTheBackgroundOrNothing) {
     }
 }
 
+// --background-roughness T: a miss is the kernel's expectation at T about its view ray (b = v, no normal),
+// clamped as the estimators clamp; the model's pixels are as without it.
+TEST(Reference, BlurredBackgroundIsTheKernelAboutTheViewRay) {
+  Render r;
+  r.options.width = 12, r.options.height = 9;
+  const ImageRGBA sharp = r.run();
+  r.shading.backgroundRoughness = 0.3f;
+  r.shading.envRotationDeg = 40.0f;
+  const ImageRGBA rotated = r.run();
+  r.shading.envRotationDeg = 0.0f;
+  const ImageRGBA im = r.run();
+  int misses = 0, changed = 0;
+  const glm::dvec2 rot = envRotationCosSin(40.0);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      dvec3 hit;
+      const double disc = r.sphereDisc(x, y, &hit);
+      if (disc > 0.05) {
+        EXPECT_EQ(pixel(im, x, y), pixel(sharp, x, y));
+        continue;
+      }
+      if (disc > -0.05) continue;
+      dvec3 eye, dir = r.rayDir(x, y, &eye);
+      const dvec3 want = kernelExpectation(*r.env, dir, double(0.3f), r.options.samplesPerTexel);
+      EXPECT_LT(relDiff(dvec3(pixel(im, x, y)), want), 1e-5);
+      EXPECT_EQ(pixel(im, x, y).w, 1.0);
+      const dvec3 wantRotated =
+          kernelExpectation(*r.env, sh::envFromWorld(dir, rot), double(0.3f), r.options.samplesPerTexel);
+      EXPECT_LT(relDiff(dvec3(pixel(rotated, x, y)), wantRotated), 1e-5);
+      changed += relDiff(dvec3(pixel(im, x, y)), dvec3(pixel(sharp, x, y))) > 1e-3;
+      ++misses;
+    }
+  EXPECT_GT(misses, 10);
+  EXPECT_GT(changed, misses / 2);    // the blur shows
+  r.shading.luminanceClamp = 0.01f;  // every lookup capped: the background too
+  const ImageRGBA clamped = r.run();
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      dvec3 hit;
+      if (r.sphereDisc(x, y, &hit) > -0.05) continue;
+      const glm::dvec3 c(pixel(clamped, x, y));
+      EXPECT_LE(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z, 0.01 * (1.0 + 1e-5));
+    }
+}
+
 TEST(Reference, DoubleSidedBackFaceUsesTheFlippedNormal) {
   // A quad seen from behind: double-sided, it shades like the mirrored quad seen from the front;
   // single-sided, it is culled and the background shows.

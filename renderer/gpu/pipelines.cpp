@@ -56,19 +56,27 @@ enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
                         VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false,
-                        bool uv1 = false) {
+                        bool uv1 = false, bool blur = false, uint32_t view = DE_VIEW_SHADED) {
   GraphicsPipelineDesc d;
   d.layout = l.pipeline;
   d.renderPass = l.loadPass;  // compatible with clearPass
   d.vertex = vert;
   d.fragment = kind == Kind::Depth ? VK_NULL_HANDLE : frag;  // the prepass writes depth only
-  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint, second UV set.
-  const uint32_t values[4] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE,
-                              uv1 ? VK_TRUE : VK_FALSE};
-  const VkSpecializationMapEntry entries[4] = {
-      {DE_SPEC_METHOD, 0, 4}, {DE_SPEC_NORMAL_MAP, 4, 4}, {DE_SPEC_TINT, 8, 4}, {DE_SPEC_UV1, 12, 4}};
-  VkSpecializationInfo spec{4, entries, sizeof(values), values};
+  // shade.frag's specialisation constants (DE_SPEC_*): the estimator, normal map, tint, second UV set, view.
+  const uint32_t values[5] = {method, normalMapped ? VK_TRUE : VK_FALSE, tint ? VK_TRUE : VK_FALSE,
+                              uv1 ? VK_TRUE : VK_FALSE, view};
+  const VkSpecializationMapEntry entries[5] = {{DE_SPEC_METHOD, 0, 4},
+                                               {DE_SPEC_NORMAL_MAP, 4, 4},
+                                               {DE_SPEC_TINT, 8, 4},
+                                               {DE_SPEC_UV1, 12, 4},
+                                               {DE_SPEC_VIEW, 16, 4}};
+  VkSpecializationInfo spec{5, entries, sizeof(values), values};
+  // background.frag's: the estimator and the blur (the sharp background is the blur off).
+  const uint32_t backgroundValues[2] = {method, blur ? VK_TRUE : VK_FALSE};
+  const VkSpecializationMapEntry backgroundEntries[2] = {{DE_SPEC_METHOD, 0, 4}, {DE_SPEC_BACKGROUND_BLUR, 4, 4}};
+  VkSpecializationInfo backgroundSpec{2, backgroundEntries, sizeof(backgroundValues), backgroundValues};
   if (kind == Kind::Shade) d.fragmentConstants = &spec;
+  if (kind == Kind::Background) d.fragmentConstants = &backgroundSpec;
   if (kind != Kind::Background) {
     VertexInput input = sceneVertexInput(normalMapped, uv1);
     d.vertexBindings = std::move(input.bindings);
@@ -140,21 +148,37 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l) {
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders) {
   Pipelines p;
   OnFailure undo{[&] { destroyPipelines(ctx, p); }};
-  // The scene's modules stay for the variants built on first use; the background's go with this scope.
+  // The modules stay for the variants built on first use.
   p.sceneVert = createShaderModule(ctx, shaders.sceneVert.data(), shaders.sceneVert.size() * 4);
   p.shadeFrag = createShaderModule(ctx, shaders.shadeFrag.data(), shaders.shadeFrag.size() * 4);
-  const ShaderModule backgroundVert = shaderModule(ctx, shaders.backgroundVert),
-                     backgroundFrag = shaderModule(ctx, shaders.backgroundFrag);
+  p.backgroundVert = createShaderModule(ctx, shaders.backgroundVert.data(), shaders.backgroundVert.size() * 4);
+  p.backgroundFrag = createShaderModule(ctx, shaders.backgroundFrag.data(), shaders.backgroundFrag.size() * 4);
   for (int s = 0; s < 2; ++s) {
     depthPipeline(ctx, layouts, p, false, s == 1);
     for (uint32_t m = 0; m < DE_SHADE_PIPELINES; ++m) shadePipeline(ctx, layouts, p, m, false, false, false, s == 1);
   }
-  p.background = makePipeline(ctx, layouts, Kind::Background, false, *backgroundVert, *backgroundFrag);
+  p.background = makePipeline(ctx, layouts, Kind::Background, false, p.backgroundVert, p.backgroundFrag);
   return p;
 }
 
+VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method) {
+  method = std::min(method, DE_SHADE_PIPELINES - 1);
+  VkPipeline& slot = p.blurredBackground[method];
+  if (!slot)
+    slot = makePipeline(ctx, layouts, Kind::Background, false, p.backgroundVert, p.backgroundFrag, method, false, false,
+                        false, true);
+  return slot;
+}
+
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
-                         bool normalMapped, bool tint, bool uv1, bool doubleSided) {
+                         bool normalMapped, bool tint, bool uv1, bool doubleSided, uint32_t view) {
+  if (view != DE_VIEW_SHADED && view < DE_VIEW_COUNT) {
+    VkPipeline& slot = p.view[view][(normalMapped ? 1 : 0) | (uv1 ? 4 : 0)][doubleSided ? 1 : 0];
+    if (!slot)
+      slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, DE_METHOD_PAPER,
+                          normalMapped, false, uv1, false, view);
+    return slot;
+  }
   method = std::min(method, DE_SHADE_PIPELINES - 1);
   VkPipeline& slot = p.shade[method][(normalMapped ? 1 : 0) | (tint ? 2 : 0) | (uv1 ? 4 : 0)][doubleSided ? 1 : 0];
   if (!slot)
@@ -173,6 +197,8 @@ VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipel
 
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p) {
   if (p.background) vkDestroyPipeline(ctx.device, p.background, nullptr);
+  for (VkPipeline x : p.blurredBackground)
+    if (x) vkDestroyPipeline(ctx.device, x, nullptr);
   for (auto& nm : p.depth)
     for (VkPipeline x : nm)
       if (x) vkDestroyPipeline(ctx.device, x, nullptr);
@@ -180,7 +206,11 @@ void destroyPipelines(const VulkanContext& ctx, Pipelines& p) {
     for (auto& variant : method)
       for (VkPipeline x : variant)
         if (x) vkDestroyPipeline(ctx.device, x, nullptr);
-  for (VkShaderModule m : {p.sceneVert, p.shadeFrag})
+  for (auto& view : p.view)
+    for (auto& variant : view)
+      for (VkPipeline x : variant)
+        if (x) vkDestroyPipeline(ctx.device, x, nullptr);
+  for (VkShaderModule m : {p.sceneVert, p.shadeFrag, p.backgroundVert, p.backgroundFrag})
     if (m) vkDestroyShaderModule(ctx.device, m, nullptr);
   p = Pipelines{};
 }

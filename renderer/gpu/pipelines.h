@@ -46,14 +46,21 @@ void destroyLayouts(const VulkanContext& ctx, Layouts& l);
 struct Pipelines {
   VkPipeline depth[2][2] = {};                      // [nm][sided] prepass: depth only, no fragment shader
   VkPipeline shade[DE_SHADE_PIPELINES][8][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
-  VkPipeline background = VK_NULL_HANDLE;           // far plane, EQUAL depth, blended
+  VkPipeline view[DE_VIEW_COUNT][8][2] = {};        // [view][variant][sided]: a debug view (DE_SPEC_VIEW; [0] unused)
+  VkPipeline background = VK_NULL_HANDLE;           // far plane, EQUAL depth, blended: the sharp environment
+  // The background blurred by the kernel (--background-roughness), per estimator; built on first use.
+  VkPipeline blurredBackground[DE_SHADE_PIPELINES] = {};
   VkShaderModule sceneVert = VK_NULL_HANDLE, shadeFrag = VK_NULL_HANDLE;  // kept for the variants built later
+  VkShaderModule backgroundVert = VK_NULL_HANDLE, backgroundFrag = VK_NULL_HANDLE;
 };
 Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, const ShaderSet& shaders);
 void destroyPipelines(const VulkanContext& ctx, Pipelines& p);
 // The pipelines of one draw, built on first use (throws VulkanError if that fails).
+// view (DE_VIEW_*) other than DE_VIEW_SHADED: that debug view's pipeline (no estimator: method and tint unused).
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
-                         bool normalMapped, bool tint, bool uv1, bool doubleSided);
+                         bool normalMapped, bool tint, bool uv1, bool doubleSided, uint32_t view = DE_VIEW_SHADED);
+// The blurred background's pipeline for the estimator `method` (DE_METHOD_*), built on first use.
+VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method);
 VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, bool normalMapped,
                          bool doubleSided);
 

@@ -232,8 +232,10 @@ std::string pyramidReport(const Renderer& r) {
 
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = std::min(in.shading.method, DE_METHOD_COUNT - 1);
+  r.view = std::min(in.shading.view, DE_VIEW_COUNT - 1);
+  const bool shaded = r.view == DE_VIEW_SHADED;  // a debug view runs no estimator: it needs no pyramid
   r.pyramidExact = false;
-  if (method == DE_METHOD_PREFILTERED) {
+  if (method == DE_METHOD_PREFILTERED && shaded) {
     requestPyramid(r, pyramidNeedsFor(r, in.shading));
     r.pyramidExact = prefilteredReady(r);
     r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
@@ -245,9 +247,11 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   r.samples = std::max(1u, in.shading.samples);
   r.normalMaps = in.shading.normalMaps;
   r.tint = in.shading.tint == DE_TINT_BASECOLOR;
+  r.blurredBackground = shaded && in.shading.background && in.shading.backgroundRoughness > 0.0f;
   uint32_t split = std::min(r.splitMethod, DE_METHOD_COUNT - 1);
   r.splitExact = false;
-  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED) {  // the split's right side asks for its levels too
+  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED &&
+      shaded) {  // the split's right side asks for its levels too
     ShadingSettings pre = in.shading;
     pre.method = DE_METHOD_PREFILTERED;
     requestPyramid(r, pyramidNeedsFor(r, pre));
@@ -265,10 +269,27 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   const ShadingSettings& s = in.shading;
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
-  p.flags = glm::uvec4(s.background ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
-  p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), 0.0f, 0.0f);
+  // Debug views show no background (black, alpha 0): what they show is the model's.
+  p.flags = glm::uvec4(s.background && shaded ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
+  p.envRotation =
+      glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), std::min(s.backgroundRoughness, 1.0f), 0.0f);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
+
+namespace {
+
+// The full-screen triangle at the far plane (depth EQUAL 1: where no surface was drawn); frame k for the
+// blurred background's samples.
+void recordBackground(VkCommandBuffer cmd, const Renderer& r, VkPipeline pipeline, uint32_t k) {
+  gpu::DrawParams dp{};
+  dp.frame = glm::uvec4(k, 0u, 0u, 0u);
+  vkCmdPushConstants(cmd, r.layouts.pipeline, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(dp),
+                     &dp);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+  vkCmdDraw(cmd, 3, 1, 0, 0);
+}
+
+}  // namespace
 
 void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
   if (restart) r.accumulated = 0;
@@ -311,9 +332,12 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
     recordDraws(
         cmd, r.scene, r.layouts.pipeline, r.normalMaps,
         [&](bool nm, bool uv1, bool sided) {
-          return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, uv1, sided);
+          return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, uv1, sided, r.view);
         },
         true, k);
+    // A blurred background is shaded as the model's pixels of this side: the same estimator, samples and
+    // frame weight.
+    if (r.blurredBackground) recordBackground(cmd, r, blurredBackgroundPipeline(ctx, r.layouts, r.pipelines, pipe), k);
   };
   const uint32_t splitX =
       r.splitAt < 0.0f ? r.target.width
@@ -329,12 +353,12 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
     shadeSide(r.splitShading, r.splitExact);
   }
   vkCmdSetScissor(cmd, 0, 1, &sc);
-  // The background: weight 1/(k + 1), as a plain estimator's.
-  const float wb = k == 0 ? 1.0f : float(1.0 / (double(k) + 1.0));
-  const float background[4] = {wb, wb, wb, wb};
-  vkCmdSetBlendConstants(cmd, background);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
-  vkCmdDraw(cmd, 3, 1, 0, 0);
+  if (!r.blurredBackground) {  // the sharp background: weight 1/(k + 1), as a plain estimator's
+    const float wb = k == 0 ? 1.0f : float(1.0 / (double(k) + 1.0));
+    const float background[4] = {wb, wb, wb, wb};
+    vkCmdSetBlendConstants(cmd, background);
+    recordBackground(cmd, r, r.pipelines.background, k);
+  }
   vkCmdEndRenderPass(cmd);
   r.accumulated = k + 1;
 }

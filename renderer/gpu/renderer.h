@@ -62,6 +62,8 @@ struct Renderer {
   uint32_t samples = 1;            // samples per pixel of those frames
   bool normalMaps = true;          // ... normal maps on, tint on: the pipeline variants (pipelines.h)
   bool tint = false;
+  bool blurredBackground = false;  // the background through the kernel at its roughness (background.frag)
+  uint32_t view = DE_VIEW_SHADED;  // a debug view (--view): its pipelines, no estimator, no background
   // Split view: columns from splitAt x width on are shaded by splitMethod (same camera, same pixel seeds and
   // frame indices); splitAt < 0: off. The caller restarts accumulation when it changes these.
   float splitAt = -1.0f;

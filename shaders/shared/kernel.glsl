@@ -505,6 +505,20 @@ vec3 estimatePrefilteredCorrected(vec3 b, real t, uint pixel, uint frame, uint n
   return p + sum / real(n);
 }
 
+// The kernel's expectation about a unit axis b (in the map's frame) at roughness t > 0, by the estimator
+// `method` (DE_METHOD_*; prefiltered: the pyramid's lookup pair, or its corrected estimate on later frames).
+// What shadeDiffused does once it has b, and the blurred background with b = the view ray (shadeBackground).
+vec3 estimateAtAxis(vec3 b, real t, uint method, uint pixel, uint frame, uint nRequested, real maxLum, real envW,
+                    real envH) {
+  if (method == DE_METHOD_PREFILTERED) return pyramidLookup(b, t);
+  uint count = samplesForRoughness(t, nRequested, envH);
+  if (method == DE_METHOD_PREFILTERED_CORRECTED) return estimatePrefilteredCorrected(b, t, pixel, frame, count);
+  Frame f = frameFromAxis(b);
+  if (method == DE_METHOD_STRATIFIED) return estimateStratified(f, t, pixel, frame, count, maxLum);
+  if (method == DE_METHOD_FILTERED) return estimateFiltered(f, t, pixel, frame, count, maxLum, envW, envH);
+  return estimatePaper(f, t, pixel, frame, count, maxLum);
+}
+
 // Shades one point: n unit normal, v unit view ray (eye -> point), both in world space, t roughness in
 // [0, 1], envRot the environment rotation (envFromWorld).
 vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, uint nRequested,
@@ -512,22 +526,57 @@ vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, 
   vec3 vm = envFromWorld(v, envRot);
   vec3 ns = faceViewer(envFromWorld(n, envRot), vm);
   vec3 r = reflectRay(vm, ns);
-  if (method == DE_METHOD_PREFILTERED || method == DE_METHOD_PREFILTERED_CORRECTED) {
-    // Level 0 of the pyramid is the environment, so t = 0 (b = r) needs no branch of its own here.
-    vec3 axis = t > 0.0 ? coneAxis(ns, r, t) : r;
-    if (method == DE_METHOD_PREFILTERED || t <= 0.0) {
-      vec3 c = pyramidLookup(axis, t);
-      return t > 0.0 ? c : clampLuminance(c, maxLum);
-    }
-    return estimatePrefilteredCorrected(axis, t, pixel, frame, samplesForRoughness(t, nRequested, envH));
+  if (t <= 0.0) {  // the mirror: one lookup along r (level 0 of the pyramid is the environment)
+    bool pre = method == DE_METHOD_PREFILTERED || method == DE_METHOD_PREFILTERED_CORRECTED;
+    return clampLuminance(pre ? pyramidLookup(r, t) : envLookup(r, 0.0), maxLum);
   }
-  if (t <= 0.0) return clampLuminance(envLookup(r, 0.0), maxLum);  // the mirror: one lookup along r
-  vec3 b = coneAxis(ns, r, t);
-  Frame f = frameFromAxis(b);
-  uint count = samplesForRoughness(t, nRequested, envH);
-  if (method == DE_METHOD_STRATIFIED) return estimateStratified(f, t, pixel, frame, count, maxLum);
-  if (method == DE_METHOD_FILTERED) return estimateFiltered(f, t, pixel, frame, count, maxLum, envW, envH);
-  return estimatePaper(f, t, pixel, frame, count, maxLum);
+  return estimateAtAxis(coneAxis(ns, r, t), t, method, pixel, frame, nRequested, maxLum, envW, envH);
+}
+
+// The background blurred by the same kernel (--background-roughness T > 0): with no surface there is no
+// normal, so the view ray v (unit, world space) plays r and is the cone's axis b itself (eq 3 with n = r):
+// the expectation over the cone of half-angle T pi/2 about v, by the same estimators.
+vec3 shadeBackground(vec3 v, real t, uint method, uint pixel, uint frame, uint nRequested, real maxLum, real envW,
+                     real envH, vec2 envRot) {
+  return estimateAtAxis(envFromWorld(v, envRot), t, method, pixel, frame, nRequested, maxLum, envW, envH);
+}
+
+// ---- debug views (--view): what the kernel is handed at a pixel -------------------------------------------
+
+// Turbo (Mikhailov 2019, Google's polynomial fit): a colour map of x in [0, 1], sRGB-encoded display values.
+vec3 turboColor(real x) {
+  x = clamp(x, 0.0, 1.0);
+  real x2 = x * x;
+  real x3 = x2 * x;
+  real x4 = x2 * x2;
+  real x5 = x4 * x;
+  real r = 0.13572138 + 4.61539260 * x - 42.66032258 * x2 + 132.13108234 * x3 - 152.94239396 * x4 + 59.28637943 * x5;
+  real g = 0.09140261 + 2.19418839 * x + 4.84296658 * x2 - 14.18503333 * x3 + 4.27729857 * x4 + 2.82956604 * x5;
+  real b = 0.10667330 + 12.64194608 * x - 60.58204836 * x2 + 110.36276771 * x3 - 89.90310912 * x4 + 27.34824973 * x5;
+  return clamp(vec3(r, g, b), vec3(0.0), vec3(1.0));
+}
+
+// The display value (sRGB-encoded, in [0, 1]) a debug view shows for roughness t, unit shading normal n and
+// UV uv: roughness t as grey; the cone's half-angle t pi/2 over 0 .. pi/2 through turboColor; 0.5 n + 0.5;
+// (fract(u), fract(v), 0). DE_VIEW_SHADED has none (black).
+vec3 debugViewDisplay(uint view, real t, vec3 n, vec2 uv) {
+  if (view == DE_VIEW_ROUGHNESS) return vec3(t);
+  if (view == DE_VIEW_CONE) return turboColor(coneHalfAngle(t) / (0.5 * DE_PI));
+  if (view == DE_VIEW_NORMAL) return 0.5 * n + vec3(0.5);
+  if (view == DE_VIEW_UV) return vec3(uv.x - floor(uv.x), uv.y - floor(uv.y), 0.0);
+  return vec3(0.0);
+}
+
+real srgbToLinear(real c) {
+  return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
+}
+
+// The linear value a debug view writes into the HDR target: its display value decoded, so that the display
+// of debug views (no exposure, the clamp curve, sRGB: displayForView) shows exactly that value
+// (a PNG pixel is round(255 x value)).
+vec3 debugViewColor(uint view, real t, vec3 n, vec2 uv) {
+  vec3 d = debugViewDisplay(view, t, n, uv);
+  return vec3(srgbToLinear(d.x), srgbToLinear(d.y), srgbToLinear(d.z));
 }
 
 // ---- display ---------------------------------------------------------------------------------------------

@@ -47,6 +47,14 @@ using mat4 = glm::mat4;
 #define DE_TINT_NONE 0u       // nothing: the paper's model, the reflection alone
 #define DE_TINT_BASECOLOR 1u  // the material's base colour, baseColorFactor x baseColorTexture
 
+// What shade.frag shows (--view; ShadingSettings::view): the shading, or what the kernel is handed at each pixel.
+#define DE_VIEW_SHADED 0u     // the diffused environment lookup
+#define DE_VIEW_ROUGHNESS 1u  // grey t (after the checker, the material texture and its transform)
+#define DE_VIEW_CONE 2u       // the cone's half-angle t pi/2 as the turbo colour map, 0 .. 90 degrees
+#define DE_VIEW_NORMAL 3u     // the shading normal after the normal map, 0.5 n + 0.5
+#define DE_VIEW_UV 4u         // TEXCOORD_0 (or the spherical fallback), fract(u), fract(v), 0
+#define DE_VIEW_COUNT 5u
+
 // Descriptor bindings (set 0: per frame; set 1: per material).
 #define DE_BINDING_FRAME 0
 #define DE_BINDING_ENV 1
@@ -68,6 +76,9 @@ using mat4 = glm::mat4;
 #define DE_SPEC_NORMAL_MAP 1  // bool: the draw's material has a normal map and normal maps are on
 #define DE_SPEC_TINT 2        // bool: --tint basecolor
 #define DE_SPEC_UV1 3         // bool: the draw has a second UV set (TEXCOORD_1, read by some texture of its material)
+#define DE_SPEC_VIEW 5        // DE_VIEW_*: the shading or a debug view (no estimator runs then)
+// ... of background.frag (DE_SPEC_METHOD too: the estimator of the blurred background).
+#define DE_SPEC_BACKGROUND_BLUR 4  // bool: --background-roughness T > 0, the kernel at T about the view ray
 // ... of present.frag (app/viewer/presenter.cpp), the same reason.
 #define DE_PRESENT_SPEC_STRETCH 0          // bool: the target is smaller than the swapchain (preview): bilinear
 #define DE_PRESENT_SPEC_ENCODE_SRGB 1      // bool: UNORM swapchain, the shader encodes sRGB
@@ -86,8 +97,9 @@ struct FrameParams {
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
   uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
-  vec4
-      envRotation;  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); zw: reserved
+  // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); z: the background's
+  // roughness T (--background-roughness; kernel.glsl shadeBackground); w: reserved
+  vec4 envRotation;
 };
 
 // The roughness pyramid's levels: uniform buffer at set 0, binding DE_BINDING_PYRAMID_RECTS. Level 0 is the

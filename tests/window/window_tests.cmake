@@ -25,3 +25,5 @@ diffenv_window_test(recipe recipe_test.sh 240)
 # The interaction benchmark's smoke test (--quick: a 3 s script at 320x180; never timed).
 diffenv_window_test(benchmark benchmark_test.sh 150)
 diffenv_window_test(kernel_views kernel_views_test.sh 240)
+# Look-dev: the blurred background, a debug view's recipe, --screenshot-scale.
+diffenv_window_test(lookdev lookdev_test.sh 300)
