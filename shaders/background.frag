@@ -21,6 +21,11 @@ layout(location = 0) out vec4 outColor;
 void main() {
   vec4 nearP = inNear, farP = inFar;
   vec3 dir = safeDirection(farP.xyz / farP.w - nearP.xyz / nearP.w, vec3(0.0, 0.0, -1.0));  // docs/numerics.md
+  if (kBlur && kMethod == DE_METHOD_PREFILTERED) {  // T's lookup pair; its levels found once per frame
+    vec3 b = envFromWorld(dir, frame.envRotation.xy);
+    outColor = vec4(pyramidPair(b, frame.flags.y & 0xFFFFu, frame.flags.y >> 16u, frame.envRotation.w), 1.0);
+    return;
+  }
   if (kBlur) {  // drawn only with the background on and T > 0 (renderer.cpp)
     uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
     outColor = vec4(shadeBackground(dir, frame.envRotation.z, kMethod, pixel, draw.frame.x, frame.sampling.x,

@@ -439,13 +439,15 @@ TEST(Shading, DebugViewsShowTheirValuesThroughTheirDisplay) {
   EXPECT_EQ(debugViewDisplay(DE_VIEW_ROUGHNESS, 0.3, n, uv), vec3(0.3));
   EXPECT_NEAR(glm::length(debugViewDisplay(DE_VIEW_NORMAL, 0.3, n, uv) - (0.5 * n + 0.5)), 0.0, 1e-15);
   EXPECT_NEAR(glm::length(debugViewDisplay(DE_VIEW_UV, 0.3, n, uv) - vec3(0.25, 0.625, 0.0)), 0.0, 1e-15);
-  // The cone view: the half-angle over 0 .. 90 degrees through turbo (dark blue at 0, dark red at 90 degrees,
-  // green-yellow in the middle), so t = 0.5 (45 degrees) is turbo(0.5).
+  // The cone view: the half-angle over 0 .. 90 degrees through turbo (dark at 0, blue, green-yellow in the
+  // middle, red, dark red at 90 degrees), so t = 0.5 (45 degrees) is turbo(0.5).
   EXPECT_EQ(debugViewDisplay(DE_VIEW_CONE, 0.5, n, uv), turboColor(0.5));
-  const vec3 lo = turboColor(0.0), mid = turboColor(0.5), hi = turboColor(1.0);
-  EXPECT_GT(lo.z, lo.x);
-  EXPECT_GT(hi.x, hi.z);
+  const vec3 lo = turboColor(0.0), blue = turboColor(0.15), mid = turboColor(0.5), hi = turboColor(1.0);
+  EXPECT_LT(lo.x + lo.y + lo.z, 0.5);
+  EXPECT_GT(blue.z, 2.0 * blue.x);
   EXPECT_GT(mid.y, 0.8);
+  EXPECT_GT(hi.x, 4.0 * hi.z);
+  EXPECT_LT(hi.x + hi.y + hi.z, 1.0);
   for (double x = 0.0; x <= 1.0; x += 0.01) {
     const vec3 c = turboColor(x);
     for (int k = 0; k < 3; ++k) EXPECT_TRUE(c[k] >= 0.0 && c[k] <= 1.0);

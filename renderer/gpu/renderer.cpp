@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
+#include "renderer/core/shading.h"
 #include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
 #include "renderer/vk/descriptors.h"
@@ -230,6 +232,24 @@ std::string pyramidReport(const Renderer& r) {
   return std::string(head) + "\npyramid levels: " + describeGpuPyramid(p);
 }
 
+namespace {
+
+// The blurred background's lookup pair with prefiltered: T is the same at every pixel, so kernel.glsl's
+// pyramidBracket and pyramidWeight are taken once here, on the level table the GPU reads (flags.y: k0 | k1 << 16;
+// the weight of k1).
+std::pair<uint32_t, float> backgroundLevels(const Renderer& r, float t) {
+  const auto* p = static_cast<const gpu::PyramidParams*>(r.pyramidUbo.mapped);
+  const uint32_t n = std::min(uint32_t(std::max(p->info.x, 1.0f)), uint32_t(DE_PYRAMID_MAX_LEVELS));
+  uint32_t k0 = 0;
+  for (uint32_t k = 1; k < n; ++k)
+    if (p->level[k].x <= t) k0 = k;
+  const uint32_t k1 = std::min(k0 + 1, n - 1);
+  const float w = float(shading::pyramidWeight(t, p->level[k0].x, p->level[k1].x));
+  return {k0 | (k1 << 16), w};
+}
+
+}  // namespace
+
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = std::min(in.shading.method, DE_METHOD_COUNT - 1);
   r.view = std::min(in.shading.view, DE_VIEW_COUNT - 1);
@@ -270,9 +290,10 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
   // Debug views show no background (black, alpha 0): what they show is the model's.
-  p.flags = glm::uvec4(s.background && shaded ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
-  p.envRotation =
-      glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), std::min(s.backgroundRoughness, 1.0f), 0.0f);
+  const float tb = std::min(s.backgroundRoughness, 1.0f);
+  const auto [levels, weight] = r.blurredBackground ? backgroundLevels(r, tb) : std::pair<uint32_t, float>{0u, 0.0f};
+  p.flags = glm::uvec4(s.background && shaded ? DE_FLAG_BACKGROUND : 0u, levels, r.target.width, r.target.height);
+  p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), tb, weight);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
 

@@ -424,13 +424,17 @@ uint pyramidBracket(real t) {
   return k0;
 }
 
+// Levels k0 and k1 of the pyramid at axis b, blended with weight w of k1: the lookup pair.
+vec3 pyramidPair(vec3 b, uint k0, uint k1, real w) {
+  vec2 uv = dirToLatLong(b);
+  return mix(pyramidSample(uv, k0), pyramidSample(uv, k1), w);
+}
+
 // The prefiltered kernel at axis b: the two levels around t, blended (bilinear lookups: one frame's estimate).
 vec3 pyramidLookup(vec3 b, real t) {
-  vec2 uv = dirToLatLong(b);
   uint k0 = pyramidBracket(t);
   uint k1 = min(k0 + 1u, pyramidLevels() - 1u);
-  real w = pyramidWeight(t, pyramidT(k0), pyramidT(k1));
-  return mix(pyramidSample(uv, k0), pyramidSample(uv, k1), w);
+  return pyramidPair(b, k0, k1, pyramidWeight(t, pyramidT(k0), pyramidT(k1)));
 }
 
 // The frame at a node direction bn next to the pixel's axis: f's tangents projected and orthonormalised
@@ -536,6 +540,8 @@ vec3 shadeDiffused(vec3 n, vec3 v, real t, uint method, uint pixel, uint frame, 
 // The background blurred by the same kernel (--background-roughness T > 0): with no surface there is no
 // normal, so the view ray v (unit, world space) plays r and is the cone's axis b itself (eq 3 with n = r):
 // the expectation over the cone of half-angle T pi/2 about v, by the same estimators.
+// With prefiltered, T is the same at every pixel, so its bracket in the pyramid is found once per frame by the
+// caller (renderer.cpp: backgroundLevels) and the pixel does the lookup pair alone (pyramidPair with k0, k1, w).
 vec3 shadeBackground(vec3 v, real t, uint method, uint pixel, uint frame, uint nRequested, real maxLum, real envW,
                      real envH, vec2 envRot) {
   return estimateAtAxis(envFromWorld(v, envRot), t, method, pixel, frame, nRequested, maxLum, envW, envH);

@@ -96,9 +96,11 @@ struct FrameParams {
   vec4 env;          // x: width, y: height of mip 0, z: mip levels, w: luminance clamp (0 = off)
   vec4 roughness;    // x: checker A, y: checker B, z: checker squares per UV unit, w: uniform t
   uvec4 sampling;    // x: samples per pixel, y: method (DE_METHOD_*), z: seed, w: roughness source
-  uvec4 flags;       // x: DE_FLAG_* bits, y: reserved, z: target width, w: target height
+  // x: DE_FLAG_* bits, y: the blurred background's pyramid levels k0 | k1 << 16 (prefiltered: T's bracket, found
+  // once per frame), z: target width, w: target height
+  uvec4 flags;
   // x: cos rho, y: sin rho of the environment rotation about +Y (kernel.glsl envFromWorld); z: the background's
-  // roughness T (--background-roughness; kernel.glsl shadeBackground); w: reserved
+  // roughness T (--background-roughness; kernel.glsl shadeBackground); w: the weight of level k1 of flags.y
   vec4 envRotation;
 };
 
