@@ -9,7 +9,7 @@ layout(push_constant) uniform DrawBlock { DrawParams draw; };
 // Fixed per pipeline (renderer/gpu/pipelines.h): the sharp background, or the blurred one with its estimator
 // (the side's, as the model's pixels), so a sharp background pays nothing for the kernel's code.
 layout(constant_id = DE_SPEC_METHOD) const uint kMethod = DE_METHOD_PAPER;
-layout(constant_id = DE_SPEC_BACKGROUND_BLUR) const bool kBlur = false;
+layout(constant_id = DE_SPEC_BACKGROUND_BLUR) const uint kBackground = DE_BACKGROUND_SHARP;
 
 #include "lookups.glsl"
 #include "kernel.glsl"
@@ -21,12 +21,17 @@ layout(location = 0) out vec4 outColor;
 void main() {
   vec4 nearP = inNear, farP = inFar;
   vec3 dir = safeDirection(farP.xyz / farP.w - nearP.xyz / nearP.w, vec3(0.0, 0.0, -1.0));  // docs/numerics.md
-  if (kBlur && kMethod == DE_METHOD_PREFILTERED) {  // T's lookup pair; its levels found once per frame
+  if (kBackground == DE_BACKGROUND_ONE_LEVEL) {  // T is a level of the pyramid: the pair's weight is 0
+    vec2 uv = dirToLatLong(envFromWorld(dir, frame.envRotation.xy));
+    outColor = vec4(pyramidSample(uv, frame.flags.y & 0xFFFFu), 1.0);
+    return;
+  }
+  if (kBackground == DE_BACKGROUND_BLURRED && kMethod == DE_METHOD_PREFILTERED) {  // T's pair, found once per frame
     vec3 b = envFromWorld(dir, frame.envRotation.xy);
     outColor = vec4(pyramidPair(b, frame.flags.y & 0xFFFFu, frame.flags.y >> 16u, frame.envRotation.w), 1.0);
     return;
   }
-  if (kBlur) {  // drawn only with the background on and T > 0 (renderer.cpp)
+  if (kBackground == DE_BACKGROUND_BLURRED) {  // drawn only with the background on and T > 0 (renderer.cpp)
     uint pixel = pixelSeed(uint(gl_FragCoord.x), uint(gl_FragCoord.y), frame.sampling.z);
     outColor = vec4(shadeBackground(dir, frame.envRotation.z, kMethod, pixel, draw.frame.x, frame.sampling.x,
                                     frame.env.w, frame.env.x, frame.env.y, frame.envRotation.xy),

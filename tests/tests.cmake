@@ -70,3 +70,4 @@ set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
 set_tests_properties(soak_window stability_gpu_mirror PROPERTIES COST 90)
 set_tests_properties(window_input stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
                      PROPERTIES COST 45)
+set_tests_properties(cli_background PROPERTIES COST 60)  # two 64x48 references of the blurred background

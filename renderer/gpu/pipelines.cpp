@@ -56,7 +56,7 @@ enum class Kind { Depth, Shade, Background };
 
 VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, bool doubleSided, VkShaderModule vert,
                         VkShaderModule frag, uint32_t method = 0, bool normalMapped = false, bool tint = false,
-                        bool uv1 = false, bool blur = false, uint32_t view = DE_VIEW_SHADED) {
+                        bool uv1 = false, uint32_t background = DE_BACKGROUND_SHARP, uint32_t view = DE_VIEW_SHADED) {
   GraphicsPipelineDesc d;
   d.layout = l.pipeline;
   d.renderPass = l.loadPass;  // compatible with clearPass
@@ -71,8 +71,8 @@ VkPipeline makePipeline(const VulkanContext& ctx, const Layouts& l, Kind kind, b
                                                {DE_SPEC_UV1, 12, 4},
                                                {DE_SPEC_VIEW, 16, 4}};
   VkSpecializationInfo spec{5, entries, sizeof(values), values};
-  // background.frag's: the estimator and the blur (the sharp background is the blur off).
-  const uint32_t backgroundValues[2] = {method, blur ? VK_TRUE : VK_FALSE};
+  // background.frag's: the estimator and DE_BACKGROUND_*.
+  const uint32_t backgroundValues[2] = {method, background};
   const VkSpecializationMapEntry backgroundEntries[2] = {{DE_SPEC_METHOD, 0, 4}, {DE_SPEC_BACKGROUND_BLUR, 4, 4}};
   VkSpecializationInfo backgroundSpec{2, backgroundEntries, sizeof(backgroundValues), backgroundValues};
   if (kind == Kind::Shade) d.fragmentConstants = &spec;
@@ -161,12 +161,13 @@ Pipelines createPipelines(const VulkanContext& ctx, const Layouts& layouts, cons
   return p;
 }
 
-VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method) {
-  method = std::min(method, DE_SHADE_PIPELINES - 1);
-  VkPipeline& slot = p.blurredBackground[method];
+VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
+                                     bool oneLevel) {
+  method = oneLevel ? DE_METHOD_PREFILTERED : std::min(method, DE_SHADE_PIPELINES - 1);
+  VkPipeline& slot = p.blurredBackground[oneLevel ? DE_SHADE_PIPELINES : method];
   if (!slot)
     slot = makePipeline(ctx, layouts, Kind::Background, false, p.backgroundVert, p.backgroundFrag, method, false, false,
-                        false, true);
+                        false, oneLevel ? DE_BACKGROUND_ONE_LEVEL : DE_BACKGROUND_BLURRED);
   return slot;
 }
 
@@ -176,7 +177,7 @@ VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipel
     VkPipeline& slot = p.view[view][(normalMapped ? 1 : 0) | (uv1 ? 4 : 0)][doubleSided ? 1 : 0];
     if (!slot)
       slot = makePipeline(ctx, layouts, Kind::Shade, doubleSided, p.sceneVert, p.shadeFrag, DE_METHOD_PAPER,
-                          normalMapped, false, uv1, false, view);
+                          normalMapped, false, uv1, DE_BACKGROUND_SHARP, view);
     return slot;
   }
   method = std::min(method, DE_SHADE_PIPELINES - 1);

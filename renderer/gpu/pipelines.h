@@ -48,8 +48,9 @@ struct Pipelines {
   VkPipeline shade[DE_SHADE_PIPELINES][8][2] = {};  // [method][variant][sided] EQUAL depth, blended into the mean
   VkPipeline view[DE_VIEW_COUNT][8][2] = {};        // [view][variant][sided]: a debug view (DE_SPEC_VIEW; [0] unused)
   VkPipeline background = VK_NULL_HANDLE;           // far plane, EQUAL depth, blended: the sharp environment
-  // The background blurred by the kernel (--background-roughness), per estimator; built on first use.
-  VkPipeline blurredBackground[DE_SHADE_PIPELINES] = {};
+  // The background blurred by the kernel (--background-roughness), per estimator, and [DE_SHADE_PIPELINES]: the
+  // prefiltered one in T's own level (DE_BACKGROUND_ONE_LEVEL); built on first use.
+  VkPipeline blurredBackground[DE_SHADE_PIPELINES + 1] = {};
   VkShaderModule sceneVert = VK_NULL_HANDLE, shadeFrag = VK_NULL_HANDLE;  // kept for the variants built later
   VkShaderModule backgroundVert = VK_NULL_HANDLE, backgroundFrag = VK_NULL_HANDLE;
 };
@@ -59,8 +60,10 @@ void destroyPipelines(const VulkanContext& ctx, Pipelines& p);
 // view (DE_VIEW_*) other than DE_VIEW_SHADED: that debug view's pipeline (no estimator: method and tint unused).
 VkPipeline shadePipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
                          bool normalMapped, bool tint, bool uv1, bool doubleSided, uint32_t view = DE_VIEW_SHADED);
-// The blurred background's pipeline for the estimator `method` (DE_METHOD_*), built on first use.
-VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method);
+// The blurred background's pipeline for the estimator `method` (DE_METHOD_*; oneLevel: prefiltered with T's own
+// level, one lookup), built on first use.
+VkPipeline blurredBackgroundPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, uint32_t method,
+                                     bool oneLevel = false);
 VkPipeline depthPipeline(const VulkanContext& ctx, const Layouts& layouts, Pipelines& p, bool normalMapped,
                          bool doubleSided);
 

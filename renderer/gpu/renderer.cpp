@@ -270,8 +270,8 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   r.blurredBackground = shaded && in.shading.background && in.shading.backgroundRoughness > 0.0f;
   uint32_t split = std::min(r.splitMethod, DE_METHOD_COUNT - 1);
   r.splitExact = false;
-  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED &&
-      shaded) {  // the split's right side asks for its levels too
+  // The split's right side asks for its levels too.
+  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED && shaded) {
     ShadingSettings pre = in.shading;
     pre.method = DE_METHOD_PREFILTERED;
     requestPyramid(r, pyramidNeedsFor(r, pre));
@@ -289,15 +289,20 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   const ShadingSettings& s = in.shading;
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
-  // Debug views show no background (black, alpha 0): what they show is the model's.
   const float tb = std::min(s.backgroundRoughness, 1.0f);
   const auto [levels, weight] = r.blurredBackground ? backgroundLevels(r, tb) : std::pair<uint32_t, float>{0u, 0.0f};
+  // Debug views show no background (black, alpha 0): what they show is the model's.
   p.flags = glm::uvec4(s.background && shaded ? DE_FLAG_BACKGROUND : 0u, levels, r.target.width, r.target.height);
   p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), tb, weight);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
 
 namespace {
+
+// The weight of the upper level of the blurred background's pair (FrameParams.envRotation.w, as written).
+float backgroundWeight(const Renderer& r) {
+  return static_cast<const gpu::FrameParams*>(r.frameUbo.mapped)->envRotation.w;
+}
 
 // The full-screen triangle at the far plane (depth EQUAL 1: where no surface was drawn); frame k for the
 // blurred background's samples.
@@ -358,7 +363,11 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart) {
         true, k);
     // A blurred background is shaded as the model's pixels of this side: the same estimator, samples and
     // frame weight.
-    if (r.blurredBackground) recordBackground(cmd, r, blurredBackgroundPipeline(ctx, r.layouts, r.pipelines, pipe), k);
+    if (r.blurredBackground) {
+      // Prefiltered with T's own level built (its weight in the pair is 0): one lookup in it.
+      const bool oneLevel = pipe == DE_METHOD_PREFILTERED && backgroundWeight(r) == 0.0f;
+      recordBackground(cmd, r, blurredBackgroundPipeline(ctx, r.layouts, r.pipelines, pipe, oneLevel), k);
+    }
   };
   const uint32_t splitX =
       r.splitAt < 0.0f ? r.target.width

@@ -37,15 +37,15 @@ p=$(echo "$r" | value psnr)
 { [ "$p" = inf ] || gt "$p" 40; } && pass "render --settings draws the normal view again ($r)" || fail "normal view again: $r"
 
 # --screenshot-scale 2: 2x the window, the same framing, the recipe says the larger size.
-viewer_shot scaled --size 96x64 --screenshot-scale 2 --samples 4 --frames 2 --screenshot "$OUT/scaled.png"
+viewer_shot scaled --size 96x64 --screenshot-scale 2 --method prefiltered --frames 1 --screenshot "$OUT/scaled.png"
 oiiotool --info "$OUT/scaled.png" | grep -q '192 x  128' && pass "--screenshot-scale 2: 192x128" ||
   fail "scaled size: $(oiiotool --info "$OUT/scaled.png" 2>&1)"
 "$DIFFENV" render --settings "$OUT/scaled.json" -o "$OUT/scaled-again.png" 2>"$OUT/sagain.err" || fail "render: $(cat "$OUT/sagain.err")"
 r=$("$DIFFENV" compare "$OUT/scaled.png" "$OUT/scaled-again.png")
 p=$(echo "$r" | value psnr)
 { [ "$p" = inf ] || gt "$p" 40; } && pass "render --settings of the scaled screenshot draws it again ($r)" || fail "scaled again: $r"
-viewer_shot unscaled --size 96x64 --samples 4 --frames 2 --screenshot "$OUT/unscaled.png"
+viewer_shot unscaled --size 96x64 --method prefiltered --frames 1 --screenshot "$OUT/unscaled.png"
 oiiotool "$OUT/scaled.png" --resize 96x64 -o "$OUT/scaled-down.png"
 p=$("$DIFFENV" compare "$OUT/scaled-down.png" "$OUT/unscaled.png" | value psnr)
-is_number "$p" && gt "$p" 25 && pass "same framing as the window ($p dB)" || fail "scaled framing: '$p' dB"
+is_number "$p" && gt "$p" 27 && pass "same framing as the window ($p dB)" || fail "scaled framing: '$p' dB"
 finish
