@@ -78,10 +78,10 @@ using mat4 = glm::mat4;
 #define DE_SPEC_UV1 3         // bool: the draw has a second UV set (TEXCOORD_1, read by some texture of its material)
 #define DE_SPEC_VIEW 5        // DE_VIEW_*: the shading or a debug view (no estimator runs then)
 // ... of background.frag (DE_SPEC_METHOD too: the estimator of the blurred background).
-#define DE_SPEC_BACKGROUND_BLUR 4  // DE_BACKGROUND_*: sharp, or the kernel at T about the view ray
-#define DE_BACKGROUND_SHARP 0u       // the environment along the view ray
-#define DE_BACKGROUND_BLURRED 1u     // --background-roughness T > 0 through the estimator (DE_SPEC_METHOD)
-#define DE_BACKGROUND_ONE_LEVEL 2u   // ... prefiltered with T's own level built: one lookup in it (weight 0)
+#define DE_SPEC_BACKGROUND_BLUR 4   // DE_BACKGROUND_*: sharp, or the kernel at T about the view ray
+#define DE_BACKGROUND_SHARP 0u      // the environment along the view ray
+#define DE_BACKGROUND_BLURRED 1u    // --background-roughness T > 0 through the estimator (DE_SPEC_METHOD)
+#define DE_BACKGROUND_ONE_LEVEL 2u  // ... prefiltered with T's own level built: one lookup in it (weight 0)
 // ... of present.frag (app/viewer/presenter.cpp), the same reason.
 #define DE_PRESENT_SPEC_STRETCH 0          // bool: the target is smaller than the swapchain (preview): bilinear
 #define DE_PRESENT_SPEC_ENCODE_SRGB 1      // bool: UNORM swapchain, the shader encodes sRGB
