@@ -18,6 +18,11 @@ endfunction()
 diffenv_cli_test(cli_usage usage_test.sh "cli")
 diffenv_cli_test(cli_render render_test.sh "cli;gpu")
 diffenv_cli_test(cli_compare compare_test.sh "cli;gpu")
+# Look-dev: the background blurred by the kernel (--background-roughness).
+diffenv_cli_test(cli_background background_test.sh "cli;gpu;accuracy")
+# Look-dev: the debug views (--view) and captures larger than the window (--scale).
+diffenv_cli_test(cli_views views_test.sh "cli;gpu")
+diffenv_cli_test(cli_scale scale_test.sh "cli;gpu")
 diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
 # The reference covers exactly the pixels the rasteriser covers (alpha masks of render and reference).
 diffenv_cli_test(coverage coverage_test.sh "gpu;accuracy")
@@ -78,3 +83,4 @@ set_tests_properties(soak_window stability_gpu_mirror window_watch PROPERTIES CO
 set_tests_properties(window_input window_cameras stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
                      PROPERTIES COST 45)
 set_tests_properties(coverage PROPERTIES COST 95)
+set_tests_properties(cli_background PROPERTIES COST 60)  # two 64x48 references of the blurred background

@@ -58,6 +58,7 @@ struct ViewerSettings {
   std::optional<int> cameraIndex;              // the model's own camera N (glTF cameras) instead of the orbit's
   // Ctrl+1..9 in the viewer: views kept per model (its path as `model` holds it), slot 1..9 -> the exact camera.
   std::map<std::string, std::map<int, OrbitCamera>> bookmarks;
+  int screenshotScale = 1;  // a screenshot is this many times the window's size per side (same framing)
 };
 
 // $XDG_CONFIG_HOME/diffenv/viewer.json, else ~/.config/diffenv/viewer.json ("" if neither is known).

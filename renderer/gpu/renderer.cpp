@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
+#include "renderer/core/shading.h"
 #include "renderer/gpu/readback.h"
 #include "renderer/vk/check.h"
 #include "renderer/vk/descriptors.h"
@@ -275,11 +277,31 @@ std::string pyramidReport(const Renderer& r) {
   return out;
 }
 
+namespace {
+
+// The blurred background's lookup pair with prefiltered: T is the same at every pixel, so kernel.glsl's
+// pyramidBracket and pyramidWeight are taken once here, on the level table the GPU reads (flags.y: k0 | k1 << 16;
+// the weight of k1).
+std::pair<uint32_t, float> backgroundLevels(const Renderer& r, float t) {
+  const auto* p = static_cast<const gpu::PyramidParams*>(r.pyramidUbo.mapped);
+  const uint32_t n = std::min(uint32_t(std::max(p->info.x, 1.0f)), uint32_t(DE_PYRAMID_MAX_LEVELS));
+  uint32_t k0 = 0;
+  for (uint32_t k = 1; k < n; ++k)
+    if (p->level[k].x <= t) k0 = k;
+  const uint32_t k1 = std::min(k0 + 1, n - 1);
+  const float w = float(shading::pyramidWeight(t, p->level[k0].x, p->level[k1].x));
+  return {k0 | (k1 << 16), w};
+}
+
+}  // namespace
+
 void updateFrameParams(Renderer& r, const FrameInputs& in) {
   uint32_t method = std::min(in.shading.method, DE_METHOD_COUNT - 1);
   r.askedMethod = method;
+  r.view = std::min(in.shading.view, DE_VIEW_COUNT - 1);
+  const bool shaded = r.view == DE_VIEW_SHADED;  // a debug view runs no estimator: it needs no pyramid
   r.pyramidExact = false;
-  if (method == DE_METHOD_PREFILTERED) {
+  if (method == DE_METHOD_PREFILTERED && shaded) {
     if (r.pyramidFollowsFrames) requestPrefiltered(r, in.shading);
     r.pyramidExact = prefilteredExact(r, in.shading);
     // Not every level built yet: the neighbouring levels if they bracket every t shown, else filtered.
@@ -289,9 +311,11 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   r.samples = std::max(1u, in.shading.samples);
   r.normalMaps = in.shading.normalMaps;
   r.tint = in.shading.tint == DE_TINT_BASECOLOR;
+  r.blurredBackground = shaded && in.shading.background && in.shading.backgroundRoughness > 0.0f;
   uint32_t split = std::min(r.splitMethod, DE_METHOD_COUNT - 1);
   r.splitExact = false;
-  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED) {  // the split's right side asks for its levels too
+  // The split's right side asks for its levels too.
+  if (r.splitAt >= 0.0f && split == DE_METHOD_PREFILTERED && shaded) {
     if (r.pyramidFollowsFrames) requestPrefiltered(r, in.shading);
     r.splitExact = prefilteredExact(r, in.shading);
     if (!r.splitExact && !gpuPyramidUsable(r.pyramid)) split = DE_METHOD_FILTERED;
@@ -309,10 +333,33 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
   const ShadingSettings& s = in.shading;
   p.roughness = glm::vec4(s.checkerA, s.checkerB, s.checkerScale, s.uniformRoughness);
   p.sampling = glm::uvec4(std::max(1u, s.samples), method, s.seed, uint32_t(s.roughnessMode));
-  p.flags = glm::uvec4(s.background ? DE_FLAG_BACKGROUND : 0u, 0u, r.target.width, r.target.height);
-  p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), 0.0f, 0.0f);
+  const float tb = std::min(s.backgroundRoughness, 1.0f);
+  const auto [levels, weight] = r.blurredBackground ? backgroundLevels(r, tb) : std::pair<uint32_t, float>{0u, 0.0f};
+  // Debug views show no background (black, alpha 0): what they show is the model's.
+  p.flags = glm::uvec4(s.background && shaded ? DE_FLAG_BACKGROUND : 0u, levels, r.target.width, r.target.height);
+  p.envRotation = glm::vec4(glm::vec2(envRotationCosSin(s.envRotationDeg)), tb, weight);
   std::memcpy(r.frameUbo.mapped, &p, sizeof(p));
 }
+
+namespace {
+
+// The weight of the upper level of the blurred background's pair (FrameParams.envRotation.w, as written).
+float backgroundWeight(const Renderer& r) {
+  return static_cast<const gpu::FrameParams*>(r.frameUbo.mapped)->envRotation.w;
+}
+
+// The full-screen triangle at the far plane (depth EQUAL 1: where no surface was drawn); frame k for the
+// blurred background's samples.
+void recordBackground(VkCommandBuffer cmd, const Renderer& r, VkPipeline pipeline, uint32_t k) {
+  gpu::DrawParams dp{};
+  dp.frame = glm::uvec4(k, 0u, 0u, 0u);
+  vkCmdPushConstants(cmd, r.layouts.pipeline, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(dp),
+                     &dp);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+  vkCmdDraw(cmd, 3, 1, 0, 0);
+}
+
+}  // namespace
 
 void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart, uint32_t rowBegin, uint32_t rowEnd) {
   if (restart) r.accumulated = 0;
@@ -358,9 +405,16 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart, uint32_t rowBeg
     recordDraws(
         cmd, r.scene, r.layouts.pipeline, r.normalMaps,
         [&](bool nm, bool uv1, bool sided) {
-          return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, uv1, sided);
+          return shadePipeline(ctx, r.layouts, r.pipelines, pipe, nm, r.tint, uv1, sided, r.view);
         },
         true, k);
+    // A blurred background is shaded as the model's pixels of this side: the same estimator, samples and
+    // frame weight.
+    if (r.blurredBackground) {
+      // Prefiltered with T's own level built (its weight in the pair is 0): one lookup in it.
+      const bool oneLevel = pipe == DE_METHOD_PREFILTERED && backgroundWeight(r) == 0.0f;
+      recordBackground(cmd, r, blurredBackgroundPipeline(ctx, r.layouts, r.pipelines, pipe, oneLevel), k);
+    }
   };
   const uint32_t splitX =
       r.splitAt < 0.0f ? r.target.width
@@ -376,12 +430,12 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, bool restart, uint32_t rowBeg
     shadeSide(r.splitShading, r.splitExact);
   }
   vkCmdSetScissor(cmd, 0, 1, &band);
-  // The background: weight 1/(k + 1), as a plain estimator's.
-  const float wb = k == 0 ? 1.0f : float(1.0 / (double(k) + 1.0));
-  const float background[4] = {wb, wb, wb, wb};
-  vkCmdSetBlendConstants(cmd, background);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.pipelines.background);
-  vkCmdDraw(cmd, 3, 1, 0, 0);
+  if (!r.blurredBackground) {  // the sharp background: weight 1/(k + 1), as a plain estimator's
+    const float wb = k == 0 ? 1.0f : float(1.0 / (double(k) + 1.0));
+    const float background[4] = {wb, wb, wb, wb};
+    vkCmdSetBlendConstants(cmd, background);
+    recordBackground(cmd, r, r.pipelines.background, k);
+  }
   vkCmdEndRenderPass(cmd);
   if (last) r.accumulated = k + 1;
 }

@@ -27,3 +27,5 @@ diffenv_window_test(benchmark benchmark_test.sh 150)
 diffenv_window_test(kernel_views kernel_views_test.sh 240)
 diffenv_window_test(watch watch_test.sh 300)
 diffenv_window_test(cameras cameras_test.sh 240)
+# Look-dev: the blurred background, a debug view's recipe, --screenshot-scale.
+diffenv_window_test(lookdev lookdev_test.sh 300)
