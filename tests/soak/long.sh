@@ -77,7 +77,8 @@ open() {  # model|env PATH: up to 3 tries (a key dropped under load gives a refu
   for _ in 1 2 3; do
     ensure_panel  # the fields' rows follow the panel's header (the "saved FILE" line above it moves it)
     if [ "$1" = model ]; then open_path 150 $((85 + PANEL_DY)) "$2"; else open_path 150 $((125 + PANEL_DY)) "$2"; fi
-    for _ in $(seq 1 600); do case "$(title)" in *"$want"*) return 0 ;; esac; sleep 0.1; done
+    local until=$(($(date +%s) + 60))  # by the clock: under load one title look-up takes about a second
+    while [ "$(date +%s)" -lt "$until" ]; do case "$(title)" in *"$want"*) return 0 ;; esac; sleep 0.2; done
     RETRIES=$((RETRIES + 1))
   done
   return 1
@@ -85,7 +86,8 @@ open() {  # model|env PATH: up to 3 tries (a key dropped under load gives a refu
 screenshot() {  # P, then wait for the file (60 s); removed again (the disk stays flat too; names never repeat)
   rm -f "$OUT"/diffenv-*
   xdotool mousemove --window "$WID" "$OX" "$OY" keydown p sleep 0.4 keyup p  # not held long: it repeats
-  for _ in $(seq 1 600); do ls "$OUT"/diffenv-*.json >/dev/null 2>&1 && break; sleep 0.1; done
+  local until=$(($(date +%s) + 60))
+  while [ "$(date +%s)" -lt "$until" ]; do ls "$OUT"/diffenv-*.json >/dev/null 2>&1 && break; sleep 0.2; done
   ls "$OUT"/diffenv-*.json >/dev/null 2>&1 || return 1
   SHOTS=$((SHOTS + 1))
   sleep 0.5
