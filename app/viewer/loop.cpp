@@ -523,9 +523,11 @@ void decideWait(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool rend
   const bool pendingShot = !s.options->screenshot.empty() && !s.flagShotDone;
   const bool loading = busy(s.loaders, true) || busy(s.loaders, false);
   const bool wasResting = loop.resting;
-  // A driven viewer (--demo) never rests: its script and its text over the image move on by the clock.
+  // A driven viewer (--demo) never rests: its script and its text over the image move on by the clock. Nor
+  // does one whose last frame is the budget's preview for motion: the still frame at the user's settings
+  // comes first (a preview mean of K frames would otherwise count as done).
   loop.resting = !more && !pendingShot && !loading && !uiRecent(s, now) && now >= s.redrawUntil &&
-                 !s.settings.views.errorView && !s.driver;
+                 !s.settings.views.errorView && !s.driver && !p.choice.interactive;
   if (loop.resting && !wasResting) loop.restedAt = now;
 }
 
@@ -582,7 +584,7 @@ void waitForEvents(ViewerSession& s, FrameLoop& loop, double now) {
 // shading or display (the benchmark's script sets them directly), a restarted mean (a load, a reload, a
 // new pyramid level), a screenshot, a redraw asked for (a message on the panel).
 bool restingStill(const ViewerSession& s, const FrameLoop& loop, const WindowInput& input, double now) {
-  if (!loop.resting || input.any() || input.dragging) return false;
+  if (!loop.resting || input.any() || input.dragging || (loop.drawn && loop.drawn->interactive)) return false;
   if (s.window.lastEvent > loop.restedAt || now < s.redrawUntil || s.wantPng || s.wantExr) return false;
   if (s.renderer.accumulated == 0 || !s.shown || s.presenter.stale) return false;
   if (!loop.key || !sameInputs(fullInputs(s, s.presenter.swapchain.extent), *loop.key)) return false;

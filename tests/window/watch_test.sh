@@ -53,6 +53,9 @@ if start_viewer watch --settings "$OUT/viewer.json" --size 800x600 --frames 2 --
   if wait_count watch "reloaded environment" 1 20; then
     pass "touched environment: reloaded $(latency watch environment)"
   else fail "environment not reloaded: $(tail -2 "$OUT/watch.err")"; fi
+  # The view after the environment's reload: its running mean restarted and rested again (where the still view
+  # rests depends on its convergence test, so the image to keep is this one, not the one before the reload).
+  stable envback
 
   printf 'glTF\002\000\000\000half-written' >"$OUT/broken.glb"
   replace "$OUT/broken.glb"
@@ -61,7 +64,7 @@ if start_viewer watch --settings "$OUT/viewer.json" --size 800x600 --frames 2 --
   stable broken
   red=$(count_of "$OUT/broken.png" $RED_TEXT 10 0 0 420 600)
   gt "$red" 30 && pass "the panel shows the error" || fail "no error in the panel ($red)"
-  d=$(diff_of "$OUT/box.png" "$OUT/broken.png" "${VIEW[@]}")
+  d=$(diff_of "$OUT/envback.png" "$OUT/broken.png" "${VIEW[@]}")
   [ "$d" = "0.000" ] && pass "the previous model stays" || fail "view changed after a broken file ($d)"
   alive || fail "died on a broken file"
 
