@@ -63,6 +63,7 @@ struct Grab {
 struct Rest {
   double start = -1.0;  // the phase began (the estimator switched)
   double convergedAt = -1.0;
+  double measureAt = -1.0;  // converged and the pyramid's worker done: the 5 s measured from here
   uint32_t frames = 0, spp = 0;
   double cpuStart = 0.0;  // process CPU seconds when the measurement began
   uint32_t presentedAtStart = 0;
@@ -298,12 +299,17 @@ void watchRest(InteractionBench& b, ViewerSession& s, double now) {
     r.convergedAt = now;
     r.frames = s.still.frames;
     r.spp = s.still.frames * std::max(1u, s.settings.shading.samples);
+  }
+  // The measurement starts once the levels of every t are built too: until then the worker's CPU and the
+  // uploads of its levels (each restarts the mean) are work the viewer was asked for, not a failure to rest.
+  if (r.convergedAt >= 0.0 && r.measureAt < 0.0 && (!pyramidBusy(s.renderer) || now - r.start > cap)) {
+    r.measureAt = now;
     r.cpuStart = processCpuSeconds();
     r.presentedAtStart = b.scriptPresented;
   }
   if (r.convergedAt < 0.0 && now - r.start > cap) r.done = true;  // never converged: no measurement
-  if (r.convergedAt >= 0.0 && now - r.convergedAt >= b.script[b.phase].seconds) {
-    r.cpuPercent = 100.0 * (processCpuSeconds() - r.cpuStart) / (now - r.convergedAt);
+  if (r.measureAt >= 0.0 && now - r.measureAt >= b.script[b.phase].seconds) {
+    r.cpuPercent = 100.0 * (processCpuSeconds() - r.cpuStart) / (now - r.measureAt);
     r.framesDrawn = b.scriptPresented - r.presentedAtStart;
     r.done = true;
   }
@@ -355,8 +361,8 @@ double benchNextEvent(const InteractionBench& b, double now) {
     const double u = std::fmod(inPhase, cycleS);
     next = u < b.grab.stillS ? b.grab.stillS - u : 0.0;
   }
-  if (std::string(b.script[b.phase].name) == "rest" && b.rest.convergedAt >= 0.0)
-    next = b.rest.convergedAt + b.script[b.phase].seconds - now;
+  if (std::string(b.script[b.phase].name) == "rest" && b.rest.measureAt >= 0.0)
+    next = b.rest.measureAt + b.script[b.phase].seconds - now;
   return std::clamp(next, 0.0, 1.0);
 }
 

@@ -584,7 +584,7 @@ void waitForEvents(ViewerSession& s, FrameLoop& loop, double now) {
 // shading or display (the benchmark's script sets them directly), a restarted mean (a load, a reload, a
 // new pyramid level), a screenshot, a redraw asked for (a message on the panel).
 bool restingStill(const ViewerSession& s, const FrameLoop& loop, const WindowInput& input, double now) {
-  if (!loop.resting || input.any() || input.dragging || (loop.drawn && loop.drawn->interactive)) return false;
+  if (!loop.resting || input.any() || input.dragging) return false;
   if (s.window.lastEvent > loop.restedAt || now < s.redrawUntil || s.wantPng || s.wantExr) return false;
   if (s.renderer.accumulated == 0 || !s.shown || s.presenter.stale) return false;
   if (!loop.key || !sameInputs(fullInputs(s, s.presenter.swapchain.extent), *loop.key)) return false;

@@ -55,7 +55,8 @@ assert s["device"], "no device"
 assert s["mirror_ms"] > 0, "no mirror frame time"
 for p in allp:
     ph = s["phases"][p]
-    assert ph["frames"] > 0 and 0 < ph["p50_ms"] <= ph["p95_ms"], (p, ph)
+    # The rest phase's frames are those drawn in its measurement after converging: 0 is the goal.
+    assert (ph["frames"] > 0 or p == "rest") and 0 < ph["p50_ms"] <= ph["p95_ms"], (p, ph)
     assert 0 < ph["scale_p50"] <= 1, (p, ph)
 for p in ("orbit", "slider"):
     ph = s["phases"][p]
