@@ -2,39 +2,31 @@
 // once it holds still, once; a running load defers it; a vanished file is a change too.
 #include "app/viewer/watch.h"
 
-#include <unistd.h>
-
 #include <filesystem>
-#include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "renderer/core/test_files.h"
 
 namespace diffenv {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path dir = fs::temp_directory_path() / ("diffenv-watch-test-" + std::to_string(::getpid()));
-  TempDir() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(dir / name, std::ios::binary) << text;
-    return (dir / name).string();
-  }
-};
+// Writes `text` to `name` in the folder and returns its path (what a test watches).
+std::string write(const TempDir& t, const std::string& name, const std::string& text) {
+  writeBytes(t.file(name), text);
+  return t.file(name);
+}
 
 TEST(FileWatch, ReportsAChangeOnceItHoldsStill) {
-  TempDir t;
-  const std::string a = t.write("a.gltf", "{}"), b = t.write("a.bin", "1234");
+  TempDir t("diffenv-watch-test");
+  const std::string a = write(t, "a.gltf", "{}"), b = write(t, "a.bin", "1234");
   FileWatch w;
   setWatchedFiles(w, {a, b, a});
   ASSERT_EQ(w.files.size(), 2u);  // duplicates once
   EXPECT_TRUE(pollFileWatch(w, 1.0, true).changed.empty());
-  t.write("a.bin", "12345");
+  write(t, "a.bin", "12345");
   WatchEvent e = pollFileWatch(w, 1.01, true);  // polled less than kWatchPollS ago: not even looked at
   EXPECT_FALSE(e.waiting);
   e = pollFileWatch(w, 1.1, true);  // seen, not settled
@@ -48,25 +40,25 @@ TEST(FileWatch, ReportsAChangeOnceItHoldsStill) {
 }
 
 TEST(FileWatch, AFileStillBeingWrittenWaits) {
-  TempDir t;
-  const std::string a = t.write("a.glb", "x");
+  TempDir t("diffenv-watch-test");
+  const std::string a = write(t, "a.glb", "x");
   FileWatch w;
   setWatchedFiles(w, {a});
-  t.write("a.glb", "xy");
+  write(t, "a.glb", "xy");
   EXPECT_TRUE(pollFileWatch(w, 1.0, true).waiting);
-  t.write("a.glb", "xyz");  // it grew again: the clock starts over
+  write(t, "a.glb", "xyz");  // it grew again: the clock starts over
   EXPECT_TRUE(pollFileWatch(w, 1.1, true).changed.empty());
   EXPECT_TRUE(pollFileWatch(w, 1.2, true).changed.empty());
   EXPECT_EQ(pollFileWatch(w, 1.1 + kWatchSettleS + 0.01, true).changed.size(), 1u);
 }
 
 TEST(FileWatch, FollowsAReplacementByRenameAndAVanishedFile) {
-  TempDir t;
-  const std::string a = t.write("env.hdr", "same bytes");
+  TempDir t("diffenv-watch-test");
+  const std::string a = write(t, "env.hdr", "same bytes");
   FileWatch w;
   setWatchedFiles(w, {a});
   const FileStamp before = stampOf(a);
-  const std::string tmp = t.write("env.hdr.tmp", "same bytes");  // same size, maybe the same mtime: a new inode
+  const std::string tmp = write(t, "env.hdr.tmp", "same bytes");  // same size, maybe the same mtime: a new inode
   fs::last_write_time(tmp, fs::last_write_time(a));
   fs::rename(tmp, a);
   EXPECT_NE(stampOf(a).inode, before.inode);
@@ -77,27 +69,27 @@ TEST(FileWatch, FollowsAReplacementByRenameAndAVanishedFile) {
   const WatchEvent gone = pollFileWatch(w, 4.0, true);
   ASSERT_EQ(gone.changed.size(), 1u);
   EXPECT_EQ(gone.changedAtNs, 0);
-  t.write("env.hdr", "back");
+  write(t, "env.hdr", "back");
   pollFileWatch(w, 5.0, true);
   EXPECT_EQ(pollFileWatch(w, 6.0, true).changed.size(), 1u);
 }
 
 TEST(FileWatch, ARunningLoadDefersTheReportAndNewPathsStartUnchanged) {
-  TempDir t;
-  const std::string a = t.write("a.gltf", "{}");
+  TempDir t("diffenv-watch-test");
+  const std::string a = write(t, "a.gltf", "{}");
   FileWatch w;
   setWatchedFiles(w, {a});
-  t.write("a.gltf", "{ }");
+  write(t, "a.gltf", "{ }");
   pollFileWatch(w, 1.0, false);
   WatchEvent e = pollFileWatch(w, 2.0, false);
   EXPECT_TRUE(e.changed.empty());
   EXPECT_TRUE(e.waiting);
-  const std::string tex = t.write("tex.png", "png");
+  const std::string tex = write(t, "tex.png", "png");
   setWatchedFiles(w, {a, tex});  // a reload read a new texture: a keeps its pending change
   e = pollFileWatch(w, 3.0, true);
   ASSERT_EQ(e.changed.size(), 1u);
   EXPECT_EQ(e.changed[0], a);
-  EXPECT_FALSE(stampOf((t.dir / "missing").string()).exists);
+  EXPECT_FALSE(stampOf(t.file("missing")).exists);
 }
 
 }  // namespace
