@@ -20,18 +20,55 @@ clean() {
   else pass "$name: finite, min $min"; fi
 }
 
-# gpu NAME ARGS...: diffenv render ARGS to $OUT/NAME.exr (float), exit 0, clean.
+# Every oiiotool or diffenv process costs ~0.45 s of CPU before it reads a pixel (the dynamic linker binds
+# OIIO's ~270 libraries): so the images gpu and cpu write are checked by clean in batches (clean_pending,
+# one oiiotool for all), and within takes its numbers from one oiiotool besides diffenv compare.
+PENDING=()
+
+# clean_pending: clean on every image gpu/cpu wrote since the last call, with one `oiiotool --stats`.
+clean_pending() {
+  [ ${#PENDING[@]} -eq 0 ] && return
+  local files=() e s
+  for e in "${PENDING[@]}"; do files+=("${e#*|}"); done
+  # One "nan inf min" line per image, in order (same sums as clean); a header line starts each image.
+  s=$(oiiotool --stats "${files[@]}" 2>&1 | awk '
+    /^[^ ]/ { if (n) print nan + 0, inf + 0, m; n++; nan = 0; inf = 0; m = 1e30; next }
+    /NanCount/ { for (i = 3; i <= NF; i++) nan += $i }
+    /InfCount/ { for (i = 3; i <= NF; i++) inf += $i }
+    /Stats Min/ { for (i = 3; i <= NF; i++) if ($i ~ /^-?[0-9.]/ && $i + 0 < m) m = $i + 0 }
+    END { if (n) print nan + 0, inf + 0, m }')
+  local -a lines
+  mapfile -t lines <<<"$s"
+  if [ "${#lines[@]}" -ne "${#PENDING[@]}" ] || grep -qv '^[0-9]* [0-9]* -\?[0-9.eE+-]*$' <<<"$s"; then
+    for e in "${PENDING[@]}"; do clean "${e%%|*}" "${e#*|}"; done  # unreadable somewhere: one by one, named
+  else
+    local k nan inf min
+    for k in "${!PENDING[@]}"; do
+      read -r nan inf min <<<"${lines[$k]}"
+      e=${PENDING[$k]}
+      if [ "$nan" != 0 ] || [ "$inf" != 0 ]; then fail "${e%%|*}: $nan NaN, $inf Inf values"
+      elif awk -v m="$min" 'BEGIN { exit !(m < 0) }'; then fail "${e%%|*}: negative value $min"
+      else pass "${e%%|*}: finite, min $min"; fi
+    done
+  fi
+  PENDING=()
+}
+# finish: the pending cleans first.
+eval "lib_$(declare -f finish)"
+finish() { clean_pending; lib_finish; }
+
+# gpu NAME ARGS...: diffenv render ARGS to $OUT/NAME.exr (float), exit 0, clean (in clean_pending).
 gpu() {
   local name=$1; shift
   expect_ok "$name" "$DIFFENV" render "$@" --exr-float -o "$OUT/$name.exr"
-  [ -f "$OUT/$name.exr" ] && clean "$name" "$OUT/$name.exr"
+  [ -f "$OUT/$name.exr" ] && PENDING+=("$name|$OUT/$name.exr")
 }
 
-# cpu NAME ARGS...: diffenv reference ARGS to $OUT/NAME.exr (float), exit 0, clean.
+# cpu NAME ARGS...: diffenv reference ARGS to $OUT/NAME.exr (float), exit 0, clean (in clean_pending).
 cpu() {
   local name=$1; shift
   expect_ok "$name" "$DIFFENV" reference "$@" --exr-float -o "$OUT/$name.exr"
-  [ -f "$OUT/$name.exr" ] && clean "$name" "$OUT/$name.exr"
+  [ -f "$OUT/$name.exr" ] && PENDING+=("$name|$OUT/$name.exr")
 }
 
 # mean FILE: mean of the R, G, B means.
@@ -45,13 +82,12 @@ maxerr() {
 
 # relrms A B: RMS over pixels and channels of |A - B| / (|B| + mean(B)): relative where B is bright (a
 # sun is judged against itself), absolute against the image's mean level where B is dark or black.
+# One oiiotool: mean(B) is the mean of B's R+G+B (IMG[2], the image below the two on top when --addc runs);
+# the squares are scaled by 1e12 before --printstats, which prints 6 decimals.
+relrms_of() { awk '/Stats Avg/ { v = sprintf("%.2e", sqrt(($3 + $4 + $5) / 3e12)) } END { print (v == "" ? "nan" : v) }'; }
 relrms() {
-  local m
-  m=$(mean "$2")
-  # (scaled by 1e12 before --stats, which prints 6 decimals)
-  oiiotool "$1" --ch R,G,B "$2" --ch R,G,B --sub --abs "$2" --ch R,G,B --abs --addc "$m" --div --dup --mul \
-    --mulc 1e12 -d float -o "$OUT/.relrms.exr" 2>/dev/null || { echo nan; return; }
-  oiiotool --stats "$OUT/.relrms.exr" | awk '/Stats Avg/ { printf "%.2e", sqrt(($3 + $4 + $5) / 3e12) }'
+  oiiotool "$2" --ch R,G,B --chsum:weight=1,1,1 "$1" --ch R,G,B "$2" --ch R,G,B --sub --abs "$2" --ch R,G,B --abs \
+    --addc "{IMG[2].AVGCOLOR/3}" --div --dup --mul --mulc 1e12 --printstats 2>/dev/null | relrms_of
 }
 
 # within NAME A B MIN_PSNR MAX_REL: PSNR (tone-mapped, diffenv compare) >= MIN_PSNR and relrms <= MAX_REL.
@@ -59,10 +95,16 @@ relrms() {
 within() {
   local name=$1 a=$2 b=$3 minp=$4 maxrel=$5
   local line p rel
+  clean_pending
   line=$("$DIFFENV" compare "$a" "$b") || { fail "$name: compare failed"; return; }
   p=$(echo "$line" | sed -n 's/.*psnr=\([^ ]*\).*/\1/p')
-  rel=$(relrms "$a" "$b")
-  note "$name: psnr $p dB, rel.rms $rel (max |diff| $(maxerr "$a" "$b"))"
+  # maxerr's --diff and relrms in one oiiotool (--diff leaves both images on the stack).
+  local s m
+  s=$(oiiotool "$a" "$b" --diff "$b" --ch R,G,B --chsum:weight=1,1,1 "$a" --ch R,G,B "$b" --ch R,G,B --sub --abs \
+    "$b" --ch R,G,B --abs --addc "{IMG[2].AVGCOLOR/3}" --div --dup --mul --mulc 1e12 --printstats 2>&1)
+  m=$(echo "$s" | sed -n 's/.*Max error *= *\([0-9.eE+-]*\).*/\1/p' | head -1)
+  rel=$(echo "$s" | relrms_of)
+  note "$name: psnr $p dB, rel.rms $rel (max |diff| ${m:-0})"
   if ! at_least "$p" "$minp"; then fail "$name: PSNR $p < $minp dB"
   elif ! awk -v a="$rel" -v b="$maxrel" 'BEGIN { exit !(a <= b) }'; then fail "$name: rel.rms $rel > $maxrel"
   else pass "$name: within $minp dB / $maxrel"; fi
