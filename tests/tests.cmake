@@ -23,7 +23,7 @@ diffenv_cli_test(cli_background background_test.sh "cli;gpu;accuracy")
 # Look-dev: the debug views (--view) and captures larger than the window (--scale).
 diffenv_cli_test(cli_views views_test.sh "cli;gpu")
 diffenv_cli_test(cli_scale scale_test.sh "cli;gpu")
-diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy" SERIAL)
+diffenv_cli_test(gpu_vs_reference gpu_vs_reference_test.sh "gpu;accuracy")
 # The reference covers exactly the pixels the rasteriser covers (alpha masks of render and reference).
 diffenv_cli_test(coverage coverage_test.sh "gpu;accuracy")
 diffenv_cli_test(real_assets real_assets_test.sh "gpu;assets")
@@ -40,7 +40,7 @@ target_link_libraries(make_test_gltf PRIVATE diffenv_io)
 diffenv_cli_test(compat compat_test.sh "cli;gpu")
 
 include(${CMAKE_SOURCE_DIR}/tests/window/window_tests.cmake OPTIONAL)
-diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy" SERIAL)
+diffenv_cli_test(estimators estimators_test.sh "gpu;accuracy")
 diffenv_cli_test(bench_quick bench_test.sh "bench;gpu")
 
 # The sanitizer stages' end-to-end runs (tests/run: asan, tsan), only in a sanitizer build: the command-line

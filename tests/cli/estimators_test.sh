@@ -4,6 +4,7 @@
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=600
 S=128x128
+declare -A P64  # each method's PSNR at 64 spp, for the stratified/paper comparison (no second compare)
 
 expect_ok reference "$DIFFENV" reference --size $S -o "$OUT/ref.exr"
 
@@ -15,6 +16,7 @@ for m in paper stratified filtered; do
     echo "$m $spp spp: $p dB"
     at_least "$p" "$prev" || fail "$m: $spp spp ($p dB) is not better than fewer samples ($prev dB)"
     prev=$p
+    P64[$m]=$p
   done
   # Accumulation: 64 spp x 32 frames.
   "$DIFFENV" render --size $S --method $m --samples 64 --frames 32 -o "$OUT/${m}_acc.exr" 2>>"$OUT/$m.err"
@@ -23,7 +25,7 @@ for m in paper stratified filtered; do
 done
 
 # Stratified beats independent sampling at equal samples (error falls faster than 1/sqrt(N)).
-ps=$(psnr "$OUT/stratified64.exr" "$OUT/ref.exr"); pp=$(psnr "$OUT/paper64.exr" "$OUT/ref.exr")
+ps=${P64[stratified]}; pp=${P64[paper]}
 at_least "$ps" "$pp" && pass "stratified ($ps dB) >= paper ($pp dB) at 64 spp" || fail "stratified ($ps dB) < paper ($pp dB) at 64 spp"
 
 # Prefiltered: one frame, stated error 45 dB on the default scene (docs/performance.md); the running mean
