@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # gpu_vs_reference_test.sh — the GPU estimate converges to the CPU ground truth; t = 0 is the mirror lookup.
 # Every command must succeed and every PSNR must be a number (lib.sh: at_least / below are false otherwise).
+# 128x128 (was 256x256 until 2026-12-23: a quarter of the CPU): the error is per pixel, so the PSNRs do not
+# depend on the size: 56.46 -> 56.58 dB (default, 16384 spp), 26.69 -> 26.61 (16 spp), 90.32 -> 90.51 (mirror).
 source "$(dirname "$0")/lib.sh"
 TIME_LIMIT=600
-S=256x256
+S=128x128
 
 # Default scene (sphere, built-in environment, its material's roughness 0.25).
 expect_ok ref_default "$DIFFENV" reference --size $S -o "$OUT/ref.exr"
