@@ -26,10 +26,12 @@ mask() {
   line=$("$DIFFENV" compare "$OUT/$name.gpu.exr" "$OUT/$name.ref.exr" 2>&1)
   n=$(echo "$line" | sed -n 's/.*coverage_differs=\([0-9]*\).*/\1/p')
   echo "$line" | grep -q '^rmse=' && n=${n:-0}
-  local px  # the covered fraction: the reference's mean alpha ("Stats Avg: r g b a")
-  px=$(oiiotool --stats "$OUT/$name.ref.exr" | sed -n 's/.*Stats Avg: [^ ]* [^ ]* [^ ]* \([^ ]*\).*/\1/p')
-  local alpha=0 f  # both with 4 channels: compare counts coverage only then
-  for f in "$OUT/$name.gpu.exr" "$OUT/$name.ref.exr"; do oiiotool --info "$f" | grep -q ' 4 channel' && alpha=$((alpha + 1)); done
+  # One oiiotool (each costs ~0.45 s CPU to start) for both images: their channel counts (both with 4:
+  # compare counts coverage only then) and the covered fraction, the reference's mean alpha ("Stats Avg: r g b a").
+  local stats px alpha
+  stats=$(oiiotool --stats "$OUT/$name.gpu.exr" "$OUT/$name.ref.exr")
+  alpha=$(echo "$stats" | grep -c ' 4 channel')
+  px=$(echo "$stats" | sed -n 's/.*Stats Avg: [^ ]* [^ ]* [^ ]* \([^ ]*\).*/\1/p' | tail -1)
   checked=$((checked + 1))
   if [ -z "$n" ]; then fail "$name: compare failed: $line"
   elif [ $alpha -ne 2 ]; then fail "$name: an image without alpha"
