@@ -20,8 +20,11 @@ run_capture unknown_flag "$DIFFENV" bench -o "$OUT/bad" --no-such-flag
 [ ! -e "$OUT/bad/results.csv" ] && pass "bad flags write nothing" || fail "bad flags wrote $OUT/bad/results.csv"
 
 start=$(date +%s)
-# The built-in sky and one real one (a sun): two environments keep CI under its time limit.
-expect_ok quick "$DIFFENV" bench --quick -o "$OUT/bench" --env "$HDRI/courtyard.hdr" --model "$MODEL"
+# The built-in sky and one real one (a sun): two environments keep CI under its time limit. Two timed frames
+# (quick: 3) and an 80x45 reference (quick: 160x90) take a third off its CPU (87 -> 56 s, measured under load):
+# the frame times are checked for their order only, and the error falling with the samples shows at 80x45 as
+# well (16 vs 1 spp, paper and stratified: at least 5.85 dB at 80x45, 6.17 at 160x90; asked: 1 dB).
+expect_ok quick "$DIFFENV" bench --quick --frames 2 --ref-size 80x45 -o "$OUT/bench" --env "$HDRI/courtyard.hdr" --model "$MODEL"
 secs=$(( $(date +%s) - start ))
 # Its time is reported, not asserted (timing belongs to the bench itself, not to a test on a shared machine).
 echo "bench --quick took $secs s (validation layer on)"
