@@ -78,9 +78,16 @@ set_tests_properties(install PROPERTIES LABELS "cli;install" TIMEOUT 600 ENVIRON
 
 # CTest starts the tests of highest COST first. A clean clone has no timings of an earlier run, so without
 # these the longest tests would start last and leave a core idle at the end (seconds, roughly, on 2 cores).
-set_tests_properties(bench_quick robustness_corpus PROPERTIES COST 200)
-set_tests_properties(soak_window stability_gpu_mirror window_watch PROPERTIES COST 90)
-set_tests_properties(window_input window_cameras stability_normal_maps stability_axes_poles stability_environment cli_gltf_extensions
-                     PROPERTIES COST 45)
-set_tests_properties(coverage PROPERTIES COST 95)
+# Last set 2026-12-23 from a quiet-ish run's times, scaled by the CPU each test's cuts saved (measured under load).
+set_tests_properties(robustness_corpus PROPERTIES COST 320)
+set_tests_properties(coverage PROPERTIES COST 185)
+set_tests_properties(stability_gpu_mirror PROPERTIES COST 150)
+set_tests_properties(bench_quick PROPERTIES COST 135)
+set_tests_properties(soak_window window_watch PROPERTIES COST 90)
+set_tests_properties(estimators PROPERTIES COST 73)
+set_tests_properties(gpu_vs_reference stability_axes_poles PROPERTIES COST 60)
+set_tests_properties(stability_normal_maps stability_environment PROPERTIES COST 52)
+set_tests_properties(stability_grazing PROPERTIES COST 46)
+set_tests_properties(window_input window_cameras cli_gltf_extensions PROPERTIES COST 45)
+set_tests_properties(stability_geometry stability_quad_lod stability_accumulation PROPERTIES COST 30)
 set_tests_properties(cli_background PROPERTIES COST 60)  # two 64x48 references of the blurred background
