@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "app/bench/bench.h"
 #include "app/bench/refs.h"
@@ -17,12 +19,14 @@ namespace {
 const double kInf = std::numeric_limits<double>::infinity();
 
 TEST(Bench, CsvEscapeQuotesOnlyWhenNeeded) {
-  EXPECT_EQ(csvEscape("plain"), "plain");
-  EXPECT_EQ(csvEscape(""), "");
-  EXPECT_EQ(csvEscape("llvmpipe (LLVM 15.0.6, 256 bits)"), "\"llvmpipe (LLVM 15.0.6, 256 bits)\"");
-  EXPECT_EQ(csvEscape("say \"hi\""), "\"say \"\"hi\"\"\"");
-  EXPECT_EQ(csvEscape("two\nlines"), "\"two\nlines\"");
-  EXPECT_EQ(csvEscape(" padded"), "\" padded\"");
+  const std::pair<std::string, std::string> cases[] = {
+      {"plain", "plain"},
+      {"", ""},
+      {"llvmpipe (LLVM 15.0.6, 256 bits)", "\"llvmpipe (LLVM 15.0.6, 256 bits)\""},
+      {"say \"hi\"", "\"say \"\"hi\"\"\""},
+      {"two\nlines", "\"two\nlines\""},
+      {" padded", "\" padded\""}};
+  for (const auto& [in, out] : cases) EXPECT_EQ(csvEscape(in), out) << in;
 }
 
 TEST(Bench, CsvSplitUndoesEscape) {

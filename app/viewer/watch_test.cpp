@@ -19,6 +19,18 @@ std::string write(const TempDir& t, const std::string& name, const std::string& 
   return t.file(name);
 }
 
+// A temporary folder and a watch on one file written there first.
+class WatchedFile : public ::testing::Test {
+ protected:
+  std::string watchNew(const std::string& name, const std::string& text) {
+    const std::string path = write(t, name, text);
+    setWatchedFiles(w, {path});
+    return path;
+  }
+  TempDir t{"diffenv-watch-test"};
+  FileWatch w;
+};
+
 TEST(FileWatch, ReportsAChangeOnceItHoldsStill) {
   TempDir t("diffenv-watch-test");
   const std::string a = write(t, "a.gltf", "{}"), b = write(t, "a.bin", "1234");
@@ -39,11 +51,8 @@ TEST(FileWatch, ReportsAChangeOnceItHoldsStill) {
   EXPECT_TRUE(pollFileWatch(w, 3.0, true).changed.empty());  // once
 }
 
-TEST(FileWatch, AFileStillBeingWrittenWaits) {
-  TempDir t("diffenv-watch-test");
-  const std::string a = write(t, "a.glb", "x");
-  FileWatch w;
-  setWatchedFiles(w, {a});
+TEST_F(WatchedFile, AFileStillBeingWrittenWaits) {
+  const std::string a = watchNew("a.glb", "x");
   write(t, "a.glb", "xy");
   EXPECT_TRUE(pollFileWatch(w, 1.0, true).waiting);
   write(t, "a.glb", "xyz");  // it grew again: the clock starts over
@@ -52,11 +61,8 @@ TEST(FileWatch, AFileStillBeingWrittenWaits) {
   EXPECT_EQ(pollFileWatch(w, 1.1 + kWatchSettleS + 0.01, true).changed.size(), 1u);
 }
 
-TEST(FileWatch, FollowsAReplacementByRenameAndAVanishedFile) {
-  TempDir t("diffenv-watch-test");
-  const std::string a = write(t, "env.hdr", "same bytes");
-  FileWatch w;
-  setWatchedFiles(w, {a});
+TEST_F(WatchedFile, FollowsAReplacementByRenameAndAVanishedFile) {
+  const std::string a = watchNew("env.hdr", "same bytes");
   const FileStamp before = stampOf(a);
   const std::string tmp = write(t, "env.hdr.tmp", "same bytes");  // same size, maybe the same mtime: a new inode
   fs::last_write_time(tmp, fs::last_write_time(a));
@@ -74,11 +80,8 @@ TEST(FileWatch, FollowsAReplacementByRenameAndAVanishedFile) {
   EXPECT_EQ(pollFileWatch(w, 6.0, true).changed.size(), 1u);
 }
 
-TEST(FileWatch, ARunningLoadDefersTheReportAndNewPathsStartUnchanged) {
-  TempDir t("diffenv-watch-test");
-  const std::string a = write(t, "a.gltf", "{}");
-  FileWatch w;
-  setWatchedFiles(w, {a});
+TEST_F(WatchedFile, ARunningLoadDefersTheReportAndNewPathsStartUnchanged) {
+  const std::string a = watchNew("a.gltf", "{}");
   write(t, "a.gltf", "{ }");
   pollFileWatch(w, 1.0, false);
   WatchEvent e = pollFileWatch(w, 2.0, false);

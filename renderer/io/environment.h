@@ -5,16 +5,13 @@
 
 #include <glm/glm.hpp>
 
+#include "renderer/core/image.h"
 #include "renderer/core/result.h"
 
 namespace diffenv {
 
-// One level of the environment: RGBA float, row 0 = v = 0 = straight up (+Y).
-struct EnvLevel {
-  int width = 0;
-  int height = 0;
-  std::vector<float> rgba;  // width * height * 4
-};
+// One level of the environment: an RGBA float image, row 0 = v = 0 = straight up (+Y).
+using EnvLevel = ImageRGBA;
 
 // What sanitising found and changed in the source texels.
 struct SanitizeReport {

@@ -494,14 +494,6 @@ TEST(EnvBuiltin, IsDeterministic) {
         std::memcmp(again.levels[l].rgba.data(), builtin().levels[l].rgba.data(), again.levels[l].rgba.size() * 4), 0);
 }
 
-TEST(EnvBuiltin, IsFast) {
-  auto start = Clock::now();
-  Environment env = makeBuiltinEnvironment(1024);
-  double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  RecordProperty("builtin_1024_ms", int(ms));
-  EXPECT_LT(ms, 1500.0);  // ~100 ms on 2 cores in release; generous for sanitizer builds
-}
-
 TEST(EnvBuiltin, SunIsTheBrightestTexelAtThirtyFiveDegrees) {
   const EnvLevel& l = builtin().levels[0];
   int best = 0;

@@ -734,21 +734,22 @@ TEST(GltfSparse, SubstitutesAndChecksBounds) {
   bin[92] = 9;  // the sparse index
   expectJsonFails(model(sparse), "sparse index 9 is not below count 4");
   bin = saved;
-  json pastIndices = sparse;
-  pastIndices["count"] = 3;
-  expectJsonFails(model(pastIndices), "sparse indices run past");
-  json pastValues = sparse;
-  pastValues["values"]["byteOffset"] = 4;
-  expectJsonFails(model(pastValues), "sparse values run past");
-  json tooMany = sparse;
-  tooMany["count"] = 5;
-  expectJsonFails(model(tooMany), "sparse count 5");
-  json badType = sparse;
-  badType["indices"]["componentType"] = 5126;
-  expectJsonFails(model(badType), "sparse indices have componentType");
-  json negative = sparse;
-  negative["values"]["byteOffset"] = -4;
-  expectJsonFails(model(negative), "sparse values run past");
+  // Each broken variant of the sparse object: the JSON pointer changed, its value, the error.
+  const struct {
+    const char* pointer;
+    int value;
+    const char* error;
+  } broken[] = {{"/count", 3, "sparse indices run past"},
+                {"/values/byteOffset", 4, "sparse values run past"},
+                {"/count", 5, "sparse count 5"},
+                {"/indices/componentType", 5126, "sparse indices have componentType"},
+                {"/values/byteOffset", -4, "sparse values run past"}};
+  for (const auto& b : broken) {
+    json variant = sparse;
+    variant[json::json_pointer(b.pointer)] = b.value;
+    SCOPED_TRACE(b.pointer);
+    expectJsonFails(model(variant), b.error);
+  }
 }
 
 TEST(GltfJson, DeepNestingIsRefusedWithoutCrashing) {

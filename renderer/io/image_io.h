@@ -3,17 +3,11 @@
 #include <string>
 #include <vector>
 
+#include "renderer/core/image.h"
 #include "renderer/core/result.h"
 #include "renderer/core/settings.h"
 
 namespace diffenv {
-
-// Linear RGBA float image, row 0 at the top.
-struct ImageRGBA {
-  int width = 0;
-  int height = 0;
-  std::vector<float> rgba;  // width * height * 4
-};
 
 enum class ExrPixel { Half, Float };
 

@@ -29,7 +29,7 @@ open_path() {  # FIELD_X FIELD_Y PATH: click the field, replace its text, Enter
 open() {  # FIELD_X FIELD_Y PATH TITLE-PATTERN: up to 3 tries (under load a key can still be lost), 60 s each
   for _ in 1 2 3; do
     open_path "$1" "$2" "$3"
-    for _ in $(seq 1 600); do title | grep -q -- "$4" && return 0; sleep 0.1; done
+    for _ in $(seq 1 600); do title | grep -q -- "$4" && return 0; alive || return 1; sleep 0.1; done
   done
   return 1
 }
@@ -48,13 +48,14 @@ if start_viewer smoke --settings "$S" --size 800x600 --frames 4 --roughness 0.1 
     fail "environment: $(title)"
   open "${MODEL_FIELD[@]}" "$MODEL" "- Box.glb - " && pass "opened the model while drawing" || fail "model: $(title)"
   # The new scene's reference, once the view is still.
-  for _ in $(seq 1 600); do [ "$(grep -c 'error view: psnr=' "$E")" -gt "$refs" ] && break; sleep 0.2; done
+  for _ in $(seq 1 600); do [ "$(grep -c 'error view: psnr=' "$E")" -gt "$refs" ] && break; alive || break; sleep 0.2; done
   [ "$(grep -c 'error view: psnr=' "$E")" -gt "$refs" ] && pass "error view of the new scene" ||
     fail "no error view after the loads: $(grep 'error view' "$E" | tail -2)"
   xdotool mousemove --window "$WID" 600 300 key --window "$WID" p
-  for _ in $(seq 1 200); do ls "$OUT"/diffenv-*.png >/dev/null 2>&1 && break; sleep 0.1; done
+  for _ in $(seq 1 200); do ls "$OUT"/diffenv-*.png >/dev/null 2>&1 && break; alive || break; sleep 0.1; done
   ls "$OUT"/diffenv-*.png >/dev/null 2>&1 && pass "screenshot $(basename "$(ls "$OUT"/diffenv-*.png | head -1)")" ||
     fail "no screenshot"
+  alive || fail "the viewer exited early: $(reports || tail -2 "$E")"
   quit_viewer smoke
   r=$(reports)
   [ -z "$r" ] && pass "no sanitizer report" || fail "sanitizer report: $r"
