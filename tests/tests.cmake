@@ -91,3 +91,28 @@ set_tests_properties(stability_grazing PROPERTIES COST 46)
 set_tests_properties(window_input window_cameras cli_gltf_extensions PROPERTIES COST 45)
 set_tests_properties(stability_geometry stability_quad_lod stability_accumulation PROPERTIES COST 30)
 set_tests_properties(cli_background PROPERTIES COST 60)  # two 64x48 references of the blurred background
+
+# The unit tests as a few processes (tests/run runs these, not the one-process-a-test list that
+# gtest_discover_tests gives developers): each process costs ~0.8 s to start (the ~270 libraries OpenImageIO
+# brings) and, under a sanitizer, more to start and to check for leaks at exit, while the ~340 tests
+# themselves take ~20 s in all; so each binary runs whole, in two shards (GTEST_TOTAL_SHARDS), two at a
+# time. Which tests: all in Release; under ASan + UBSan all but the minutes of double-precision quadrature
+# (Reference.AgreesWith*: the same code runs in the other Reference tests) and the environment truncations
+# (the fuzz stage cuts far more files); under TSan the suites whose code starts threads, less the three
+# single-threaded quadrature checks of the kernel (their environment build is the parallel path the other
+# Reference and EnvBuiltin tests run).
+if(DIFFENV_SANITIZER STREQUAL "address")
+  set(DIFFENV_UNIT_FILTER "*-Reference.AgreesWith*:EnvFuzz.TruncationsLoadCleanOrFail")
+elseif(DIFFENV_SANITIZER STREQUAL "thread")
+  set(DIFFENV_UNIT_FILTER "Parallel.*:Pyramid.*:PyramidSimd.*:Reference.*:EnvBuiltin.*:ErrorView.*:ViewerLoader.*:ViewerReload.*\
+-Reference.AgreesWith*:Reference.LinearEnvironmentMatchesClosedForm:Reference.WrongKernelIsDetected:Reference.TinyConeIsThePointLookup")
+else()
+  set(DIFFENV_UNIT_FILTER "*")
+endif()
+foreach(bin diffenv_cpu_tests diffenv_tests)
+  foreach(shard 0 1)
+    add_test(NAME unit_${bin}_${shard} COMMAND ${bin} --gtest_filter=${DIFFENV_UNIT_FILTER} --gtest_brief=1)
+    set_tests_properties(unit_${bin}_${shard} PROPERTIES LABELS "shards" TIMEOUT 1800 COST 60
+                         ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard};DIFFENV_VALIDATION=1;LP_NUM_THREADS=2")
+  endforeach()
+endforeach()
