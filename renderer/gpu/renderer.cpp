@@ -56,10 +56,16 @@ Image createConstantImage(const VulkanContext& ctx, VkFormat format, uint32_t la
   return img;
 }
 
+// Writes the level table the shader reads; the one place where a change of the levels restarts the mean.
 void writePyramidParams(Renderer& r) {
   gpu::PyramidParams p = gpuPyramidParams(r.pyramid);
   std::memcpy(r.pyramidUbo.mapped, &p, sizeof(p));
   r.pyramidTable = r.pyramid.tableVersion;
+  std::vector<double> levels;
+  for (const GpuPyramidLevel& l : r.pyramid.levels)
+    if (l.ready) levels.push_back(l.t);
+  if (pyramidChangeRestartsMean(r.pyramidShown, r.pyramidLevels, levels)) r.accumulated = 0;
+  r.pyramidLevels = std::move(levels);
 }
 
 void writeFrameDescriptors(Renderer& r) {
@@ -223,14 +229,7 @@ void requestPyramidLevels(Renderer& r, const std::vector<double>& ts) {
 bool stepPyramid(Renderer& r, double budgetMs) {
   if (!r.hostEnv) return false;
   if (stepGpuPyramid(*r.ctx, r.pyramid, r.layouts.frame, r.frameSet, budgetMs)) writeFrameDescriptors(r);
-  if (r.pyramidTable != r.pyramid.tableVersion) {
-    writePyramidParams(r);
-    // What prefiltered frames drawn with neighbouring levels show has changed (exact ones read the same
-    // values from wherever their level now lies; the other estimators never read the pyramid).
-    const bool left = r.askedMethod == DE_METHOD_PREFILTERED && !r.pyramidExact;
-    const bool right = r.splitAt >= 0.0f && r.splitMethod == DE_METHOD_PREFILTERED && !r.splitExact;
-    if (left || right) r.accumulated = 0;
-  }
+  if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);  // restarts the mean if what is shown reads it
   return gpuPyramidReady(r.pyramid);
 }
 
@@ -320,6 +319,10 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
     r.splitExact = prefilteredExact(r, in.shading);
     if (!r.splitExact && !gpuPyramidUsable(r.pyramid)) split = DE_METHOD_FILTERED;
   }
+  const bool pre =
+      r.askedMethod == DE_METHOD_PREFILTERED || (r.splitAt >= 0.0f && r.splitMethod == DE_METHOD_PREFILTERED);
+  r.pyramidShown = PyramidReaders{r.view, r.askedMethod, r.splitAt >= 0.0f, r.splitMethod,
+                                  pre && shaded ? pyramidNeedsFor(r, in.shading) : PyramidNeeds{}};
   if (method == DE_METHOD_PREFILTERED || split == DE_METHOD_PREFILTERED) {
     r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
     if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);

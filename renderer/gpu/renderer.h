@@ -13,6 +13,7 @@
 #include "renderer/core/camera.h"
 #include "renderer/core/scene.h"
 #include "renderer/core/settings.h"
+#include "renderer/cpu/pyramid_reads.h"
 #include "renderer/gpu/environment.h"
 #include "renderer/gpu/pipelines.h"
 #include "renderer/gpu/pyramid.h"
@@ -53,6 +54,11 @@ struct Renderer {
   // follows it: what the build estimated it is worth (docs/performance.md: the mean stays at least as
   // good as the first frame and converges to the exact expectation). Set by updateFrameParams.
   double pyramidFrameWeight = 1.0;
+  // What the frames of the running mean read of the pyramid (set by updateFrameParams) and the levels the
+  // shader's table held when they were drawn: a new table restarts the mean only when it changes what they
+  // read (pyramidChangeRestartsMean).
+  PyramidReaders pyramidShown;
+  std::vector<double> pyramidLevels;
   // updateFrameParams asks for the levels a prefiltered frame shows (headless rendering). A frame loop that
   // asks for them itself (the viewer: only while the view is still, so that a slider's every t is not
   // asked for in turn) sets this false.
@@ -103,8 +109,10 @@ struct FrameInputs {
 // updateFrameParams asks for the levels of prefiltered frames itself; a frame loop calls stepPyramid
 // between frames (it builds, never draws). Until every level is built, prefiltered frames draw with the
 // neighbouring levels if they bracket every t shown, else with the filtered estimator.
-// A frame that changes nothing in the table of levels keeps the running mean, except prefiltered frames
-// drawn with neighbouring levels: a new level restarts those.
+// A new table of levels restarts the running mean only when the estimator on screen reads a level that came,
+// went or now brackets its t differently (pyramidChangeRestartsMean): never for paper, stratified, filtered
+// or a debug view; for prefiltered drawn with neighbouring levels or a texture's range when a level lands in
+// what it interpolates; never for the same levels moved in the atlas.
 
 // Replaces the pyramid's quality knobs (drops the levels built so far).
 void setPyramidQuality(Renderer& r, const PyramidQuality& quality);
