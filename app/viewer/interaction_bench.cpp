@@ -58,6 +58,10 @@ struct Capture {
 struct Grab {
   double at = 0.0;          // when the press happened (seconds on the script's clock)
   double latencyMs = -1.0;  // to the present of the first frame drawn with it
+  double seenMs = 0.0;      // to the loop taking it in (the submission in flight, the work between frames)
+  LoopProbe probe;          // what the loop was doing then
+  double frameGpuMs = -1.0, framePresentMs = 0.0;  // the first moving frame's render and present call
+  uint32_t frameWidth = 0;
 };
 
 struct Rest {
@@ -272,7 +276,7 @@ void enterPhase(InteractionBench& b, ViewerSession& s, const std::string& phase,
   }
 }
 
-void injectGrab(InteractionBench& b, ViewerSession& s, double inPhase) {
+void injectGrab(InteractionBench& b, ViewerSession& s, double inPhase, double now, const LoopProbe& probe) {
   const double cycleS = b.grab.stillS + b.grab.dragS;
   const int cycle = std::min(b.grab.cycles - 1, int(inPhase / cycleS));
   const double u = inPhase - cycle * cycleS;
@@ -284,7 +288,11 @@ void injectGrab(InteractionBench& b, ViewerSession& s, double inPhase) {
     releaseDrag(b, s);
     pressDrag(b, s);
     b.grabCycle = cycle;
-    b.grabs.push_back(Grab{b.phaseStart + cycle * cycleS + b.grab.stillS});
+    Grab g;
+    g.at = b.phaseStart + cycle * cycleS + b.grab.stillS;
+    g.seenMs = (now - b.t0 - g.at) * 1000.0;
+    g.probe = probe;
+    b.grabs.push_back(g);
     b.awaitingGrab = true;
   }
   pointerMoved(s.window, b.dragX + kDragPixelsPerSecond * (u - b.grab.stillS) + 1.0, b.dragY);
@@ -317,7 +325,7 @@ void watchRest(InteractionBench& b, ViewerSession& s, double now) {
 
 }  // namespace
 
-void benchInject(InteractionBench& b, ViewerSession& s, double now) {
+void benchInject(InteractionBench& b, ViewerSession& s, double now, const LoopProbe& probe) {
   if (b.stage != Stage::Script) return;
   const double t = now - b.t0;
   size_t next = benchAdvance(b.script, b.phase, t - b.phaseStart, b.phaseFrames, b.minFrames);
@@ -346,7 +354,7 @@ void benchInject(InteractionBench& b, ViewerSession& s, double now) {
     setRoughnessSource(s.settings.shading, RoughnessMode::Checker);
     b.checkerOn = true;
   } else if (phase == "grab") {
-    injectGrab(b, s, inPhase);
+    injectGrab(b, s, inPhase, now, probe);
   } else if (phase == "rest") {
     watchRest(b, s, now);
   }
@@ -387,7 +395,11 @@ void benchRecord(InteractionBench& b, const FrameRecord& f, double presentedAt) 
     if (++b.moving % every == (b.quick ? 1u : 0u)) b.due = Capture{phase, {}, {}, f.method, f.samples, {}};
   }
   if (b.awaitingGrab && f.rendered && f.interactive) {
-    b.grabs.back().latencyMs = (presentedAt - b.t0 - b.grabs.back().at) * 1000.0;
+    Grab& g = b.grabs.back();
+    g.latencyMs = (presentedAt - b.t0 - g.at) * 1000.0;
+    g.frameGpuMs = f.gpu.render;
+    g.framePresentMs = f.presentMs;
+    g.frameWidth = f.width;
     b.awaitingGrab = false;
   }
 }
@@ -546,10 +558,33 @@ json grabSummary(const InteractionBench& b) {
   std::vector<double> v;
   for (const Grab& g : b.grabs)
     if (g.latencyMs >= 0.0) v.push_back(g.latencyMs);
+  // Per grab, the path: until the loop took the press in (the fence of the submission in flight, what it
+  // was, the work between frames), then the first moving frame (its render and present call).
+  json each = json::array();
+  for (const Grab& g : b.grabs) {
+    const LoopProbe& p = g.probe;
+    const std::string inFlight = !p.inFlight                  ? "none"
+                                 : p.inFlightRows == 0        ? "panel"
+                                 : p.inFlightRows >= p.height ? "whole frame"
+                                                              : "band " + std::to_string(p.inFlightRows) + "/" +
+                                                                    std::to_string(p.height) + " rows";
+    each.push_back(json{{"latency_ms", round2(g.latencyMs)},
+                        {"seen_ms", round2(g.seenMs)},
+                        {"fence_ms", round2(p.fenceMs)},
+                        {"between_ms", round2(p.betweenMs)},
+                        {"in_flight", inFlight},
+                        {"in_flight_presented", p.inFlightPresented},
+                        {"in_flight_gpu_ms", round2(p.inFlightGpuMs)},
+                        {"first_frame_ms", round2(g.latencyMs - g.seenMs)},
+                        {"first_frame_gpu_ms", round2(g.frameGpuMs)},
+                        {"first_frame_present_ms", round2(g.framePresentMs)},
+                        {"first_frame_width", g.frameWidth}});
+  }
   return json{{"grabs", b.grabs.size()},
               {"latency_p50_ms", round2(percentile(v, 50.0))},
               {"latency_max_ms", round2(v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()))},
-              {"samples", kGrabSamples}};
+              {"samples", kGrabSamples},
+              {"per_grab", each}};
 }
 
 json restSummary(const InteractionBench& b) {

@@ -39,8 +39,17 @@ std::shared_ptr<InteractionBench> createInteractionBench(const ViewerOptions& o)
 // due (after the warm-up, and after the script), captures a moving frame that is due, and closes the
 // window once done. True when it drew or read back (no frame interval spans that).
 bool benchBetweenFrames(InteractionBench& b, ViewerSession& s, double now);
-// Before the events are polled: this moment's input of the script.
-void benchInject(InteractionBench& b, ViewerSession& s, double now);
+// What the loop did between the submission in flight and this moment (a grab's latency split by path).
+struct LoopProbe {
+  double fenceMs = 0.0;                   // the wait for the submission in flight, at the top of the iteration
+  double betweenMs = 0.0;                 // then the work between frames (the still view's test and readbacks)
+  bool inFlight = false;                  // a submission was in flight
+  bool inFlightPresented = false;         // ... and presented (a whole still frame or its last band)
+  uint32_t inFlightRows = 0, height = 0;  // its rows of the target's rows (0: a panel-only frame)
+  double inFlightGpuMs = -1.0;            // its renderer GPU time
+};
+// Before the events are polled, and again after an event wait: this moment's input of the script.
+void benchInject(InteractionBench& b, ViewerSession& s, double now, const LoopProbe& probe = {});
 // Seconds until the script next does something (a waiting loop waits no longer than this).
 double benchNextEvent(const InteractionBench& b, double now);
 // Each presented frame, once its GPU times are known (before the next input is injected: the frame

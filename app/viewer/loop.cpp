@@ -282,7 +282,8 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, const Submission& sub, F
   }
   gpuTimerStamp(s.timer, cmd, kStampRender);
   if (sub.present) {
-    const DisplaySettings display = displayForView(s.settings.display, s.settings.shading.view);  // a debug view: values
+    const DisplaySettings display =
+        displayForView(s.settings.display, s.settings.shading.view);  // a debug view: values
     recordPresentPass(s.ctx, s.presenter, s.renderer.target.color, image, display, [&](VkCommandBuffer c) {
       gpuTimerStamp(s.timer, c, kStampTonemap);
       imguiRecord(c);
@@ -300,6 +301,14 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, const Submission& sub, F
   return true;
 }
 
+// What a still band's time per row depends on: the estimator, its samples, the target's width, and for
+// prefiltered whether it is the first frame (one lookup) or a later one (the corrected estimator).
+struct BandKey {
+  uint32_t method = UINT32_MAX, samples = 0, width = 0;
+  bool first = false;
+  bool operator==(const BandKey&) const = default;
+};
+
 // What the loop carries from one iteration to the next.
 struct FrameLoop {
   VkExtent2D requested{};          // the framebuffer size the swapchain was made for
@@ -311,8 +320,11 @@ struct FrameLoop {
   FrameRecord rec;                     // this iteration's submission, step by step
   std::optional<FrameRecord> pending;  // the submission whose GPU times the next fence brings
   double lastPresent = -1.0;           // when the last frame was presented (< 0: after a pause)
-  // A still frame drawn in bands: the band the next submission draws, of how many (0 of n: between frames).
-  uint32_t band = 0, bands = 1;
+  // A still frame drawn in bands: how many of its bands are drawn (0: between frames), the row the next one
+  // starts at, and the time per row measured on the last band (what the next band's size comes from).
+  uint32_t band = 0, row = 0;
+  BandKey inFlightBand, measuredBand;  // what the band in flight / the measurement drew
+  double msPerRow = -1.0;
   uint32_t bandFrames = 0;           // the mean's frames while a frame's bands are drawn (any other count restarts)
   bool resting = false;              // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
   double restedAt = 0.0;             // since when (an input event after it wakes the loop up)
@@ -445,16 +457,18 @@ FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   const uint32_t n = s.renderer.accumulated;
   const bool reset = loop.band == 0 ? n == 0 : n != loop.bandFrames;
   sub.restart = changed || newChoice || loop.owedRestart || reset || !s.shown;
-  if (sub.restart) loop.band = 0;
+  if (sub.restart) loop.band = 0, loop.row = 0;  // the rest of a frame under way is abandoned
   sub.render = sub.restart || loop.band > 0 || s.renderer.accumulated < frameLimit(s);
-  if (sub.render && loop.band == 0) {
-    const double fullMp = double(p.full.width) * double(p.full.height) * 1e-6;
-    const double ms = budgetPredictRenderMs(s.budget, p.choice, fullMp);
-    loop.bands = p.choice.interactive ? 1u : stillBands(ms, s.settings.budget.targetMs, p.target.height);
+  if (sub.render) {
+    const bool pre = p.choice.method == DE_METHOD_PREFILTERED;
+    const BandKey key{p.choice.method, p.choice.samples, p.target.width, pre && (sub.restart || n == 0)};
+    const double msPerRow = key == loop.measuredBand ? loop.msPerRow : -1.0;
+    const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, p.choice.interactive, msPerRow,
+                                   s.settings.budget.targetMs, p.target.height);
+    sub.rows = {band.begin, band.end};
+    p.lastBand = band.last;
+    loop.inFlightBand = key;
   }
-  sub.rows = bandRows(loop.band, loop.bands, p.target.height);
-  sub.restart = sub.restart && loop.band == 0;
-  p.lastBand = loop.band + 1 >= loop.bands;
   sub.present = !sub.render || p.lastBand || uiRecent(s, now);
   return p;
 }
@@ -494,6 +508,7 @@ void noteSubmission(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool 
     if (p.sub.restart) restartStillView(s.still, now);
     if (loop.band == 0) loop.bandFrames = s.renderer.accumulated;  // the frame the next bands continue
     loop.band = p.lastBand ? 0 : loop.band + 1;
+    loop.row = p.lastBand ? 0 : p.sub.rows.second;
   }
   if (rendered && p.lastBand) {
     if (loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));
@@ -550,6 +565,10 @@ void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   f.gpu = gpu;
   // The panel's GPU figure: the renderer's part of the last rendered frame (a panel-only frame leaves it).
   if (f.rendered && gpu.render >= 0.0) s.status.gpuMs = float(gpu.render);
+  if (f.rendered && !f.interactive && f.rows > 0 && gpu.render > 0.0) {  // the next still band's size
+    loop.measuredBand = loop.inFlightBand;
+    loop.msPerRow = gpu.render / double(f.rows);
+  }
   if (f.rendered && gpu.render > 0.0) {
     RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,
                        f.interactive};
@@ -622,21 +641,35 @@ void runFrameLoop(ViewerSession& s) {
   loop.requested = s.presenter.swapchain.extent;
   while (!shouldClose(s.window)) {
     double t = timeNow();
+    LoopProbe probe;  // the benchmark's view of this iteration (a grab's path)
+    if (loop.pending) {
+      probe.inFlight = true;
+      probe.inFlightPresented = loop.pending->presented;
+      probe.inFlightRows = loop.pending->rows;
+      probe.height = loop.pending->height;
+    }
     waitFrame(s.ctx, s.presenter);
     FrameRecord& rec = loop.rec;
     rec = FrameRecord{};
     rec.waitMs = (timeNow() - t) * 1000.0;
-    finishRecord(s, loop, gpuTimerRead(s.ctx, s.timer));
+    const GpuTimes gpu = gpuTimerRead(s.ctx, s.timer);
+    probe.fenceMs = rec.waitMs;
+    probe.inFlightGpuMs = gpu.render;
+    finishRecord(s, loop, gpu);
+    t = timeNow();
     if (s.bench && benchBetweenFrames(*s.bench, s, timeNow())) {
       loop.lastPresent = -1.0;  // no interval across the mirror frames or a capture
       loop.band = 0;            // the mirror frames drew into the target: a frame in bands starts again
     }
     betweenFrames(s, loop, timeNow());
+    probe.betweenMs = (timeNow() - t) * 1000.0;
     if (shouldClose(s.window)) break;
     releaseHeldKeys(s.window);
-    if (s.bench) benchInject(*s.bench, s, timeNow());
+    if (s.bench) benchInject(*s.bench, s, timeNow(), probe);
     t = timeNow();
     waitForEvents(s, loop, t);
+    // A script input that fell due during the wait counts now, as a window event would have ended it.
+    if (s.bench) benchInject(*s.bench, s, timeNow(), LoopProbe{});
     const double now = timeNow();
     rec.eventsMs = (now - t) * 1000.0;
 

@@ -63,19 +63,22 @@ void updateStillView(StillView& v, Renderer& r, const DisplaySettings& display, 
   if (!v.converged) v.snapshot = ImageRGBA{};
 }
 
-uint32_t stillBands(double renderMs, double targetMs, uint32_t height) {
-  if (!(renderMs > 0.0)) return std::min(4u, std::max(1u, height));
-  // A frame no longer than the target keeps a grab within two intervals whole (each band costs a
-  // submission and the geometry again: ~30 % more per frame on a loaded lavapipe).
-  if (renderMs <= targetMs) return 1;
-  const double per = kBandShare * std::max(1.0, targetMs);
-  return uint32_t(std::clamp(std::ceil(renderMs / per), 1.0, double(std::max(1u, std::min(height, 64u)))));
+uint32_t stillBandEnd(double msPerRow, double targetMs, uint32_t from, uint32_t height) {
+  if (from >= height) return height;
+  const uint32_t least = std::max(1u, (height + kMaxBands - 1) / kMaxBands);
+  uint32_t rows = least;  // nothing measured: a probe
+  if (msPerRow > 0.0 && std::isfinite(msPerRow)) {
+    const double fit = std::floor(kBandShare * std::max(1.0, targetMs) / msPerRow);
+    rows = uint32_t(std::clamp(fit, double(least), double(height)));
+  }
+  return from + std::min(rows, height - from);
 }
 
-std::pair<uint32_t, uint32_t> bandRows(uint32_t b, uint32_t n, uint32_t height) {
-  n = std::max(1u, n);
-  const uint64_t h = height;
-  return {uint32_t(h * b / n), uint32_t(h * (b + 1) / n)};
+BandPlan nextBand(uint32_t row, bool restart, bool interactive, double msPerRow, double targetMs, uint32_t height) {
+  if (restart || row >= height) row = 0;
+  if (interactive) return BandPlan{0, height, true};
+  const uint32_t end = stillBandEnd(msPerRow, targetMs, row, height);
+  return BandPlan{row, end, end >= height};
 }
 
 }  // namespace diffenv

@@ -36,12 +36,25 @@ void restartStillView(StillView& v, double now);
 // last two readbacks again. `samples`: per frame. Does nothing once converged.
 void updateStillView(StillView& v, Renderer& r, const DisplaySettings& display, uint32_t samples, double now);
 
-// The bands a still frame predicted to take renderMs is drawn in: one when it fits the target interval (a
-// grab waits for it and one moving frame: two intervals), else each at most kBandShare of the target (4
-// when nothing is measured yet), at most one per row.
+// The next band of a still frame drawn in bands of rows, from row `from` of `height`: as many rows as fit in
+// kBandShare of the target interval at the time per row measured on the last band of a still frame of the
+// same kind (msPerRow > 0; it includes the band's fixed cost: geometry, submission), the whole rest when it
+// fits; with nothing measured (msPerRow <= 0) a probe band of the fewest rows, which measures it (a
+// prediction from other estimators' frames was 10x off under load: a 64 spp band of 171 rows took 127 ms).
+// So the band in flight when a grab comes, the still frame's present and one moving frame fit in two
+// intervals. Rows [from, returned end); at least one row, at most kMaxBands a frame (height / 64 rows).
 inline constexpr double kBandShare = 0.5;
-uint32_t stillBands(double renderMs, double targetMs, uint32_t height);
-// Rows [first, second) of band b of n over `height` rows.
-std::pair<uint32_t, uint32_t> bandRows(uint32_t b, uint32_t n, uint32_t height);
+inline constexpr uint32_t kMaxBands = 64;
+uint32_t stillBandEnd(double msPerRow, double targetMs, uint32_t from, uint32_t height);
+
+// The next submission's rows: a moving frame (the budget's choice) whole; a still frame band after band from
+// `row` (0: between frames); a restart of the mean (a change of camera or shading, of what the budget draws,
+// the mean's frame count changed under it) abandons the rest of a frame under way at once, between two
+// bands, so that a grab waits at most for the band in flight.
+struct BandPlan {
+  uint32_t begin = 0, end = 0;
+  bool last = true;  // the submission completes its frame (it presents)
+};
+BandPlan nextBand(uint32_t row, bool restart, bool interactive, double msPerRow, double targetMs, uint32_t height);
 
 }  // namespace diffenv

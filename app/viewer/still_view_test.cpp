@@ -1,5 +1,6 @@
-// still_view_test.cpp — the bands a heavy still frame is drawn in (the convergence test itself:
-// converge_test.cpp; the bands' pixels: tests/stability/gpu_mirror_test.cpp, FrameInBandsIsTheWholeFrame).
+// still_view_test.cpp — the bands a heavy still frame is drawn in: sized from the measured time per row, abandoned
+// by a restart (the convergence test itself: converge_test.cpp; the bands' pixels:
+// tests/stability/gpu_mirror_test.cpp, FrameInBandsIsTheWholeFrame).
 #include "app/viewer/still_view.h"
 
 #include <gtest/gtest.h>
@@ -7,37 +8,54 @@
 namespace diffenv {
 namespace {
 
-TEST(StillView, AFrameWithinTheTargetIsOneBand) {
-  EXPECT_EQ(stillBands(20.0, 33.0, 720), 1u);
-  EXPECT_EQ(stillBands(33.0, 33.0, 720), 1u);
-  EXPECT_EQ(stillBands(-1.0, 33.0, 720), 4u) << "nothing measured yet: a few bands";
-  EXPECT_EQ(stillBands(-1.0, 33.0, 2), 2u) << "at most one per row";
+TEST(StillView, AMeasuredFrameWithinHalfTheTargetIsOneBand) {
+  EXPECT_EQ(stillBandEnd(15.0 / 720.0, 33.0, 0, 720), 720u);
+  // A whole frame of one target interval is not one band: it, its present and a moving frame would take
+  // more than two intervals after a grab.
+  EXPECT_EQ(stillBandEnd(33.0 / 720.0, 33.0, 0, 720), 360u);
+  EXPECT_EQ(stillBandEnd(-1.0, 33.0, 0, 720), 12u) << "nothing measured yet: a probe of the fewest rows";
+  EXPECT_EQ(stillBandEnd(-1.0, 33.0, 0, 2), 1u) << "at least one row";
 }
 
-TEST(StillView, AHeavyFrameIsSplitIntoBandsOfHalfTheTarget) {
+TEST(StillView, BandsAreSizedFromTheMeasuredTimePerRow) {
   const double target = 33.0;
-  for (double ms : {40.0, 100.0, 300.0, 520.0}) {
-    const uint32_t n = stillBands(ms, target, 720);
-    EXPECT_GT(n, 1u) << ms;
-    EXPECT_LE(ms / n, kBandShare * target + 1e-9) << ms;
+  // A 64 spp band measured 0.75 ms a row (its fixed cost included): bands of floor(16.5 / 0.75) = 22 rows.
+  EXPECT_EQ(stillBandEnd(0.75, target, 0, 720), 22u);
+  for (double perRow : {0.05, 0.2, 0.5, 1.0}) {
+    const uint32_t rows = stillBandEnd(perRow, target, 0, 720);
+    EXPECT_LE(rows * perRow, kBandShare * target + 1e-9) << perRow;
+    EXPECT_GE(rows, 720u / kMaxBands) << perRow;
   }
-  EXPECT_EQ(stillBands(1e6, target, 720), 64u) << "capped";
-  EXPECT_EQ(stillBands(1e6, target, 10), 10u) << "never more bands than rows";
+  EXPECT_EQ(stillBandEnd(1e3, target, 0, 720), (720u + kMaxBands - 1) / kMaxBands) << "at most 64 bands a frame";
+  EXPECT_EQ(stillBandEnd(0.5, target, 700, 720), 720u) << "the last band: what is left";
+  EXPECT_EQ(stillBandEnd(0.5, target, 720, 720), 720u);
 }
 
-TEST(StillView, BandsCoverEveryRowOnce) {
+TEST(StillView, BandsCoverEveryRowOnceAndARestartAbandonsTheFrame) {
   for (uint32_t height : {1u, 7u, 61u, 720u})
-    for (uint32_t n : {1u, 3u, 7u, 64u}) {
-      if (n > height) continue;
-      uint32_t next = 0;
-      for (uint32_t b = 0; b < n; ++b) {
-        const auto [first, end] = bandRows(b, n, height);
-        EXPECT_EQ(first, next) << height << " " << n << " " << b;
-        EXPECT_GT(end, first) << "no empty band";
-        next = end;
-      }
-      EXPECT_EQ(next, height);
+    for (double perRow : {-1.0, 0.01, 0.3, 5.0}) {
+      uint32_t row = 0, bands = 0;
+      BandPlan b;
+      do {
+        b = nextBand(row, false, false, perRow, 33.0, height);
+        EXPECT_EQ(b.begin, row) << height << " " << perRow;
+        EXPECT_GT(b.end, b.begin) << "no empty band";
+        row = b.end;
+        ++bands;
+      } while (!b.last);
+      EXPECT_EQ(row, height);
+      EXPECT_LE(bands, kMaxBands);
     }
+  // Half-way through a frame: a restart (a grab's first event) starts a new frame at row 0; the budget's
+  // moving frame is drawn whole in one submission.
+  const BandPlan next = nextBand(360, true, false, 0.5, 33.0, 720);
+  EXPECT_EQ(next.begin, 0u);
+  EXPECT_EQ(next.end, 33u);
+  const BandPlan moving = nextBand(360, true, true, 0.5, 33.0, 720);
+  EXPECT_EQ(moving.begin, 0u);
+  EXPECT_EQ(moving.end, 720u);
+  EXPECT_TRUE(moving.last);
+  EXPECT_EQ(nextBand(360, false, false, 0.5, 33.0, 720).begin, 360u) << "no restart: the frame goes on";
 }
 
 }  // namespace
