@@ -1,5 +1,6 @@
 // loop.cpp — one iteration per frame: events, loads, hot reload, panel, accumulate, present.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -323,11 +324,12 @@ struct FrameLoop {
   // A still frame drawn in bands: how many of its bands are drawn (0: between frames), the row the next one
   // starts at, and the time per row measured on the last band (what the next band's size comes from).
   uint32_t band = 0, row = 0;
-  BandKey inFlightBand, measuredBand;  // what the band in flight / the measurement drew
-  double msPerRow = -1.0;
-  uint32_t bandFrames = 0;           // the mean's frames while a frame's bands are drawn (any other count restarts)
-  bool resting = false;              // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
-  double restedAt = 0.0;             // since when (an input event after it wakes the loop up)
+  BandKey inFlightBand, measuredBand;  // what the band in flight / the measurements drew
+  std::array<double, 3> msPerRow{};    // the last three bands' (0: none): the largest sizes the next band,
+  uint32_t nextMeasure = 0;            // since a loaded machine's band time swings several-fold
+  uint32_t bandFrames = 0;             // the mean's frames while a frame's bands are drawn (any other count restarts)
+  bool resting = false;                // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
+  double restedAt = 0.0;               // since when (an input event after it wakes the loop up)
   double yieldS = 0.0;               // before the next still frame, an event wait that leaves the cores to the pyramid
   DisplaySettings presentedDisplay;  // what the last present tone-mapped with
   bool pyramidBuilding = true;       // -v: the pyramid's report once the worker is done
@@ -462,7 +464,8 @@ FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   if (sub.render) {
     const bool pre = p.choice.method == DE_METHOD_PREFILTERED;
     const BandKey key{p.choice.method, p.choice.samples, p.target.width, pre && (sub.restart || n == 0)};
-    const double msPerRow = key == loop.measuredBand ? loop.msPerRow : -1.0;
+    const double msPerRow =
+        key == loop.measuredBand ? *std::max_element(loop.msPerRow.begin(), loop.msPerRow.end()) : -1.0;
     const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, p.choice.interactive, msPerRow,
                                    s.settings.budget.targetMs, p.target.height);
     sub.rows = {band.begin, band.end};
@@ -566,8 +569,10 @@ void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   // The panel's GPU figure: the renderer's part of the last rendered frame (a panel-only frame leaves it).
   if (f.rendered && gpu.render >= 0.0) s.status.gpuMs = float(gpu.render);
   if (f.rendered && !f.interactive && f.rows > 0 && gpu.render > 0.0) {  // the next still band's size
+    if (!(loop.measuredBand == loop.inFlightBand)) loop.msPerRow = {}, loop.nextMeasure = 0;
     loop.measuredBand = loop.inFlightBand;
-    loop.msPerRow = gpu.render / double(f.rows);
+    loop.msPerRow[loop.nextMeasure] = gpu.render / double(f.rows);
+    loop.nextMeasure = (loop.nextMeasure + 1) % uint32_t(loop.msPerRow.size());
   }
   if (f.rendered && gpu.render > 0.0) {
     RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,
