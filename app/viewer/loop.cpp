@@ -327,9 +327,12 @@ struct FrameLoop {
   BandKey inFlightBand, measuredBand;  // what the band in flight / the measurements drew
   std::array<double, 3> msPerRow{};    // the last three bands' (0: none): the largest sizes the next band,
   uint32_t nextMeasure = 0;            // since a loaded machine's band time swings several-fold
-  uint32_t bandFrames = 0;             // the mean's frames while a frame's bands are drawn (any other count restarts)
-  bool resting = false;                // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
-  double restedAt = 0.0;               // since when (an input event after it wakes the loop up)
+  // Restarted frames abandoned after their first band since a frame last completed: inputs that change at
+  // every iteration (a drag with the budget off, --demo's clock) would otherwise never complete a frame.
+  uint32_t unfinishedRestarts = 0;
+  uint32_t bandFrames = 0;           // the mean's frames while a frame's bands are drawn (any other count restarts)
+  bool resting = false;              // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
+  double restedAt = 0.0;             // since when (an input event after it wakes the loop up)
   double yieldS = 0.0;               // before the next still frame, an event wait that leaves the cores to the pyramid
   DisplaySettings presentedDisplay;  // what the last present tone-mapped with
   bool pyramidBuilding = true;       // -v: the pyramid's report once the worker is done
@@ -466,7 +469,8 @@ FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
     const BandKey key{p.choice.method, p.choice.samples, p.target.width, pre && (sub.restart || n == 0)};
     const double msPerRow =
         key == loop.measuredBand ? *std::max_element(loop.msPerRow.begin(), loop.msPerRow.end()) : -1.0;
-    const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, p.choice.interactive, msPerRow,
+    const bool whole = p.choice.interactive || (sub.restart && loop.unfinishedRestarts > 0);
+    const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, whole, msPerRow,
                                    s.settings.budget.targetMs, p.target.height);
     sub.rows = {band.begin, band.end};
     p.lastBand = band.last;
@@ -512,6 +516,7 @@ void noteSubmission(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool 
     if (loop.band == 0) loop.bandFrames = s.renderer.accumulated;  // the frame the next bands continue
     loop.band = p.lastBand ? 0 : loop.band + 1;
     loop.row = p.lastBand ? 0 : p.sub.rows.second;
+    loop.unfinishedRestarts = p.lastBand ? 0 : loop.unfinishedRestarts + (p.sub.restart ? 1u : 0u);
   }
   if (rendered && p.lastBand) {
     if (loop.lastRendered) pushHistory(s.status.frameMs, float((now - s.lastFrameTime) * 1000.0));

@@ -74,9 +74,9 @@ uint32_t stillBandEnd(double msPerRow, double targetMs, uint32_t from, uint32_t 
   return from + std::min(rows, height - from);
 }
 
-BandPlan nextBand(uint32_t row, bool restart, bool interactive, double msPerRow, double targetMs, uint32_t height) {
+BandPlan nextBand(uint32_t row, bool restart, bool whole, double msPerRow, double targetMs, uint32_t height) {
   if (restart || row >= height) row = 0;
-  if (interactive) return BandPlan{0, height, true};
+  if (whole) return BandPlan{0, height, true};
   const uint32_t end = stillBandEnd(msPerRow, targetMs, row, height);
   return BandPlan{row, end, end >= height};
 }

@@ -47,7 +47,8 @@ inline constexpr double kBandShare = 0.5;
 inline constexpr uint32_t kMaxBands = 64;
 uint32_t stillBandEnd(double msPerRow, double targetMs, uint32_t from, uint32_t height);
 
-// The next submission's rows: a moving frame (the budget's choice) whole; a still frame band after band from
+// The next submission's rows: a moving frame (the budget's choice, or a restart right after a restarted
+// frame was abandoned: inputs changing at every iteration) whole (`whole`); a still frame band after band from
 // `row` (0: between frames); a restart of the mean (a change of camera or shading, of what the budget draws,
 // the mean's frame count changed under it) abandons the rest of a frame under way at once, between two
 // bands, so that a grab waits at most for the band in flight.
@@ -55,6 +56,6 @@ struct BandPlan {
   uint32_t begin = 0, end = 0;
   bool last = true;  // the submission completes its frame (it presents)
 };
-BandPlan nextBand(uint32_t row, bool restart, bool interactive, double msPerRow, double targetMs, uint32_t height);
+BandPlan nextBand(uint32_t row, bool restart, bool whole, double msPerRow, double targetMs, uint32_t height);
 
 }  // namespace diffenv
