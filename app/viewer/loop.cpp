@@ -31,6 +31,9 @@ namespace {
 constexpr double kPyramidSliceMs = 8.0;
 constexpr double kMovingPyramidSliceMs = 2.0;  // ... while the frame budget holds a moving view
 constexpr double kPyramidYield = 1.0;          // still, while the CPU builder works: its time per still frame's time
+// Frames that only redraw the panel (the image is done: ImGui's hover and tooltips after an event) come at most
+// this often; an event still wakes the loop at once, so the panel answers without delay.
+constexpr double kPanelIntervalS = 1.0 / 30.0;
 
 bool sameInputs(const FrameInputs& a, const FrameInputs& b) {
   return a.camera.viewProj == b.camera.viewProj && a.camera.eye == b.camera.eye && a.shading == b.shading;
@@ -334,6 +337,7 @@ struct FrameLoop {
   bool resting = false;              // nothing to draw: the loop waits for events (no GPU work, near-zero CPU)
   double restedAt = 0.0;             // since when (an input event after it wakes the loop up)
   double yieldS = 0.0;               // before the next still frame, an event wait that leaves the cores to the pyramid
+  bool panelOnly = false;            // the image is done, the loop only redraws the panel: paced (kPanelIntervalS)
   DisplaySettings presentedDisplay;  // what the last present tone-mapped with
   bool pyramidBuilding = true;       // -v: the pyramid's report once the worker is done
 };
@@ -552,6 +556,8 @@ void decideWait(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool rend
   loop.resting = !more && !pendingShot && !loading && !uiRecent(s, now) && now >= s.redrawUntil &&
                  !s.settings.views.errorView && !s.driver && !p.choice.interactive;
   if (loop.resting && !wasResting) loop.restedAt = now;
+  loop.panelOnly = !loop.resting && !more && !pendingShot && !loading && !s.driver && !p.choice.interactive &&
+                   !s.settings.views.errorView;
 }
 
 // Draws and submits what planFrame chose; then decides whether the next iteration may rest or yield.
@@ -604,6 +610,9 @@ void waitForEvents(ViewerSession& s, FrameLoop& loop, double now) {
     loop.lastPresent = -1.0;  // a pause is no frame interval
   } else if (loop.yieldS > 0.0) {
     glfwWaitEventsTimeout(s.bench ? std::min(loop.yieldS, benchNextEvent(*s.bench, now)) : loop.yieldS);
+  } else if (loop.panelOnly && loop.lastPresent >= 0.0 && now < loop.lastPresent + kPanelIntervalS) {
+    const double left = loop.lastPresent + kPanelIntervalS - now;
+    glfwWaitEventsTimeout(s.bench ? std::min(left, benchNextEvent(*s.bench, now)) : left);
   } else {
     glfwPollEvents();
   }
