@@ -473,7 +473,11 @@ FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
     const BandKey key{p.choice.method, p.choice.samples, p.target.width, pre && (sub.restart || n == 0)};
     const double msPerRow =
         key == loop.measuredBand ? *std::max_element(loop.msPerRow.begin(), loop.msPerRow.end()) : -1.0;
-    const bool whole = p.choice.interactive || (sub.restart && loop.unfinishedRestarts > 0);
+    // Whole: a moving frame (the budget sized it), or, where nothing sizes frames (--demo, the budget off), a
+    // restart right after an abandoned one. With the budget on, restarts in a row (loads, new levels) keep
+    // their bands: a whole still frame would hold the GPU against the next grab.
+    const bool unsized = s.driver || !s.settings.budget.enabled;
+    const bool whole = p.choice.interactive || (sub.restart && loop.unfinishedRestarts > 0 && unsized);
     const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, whole, msPerRow,
                                    s.settings.budget.targetMs, p.target.height);
     sub.rows = {band.begin, band.end};
