@@ -135,10 +135,22 @@ enable_testing()
 # The core, io and cpu tests link without Vulkan (diffenv_cpu_tests): a Vulkan call there fails the link.
 file(GLOB CPU_TEST_SOURCES CONFIGURE_DEPENDS renderer/core/*_test.cpp renderer/io/*_test.cpp renderer/cpu/*_test.cpp)
 file(GLOB UNIT_TEST_SOURCES CONFIGURE_DEPENDS renderer/vk/*_test.cpp renderer/gpu/*_test.cpp app/*/*_test.cpp)
+# Under ThreadSanitizer only the suites whose code starts threads run (the filter in tests/tests.cmake): the
+# test binaries hold just their files, so the tsan build compiles no test it would not run (a third of it).
+if(DIFFENV_SANITIZER STREQUAL "thread")
+  list(FILTER CPU_TEST_SOURCES INCLUDE REGEX "/(core/parallel|cpu/pyramid|cpu/reference|io/environment)_test\\.cpp$")
+  list(FILTER UNIT_TEST_SOURCES INCLUDE REGEX "/app/viewer/(error_view|reload)_test\\.cpp$")
+endif()
 add_executable(diffenv_cpu_tests ${CPU_TEST_SOURCES})
 target_link_libraries(diffenv_cpu_tests PRIVATE diffenv_cpu GTest::gtest GTest::gtest_main)
 add_executable(diffenv_tests ${UNIT_TEST_SOURCES})
 target_link_libraries(diffenv_tests PRIVATE diffenv_app GTest::gtest GTest::gtest_main)
+# The tests' own code is compiled for build time, not speed (what they test keeps the build's level): a third
+# of a cold build was test files at -O3. The app's tests run in ~2 s even at -O0; the CPU tests do some
+# arithmetic of their own (quadrature checks), so -O1, and the JSON-heavy loader tests -O0.
+target_compile_options(diffenv_tests PRIVATE -O0)
+target_compile_options(diffenv_cpu_tests PRIVATE -O1)
+set_source_files_properties(renderer/io/gltf_loader_test.cpp renderer/io/image_io_test.cpp PROPERTIES COMPILE_OPTIONS -O0)
 foreach(t diffenv_cpu_tests diffenv_tests)
   target_compile_definitions(${t} PRIVATE DIFFENV_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
     DIFFENV_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets" DIFFENV_SHADER_DIR="${SHADER_DIR}")
