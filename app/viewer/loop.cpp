@@ -557,11 +557,11 @@ void decideWait(ViewerSession& s, FrameLoop& loop, const FramePlan& p, bool rend
   // A driven viewer (--demo) never rests: its script and its text over the image move on by the clock. Nor
   // does one whose last frame is the budget's preview for motion: the still frame at the user's settings
   // comes first (a preview mean of K frames would otherwise count as done).
-  loop.resting = !more && !pendingShot && !loading && !uiRecent(s, now) && now >= s.redrawUntil &&
-                 !s.settings.views.errorView && !s.driver && !p.choice.interactive;
+  const bool imageDone =
+      !more && !pendingShot && !loading && !s.settings.views.errorView && !s.driver && !p.choice.interactive;
+  loop.resting = imageDone && !uiRecent(s, now) && now >= s.redrawUntil;
   if (loop.resting && !wasResting) loop.restedAt = now;
-  loop.panelOnly = !loop.resting && !more && !pendingShot && !loading && !s.driver && !p.choice.interactive &&
-                   !s.settings.views.errorView;
+  loop.panelOnly = imageDone && !loop.resting;
 }
 
 // Draws and submits what planFrame chose; then decides whether the next iteration may rest or yield.
@@ -607,16 +607,20 @@ double restTimeout(const ViewerSession& s, double now) {
   return std::max(t, 0.0);
 }
 
+// Waits for events up to `seconds` (the benchmark's next scripted input ends it sooner).
+void waitAtMost(const ViewerSession& s, double seconds, double now) {
+  glfwWaitEventsTimeout(s.bench ? std::min(seconds, benchNextEvent(*s.bench, now)) : seconds);
+}
+
 // Polls, or waits: resting (nothing to draw), or leaving the cores to the pyramid's worker for a moment.
 void waitForEvents(ViewerSession& s, FrameLoop& loop, double now) {
   if (loop.resting) {
     glfwWaitEventsTimeout(restTimeout(s, now));
     loop.lastPresent = -1.0;  // a pause is no frame interval
   } else if (loop.yieldS > 0.0) {
-    glfwWaitEventsTimeout(s.bench ? std::min(loop.yieldS, benchNextEvent(*s.bench, now)) : loop.yieldS);
+    waitAtMost(s, loop.yieldS, now);
   } else if (loop.panelOnly && loop.lastPresent >= 0.0 && now < loop.lastPresent + kPanelIntervalS) {
-    const double left = loop.lastPresent + kPanelIntervalS - now;
-    glfwWaitEventsTimeout(s.bench ? std::min(left, benchNextEvent(*s.bench, now)) : left);
+    waitAtMost(s, loop.lastPresent + kPanelIntervalS - now, now);
   } else {
     glfwPollEvents();
   }
