@@ -1,6 +1,5 @@
 // loop.cpp — one iteration per frame: events, loads, hot reload, panel, accumulate, present.
 #include <algorithm>
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -305,10 +304,10 @@ bool drawFrame(ViewerSession& s, const FrameInputs& in, const Submission& sub, F
   return true;
 }
 
-// What a still band's time per row depends on: the estimator, its samples, the target's width, and for
+// What a still band's time per row depends on: the estimator, its samples, the target's size, and for
 // prefiltered whether it is the first frame (one lookup) or a later one (the corrected estimator).
 struct BandKey {
-  uint32_t method = UINT32_MAX, samples = 0, width = 0;
+  uint32_t method = UINT32_MAX, samples = 0, width = 0, height = 0;
   bool first = false;
   bool operator==(const BandKey&) const = default;
 };
@@ -325,11 +324,10 @@ struct FrameLoop {
   std::optional<FrameRecord> pending;  // the submission whose GPU times the next fence brings
   double lastPresent = -1.0;           // when the last frame was presented (< 0: after a pause)
   // A still frame drawn in bands: how many of its bands are drawn (0: between frames), the row the next one
-  // starts at, and the time per row measured on the last band (what the next band's size comes from).
+  // starts at, and each row's time as the bands of that kind measured it (what the next band's size comes from).
   uint32_t band = 0, row = 0;
   BandKey inFlightBand, measuredBand;  // what the band in flight / the measurements drew
-  std::array<double, 3> msPerRow{};    // the last three bands' (0: none): the largest sizes the next band,
-  uint32_t nextMeasure = 0;            // since a loaded machine's band time swings several-fold
+  RowCosts rowCosts;                   // measuredBand's, row by row
   // Restarted frames abandoned after their first band since a frame last completed: inputs that change at
   // every iteration (a drag with the budget off, --demo's clock) would otherwise never complete a frame.
   uint32_t unfinishedRestarts = 0;
@@ -470,15 +468,16 @@ FramePlan planFrame(ViewerSession& s, FrameLoop& loop, const WindowInput& input,
   sub.render = sub.restart || loop.band > 0 || s.renderer.accumulated < frameLimit(s);
   if (sub.render) {
     const bool pre = p.choice.method == DE_METHOD_PREFILTERED;
-    const BandKey key{p.choice.method, p.choice.samples, p.target.width, pre && (sub.restart || n == 0)};
-    const double msPerRow =
-        key == loop.measuredBand ? *std::max_element(loop.msPerRow.begin(), loop.msPerRow.end()) : -1.0;
+    const BandKey key{p.choice.method, p.choice.samples, p.target.width, p.target.height,
+                      pre && (sub.restart || n == 0)};
+    static const RowCosts kNothingMeasured;
     // Whole: a moving frame (the budget sized it), or, where nothing sizes frames (--demo, the budget off), a
     // restart right after an abandoned one. With the budget on, restarts in a row (loads, new levels) keep
     // their bands: a whole still frame would hold the GPU against the next grab.
     const bool unsized = s.driver || !s.settings.budget.enabled;
     const bool whole = p.choice.interactive || (sub.restart && loop.unfinishedRestarts > 0 && unsized);
-    const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, whole, msPerRow,
+    const BandPlan band = nextBand(loop.band > 0 ? loop.row : 0, sub.restart, whole,
+                                   key == loop.measuredBand ? loop.rowCosts : kNothingMeasured,
                                    s.settings.budget.targetMs, p.target.height);
     sub.rows = {band.begin, band.end};
     p.lastBand = band.last;
@@ -502,6 +501,7 @@ void recordSubmission(ViewerSession& s, FrameLoop& loop, const FramePlan& p, boo
   rec.width = p.target.width;
   rec.windowWidth = p.full.width;
   rec.height = p.target.height;
+  rec.firstRow = rendered ? p.sub.rows.first : 0;
   rec.rows = rendered ? std::min(p.sub.rows.second, p.target.height) - p.sub.rows.first : 0;
   rec.method = rendered ? s.renderer.method : (loop.drawn ? loop.drawn->method : p.choice.method);
   rec.samples = p.choice.samples;
@@ -584,10 +584,9 @@ void finishRecord(ViewerSession& s, FrameLoop& loop, const GpuTimes& gpu) {
   // The panel's GPU figure: the renderer's part of the last rendered frame (a panel-only frame leaves it).
   if (f.rendered && gpu.render >= 0.0) s.status.gpuMs = float(gpu.render);
   if (f.rendered && !f.interactive && f.rows > 0 && gpu.render > 0.0) {  // the next still band's size
-    if (!(loop.measuredBand == loop.inFlightBand)) loop.msPerRow = {}, loop.nextMeasure = 0;
+    if (!(loop.measuredBand == loop.inFlightBand)) loop.rowCosts = {};
     loop.measuredBand = loop.inFlightBand;
-    loop.msPerRow[loop.nextMeasure] = gpu.render / double(f.rows);
-    loop.nextMeasure = (loop.nextMeasure + 1) % uint32_t(loop.msPerRow.size());
+    measureBand(loop.rowCosts, f.height, f.firstRow, f.firstRow + f.rows, gpu.render);
   }
   if (f.rendered && gpu.render > 0.0) {
     RenderChoice drawn{float(f.width) / float(std::max(1u, s.presenter.swapchain.extent.width)), f.method, f.samples,

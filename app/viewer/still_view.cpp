@@ -63,21 +63,39 @@ void updateStillView(StillView& v, Renderer& r, const DisplaySettings& display, 
   if (!v.converged) v.snapshot = ImageRGBA{};
 }
 
-uint32_t stillBandEnd(double msPerRow, double targetMs, uint32_t from, uint32_t height) {
-  if (from >= height) return height;
-  const uint32_t least = std::max(1u, (height + kMaxBands - 1) / kMaxBands);
-  uint32_t rows = least;  // nothing measured: a probe
-  if (msPerRow > 0.0 && std::isfinite(msPerRow)) {
-    const double fit = std::floor(kBandShare * std::max(1.0, targetMs) / msPerRow);
-    rows = uint32_t(std::clamp(fit, double(least), double(height)));
-  }
-  return from + std::min(rows, height - from);
+void measureBand(RowCosts& c, uint32_t height, uint32_t begin, uint32_t end, double gpuMs) {
+  if (c.ms.size() != height) c = RowCosts{std::vector<float>(height, 0.0f), 0};
+  end = std::min(end, height);
+  if (begin >= end || !(gpuMs > 0.0) || !std::isfinite(gpuMs)) return;
+  const float perRow = float(gpuMs / double(end - begin));
+  for (uint32_t r = begin; r < end; ++r) c.ms[r] = std::max(perRow, c.ms[r] * kRowCostDecay);
+  c.lastRows = end - begin;
 }
 
-BandPlan nextBand(uint32_t row, bool restart, bool whole, double msPerRow, double targetMs, uint32_t height) {
+uint32_t stillBandEnd(const RowCosts& c, double targetMs, uint32_t from, uint32_t height) {
+  if (from >= height) return height;
+  const uint32_t least = std::max(1u, (height + kMaxBands - 1) / kMaxBands);
+  const float dearest = c.ms.size() == height ? *std::max_element(c.ms.begin(), c.ms.end()) : 0.0f;
+  if (!(dearest > 0.0f)) return from + std::min(least, height - from);  // nothing measured: a probe
+  const double budget = kBandShare * std::max(1.0, targetMs);
+  const uint32_t unmeasuredRows = std::max(least, 2 * c.lastRows);
+  double sum = 0.0;
+  uint32_t unmeasured = 0, r = from;
+  for (; r < height; ++r) {
+    const uint32_t lo = r > least ? r - least : 0, hi = std::min(height, r + least + 1);
+    float cost = *std::max_element(c.ms.begin() + lo, c.ms.begin() + hi);
+    if (cost <= 0.0f) cost = dearest, ++unmeasured;
+    // (1 + 1e-6: the float figures of a frame that fits exactly must not lose its last row to rounding)
+    if (r - from >= least && (sum + cost > budget * (1.0 + 1e-6) || unmeasured > unmeasuredRows)) break;
+    sum += cost;
+  }
+  return r;
+}
+
+BandPlan nextBand(uint32_t row, bool restart, bool whole, const RowCosts& c, double targetMs, uint32_t height) {
   if (restart || row >= height) row = 0;
   if (whole) return BandPlan{0, height, true};
-  const uint32_t end = stillBandEnd(msPerRow, targetMs, row, height);
+  const uint32_t end = stillBandEnd(c, targetMs, row, height);
   return BandPlan{row, end, end >= height};
 }
 

@@ -48,10 +48,10 @@ struct FrameRecord {
   double recordMs = 0.0;   // target resize, parameters, command recording and submit
   double presentMs = 0.0;  // vkQueuePresentKHR (lavapipe: waits for the frame, then the window system copy)
   double cpuMs() const { return eventsMs + appMs + uiMs + recordMs; }
-  GpuTimes gpu;                    // read after the frame's fence
-  uint32_t width = 0, height = 0;  // render size
-  uint32_t rows = 0;               // rows the renderer drew in this submission (a still frame's band)
-  uint32_t windowWidth = 0;        // the swapchain's width (scale = width / windowWidth)
+  GpuTimes gpu;                     // read after the frame's fence
+  uint32_t width = 0, height = 0;   // render size
+  uint32_t firstRow = 0, rows = 0;  // the rows the renderer drew in this submission (a still frame's band)
+  uint32_t windowWidth = 0;         // the swapchain's width (scale = width / windowWidth)
   uint32_t method = 0, samples = 0, accumulated = 0;
   bool interactive = false;     // the frame budget chose it for a moving view
   bool restart = false;         // the running mean restarted with it
