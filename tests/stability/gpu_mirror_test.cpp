@@ -670,7 +670,7 @@ TEST_F(GpuMirror, RotationEqualsTheMapTurned) {
   Owned renderer{createRenderer(gpu().ctx, uint32_t(c.w), uint32_t(c.h)), destroyRenderer};
   Renderer& r = *renderer;
   setScene(r, scene);
-  auto render = [&](const Environment& e, uint32_t method, double deg, uint32_t seed) {
+  auto render = [&](uint32_t method, double deg, uint32_t seed) {  // on the environment set last
     ShadingSettings s = c.s;
     s.method = method;
     s.envRotationDeg = float(deg);
@@ -684,9 +684,9 @@ TEST_F(GpuMirror, RotationEqualsTheMapTurned) {
   };
   for (uint32_t method : {DE_METHOD_PAPER, DE_METHOD_STRATIFIED, DE_METHOD_FILTERED, DE_METHOD_PREFILTERED}) {
     setEnvironment(r, turned);
-    const ImageRGBA ref = render(turned, method, 0.0, 1), other = render(turned, method, 0.0, 2);
+    const ImageRGBA ref = render(method, 0.0, 1), other = render(method, 0.0, 2);
     setEnvironment(r, env);
-    const ImageRGBA rotated = render(env, method, 90.0, 1), wrong = render(env, method, -90.0, 1);
+    const ImageRGBA rotated = render(method, 90.0, 1), wrong = render(method, -90.0, 1);
     // The prefiltered pyramid is deterministic, but its levels are prefiltered on their own texel grids,
     // which a quarter turn of the source does not move by whole texels: 1e-2 of slack for it.
     const double floor = method == DE_METHOD_PREFILTERED ? 1e-2 : 2e-3;
