@@ -37,16 +37,17 @@ std::vector<float> span(const std::vector<float>& levels, float lo, float hi) {
   return out;
 }
 
-bool reads(uint32_t view, uint32_t method) {
+}  // namespace
+
+bool pyramidReadBy(uint32_t view, uint32_t method) {
   return view == DE_VIEW_SHADED && (method == DE_METHOD_PREFILTERED || method == DE_METHOD_PREFILTERED_CORRECTED);
 }
 
-}  // namespace
-
-PyramidNeeds pyramidReads(const PyramidReaders& shown) {
-  const bool any = reads(shown.view, shown.method) || (shown.split && reads(shown.view, shown.splitMethod));
-  return any ? shown.needs : PyramidNeeds{};
+bool pyramidReadBy(const PyramidReaders& shown) {
+  return pyramidReadBy(shown.view, shown.method) || (shown.split && pyramidReadBy(shown.view, shown.splitMethod));
 }
+
+PyramidNeeds pyramidReads(const PyramidReaders& shown) { return pyramidReadBy(shown) ? shown.needs : PyramidNeeds{}; }
 
 bool pyramidChangeAltersReads(const std::vector<double>& before, const std::vector<double>& after,
                               const PyramidNeeds& reads) {

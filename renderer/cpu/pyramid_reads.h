@@ -19,9 +19,13 @@ struct PyramidReaders {
   PyramidNeeds needs;
 };
 
-// The levels those frames read: `needs` when an estimator on screen reads the pyramid (prefiltered's lookup
-// pair and its corrected frames, a shaded view), else nothing (paper, stratified and filtered read the
-// environment's mips only, at t = 0 too; so do the sharp background and the debug views).
+// Whether an estimator on screen reads the pyramid: prefiltered's lookup pair and its corrected frames, in
+// a shaded view (paper, stratified and filtered read the environment's mips only, at t = 0 too; so do the
+// sharp background and the debug views). The one rule: the renderer also asks it before computing `needs`.
+bool pyramidReadBy(uint32_t view, uint32_t method);
+bool pyramidReadBy(const PyramidReaders& shown);  // the model's estimator or a split view's right side
+
+// The levels those frames read: `needs` when pyramidReadBy(shown), else nothing.
 PyramidNeeds pyramidReads(const PyramidReaders& shown);
 
 // Whether the resident levels going from `before` to `after` (the t of the levels in the shader's table,

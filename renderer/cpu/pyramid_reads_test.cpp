@@ -76,6 +76,19 @@ TEST(PyramidReads, RestartsOnlyWhenAnEstimatorOnScreenReadsTheChangedLevels) {
   }
 }
 
+// The rule the renderer asks before it computes what the shading needs (updateFrameParams): a split view's
+// method counts only when the view is split, and no debug view reads the pyramid.
+TEST(PyramidReads, TheRendererAsksTheSameRuleBeforeComputingNeeds) {
+  EXPECT_TRUE(pyramidReadBy(PyramidReaders{DE_VIEW_SHADED, DE_METHOD_PREFILTERED, false, 0, {}}));
+  EXPECT_FALSE(pyramidReadBy(PyramidReaders{DE_VIEW_SHADED, DE_METHOD_PAPER, false, DE_METHOD_PREFILTERED, {}}))
+      << "a split method left from an earlier split is not on screen";
+  EXPECT_TRUE(pyramidReadBy(PyramidReaders{DE_VIEW_SHADED, DE_METHOD_PAPER, true, DE_METHOD_PREFILTERED, {}}));
+  EXPECT_FALSE(
+      pyramidReadBy(PyramidReaders{DE_VIEW_SHADED + 1, DE_METHOD_PREFILTERED, true, DE_METHOD_PREFILTERED, {}}));
+  const PyramidReaders filtered{DE_VIEW_SHADED, DE_METHOD_FILTERED, false, 0, uniformT()};
+  EXPECT_TRUE(pyramidReads(filtered).values.empty()) << "needs not read are not reported";
+}
+
 TEST(PyramidReads, AnExactLevelIgnoresLevelsAddedBesideIt) {
   // Prefiltered with its own level resident (exact): the pair's upper level has weight 0, so a level
   // arriving between it and its upper neighbour changes nothing; the mirror (t = 0) reads level 0 alone.

@@ -319,10 +319,8 @@ void updateFrameParams(Renderer& r, const FrameInputs& in) {
     r.splitExact = prefilteredExact(r, in.shading);
     if (!r.splitExact && !gpuPyramidUsable(r.pyramid)) split = DE_METHOD_FILTERED;
   }
-  const bool pre =
-      r.askedMethod == DE_METHOD_PREFILTERED || (r.splitAt >= 0.0f && r.splitMethod == DE_METHOD_PREFILTERED);
-  r.pyramidShown = PyramidReaders{r.view, r.askedMethod, r.splitAt >= 0.0f, r.splitMethod,
-                                  pre && shaded ? pyramidNeedsFor(r, in.shading) : PyramidNeeds{}};
+  r.pyramidShown = PyramidReaders{r.view, r.askedMethod, r.splitAt >= 0.0f, r.splitMethod, PyramidNeeds{}};
+  if (pyramidReadBy(r.pyramidShown)) r.pyramidShown.needs = pyramidNeedsFor(r, in.shading);  // else none read
   if (method == DE_METHOD_PREFILTERED || split == DE_METHOD_PREFILTERED) {
     r.pyramidFrameWeight = std::max(1.0, gpuPyramidFirstFrameSamples(r.pyramid) / std::max(1u, in.shading.samples));
     if (r.pyramidTable != r.pyramid.tableVersion) writePyramidParams(r);
