@@ -3,7 +3,6 @@
 // grab is answered within two target intervals.
 #pragma once
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "app/viewer/converge.h"
